@@ -4,9 +4,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use handarm::excitation::Excitation;
-use handarm::response::{Harmonic, log_spaced};
-use handarm::simulate::{SimOptions, simulate};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::response::{Harmonic, log_spaced};
+use handarm::physics::simulate::{SimOptions, simulate};
 use handarm::{Model, Modes, Params};
 
 fn report() -> Model {

@@ -4,10 +4,10 @@
 //! measures nothing.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use handarm::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::movie::Exporter;
-use handarm::render::Gpu;
-use handarm::scene::{Layout, ViewOptions};
+use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::movie::Exporter;
+use handarm::draw::render::Gpu;
+use handarm::draw::scene::{Layout, ViewOptions};
 use handarm::{Model, Modes, Params};
 
 fn gif_export(c: &mut Criterion) {

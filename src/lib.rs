@@ -1,30 +1,26 @@
 //! handarm: vibration of a worker's hand and arm holding a power tool.
 //!
-//! The data flow runs one way: [`params`] (validated input) → [`model`]
-//! (nonlinear equations, linearisation) → [`modal`], [`response`] and
-//! [`simulate`] (results). See ARCHITECTURE.md for the whole map.
+//! The folders follow the data flow, which runs one way:
+//!
+//! - [`physics`]: validated parameters ([`physics::params`]) → the
+//!   nonlinear model and its linearisation ([`physics::model`]) → the
+//!   analyses: modes ([`physics::modal`]), harmonic response
+//!   ([`physics::response`]), simulation ([`physics::simulate`]), mode
+//!   sweeps and the linearity check.
+//! - [`hav`]: the standards' exposure arithmetic (ISO 5349, the Wh
+//!   weighting, tool presets) and what a tool's vibration does to the arm.
+//! - [`draw`]: analyses to pictures: poses ([`draw::animate`]) → scenes of
+//!   plain primitives ([`draw::scene`], [`draw::plot`]) → pixels on the GPU
+//!   ([`draw::render`]) and files ([`draw::export`], [`draw::movie`]).
+//!
+//! The desktop explorer (`src/app/`, the `handarm` binary) and the
+//! command line (`headless/`) call this library. See ARCHITECTURE.md for the
+//! whole map.
 
-pub mod animate;
-#[cfg(feature = "gui")]
-pub mod app;
-pub mod excitation;
-pub mod export;
-pub mod exposure;
-pub mod linearity;
-pub mod modal;
-pub mod model;
-pub mod movie;
-pub mod params;
-pub mod plot;
-pub mod render;
-pub mod response;
-pub mod scene;
-pub mod simulate;
-pub mod sweep;
-pub mod tools;
-pub mod tridiagonal;
-pub mod weighting;
+pub mod draw;
+pub mod hav;
+pub mod physics;
 
-pub use modal::{DampedMode, Modes, UndampedMode};
-pub use model::{Linear, Model};
-pub use params::{ParamKey, ParamValues, Params, ParamsError};
+pub use physics::modal::{DampedMode, Modes, UndampedMode};
+pub use physics::model::{Linear, Model};
+pub use physics::params::{ParamKey, ParamValues, Params, ParamsError};

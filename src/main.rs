@@ -1,11 +1,13 @@
 //! `handarm`: the desktop explorer of the hand-arm vibration model (see
-//! [`handarm::app`]). `handarm --help` lists the options.
+//! [`app`]). `handarm --help` lists the options.
 
 use std::process::ExitCode;
 
 use clap::Parser;
-use handarm::app::cli::Args;
-use handarm::app::window;
+mod app;
+
+use app::cli::Args;
+use app::window;
 
 fn main() -> ExitCode {
     // clap prints --help and its own errors (exit code 2) itself.

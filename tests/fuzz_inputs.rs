@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use handarm::excitation::{Excitation, Recording};
+use handarm::physics::excitation::{Excitation, Recording};
 use handarm::{Model, Modes, ParamKey, Params};
 use proptest::prelude::*;
 

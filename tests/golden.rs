@@ -12,9 +12,9 @@
 
 use std::path::{Path, PathBuf};
 
-use handarm::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::render::{Gpu, OFFSCREEN_FORMAT, Offscreen, Renderer};
-use handarm::scene::{self, Frame, Layout, ViewOptions};
+use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::render::{Gpu, OFFSCREEN_FORMAT, Offscreen, Renderer};
+use handarm::draw::scene::{self, Frame, Layout, ViewOptions};
 use handarm::{Model, Modes, Params};
 
 const SIZE: [u32; 2] = [320, 240];

@@ -11,11 +11,11 @@
 //! add it to `REGRESSIONS` when it is fixed. `HANDARM_ROBUST_TRACE=1`
 //! prints each set before it is checked (to find one that runs long).
 
-use handarm::excitation::Excitation;
-use handarm::modal::Modes;
-use handarm::params::{ParamKey, ParamValues, Params};
-use handarm::response::Harmonic;
-use handarm::simulate::{SimOptions, simulate};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::modal::Modes;
+use handarm::physics::params::{ParamKey, ParamValues, Params};
+use handarm::physics::response::Harmonic;
+use handarm::physics::simulate::{SimOptions, simulate};
 use handarm::{Linear, Model};
 use nalgebra::{Matrix5, Vector5};
 use num_complex::Complex64;

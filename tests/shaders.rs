@@ -1,7 +1,7 @@
 //! Every WGSL file in `shaders/` parses and validates with naga, on the CPU
 //! (no GPU needed), and every one is the source of a pipeline.
 
-use handarm::render::SHADERS;
+use handarm::draw::render::SHADERS;
 
 #[test]
 fn every_wgsl_file_validates() {

@@ -3,10 +3,10 @@
 
 use std::f64::consts::TAU;
 
-use handarm::excitation::Excitation;
-use handarm::modal::undamped_modes;
-use handarm::response::Harmonic;
-use handarm::simulate::{SimOptions, Trajectory, simulate};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::modal::undamped_modes;
+use handarm::physics::response::Harmonic;
+use handarm::physics::simulate::{SimOptions, Trajectory, simulate};
 use handarm::{Model, Params};
 
 fn model(preset: &str) -> Model {

@@ -1,14 +1,14 @@
 //! `handarm-headless check-linear`: the nonlinear arm released in one damped
 //! mode, its measured decay rate and frequency against the eigenvalue
-//! ([`handarm::linearity`]).
+//! ([`handarm::physics::linearity`]).
 
 use std::io::Write;
 
 use anyhow::Result;
 use clap::Args;
 use handarm::Model;
-use handarm::linearity::{CheckOptions, LinearityCheck, check_linearity};
-use handarm::params::readable_number;
+use handarm::physics::linearity::{CheckOptions, LinearityCheck, check_linearity};
+use handarm::physics::params::readable_number;
 use serde::Serialize;
 
 use crate::output::{Digits, cell, six_digits, write_json};
@@ -163,8 +163,8 @@ fn table(out: &mut Vec<u8>, origin: &str, c: &LinearityCheck) -> Result<()> {
 struct CheckJson<'a> {
     #[serde(flatten)]
     check: &'a LinearityCheck,
-    difference: handarm::linearity::Difference,
-    difference_pct: handarm::linearity::DifferencePct,
+    difference: handarm::physics::linearity::Difference,
+    difference_pct: handarm::physics::linearity::DifferencePct,
     relative_distance: f64,
 }
 

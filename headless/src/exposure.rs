@@ -10,11 +10,11 @@ use std::io::Write;
 use anyhow::{Result, bail};
 use clap::Args;
 use handarm::Model;
-use handarm::exposure::{
+use handarm::hav::exposure::{
     ACTION_VALUE_MS2, ARM_POINTS, ArmResponse, DAMPER_NAMES, DailyExposure, LIMIT_VALUE_MS2,
     PointMotion, Task, ToneMotion, Verdict, WEIGHTED_INFORMATIVE, short_number,
 };
-use handarm::tools::{Tool, parse_task};
+use handarm::hav::tools::{Tool, parse_task};
 use serde::Serialize;
 
 use crate::output::{Digits, cell, number, sig, write_json};

@@ -19,9 +19,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use handarm::excitation::Excitation;
-use handarm::response::{Harmonic, PowerBasis, log_spaced};
-use handarm::simulate::{SimOptions, simulate};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::response::{Harmonic, PowerBasis, log_spaced};
+use handarm::physics::simulate::{SimOptions, simulate};
 use handarm::{Model, Modes, Params};
 
 /// Vibration of the human hand-arm system holding a power tool.

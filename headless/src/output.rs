@@ -5,9 +5,9 @@ use std::f64::consts::TAU;
 use std::io::Write;
 
 use anyhow::Result;
-use handarm::model::coord::NAMES;
-use handarm::response::{Point, PowerBasis};
-use handarm::simulate::{SimOptions, Trajectory};
+use handarm::physics::model::coord::NAMES;
+use handarm::physics::response::{Point, PowerBasis};
+use handarm::physics::simulate::{SimOptions, Trajectory};
 use handarm::{Linear, Modes, Params};
 use nalgebra::Matrix5;
 use serde::Serialize;

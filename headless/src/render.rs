@@ -6,12 +6,12 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
-use handarm::excitation::Excitation;
-use handarm::movie::Exporter;
-use handarm::render::Gpu;
-use handarm::scene::{Layout, Overlay, PALETTE, Pose, ViewOptions};
-use handarm::simulate::{SimOptions, Trajectory, simulate};
+use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
+use handarm::draw::movie::Exporter;
+use handarm::draw::render::Gpu;
+use handarm::draw::scene::{Layout, Overlay, PALETTE, Pose, ViewOptions};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::simulate::{SimOptions, Trajectory, simulate};
 use handarm::{Model, Modes, Params};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -170,7 +170,7 @@ pub fn run(mut args: RenderArgs, params: Params, origin: &str) -> Result<()> {
         }
     }
     if let Some(dir) = &args.png_dir {
-        handarm::movie::check_frame_dir(dir).context("--png-dir")?;
+        handarm::draw::movie::check_frame_dir(dir).context("--png-dir")?;
     }
 
     let model = Model::new(params);

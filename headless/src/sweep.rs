@@ -1,14 +1,14 @@
 //! `handarm-headless sweep`: the modes as one parameter varies, each curve
 //! following one physical mode by the mass-weighted MAC
-//! ([`handarm::sweep`]).
+//! ([`handarm::physics::sweep`]).
 
 use std::f64::consts::TAU;
 use std::io::Write;
 
 use anyhow::{Result, anyhow};
 use clap::Args;
-use handarm::params::readable_number;
-use handarm::sweep::{ModeSweep, SweepStep, sweep_modes, sweep_values};
+use handarm::physics::params::readable_number;
+use handarm::physics::sweep::{ModeSweep, SweepStep, sweep_modes, sweep_values};
 use handarm::{ParamKey, Params};
 use serde::Serialize;
 
@@ -106,7 +106,7 @@ fn plot_png(
     sweep: &ModeSweep,
 ) -> Result<()> {
     let current = base.get(sweep.key);
-    use handarm::plot::{Plot, SERIES_COLOURS, Series, Style};
+    use handarm::draw::plot::{Plot, SERIES_COLOURS, Series, Style};
     let key = sweep.key;
     let colour = |c: usize| SERIES_COLOURS[c % SERIES_COLOURS.len()];
     let mut series = Vec::new();
@@ -166,9 +166,9 @@ fn plot_png(
             ("damped f_n".to_owned(), ink, Style::Markers),
         ],
     };
-    let scene = handarm::plot::build(&plot, size[0] as f64 / size[1] as f64);
-    let gpu = handarm::render::Gpu::headless()?;
-    handarm::movie::write_scene_png(&gpu, &scene, size, path)?;
+    let scene = handarm::draw::plot::build(&plot, size[0] as f64 / size[1] as f64);
+    let gpu = handarm::draw::render::Gpu::headless()?;
+    handarm::draw::movie::write_scene_png(&gpu, &scene, size, path)?;
     Ok(())
 }
 

@@ -7,8 +7,8 @@ use clap::{Parser, ValueEnum};
 use super::state::{AppState, ExcitationKind, Extras, PlotTab};
 use super::ui::{Chrome, RightTab};
 use super::window::Options;
-use crate::animate::ModeMotion;
-use crate::params::Params;
+use handarm::draw::animate::ModeMotion;
+use handarm::physics::params::Params;
 
 /// The desktop explorer of the hand-arm vibration model.
 #[derive(Debug, Parser)]

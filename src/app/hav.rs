@@ -9,14 +9,14 @@
 
 use egui_plot::{Line, Plot, PlotPoints, Points, VLine};
 
-use crate::exposure::{
+use handarm::hav::exposure::{
     ACTION_VALUE_MS2, ArmResponse, DailyExposure, LIMIT_VALUE_MS2, Task, ToneMotion, Verdict,
     WEIGHTED_INFORMATIVE,
 };
-use crate::model::Model;
-use crate::params::{ParamKey, Params};
-use crate::sweep::{ModeSweep, sweep_modes, sweep_values};
-use crate::tools::{Tool, tool_names};
+use handarm::hav::tools::{Tool, tool_names};
+use handarm::physics::model::Model;
+use handarm::physics::params::{ParamKey, Params};
+use handarm::physics::sweep::{ModeSweep, sweep_modes, sweep_values};
 
 /// What the exposure tab evaluates.
 #[derive(Debug, Clone, PartialEq)]
@@ -343,7 +343,7 @@ pub fn show_sweep(
         }
     };
     ui.small("lines: undamped f of each curve (one physical mode, tracked by the mass-weighted MAC); markers: damped f_n; grey: the current value");
-    let colours = crate::plot::SERIES_COLOURS;
+    let colours = handarm::draw::plot::SERIES_COLOURS;
     let colour = |c: usize| {
         let [r, g, b, _] = colours[c % colours.len()];
         egui::Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)

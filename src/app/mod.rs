@@ -1,4 +1,4 @@
-//! The desktop explorer (`handarm`, feature `gui`): the model's parameters
+//! The desktop explorer (the `handarm` binary, feature `gui`): the model's parameters
 //! edited live, its modes and trajectories animated by the exporter's
 //! renderer, and its harmonic response plotted.
 //!
@@ -18,3 +18,6 @@ pub mod state;
 pub mod ui;
 pub mod view;
 pub mod window;
+
+#[cfg(test)]
+mod tests;

@@ -17,8 +17,8 @@ use egui::Color32;
 use egui_plot::{GridMark, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::state::{AppState, PLOT_FROM_HZ, PLOT_TO_HZ, PlotTab};
-use crate::model::{ELEMENT_NAMES, coord};
-use crate::response::{Point, PowerBasis};
+use handarm::physics::model::{ELEMENT_NAMES, coord};
+use handarm::physics::response::{Point, PowerBasis};
 
 /// Height of a plot, points (the bottom panel sizes to it).
 pub const PLOT_HEIGHT: f32 = 230.0;
@@ -391,7 +391,7 @@ fn energy(ui: &mut egui::Ui, state: &AppState) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use handarm::physics::params::Params;
 
     #[test]
     fn resonances_sit_at_the_damped_natural_frequencies() {
@@ -410,7 +410,7 @@ mod tests {
     fn overdamped_modes_have_no_resonance() {
         let mut v = Params::preset("report").expect("report").values();
         // A palm damper this strong leaves the palm mode overdamped.
-        v.set(crate::params::ParamKey::C1, 2e4);
+        v.set(handarm::physics::params::ParamKey::C1, 2e4);
         let state = AppState::new(Params::new(v).expect("valid"), "strong c1");
         let modes = &state.solution.modes;
         let oscillating = modes.damped.iter().filter(|d| !d.overdamped).count();

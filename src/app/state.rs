@@ -10,7 +10,7 @@
 //! **Mode tracking.** Modes are solved sorted by frequency, but the mode
 //! numbers shown are *tracks*: after each change every track is matched to
 //! one new mode by the mass-weighted MAC with the optimal assignment
-//! ([`crate::sweep::mass_mac`], [`crate::sweep::best_assignment`]), so a
+//! ([`handarm::physics::sweep::mass_mac`], [`handarm::physics::sweep::best_assignment`]), so a
 //! track follows the same physical mode when two frequencies cross and the
 //! selected mode does not jump. Loading a preset or a file starts the
 //! tracks afresh in frequency order.
@@ -27,15 +27,15 @@ use std::time::Instant;
 use nalgebra::{DMatrix, Vector5};
 use num_complex::Complex64;
 
-use crate::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
-use crate::excitation::Excitation;
-use crate::modal::{ModalError, Modes};
-use crate::model::{Linear, Model};
-use crate::params::{ParamKey, ParamValues, Params, preset_names};
-use crate::response::{Harmonic, Point, PowerBasis, log_spaced};
-use crate::scene::{Overlay, PALETTE, Pose, ViewOptions};
-use crate::simulate::{SimError, SimOptions, Trajectory, simulate_with_progress};
-use crate::sweep::{best_assignment, mass_mac, mass_mac_real};
+use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
+use handarm::draw::scene::{Overlay, PALETTE, Pose, ViewOptions};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::modal::{ModalError, Modes};
+use handarm::physics::model::{Linear, Model};
+use handarm::physics::params::{ParamKey, ParamValues, Params, preset_names};
+use handarm::physics::response::{Harmonic, Point, PowerBasis, log_spaced};
+use handarm::physics::simulate::{SimError, SimOptions, Trajectory, simulate_with_progress};
+use handarm::physics::sweep::{best_assignment, mass_mac, mass_mac_real};
 
 /// Frequency range of the plots, Hz.
 pub const PLOT_FROM_HZ: f64 = 1.0;
@@ -74,8 +74,6 @@ pub struct ParamField {
 pub struct Solution {
     /// The model.
     pub model: Model,
-    /// Its linearisation at q_eq.
-    pub lin: Linear,
     /// Undamped and damped modes, sorted as `modal` sorts them.
     pub modes: Modes,
     /// Track order: `undamped_track[n]` is the index in `modes.undamped`
@@ -112,7 +110,6 @@ impl Solution {
             .collect();
         Ok(Solution {
             model,
-            lin,
             modes,
             undamped_track,
             damped_track,
@@ -795,11 +792,6 @@ impl AppState {
             .and_then(|r| r.trajectory.t.last().copied())
     }
 
-    /// Index of the trajectory sample shown.
-    pub fn run_index(&self) -> Option<usize> {
-        self.run_index_at(self.anim.t_s)
-    }
-
     fn run_index_at(&self, t_s: f64) -> Option<usize> {
         let run = self.run.as_ref()?;
         let t = &run.trajectory.t;
@@ -1087,7 +1079,8 @@ impl AppState {
         true
     }
 
-    /// Waits for the running simulation (tests and the screenshot mode).
+    /// Waits for the running simulation.
+    #[cfg(test)]
     pub fn wait_for_job(&mut self) {
         while self.job.is_some() {
             if !self.poll_job() {

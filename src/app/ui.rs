@@ -10,9 +10,9 @@ use egui::{Color32, RichText};
 
 use super::plots;
 use super::state::{AppState, ExcitationKind, Extras, Level, PlotTab, Source, param_range};
-use crate::animate::ModeMotion;
-use crate::model::coord;
-use crate::params::ParamKey;
+use handarm::draw::animate::ModeMotion;
+use handarm::physics::model::coord;
+use handarm::physics::params::ParamKey;
 
 /// State of the UI itself (not of the model).
 #[derive(Debug, Clone)]

@@ -13,8 +13,8 @@
 //! pixel: the shapes carry their own analytic anti-aliasing, and 4x MSAA
 //! would cost that CPU about five times the frame. GPUs get 4x MSAA.
 
-use crate::render::{Gpu, OFFSCREEN_FORMAT, Renderer, Target};
-use crate::scene::Scene;
+use handarm::draw::render::{Gpu, OFFSCREEN_FORMAT, Renderer, Target};
+use handarm::draw::scene::Scene;
 
 /// The view's GPU side.
 pub struct LinkView {
@@ -44,7 +44,7 @@ impl LinkView {
     pub fn new(
         gpu: &Gpu,
         egui_rend: &mut egui_wgpu::Renderer,
-    ) -> Result<LinkView, crate::render::RenderError> {
+    ) -> Result<LinkView, handarm::draw::render::RenderError> {
         let msaa = gpu.info.device_type != wgpu::DeviceType::Cpu;
         let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, gpu.sample_count(msaa));
         let target = Target::new(gpu, &renderer, [16, 16], usage())?;
@@ -63,11 +63,6 @@ impl LinkView {
     /// Size of the texture, px.
     pub fn size(&self) -> [u32; 2] {
         self.target.size()
-    }
-
-    /// The colour texture (for read-back).
-    pub fn texture(&self) -> &wgpu::Texture {
-        self.target.texture()
     }
 
     /// Resizes the texture to `size_px` (clamped) if it differs.

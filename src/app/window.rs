@@ -43,10 +43,10 @@ use winit::window::{Window, WindowId};
 use super::state::{AppState, Level, Source, panic_message};
 use super::ui::{self, Chrome};
 use super::view::LinkView;
-use crate::export::write_png;
-use crate::movie::Exporter;
-use crate::render::Gpu;
-use crate::scene::{self, Frame, Layout};
+use handarm::draw::export::write_png;
+use handarm::draw::movie::Exporter;
+use handarm::draw::render::Gpu;
+use handarm::draw::scene::{self, Frame, Layout};
 
 /// How the app is started.
 #[derive(Debug, Clone)]
@@ -939,7 +939,7 @@ impl FrameLog {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use handarm::physics::params::Params;
 
     /// A headless device; in CI a missing adapter fails the test.
     fn gpu() -> Option<Arc<Gpu>> {

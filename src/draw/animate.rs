@@ -13,10 +13,10 @@ use std::f64::consts::TAU;
 use nalgebra::Vector5;
 use num_complex::Complex64;
 
-use crate::modal::Modes;
-use crate::model::Model;
-use crate::scene::Pose;
-use crate::simulate::Trajectory;
+use crate::draw::scene::Pose;
+use crate::physics::modal::Modes;
+use crate::physics::model::Model;
+use crate::physics::simulate::Trajectory;
 
 /// Peak point displacement of an animated mode, m (before display scaling).
 pub const UNIT_PEAK_M: f64 = 1e-3;
@@ -327,7 +327,7 @@ impl<'a> Playback<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::physics::params::Params;
 
     fn setup(preset: &str) -> (Model, Modes) {
         let model = Model::new(Params::preset(preset).expect("preset"));

@@ -20,7 +20,7 @@ pub mod text;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec2;
 
-use crate::scene::{Primitive, Rgba, Scene};
+use crate::draw::scene::{Primitive, Rgba, Scene};
 use text::{ATLAS_SIZE, GlyphAtlas, GlyphInstance};
 
 /// The colour format of offscreen targets.
@@ -293,9 +293,9 @@ fn blend_target(format: wgpu::TextureFormat) -> [Option<wgpu::ColorTargetState>;
 
 /// The WGSL sources, by file name, for the pipelines and the validation test.
 pub const SHADERS: &[(&str, &str)] = &[
-    ("shapes.wgsl", include_str!("../../shaders/shapes.wgsl")),
-    ("fill.wgsl", include_str!("../../shaders/fill.wgsl")),
-    ("text.wgsl", include_str!("../../shaders/text.wgsl")),
+    ("shapes.wgsl", include_str!("../../../shaders/shapes.wgsl")),
+    ("fill.wgsl", include_str!("../../../shaders/fill.wgsl")),
+    ("text.wgsl", include_str!("../../../shaders/text.wgsl")),
 ];
 
 impl Renderer {

@@ -2,10 +2,8 @@
 //! re-solves, invalid values are rejected with their message, the selected
 //! mode keeps its identity while frequencies cross, simulations run off
 //! the calling thread, and parameter files round-trip.
-#![cfg(feature = "gui")]
-
-use handarm::animate::ModeMotion;
-use handarm::app::state::{AppState, ExcitationKind, Level, SimJob, Source};
+use super::state::{AppState, ExcitationKind, Level, SimJob, Source};
+use handarm::draw::animate::ModeMotion;
 use handarm::{ParamKey, Params};
 
 fn app() -> AppState {
@@ -40,10 +38,7 @@ fn a_parameter_change_resolves_at_once() {
     assert_eq!(app.field(ParamKey::K5).text, "160900");
     assert_eq!(app.field(ParamKey::K5).error, None);
     // The plots' sweep is solved with the model.
-    assert_eq!(
-        app.solution.response.len(),
-        handarm::app::state::PLOT_POINTS
-    );
+    assert_eq!(app.solution.response.len(), super::state::PLOT_POINTS);
     assert!(app.solution.solve_s > 0.0);
 }
 

@@ -305,7 +305,7 @@ impl Excitation {
                 let mode: usize = mode_text
                     .parse()
                     .ok()
-                    .filter(|m| (1..=crate::model::DOF).contains(m))
+                    .filter(|m| (1..=crate::physics::model::DOF).contains(m))
                     .ok_or_else(|| {
                         err(format!(
                             "`mode` = `{mode_text}`: must be a whole number from 1 to 5"

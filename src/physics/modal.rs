@@ -9,7 +9,7 @@
 //! small ones as noise or zero. How it is done:
 //!
 //! - **The structure.** Ordered `[x1, x2, x3, θ3, y3]` (the chain order of
-//!   [`crate::tridiagonal`]), M, C and K are tridiagonal. They are
+//!   [`crate::physics::tridiagonal`]), M, C and K are tridiagonal. They are
 //!   assembled again from the element values in double-double arithmetic
 //!   (about 32 significant digits, the `twofloat` crate), so a spring of
 //!   1e-2 N/m beside one of 1e12 N/m is not rounded away in the sum
@@ -62,9 +62,9 @@ use num_complex::Complex;
 use num_complex::Complex64;
 use twofloat::TwoFloat;
 
-use crate::model::{DOF, Linear};
-use crate::params::Params;
-use crate::tridiagonal::CHAIN;
+use crate::physics::model::{DOF, Linear};
+use crate::physics::params::Params;
+use crate::physics::tridiagonal::CHAIN;
 
 /// One undamped normal mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -421,7 +421,7 @@ impl Chain {
 
 /// Solves the symmetric tridiagonal system (chain order) by Gaussian
 /// elimination with partial pivoting (LAPACK's zgtsv, as
-/// [`crate::tridiagonal::Tridiagonal::solve`]) in complex double-double; `None` where a pivot
+/// [`crate::physics::tridiagonal::Tridiagonal::solve`]) in complex double-double; `None` where a pivot
 /// is exactly zero.
 fn chain_solve(diag: [Cdd; 5], off: [Cdd; 4], mut x: [Cdd; 5]) -> Option<[Cdd; 5]> {
     let zero = Cdd::new(dd(0.0), dd(0.0));
@@ -566,7 +566,7 @@ impl FreeParts {
 /// The null vectors of the stretches of the elements for which `present`
 /// holds: one per ungrounded part of the path, in path order.
 fn free_parts(p: &Params, present: impl Fn(usize) -> bool) -> Vec<Vector5<f64>> {
-    use crate::model::coord::{THETA3, X1, X2, X3, Y3};
+    use crate::physics::model::coord::{THETA3, X1, X2, X3, Y3};
     let (s, c) = p.theta_eq.sin_cos();
     // The path's nodes, and for each link (element k2..k5) the gain g with
     // which a unit motion of the left node moves the right one.
@@ -1157,10 +1157,10 @@ pub fn mac_complex(a: &Vector5<Complex64>, b: &Vector5<Complex64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Model;
-    use crate::params::{ParamKey, Params};
+    use crate::physics::model::Model;
+    use crate::physics::params::{ParamKey, Params};
 
-    fn lin_of(edit: impl FnOnce(&mut crate::params::ParamValues)) -> Linear {
+    fn lin_of(edit: impl FnOnce(&mut crate::physics::params::ParamValues)) -> Linear {
         let mut v = Params::preset("report").expect("report").values();
         edit(&mut v);
         Model::new(Params::new(v).expect("valid")).linearise()

@@ -6,10 +6,10 @@
 
 use std::path::Path;
 
-use crate::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
-use crate::params::Params;
-use crate::render::{Gpu, OFFSCREEN_FORMAT, Offscreen, RenderError, Renderer};
-use crate::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
+use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
+use crate::draw::render::{Gpu, OFFSCREEN_FORMAT, Offscreen, RenderError, Renderer};
+use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
+use crate::physics::params::Params;
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]

@@ -15,7 +15,7 @@
 
 use glam::{DVec2, Vec2};
 
-use crate::params::Params;
+use crate::physics::params::Params;
 
 /// A colour in sRGB, straight (not premultiplied) alpha, components 0..1.
 pub type Rgba = [f32; 4];

@@ -9,7 +9,7 @@
 
 use glam::Vec2;
 
-use crate::scene::{Primitive, Rect, Rgba, Scene};
+use crate::draw::scene::{Primitive, Rect, Rgba, Scene};
 
 /// Distinct colours for up to eight series (Tableau 10), sRGB.
 pub const SERIES_COLOURS: [Rgba; 8] = [

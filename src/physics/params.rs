@@ -20,8 +20,11 @@ use serde::Serialize;
 /// Presets shipped in `assets/presets/`, compiled in so that the binaries
 /// work from any directory. Each file states where its values come from.
 const PRESETS: &[(&str, &str)] = &[
-    ("report", include_str!("../assets/presets/report.toml")),
-    ("undamped", include_str!("../assets/presets/undamped.toml")),
+    ("report", include_str!("../../assets/presets/report.toml")),
+    (
+        "undamped",
+        include_str!("../../assets/presets/undamped.toml"),
+    ),
 ];
 
 /// Names of the shipped presets, in the order they are listed to users.

@@ -3,7 +3,7 @@
 //! beside the target, renamed when complete), so a failed export leaves no
 //! partial file or directory.
 //!
-//! **GIF.** The drawing uses a known palette ([`crate::scene::PALETTE`]), so
+//! **GIF.** The drawing uses a known palette ([`crate::draw::scene::PALETTE`]), so
 //! the GIF has one fixed global palette: every palette colour blended over
 //! the background in 8 steps of alpha (what anti-aliased edges and faint
 //! overlays produce), plus a grey ramp. Pixels are quantised through a
@@ -21,7 +21,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 
-use crate::scene::{PALETTE, Palette};
+use crate::draw::scene::{PALETTE, Palette};
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]

@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix5, Vector5};
 
-use crate::params::Params;
+use crate::physics::params::Params;
 
 /// Index of each coordinate in `q`.
 pub mod coord {
@@ -23,7 +23,7 @@ pub mod coord {
 }
 
 /// The dampers (and their springs) in the order of the
-/// [element table](crate::model#elements).
+/// [element table](crate::physics::model#elements).
 pub const ELEMENT_NAMES: [&str; 6] = ["1", "2", "3", "4", "5", "t3"];
 
 /// Number of degrees of freedom.
@@ -249,7 +249,7 @@ impl Model {
 }
 
 /// The linearised model `M q̈ + C q̇ + K q = Q(t)` about q_eq, with
-/// `Q = [k1 x0 + c1 x0', 0, 0, 0, 0]` ([errata](crate::model#errata-in-the-report),
+/// `Q = [k1 x0 + c1 x0', 0, 0, 0, 0]` ([errata](crate::physics::model#errata-in-the-report),
 /// 3) and q measured from q_eq.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Linear {
@@ -307,7 +307,7 @@ impl Linear {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::{ParamKey, Params};
+    use crate::physics::params::{ParamKey, Params};
 
     fn report_at(theta: f64) -> Model {
         let mut v = Params::preset("report").expect("report").values();

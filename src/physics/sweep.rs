@@ -1,6 +1,6 @@
 //! Modes as one parameter varies, each followed as one physical mode.
 //!
-//! A parameter sweep solves the modes ([`crate::modal`]) at each value of
+//! A parameter sweep solves the modes ([`crate::physics::modal`]) at each value of
 //! one [`ParamKey`]. Sorting by frequency at each step would swap two modes
 //! where their frequencies cross; instead each *curve* follows a shape. From
 //! one step to the next, every curve is matched to one of the new modes by
@@ -24,10 +24,10 @@
 use nalgebra::{DMatrix, Matrix5, Vector5};
 use num_complex::Complex64;
 
-use crate::modal::{DampedMode, ModalError, Modes, UndampedMode};
-pub use crate::modal::{mass_mac, mass_mac_real};
-use crate::model::Model;
-use crate::params::{ParamKey, ParamValues, Params, ParamsError};
+use crate::physics::modal::{DampedMode, ModalError, Modes, UndampedMode};
+pub use crate::physics::modal::{mass_mac, mass_mac_real};
+use crate::physics::model::Model;
+use crate::physics::params::{ParamKey, ParamValues, Params, ParamsError};
 
 /// Largest number of steps one sweep may have.
 pub const MAX_POINTS: usize = 100_000;
@@ -396,7 +396,7 @@ pub fn best_assignment(weights: &DMatrix<f64>) -> Vec<Option<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::coord;
+    use crate::physics::model::coord;
 
     fn report() -> ParamValues {
         Params::preset("report").expect("report").values()

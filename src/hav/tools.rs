@@ -9,29 +9,29 @@
 //!
 //! A task spec is `TOOL:HOURS` (a preset), `A:HOURS` (a weighted value in
 //! m/s², no frequency) or `A@F:HOURS` (a value at a dominant frequency in
-//! Hz); it becomes an [`exposure::Task`](crate::exposure::Task).
+//! Hz); it becomes an [`exposure::Task`](crate::hav::exposure::Task).
 
 use serde::{Deserialize, Serialize};
 
-use crate::exposure::{ExposureError, Task, ToneMotion};
+use crate::hav::exposure::{ExposureError, Task, ToneMotion};
 
 /// The shipped tool presets, by name.
 const TOOLS: &[(&str, &str)] = &[
     (
         "angle-grinder-125",
-        include_str!("../assets/tools/angle-grinder-125.toml"),
+        include_str!("../../assets/tools/angle-grinder-125.toml"),
     ),
     (
         "angle-grinder-230",
-        include_str!("../assets/tools/angle-grinder-230.toml"),
+        include_str!("../../assets/tools/angle-grinder-230.toml"),
     ),
     (
         "chipping-hammer",
-        include_str!("../assets/tools/chipping-hammer.toml"),
+        include_str!("../../assets/tools/chipping-hammer.toml"),
     ),
     (
         "hammer-drill",
-        include_str!("../assets/tools/hammer-drill.toml"),
+        include_str!("../../assets/tools/hammer-drill.toml"),
     ),
 ];
 

@@ -9,7 +9,7 @@
 //! asked for ([`Model::peak_point_displacement`]).
 //!
 //! **Measure.** The nonlinear equations are integrated from there
-//! ([`crate::simulate::simulate_free_from`]), and the motion is projected on
+//! ([`crate::physics::simulate::simulate_free_from`]), and the motion is projected on
 //! the mode. For symmetric M, C, K the first-order form `A y' + B y = 0`,
 //! `A = [[C, M], [M, 0]]`, `y = [q − q_eq; q']`, is symmetric, so its left
 //! eigenvectors are the right ones `u = [ψ; λψ]`, transposed without
@@ -32,9 +32,9 @@ use nalgebra::Vector5;
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::modal::{DampedMode, ModalError, Modes};
-use crate::model::{Linear, Model};
-use crate::simulate::{SimError, SimOptions, Trajectory, simulate_free_from};
+use crate::physics::modal::{DampedMode, ModalError, Modes};
+use crate::physics::model::{Linear, Model};
+use crate::physics::simulate::{SimError, SimOptions, Trajectory, simulate_free_from};
 
 /// Why a linearity check could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -431,7 +431,7 @@ fn modal_history(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::physics::params::Params;
 
     fn report() -> Model {
         Model::new(Params::preset("report").expect("report"))

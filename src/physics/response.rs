@@ -2,7 +2,7 @@
 //!
 //! For handle motion `x0 = X0 e^{iΩt}` the response is `q = H(Ω) X0` with
 //! `H(Ω) = (K − Ω²M + iΩC)⁻¹ [k1 + iΩc1, 0, 0, 0, 0]ᵀ`, solved directly at
-//! each frequency by a pivoted tridiagonal elimination ([`crate::tridiagonal`];
+//! each frequency by a pivoted tridiagonal elimination ([`crate::physics::tridiagonal`];
 //! no modal truncation, so it stays exact for defective and rigid-body
 //! cases). From H follow the shoulder's motion, the
 //! driving-point impedance and apparent mass at the handle, and the
@@ -16,8 +16,8 @@ use std::f64::consts::TAU;
 use nalgebra::Vector5;
 use num_complex::Complex64;
 
-use crate::model::{Linear, Model};
-use crate::tridiagonal::Tridiagonal;
+use crate::physics::model::{Linear, Model};
+use crate::physics::tridiagonal::Tridiagonal;
 
 /// Why a frequency response could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -278,7 +278,7 @@ impl Harmonic {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::{ParamKey, Params};
+    use crate::physics::params::{ParamKey, Params};
     use nalgebra::Matrix5;
 
     fn model(preset: &str) -> Model {
@@ -380,7 +380,8 @@ mod tests {
     #[test]
     fn undamped_resonance_is_an_error_not_a_nan() {
         let m = model("undamped");
-        let w = crate::modal::undamped_modes(&m.linearise()).expect("solves")[1].omega_rad_s;
+        let w =
+            crate::physics::modal::undamped_modes(&m.linearise()).expect("solves")[1].omega_rad_s;
         // ω² = k5/m3 exactly decouples y3; the elimination meets an exact 0.
         let harm = Harmonic::new(&m);
         match harm.at(w / TAU) {

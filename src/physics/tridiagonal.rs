@@ -13,7 +13,7 @@
 use nalgebra::{Matrix5, Vector5};
 use num_complex::Complex64;
 
-use crate::model::coord;
+use crate::physics::model::coord;
 
 /// Coordinate index (into q) of each position of the chain order.
 pub const CHAIN: [usize; 5] = [coord::X1, coord::X2, coord::X3, coord::THETA3, coord::Y3];
@@ -163,10 +163,10 @@ fn inv(z: Complex64) -> Complex64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Model;
-    use crate::params::{ParamKey, Params};
+    use crate::physics::model::Model;
+    use crate::physics::params::{ParamKey, Params};
 
-    fn dense(lin: &crate::model::Linear, s: Complex64) -> Matrix5<Complex64> {
+    fn dense(lin: &crate::physics::model::Linear, s: Complex64) -> Matrix5<Complex64> {
         let cz = |a: &Matrix5<f64>| a.map(|x| Complex64::new(x, 0.0));
         cz(&lin.m) * (s * s) + cz(&lin.c) * s + cz(&lin.k)
     }

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont};
 use bytemuck::{Pod, Zeroable};
 
-const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 /// Side of the square atlas texture, px.
 pub const ATLAS_SIZE: u32 = 1024;
 

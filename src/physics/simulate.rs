@@ -18,9 +18,9 @@
 
 use nalgebra::{Matrix5, SVector, Vector5};
 
-use crate::excitation::{Excitation, HandleMotion};
-use crate::modal::{ModalError, Modes, UndampedMode, undamped_modes};
-use crate::model::{Linear, Model, coord};
+use crate::physics::excitation::{Excitation, HandleMotion};
+use crate::physics::modal::{ModalError, Modes, UndampedMode, undamped_modes};
+use crate::physics::model::{Linear, Model, coord};
 
 /// Length of the integrated state: q, q', dissipated energy, input work.
 const N: usize = 12;
@@ -741,7 +741,7 @@ fn integrate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::physics::params::Params;
 
     #[test]
     fn integrator_reproduces_an_oscillator_to_tolerance() {

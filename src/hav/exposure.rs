@@ -13,9 +13,9 @@
 //!
 //! **The arm.** A tool is described by its weighted value a_hw at its
 //! dominant frequency f. Treated as one tone, the handle's unweighted r.m.s.
-//! acceleration is `a_hw / |Wh(f)|` ([`crate::weighting`]) and its peak
+//! acceleration is `a_hw / |Wh(f)|` ([`crate::hav::weighting`]) and its peak
 //! displacement `√2 a / (2πf)²`. [`ArmResponse`] drives the linearised model
-//! with that motion ([`crate::response`]) and reports the weighted
+//! with that motion ([`crate::physics::response`]) and reports the weighted
 //! acceleration reaching palm, forearm, elbow and shoulder and the power the
 //! arm absorbs, both from the impedance and damper by damper.
 
@@ -24,9 +24,9 @@ use std::f64::consts::{SQRT_2, TAU};
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::model::Model;
-use crate::response::{Harmonic, ResponseError};
-use crate::weighting::wh_magnitude;
+use crate::hav::weighting::wh_magnitude;
+use crate::physics::model::Model;
+use crate::physics::response::{Harmonic, ResponseError};
 
 /// Exposure action value for hand-arm vibration, A(8), m/s²
 /// (Directive 2002/44/EC, art. 3).
@@ -360,7 +360,7 @@ pub const ARM_POINTS: [&str; 4] = ["palm", "forearm", "elbow", "shoulder"];
 /// weighting applied to arm motion, for comparison, not an exposure.
 pub const WEIGHTED_INFORMATIVE: [bool; 4] = [false, false, true, true];
 
-/// The dampers, in [`crate::response::Point::damper_power_w`] order.
+/// The dampers, in [`crate::physics::response::Point::damper_power_w`] order.
 pub const DAMPER_NAMES: [&str; 6] = ["c1", "c2", "c3", "c4", "c5", "ct3"];
 
 /// The motion of one point of the arm under a tone.
@@ -429,7 +429,7 @@ impl ArmResponse {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::physics::params::Params;
 
     /// Rounds to `decimals` places, as a worked example prints its result.
     fn rounded(x: f64, decimals: i32) -> f64 {

@@ -1,0 +1,13 @@
+//! The model and its analyses: parameters in, numbers out. No GPU, window
+//! or clock; depends on nalgebra, num-complex, twofloat, toml, csv and serde
+//! only.
+
+pub mod excitation;
+pub mod linearity;
+pub mod modal;
+pub mod model;
+pub mod params;
+pub mod response;
+pub mod simulate;
+pub mod sweep;
+pub mod tridiagonal;
