@@ -4,13 +4,19 @@
 //!
 //! - [`state`]: the GUI-free state (editing, solving, mode tracking, the
 //!   animation clock value, simulation jobs); tested without a window.
-//! - [`ui`] and [`plots`]: the egui panels; [`hav`]: the exposure tab and
-//!   the mode sweep plot.
+//!   [`analyses`]: the GUI-free inputs and evaluation of the exposure tab
+//!   and the mode sweep.
+//! - [`ui`] and [`plots`] (every plot tab, the mode sweep included): the
+//!   egui panels; [`hav`]: the exposure tab.
+//!
+//! Imports run one way: `window` → `ui` → `plots`, `hav` → `state`,
+//! `analyses` → the library.
 //! - [`view`]: the linkage view, the library's renderer drawing into a
 //!   texture egui shows.
 //! - [`window`]: the winit/wgpu event loop (and `--screenshot`).
 //! - [`cli`]: the command line of the binary.
 
+pub mod analyses;
 pub mod cli;
 pub mod hav;
 pub mod plots;

@@ -14,10 +14,14 @@
 use std::f64::consts::TAU;
 
 use egui::Color32;
-use egui_plot::{GridMark, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{
+    GridMark, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine,
+};
 
+use super::analyses::{SweepCache, SweepInputs, sweep};
 use super::state::{AppState, PLOT_FROM_HZ, PLOT_TO_HZ, PlotTab};
 use handarm::physics::model::{ELEMENT_NAMES, coord};
+use handarm::physics::params::{ParamKey, Params};
 use handarm::physics::response::{Point, PowerBasis};
 
 /// Height of a plot, points (the bottom panel sizes to it).
@@ -44,7 +48,7 @@ pub fn show(ui: &mut egui::Ui, state: &mut AppState) {
         PlotTab::Energy => energy(ui, state),
         PlotTab::Sweep => {
             let params = *state.params();
-            super::hav::show_sweep(ui, &mut state.sweep, &mut state.sweep_cache, &params);
+            show_sweep(ui, &mut state.sweep, &mut state.sweep_cache, &params);
         }
     }
 }
@@ -386,6 +390,104 @@ fn energy(ui: &mut egui::Ui, state: &AppState) {
         plot.line(Line::new("T + V + E_diss − W − E0", series(&imbalance)).color(COLOURS[6]));
         plot.vline(VLine::new("now", state.anim.t_s).color(Color32::from_gray(120)));
     });
+}
+
+/// The sweep plot tab.
+pub fn show_sweep(
+    ui: &mut egui::Ui,
+    inputs: &mut SweepInputs,
+    cache: &mut Option<SweepCache>,
+    params: &Params,
+) {
+    ui.horizontal(|ui| {
+        egui::ComboBox::from_id_salt("sweep key")
+            .selected_text(inputs.key.name())
+            .show_ui(ui, |ui| {
+                for key in ParamKey::ALL {
+                    if ui
+                        .selectable_value(&mut inputs.key, key, key.name())
+                        .changed()
+                    {
+                        let v = params.get(key);
+                        (inputs.from, inputs.to) = if key == ParamKey::ThetaEq {
+                            (0.3, 2.8)
+                        } else {
+                            (0.5 * v.max(1e-6), 2.0 * v.max(1e-6))
+                        };
+                    }
+                }
+            });
+        ui.label("from");
+        let speed = inputs.from.abs().max(1e-3) * 0.01;
+        ui.add(egui::DragValue::new(&mut inputs.from).speed(speed));
+        ui.label("to");
+        let speed = inputs.to.abs().max(1e-3) * 0.01;
+        ui.add(egui::DragValue::new(&mut inputs.to).speed(speed));
+        ui.label(inputs.key.unit());
+        ui.add(
+            egui::DragValue::new(&mut inputs.points)
+                .range(2..=400)
+                .suffix(" points"),
+        );
+        ui.checkbox(&mut inputs.log, "log");
+    });
+    let sweep = match sweep(cache, inputs, params) {
+        Ok(s) => s,
+        Err(e) => {
+            ui.colored_label(egui::Color32::from_rgb(230, 90, 90), e);
+            return;
+        }
+    };
+    ui.small("lines: undamped f of each curve (one physical mode, tracked by the mass-weighted MAC); markers: damped f_n; grey: the current value");
+    let colours = handarm::draw::plot::SERIES_COLOURS;
+    let colour = |c: usize| {
+        let [r, g, b, _] = colours[c % colours.len()];
+        egui::Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
+    };
+    Plot::new("sweep plot")
+        .height(PLOT_HEIGHT - 24.0)
+        .legend(egui_plot::Legend::default())
+        .x_axis_label(format!("{} ({})", inputs.key.name(), inputs.key.unit()))
+        .y_axis_label("f, Hz")
+        .show(ui, |plot| {
+            for c in 0..sweep.undamped_curves() {
+                let pts: PlotPoints = sweep
+                    .steps
+                    .iter()
+                    .map(|s| [s.value, s.undamped(c).freq_hz])
+                    .collect();
+                plot.line(
+                    Line::new(format!("curve {}", c + 1), pts)
+                        .color(colour(c))
+                        .width(2.0),
+                );
+            }
+            // A damped curve in the colour of its undamped twin (MAC at the first step).
+            let pairing = sweep.damped_pairing(&params.values()).unwrap_or_default();
+            for c in 0..sweep.damped_curves() {
+                let twin = pairing
+                    .get(c)
+                    .copied()
+                    .flatten()
+                    .unwrap_or(sweep.undamped_curves() + c);
+                let pts: PlotPoints = sweep
+                    .steps
+                    .iter()
+                    .filter_map(|s| {
+                        s.damped(c)
+                            .map(|d| [s.value, d.omega_n_rad_s / std::f64::consts::TAU])
+                    })
+                    .collect();
+                plot.points(
+                    Points::new(format!("damped {}", c + 1), pts)
+                        .color(colour(twin))
+                        .radius(2.5),
+                );
+            }
+            plot.vline(
+                VLine::new("current value", params.get(inputs.key)).color(egui::Color32::GRAY),
+            );
+        });
 }
 
 #[cfg(test)]

@@ -526,11 +526,11 @@ pub struct AppState {
     /// Messages, newest last.
     pub messages: Vec<Message>,
     /// The exposure tab's inputs.
-    pub exposure: super::hav::ExposureInputs,
+    pub exposure: super::analyses::ExposureInputs,
     /// The sweep plot's inputs.
-    pub sweep: super::hav::SweepInputs,
+    pub sweep: super::analyses::SweepInputs,
     /// The last sweep, redone when its inputs or the parameters change.
-    pub sweep_cache: Option<super::hav::SweepCache>,
+    pub sweep_cache: Option<super::analyses::SweepCache>,
 }
 
 impl AppState {
@@ -567,8 +567,8 @@ impl AppState {
             power_basis: PowerBasis::default(),
             power_amp_mm: 1.0,
             messages: Vec::new(),
-            exposure: super::hav::ExposureInputs::default(),
-            sweep: super::hav::SweepInputs::default(),
+            exposure: super::analyses::ExposureInputs::default(),
+            sweep: super::analyses::SweepInputs::default(),
             sweep_cache: None,
         };
         if let Some(text) = failure {
