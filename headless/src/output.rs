@@ -140,6 +140,10 @@ struct UndampedJson {
 struct DampedJson {
     re: f64,
     im: f64,
+    /// σ = Re λ (the name of the figures' modes table).
+    sigma_1_s: f64,
+    /// ω_d = Im λ.
+    omega_d_rad_s: f64,
     /// |λ|: the natural frequency of the damped mode (not the undamped ω).
     omega_n_rad_s: f64,
     zeta: Option<f64>,
@@ -175,6 +179,8 @@ impl ModesJson {
                 .map(|d| DampedJson {
                     re: d.lambda.re,
                     im: d.lambda.im,
+                    sigma_1_s: d.lambda.re,
+                    omega_d_rad_s: d.lambda.im,
                     omega_n_rad_s: d.omega_n_rad_s,
                     zeta: d.zeta,
                     overdamped: d.overdamped,

@@ -9,3 +9,4 @@ pub mod movie;
 pub mod plot;
 pub mod render;
 pub mod scene;
+pub mod table;

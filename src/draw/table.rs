@@ -1,0 +1,422 @@
+//! Tables for reports: the modes and the parameter set as CSV (every digit,
+//! for a spreadsheet or a script), Markdown (for `index.md`) and LaTeX
+//! (booktabs), all from one [`Table`], so the three never disagree.
+
+use std::fmt::Write as _;
+
+use crate::physics::modal::Modes;
+use crate::physics::model::Linear;
+use crate::physics::params::{ParamKey, Params};
+use crate::physics::sweep::best_assignment;
+
+/// One column: its CSV name (as in the JSON outputs), its heading in
+/// Markdown and in LaTeX.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// CSV header, e.g. `freq_hz`.
+    pub key: &'static str,
+    /// Markdown heading, e.g. `f (Hz)`.
+    pub heading: &'static str,
+    /// LaTeX heading, e.g. `$f$ (Hz)`.
+    pub latex: &'static str,
+}
+
+/// One cell.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A number (written in full in CSV, to 4 significant digits elsewhere).
+    Number(f64),
+    /// A whole number.
+    Count(usize),
+    /// Text.
+    Text(String),
+    /// No value (an undamped mode without a damped twin, ζ of a real root).
+    Empty,
+}
+
+/// A table: columns and rows of cells, one per column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// The columns.
+    pub columns: Vec<Column>,
+    /// The rows.
+    pub rows: Vec<Vec<Cell>>,
+}
+
+/// Significant digits of the Markdown and LaTeX tables.
+const DIGITS: usize = 4;
+
+/// `v` to [`DIGITS`] significant digits, in exponent form where fixed point
+/// would not show 4 digits (below 1e-3 or from 1e4).
+fn short(v: f64) -> (String, Option<i32>) {
+    if v == 0.0 || !v.is_finite() {
+        return (format!("{v}"), None);
+    }
+    let exp = v.abs().log10().floor() as i32;
+    if (-3..4).contains(&exp) {
+        let places = (DIGITS as i32 - 1 - exp).max(0) as usize;
+        (format!("{v:.places$}"), None)
+    } else {
+        let mantissa = v / 10f64.powi(exp);
+        // Rounding may carry the mantissa to 10.
+        let text = format!("{mantissa:.prec$}", prec = DIGITS - 1);
+        if text.trim_start_matches('-').starts_with("10") {
+            (
+                format!("{:.prec$}", mantissa / 10.0, prec = DIGITS - 1),
+                Some(exp + 1),
+            )
+        } else {
+            (text, Some(exp))
+        }
+    }
+}
+
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
+    }
+}
+
+fn latex_escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '~' => out.push_str("\\textasciitilde{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            '\\' => out.push_str("\\textbackslash{}"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+impl Table {
+    /// CSV with a header row of the column keys; numbers with every digit
+    /// (the shortest text that reads back to the same f64), empty cells
+    /// empty.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::new();
+        let header: Vec<&str> = self.columns.iter().map(|c| c.key).collect();
+        out.push_str(&header.join(","));
+        out.push('\n');
+        for row in &self.rows {
+            let cells: Vec<String> = row
+                .iter()
+                .map(|c| match c {
+                    Cell::Number(v) => format!("{v}"),
+                    Cell::Count(n) => n.to_string(),
+                    Cell::Text(t) => csv_field(t),
+                    Cell::Empty => String::new(),
+                })
+                .collect();
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// A Markdown (GitHub) table, numbers right-aligned.
+    pub fn to_markdown(&self) -> String {
+        let mut out = String::new();
+        let headings: Vec<&str> = self.columns.iter().map(|c| c.heading).collect();
+        let _ = writeln!(out, "| {} |", headings.join(" | "));
+        let rules: Vec<&str> = self
+            .columns
+            .iter()
+            .enumerate()
+            .map(|(i, _)| match self.rows.first().map(|r| &r[i]) {
+                Some(Cell::Text(_)) => "---",
+                _ => "---:",
+            })
+            .collect();
+        let _ = writeln!(out, "|{}|", rules.join("|"));
+        for row in &self.rows {
+            let cells: Vec<String> = row
+                .iter()
+                .map(|c| match c {
+                    Cell::Number(v) => match short(*v) {
+                        (m, None) => m,
+                        (m, Some(e)) => format!("{m}e{e}"),
+                    },
+                    Cell::Count(n) => n.to_string(),
+                    Cell::Text(t) => t.replace('|', "\\|"),
+                    Cell::Empty => "–".to_owned(),
+                })
+                .collect();
+            let _ = writeln!(out, "| {} |", cells.join(" | "));
+        }
+        out
+    }
+
+    /// A LaTeX `table` with a booktabs `tabular` (needs
+    /// `\usepackage{booktabs}`), `caption` and `\label{label}`.
+    pub fn to_latex(&self, caption: &str, label: &str) -> String {
+        let mut out = String::new();
+        let align: String = self
+            .columns
+            .iter()
+            .enumerate()
+            .map(|(i, _)| match self.rows.first().map(|r| &r[i]) {
+                Some(Cell::Text(_)) => 'l',
+                _ => 'r',
+            })
+            .collect();
+        out.push_str("\\begin{table}\n  \\centering\n");
+        let _ = writeln!(out, "  \\caption{{{}}}", latex_escape(caption));
+        let _ = writeln!(out, "  \\label{{{label}}}");
+        let _ = writeln!(out, "  \\begin{{tabular}}{{{align}}}");
+        out.push_str("    \\toprule\n");
+        let headings: Vec<&str> = self.columns.iter().map(|c| c.latex).collect();
+        let _ = writeln!(out, "    {} \\\\", headings.join(" & "));
+        out.push_str("    \\midrule\n");
+        for row in &self.rows {
+            let cells: Vec<String> = row
+                .iter()
+                .map(|c| match c {
+                    Cell::Number(v) => match short(*v) {
+                        (m, None) => format!("${m}$"),
+                        (m, Some(e)) => format!("${m}\\times10^{{{e}}}$"),
+                    },
+                    Cell::Count(n) => n.to_string(),
+                    Cell::Text(t) => latex_escape(t),
+                    Cell::Empty => "--".to_owned(),
+                })
+                .collect();
+            let _ = writeln!(out, "    {} \\\\", cells.join(" & "));
+        }
+        out.push_str("    \\bottomrule\n  \\end{tabular}\n\\end{table}\n");
+        out
+    }
+}
+
+/// The columns of [`modes_table`], named as in `modes --json`.
+pub const MODE_COLUMNS: [Column; 7] = [
+    Column {
+        key: "mode",
+        heading: "mode",
+        latex: "mode",
+    },
+    Column {
+        key: "omega_rad_s",
+        heading: "ω (rad/s)",
+        latex: "$\\omega$ (rad/s)",
+    },
+    Column {
+        key: "freq_hz",
+        heading: "f (Hz)",
+        latex: "$f$ (Hz)",
+    },
+    Column {
+        key: "sigma_1_s",
+        heading: "σ (1/s)",
+        latex: "$\\sigma$ (1/s)",
+    },
+    Column {
+        key: "omega_d_rad_s",
+        heading: "ω_d (rad/s)",
+        latex: "$\\omega_d$ (rad/s)",
+    },
+    Column {
+        key: "omega_n_rad_s",
+        heading: "ω_n (rad/s)",
+        latex: "$\\omega_n$ (rad/s)",
+    },
+    Column {
+        key: "zeta",
+        heading: "ζ",
+        latex: "$\\zeta$",
+    },
+];
+
+/// Which damped mode (index into `modes.damped`) belongs to each undamped
+/// mode: the assignment of largest total mass-weighted MAC. `None` where
+/// there are more undamped modes than damped entries to share.
+pub fn damped_twins(lin: &Linear, modes: &Modes) -> Vec<Option<usize>> {
+    best_assignment(&modes.mac(&lin.m))
+}
+
+/// The modes, one row per undamped mode n (ω, f) beside its damped twin
+/// (σ = Re λ, ω_d = Im λ, ω_n = |λ|, ζ), the twin chosen by the
+/// mass-weighted MAC ([`damped_twins`]). Damped entries no undamped mode
+/// claims (the extra real roots of an overdamped arm) follow as rows
+/// numbered on, with the undamped columns empty.
+pub fn modes_table(lin: &Linear, modes: &Modes) -> Table {
+    let twins = damped_twins(lin, modes);
+    let damped_cells = |j: usize| {
+        let d = &modes.damped[j];
+        [
+            Cell::Number(d.lambda.re),
+            Cell::Number(d.lambda.im),
+            Cell::Number(d.omega_n_rad_s),
+            d.zeta.map_or(Cell::Empty, Cell::Number),
+        ]
+    };
+    let mut rows = Vec::new();
+    for (i, u) in modes.undamped.iter().enumerate() {
+        let mut row = vec![
+            Cell::Count(i + 1),
+            Cell::Number(u.omega_rad_s),
+            Cell::Number(u.freq_hz),
+        ];
+        match twins.get(i).copied().flatten() {
+            Some(j) => row.extend(damped_cells(j)),
+            None => row.extend([Cell::Empty, Cell::Empty, Cell::Empty, Cell::Empty]),
+        }
+        rows.push(row);
+    }
+    for j in (0..modes.damped.len()).filter(|j| !twins.contains(&Some(*j))) {
+        let mut row = vec![Cell::Count(rows.len() + 1), Cell::Empty, Cell::Empty];
+        row.extend(damped_cells(j));
+        rows.push(row);
+    }
+    Table {
+        columns: MODE_COLUMNS.to_vec(),
+        rows,
+    }
+}
+
+/// The parameter set: key, value, unit, what it is.
+pub fn params_table(params: &Params) -> Table {
+    let columns = vec![
+        Column {
+            key: "key",
+            heading: "key",
+            latex: "key",
+        },
+        Column {
+            key: "value",
+            heading: "value",
+            latex: "value",
+        },
+        Column {
+            key: "unit",
+            heading: "unit",
+            latex: "unit",
+        },
+        Column {
+            key: "description",
+            heading: "description",
+            latex: "description",
+        },
+    ];
+    let rows = ParamKey::ALL
+        .iter()
+        .map(|&k| {
+            vec![
+                Cell::Text(k.name().to_owned()),
+                Cell::Number(params.get(k)),
+                Cell::Text(k.unit().to_owned()),
+                Cell::Text(k.description().to_owned()),
+            ]
+        })
+        .collect();
+    Table { columns, rows }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::model::Model;
+
+    fn report() -> (Linear, Modes) {
+        let lin = Model::new(Params::preset("report").expect("report")).linearise();
+        let modes = Modes::of(&lin).expect("modes");
+        (lin, modes)
+    }
+
+    #[test]
+    fn the_modes_csv_holds_every_digit_of_the_analysis() {
+        let (lin, modes) = report();
+        let csv = modes_table(&lin, &modes).to_csv();
+        let mut lines = csv.lines();
+        assert_eq!(
+            lines.next(),
+            Some("mode,omega_rad_s,freq_hz,sigma_1_s,omega_d_rad_s,omega_n_rad_s,zeta")
+        );
+        let twins = damped_twins(&lin, &modes);
+        for (i, line) in lines.enumerate() {
+            let f: Vec<f64> = line
+                .split(',')
+                .map(|s| s.parse().expect("number"))
+                .collect();
+            assert_eq!(f[0], (i + 1) as f64);
+            assert_eq!(f[1], modes.undamped[i].omega_rad_s);
+            assert_eq!(f[2], modes.undamped[i].freq_hz);
+            let d = &modes.damped[twins[i].expect("a twin")];
+            assert_eq!(f[3], d.lambda.re);
+            assert_eq!(f[4], d.lambda.im);
+            assert_eq!(f[5], d.omega_n_rad_s);
+            assert_eq!(Some(f[6]), d.zeta);
+        }
+        assert_eq!(csv.lines().count(), 6);
+    }
+
+    #[test]
+    fn the_report_twins_are_the_modes_of_like_shape() {
+        // The report arm's undamped and damped modes pair in order (the
+        // MAC's diagonal is 0.88 … 1.0), except none: ω_n sorts them alike.
+        let (lin, modes) = report();
+        assert_eq!(
+            damped_twins(&lin, &modes),
+            vec![Some(0), Some(1), Some(2), Some(3), Some(4)]
+        );
+    }
+
+    #[test]
+    fn an_overdamped_root_gets_its_own_row() {
+        let mut v = Params::preset("report").expect("report").values();
+        v.set(ParamKey::C1, 1e5);
+        let lin = Model::new(Params::new(v).expect("valid")).linearise();
+        let modes = Modes::of(&lin).expect("modes");
+        let t = modes_table(&lin, &modes);
+        let extra = modes.damped.len() - 5;
+        assert!(extra > 0, "c1 = 1e5 overdamps a mode");
+        assert_eq!(t.rows.len(), 5 + extra);
+        assert_eq!(t.rows[5][1], Cell::Empty);
+        assert!(matches!(t.rows[5][3], Cell::Number(s) if s < 0.0));
+    }
+
+    #[test]
+    fn markdown_and_latex_round_to_four_digits() {
+        let (lin, modes) = report();
+        let t = modes_table(&lin, &modes);
+        let md = t.to_markdown();
+        assert!(md.starts_with("| mode | ω (rad/s) | f (Hz) |"), "{md}");
+        // Mode 1: ω = 104.298 rad/s, f = 16.5996 Hz, ζ = 0.43328.
+        assert!(
+            md.contains("| 1 | 104.3 | 16.60 | -46.60 | 96.93 | 107.6 | 0.4333 |"),
+            "{md}"
+        );
+        let tex = t.to_latex("Modes of the report arm", "tab:modes");
+        assert!(tex.contains("\\toprule") && tex.contains("\\bottomrule"));
+        assert!(tex.contains("1 & $104.3$ & $16.60$ & $-46.60$"), "{tex}");
+        assert!(tex.contains("\\label{tab:modes}"));
+    }
+
+    #[test]
+    fn large_and_small_numbers_take_an_exponent() {
+        assert_eq!(short(195810.0), ("1.958".to_owned(), Some(5)));
+        assert_eq!(short(0.016), ("0.01600".to_owned(), None));
+        assert_eq!(short(9.9996e-5), ("1.000".to_owned(), Some(-4)));
+        assert_eq!(short(-1090.21), ("-1090".to_owned(), None));
+    }
+
+    #[test]
+    fn the_parameter_table_lists_all_19_keys_with_units() {
+        let p = Params::preset("report").expect("report");
+        let t = params_table(&p);
+        assert_eq!(t.rows.len(), 19);
+        let csv = t.to_csv();
+        assert!(csv.starts_with("key,value,unit,description\n"));
+        assert!(csv.contains("\nk1,195810,N/m,"), "{csv}");
+        let tex = t.to_latex("Parameters", "tab:params");
+        assert!(tex.contains("k1 & $1.958\\times10^{5}$ & N/m"), "{tex}");
+        assert!(tex.contains("theta\\_eq"));
+    }
+}
