@@ -7,9 +7,11 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
-use handarm::draw::movie::Exporter;
+use handarm::draw::export::AtomicFile;
+use handarm::draw::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::{Layout, Overlay, PALETTE, Pose, ViewOptions};
+use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Pose, Scene, ViewOptions};
+use handarm::draw::{pdf, svg};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::simulate::{SimOptions, Trajectory, simulate};
 use handarm::{Model, Modes, Params};
@@ -18,7 +20,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 /// Options of `render`.
 #[derive(Debug, Args)]
 #[command(group = clap::ArgGroup::new("motion").required(true).args(["mode", "excitation"]))]
-#[command(group = clap::ArgGroup::new("output").required(true).args(["out", "png_dir", "png"]))]
+#[command(group = clap::ArgGroup::new("output").required(true).multiple(true).args(["out", "png_dir", "png", "svg", "pdf"]))]
 pub struct RenderArgs {
     /// Animate mode N (1-5, ascending in frequency).
     #[arg(long, value_name = "N")]
@@ -58,7 +60,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "A", default_value_t = 0.035)]
     amplitude: f64,
     /// Write a looping GIF.
-    #[arg(long, value_name = "FILE.gif")]
+    #[arg(long, value_name = "FILE.gif", conflicts_with = "png_dir")]
     out: Option<PathBuf>,
     /// Write every frame as a PNG into this directory (frame_0000.png …),
     /// created whole when the export is complete; an existing directory is
@@ -66,8 +68,15 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DIR")]
     png_dir: Option<PathBuf>,
     /// Write one still PNG with the extremes of the motion overlaid.
-    #[arg(long, value_name = "FILE.png")]
+    #[arg(long, value_name = "FILE.png", conflicts_with_all = ["out", "png_dir"])]
     png: Option<PathBuf>,
+    /// Write the same still as SVG (true vector, text as text), as large as
+    /// the PNG at 96 px per inch.
+    #[arg(long, value_name = "FILE.svg", conflicts_with_all = ["out", "png_dir"])]
+    svg: Option<PathBuf>,
+    /// Write the same still as PDF (vector, DejaVu Sans embedded).
+    #[arg(long, value_name = "FILE.pdf", conflicts_with_all = ["out", "png_dir"])]
+    pdf: Option<PathBuf>,
     /// Transparent background (PNG output only).
     #[arg(long)]
     transparent: bool,
@@ -121,13 +130,12 @@ pub fn parse_size(text: &str) -> Result<[u32; 2], String> {
     Ok([side(w)?, side(h)?])
 }
 
-/// What is animated: frame poses and caption lines.
+/// What is animated.
 enum Motion {
     Mode(ModeAnimation),
     Trajectory {
         spec: String,
         trajectory: Trajectory,
-        linear: bool,
     },
 }
 
@@ -135,22 +143,24 @@ fn fmt(x: f64, digits: usize) -> String {
     format!("{x:.digits$}")
 }
 
-pub fn run(mut args: RenderArgs, params: Params, origin: &str) -> Result<()> {
+/// The frame count, after the checks of the numeric options.
+fn checked_frames(args: &RenderArgs) -> Result<usize> {
+    let mut frames = args.frames;
     if let (Some(slow), Some(duration)) = (args.slow_motion, args.duration) {
         if !(slow.is_finite() && slow > 0.0) {
             bail!("--slow-motion {slow}: must be a number > 0");
         }
-        let frames = (duration * args.fps * slow).round();
-        if !(1.0..=100_000.0).contains(&frames) {
+        let n = (duration * args.fps * slow).round();
+        if !(1.0..=100_000.0).contains(&n) {
             bail!(
-                "--slow-motion {slow}: {duration} s × {} fps × {slow} = {frames} frames; it must come to 1 to 100000",
+                "--slow-motion {slow}: {duration} s × {} fps × {slow} = {n} frames; it must come to 1 to 100000",
                 args.fps
             );
         }
-        args.frames = frames as usize;
+        frames = n as usize;
     }
-    if args.frames == 0 || args.frames > 100_000 {
-        bail!("--frames {}: must be from 1 to 100000", args.frames);
+    if frames == 0 || frames > 100_000 {
+        bail!("--frames {frames}: must be from 1 to 100000");
     }
     if !(args.fps.is_finite() && args.fps > 0.0 && args.fps <= 100.0) {
         bail!("--fps {}: must be a number > 0 and at most 100", args.fps);
@@ -161,10 +171,20 @@ pub fn run(mut args: RenderArgs, params: Params, origin: &str) -> Result<()> {
             args.amplitude
         );
     }
+    Ok(frames)
+}
+
+/// Checks every output path before any work.
+fn check_outputs(args: &RenderArgs) -> Result<()> {
     if args.transparent && args.out.is_some() {
         bail!("--transparent applies to PNG output (--png, --png-dir), not to GIFs");
     }
-    for (flag, path, ext) in [("--out", &args.out, "gif"), ("--png", &args.png, "png")] {
+    for (flag, path, ext) in [
+        ("--out", &args.out, "gif"),
+        ("--png", &args.png, "png"),
+        ("--svg", &args.svg, "svg"),
+        ("--pdf", &args.pdf, "pdf"),
+    ] {
         if let Some(p) = path {
             check_output_path(flag, p, ext)?;
         }
@@ -172,81 +192,103 @@ pub fn run(mut args: RenderArgs, params: Params, origin: &str) -> Result<()> {
     if let Some(dir) = &args.png_dir {
         handarm::draw::movie::check_frame_dir(dir).context("--png-dir")?;
     }
+    Ok(())
+}
 
-    let model = Model::new(params);
-    let modes = Modes::of(&model.linearise())?;
-    let motion = match (&args.mode, &args.excitation) {
-        (Some(n), _) => {
-            let kind = match (args.damped, args.decay) {
-                (false, _) => ModeMotion::Undamped,
-                (true, false) => ModeMotion::DampedSteady,
-                (true, true) => ModeMotion::DampedDecaying,
-            };
-            Motion::Mode(ModeAnimation::new(&model, &modes, *n, kind)?)
-        }
-        (None, Some(spec)) => {
-            let duration = args.duration.context("--excitation needs --duration")?;
-            let excitation = Excitation::parse(spec, duration)?;
-            let sample_hz = if args.frames > 1 {
-                (args.frames - 1) as f64 / duration
-            } else {
-                1.0 / duration
-            };
-            let opts = SimOptions {
-                duration_s: duration,
-                sample_hz,
-                linear: false,
-                rtol: 1e-9,
-            };
-            let trajectory = simulate(&model, &excitation, &opts)?;
-            Motion::Trajectory {
-                spec: spec.clone(),
-                trajectory,
-                linear: false,
+impl Motion {
+    fn new(args: &RenderArgs, model: &Model, modes: &Modes, frames: usize) -> Result<Motion> {
+        Ok(match (&args.mode, &args.excitation) {
+            (Some(n), _) => {
+                let kind = match (args.damped, args.decay) {
+                    (false, _) => ModeMotion::Undamped,
+                    (true, false) => ModeMotion::DampedSteady,
+                    (true, true) => ModeMotion::DampedDecaying,
+                };
+                Motion::Mode(ModeAnimation::new(model, modes, *n, kind)?)
+            }
+            (None, Some(spec)) => {
+                let duration = args.duration.context("--excitation needs --duration")?;
+                let excitation = Excitation::parse(spec, duration)?;
+                let sample_hz = if frames > 1 {
+                    (frames - 1) as f64 / duration
+                } else {
+                    1.0 / duration
+                };
+                let opts = SimOptions {
+                    duration_s: duration,
+                    sample_hz,
+                    linear: false,
+                    rtol: 1e-9,
+                };
+                Motion::Trajectory {
+                    spec: spec.clone(),
+                    trajectory: simulate(model, &excitation, &opts)?,
+                }
+            }
+            (None, None) => bail!("give --mode N or --excitation SPEC"),
+        })
+    }
+
+    /// Drawn displacement per physical displacement, so the largest drawn
+    /// displacement is `amplitude` m.
+    fn scale(&self, model: &Model, amplitude: f64) -> f64 {
+        match self {
+            Motion::Mode(_) => amplitude / UNIT_PEAK_M,
+            Motion::Trajectory { trajectory, .. } => {
+                let peak = Playback::new(trajectory).peak_m(model);
+                if peak > 0.0 { amplitude / peak } else { 1.0 }
             }
         }
-        (None, None) => bail!("give --mode N or --excitation SPEC"),
-    };
+    }
 
-    let gpu = Gpu::headless()?;
-    let layout = Layout::default();
-    let view = ViewOptions {
-        ghost: !args.no_ghost,
-        labels: !args.no_labels,
-        transparent: args.transparent,
-        ..ViewOptions::default()
-    };
-
-    let (scale, title) = match &motion {
-        Motion::Mode(a) => {
-            let kind = match a.motion {
-                ModeMotion::Undamped => "undamped mode",
-                ModeMotion::DampedSteady => "damped mode (steady phase loop)",
-                ModeMotion::DampedDecaying => "damped mode (decaying)",
-            };
-            (
-                args.amplitude / UNIT_PEAK_M,
-                format!("{origin}: {kind} {}", a.mode),
-            )
-        }
-        Motion::Trajectory {
-            spec,
-            trajectory,
-            linear,
-        } => {
-            let peak = Playback::new(trajectory).peak_m(&model);
-            let kind = if *linear { "linearised" } else { "nonlinear" };
-            let scale = if peak > 0.0 {
-                args.amplitude / peak
-            } else {
-                1.0
-            };
-            (scale, format!("{origin}: {kind} simulation, {spec}"))
-        }
-    };
-    let describe = |motion: &Motion| -> String {
-        match motion {
+    /// Pose and time of frame `k` of `frames`.
+    fn frame(&self, k: usize, frames: usize) -> (Pose, f64) {
+        match self {
             Motion::Mode(a) => {
+                let t = a.loop_s() * k as f64 / frames as f64;
+                (a.pose_at(t), t)
+            }
+            Motion::Trajectory { trajectory, .. } => {
+                let p = Playback::new(trajectory);
+                let i = k.min(p.len() - 1);
+                (p.pose(i), p.time_s(i))
+            }
+        }
+    }
+
+    /// The two extremes of the motion, and the time of the first.
+    fn extremes(&self) -> ([Pose; 2], f64) {
+        match self {
+            Motion::Mode(m) => (m.extremes(), 0.0),
+            Motion::Trajectory { trajectory, .. } => {
+                let p = Playback::new(trajectory);
+                let [i, j] = p.extremes();
+                ([p.pose(i), p.pose(j)], p.time_s(i))
+            }
+        }
+    }
+}
+
+/// The caption lines of every frame and of the still.
+struct Captions<'a> {
+    motion: &'a Motion,
+    title: String,
+    /// A mode's frequencies and damping (empty for a trajectory).
+    numbers: String,
+    amplitude_mm: f64,
+    scale: f64,
+    playback_s: f64,
+}
+
+impl<'a> Captions<'a> {
+    fn new(motion: &'a Motion, origin: &str, amplitude: f64, scale: f64, playback_s: f64) -> Self {
+        let (title, numbers) = match motion {
+            Motion::Mode(a) => {
+                let kind = match a.motion {
+                    ModeMotion::Undamped => "undamped mode",
+                    ModeMotion::DampedSteady => "damped mode (steady phase loop)",
+                    ModeMotion::DampedDecaying => "damped mode (decaying)",
+                };
                 let w = a.lambda.norm();
                 let mut s = format!(
                     "ω = {} rad/s, f = {} Hz",
@@ -258,18 +300,27 @@ pub fn run(mut args: RenderArgs, params: Params, origin: &str) -> Result<()> {
                 } else if a.motion != ModeMotion::Undamped {
                     s += &format!(", overdamped, λ = {} 1/s", fmt(a.lambda.re, 2));
                 }
-                s
+                (format!("{origin}: {kind} {}", a.mode), s)
             }
-            Motion::Trajectory { .. } => String::new(),
+            Motion::Trajectory { spec, .. } => (
+                format!("{origin}: nonlinear simulation, {spec}"),
+                String::new(),
+            ),
+        };
+        Captions {
+            motion,
+            title,
+            numbers,
+            amplitude_mm: amplitude * 1e3,
+            scale,
+            playback_s,
         }
-    };
-    let line2 = describe(&motion);
-    let playback_s = args.frames as f64 / args.fps;
-    let frame_caption = |k: usize, t_s: f64| -> Vec<String> {
-        let mut lines = vec![title.clone()];
-        match &motion {
+    }
+
+    /// The lines of the frame at time `t_s`.
+    fn frame(&self, t_s: f64) -> Vec<String> {
+        let last = match self.motion {
             Motion::Mode(a) => {
-                lines.push(line2.clone());
                 let phase = if a.lambda.im > 0.0 {
                     format!(
                         ", phase {}°",
@@ -278,94 +329,191 @@ pub fn run(mut args: RenderArgs, params: Params, origin: &str) -> Result<()> {
                 } else {
                     String::new()
                 };
-                lines.push(format!(
+                format!(
                     "shape scaled to {} mm peak{phase}, t = {} ms",
-                    fmt(args.amplitude * 1e3, 0),
+                    fmt(self.amplitude_mm, 0),
                     fmt(t_s * 1e3, 2)
-                ));
+                )
             }
             Motion::Trajectory { trajectory, .. } => {
                 let duration = trajectory.t.last().copied().unwrap_or(0.0);
-                lines.push(format!(
+                format!(
                     "t = {} s of {} s, played {}× slower, displacements drawn ×{}",
                     fmt(t_s, 3),
                     fmt(duration, 3),
-                    fmt(playback_s / duration.max(f64::MIN_POSITIVE), 1),
-                    fmt(scale, 0)
-                ));
-            }
-        }
-        let _ = k;
-        lines
-    };
-    let frame_pose = |k: usize| -> (Pose, f64) {
-        match &motion {
-            Motion::Mode(a) => {
-                let t = a.loop_s() * k as f64 / args.frames as f64;
-                (a.pose_at(t), t)
-            }
-            Motion::Trajectory { trajectory, .. } => {
-                let p = Playback::new(trajectory);
-                let i = k.min(p.len() - 1);
-                (p.pose(i), p.time_s(i))
-            }
-        }
-    };
-
-    let mut exporter = Exporter::new(&gpu, params, layout, view, scale, args.size, args.msaa)?;
-
-    if let Some(path) = &args.png {
-        // One still: the motion at one extreme, the other extreme overlaid.
-        let ([a, b], t) = match &motion {
-            Motion::Mode(m) => (m.extremes(), 0.0),
-            Motion::Trajectory { trajectory, .. } => {
-                let p = Playback::new(trajectory);
-                let [i, j] = p.extremes();
-                ([p.pose(i), p.pose(j)], p.time_s(i))
+                    fmt(self.playback_s / duration.max(f64::MIN_POSITIVE), 1),
+                    fmt(self.scale, 0)
+                )
             }
         };
-        let overlay = [Overlay {
+        self.lines(last)
+    }
+
+    /// The lines of the still: both extremes of the motion.
+    fn still(&self) -> Vec<String> {
+        let last = match self.motion {
+            Motion::Mode(_) => format!(
+                "shape scaled to {} mm peak; both extremes of the cycle (the second in green)",
+                fmt(self.amplitude_mm, 0)
+            ),
+            Motion::Trajectory { .. } => format!(
+                "the two extremes of the run (the second in green), displacements drawn ×{}",
+                fmt(self.scale, 0)
+            ),
+        };
+        self.lines(last)
+    }
+
+    fn lines(&self, last: String) -> Vec<String> {
+        let mut lines = vec![self.title.clone()];
+        if !self.numbers.is_empty() {
+            lines.push(self.numbers.clone());
+        }
+        lines.push(last);
+        lines
+    }
+}
+
+/// Everything one render draws from.
+struct Job<'a> {
+    args: &'a RenderArgs,
+    params: Params,
+    motion: &'a Motion,
+    captions: Captions<'a>,
+    view: ViewOptions,
+    scale: f64,
+    frames: usize,
+}
+
+pub fn run(args: RenderArgs, params: Params, origin: &str) -> Result<()> {
+    let frames = checked_frames(&args)?;
+    check_outputs(&args)?;
+    let model = Model::new(params);
+    let modes = Modes::of(&model.linearise())?;
+    let motion = Motion::new(&args, &model, &modes, frames)?;
+    let scale = motion.scale(&model, args.amplitude);
+    let captions = Captions::new(
+        &motion,
+        origin,
+        args.amplitude,
+        scale,
+        frames as f64 / args.fps,
+    );
+    let job = Job {
+        args: &args,
+        params,
+        motion: &motion,
+        captions,
+        view: ViewOptions {
+            ghost: !args.no_ghost,
+            labels: !args.no_labels,
+            transparent: args.transparent,
+            ..ViewOptions::default()
+        },
+        scale,
+        frames,
+    };
+    if args.png.is_some() || args.svg.is_some() || args.pdf.is_some() {
+        job.write_still()
+    } else {
+        job.write_animation()
+    }
+}
+
+impl Job<'_> {
+    /// The still: the motion at one extreme, the other extreme overlaid.
+    fn still_scene(&self) -> Scene {
+        let ([a, b], _) = self.motion.extremes();
+        let overlays = [Overlay {
             pose: b,
             color: PALETTE.extreme_b,
             alpha: 0.7,
         }];
-        let mut caption = frame_caption(0, t);
-        if let Some(last) = caption.last_mut() {
-            *last = match &motion {
-                Motion::Mode(_) => format!(
-                    "shape scaled to {} mm peak; both extremes of the cycle (the second in green)",
-                    fmt(args.amplitude * 1e3, 0)
-                ),
-                Motion::Trajectory { .. } => format!(
-                    "the two extremes of the run (the second in green), displacements drawn ×{}",
-                    fmt(scale, 0)
-                ),
-            };
-        }
-        exporter.write_png(path, a, &overlay, &caption)?;
-        return Ok(());
+        let [w, h] = self.args.size;
+        scene::build(&Frame {
+            params: &self.params,
+            layout: &Layout::default(),
+            pose: a,
+            scale: self.scale,
+            overlays: &overlays,
+            caption: &self.captions.still(),
+            view: &self.view,
+            aspect: f64::from(w) / f64::from(h),
+        })
     }
 
-    let bar = if !args.quiet && std::io::stderr().is_terminal() && args.frames >= 24 {
-        let bar = ProgressBar::new(args.frames as u64);
-        bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({eta})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar.set_message("rendering");
-        bar
-    } else {
-        ProgressBar::hidden()
-    };
-    let frame_of = |k: usize| {
-        let (pose, t) = frame_pose(k);
-        (pose, frame_caption(k, t))
-    };
-    if let Some(dir) = &args.png_dir {
-        exporter.write_png_frames(dir, args.frames, frame_of, || bar.inc(1))?;
-    } else if let Some(path) = &args.out {
-        exporter.write_gif(path, args.frames, args.fps, frame_of, || bar.inc(1))?;
+    /// Writes the still in each format asked for. What can fail without
+    /// touching a file (the PDF's conversion, the GPU) comes first, so a
+    /// failure leaves no file written.
+    fn write_still(&self) -> Result<()> {
+        let scene = self.still_scene();
+        // The vector files are as large as the PNG at 96 px per inch.
+        let size_mm = self.args.size.map(|px| f64::from(px) * 25.4 / 96.0);
+        let pdf_bytes = match &self.args.pdf {
+            Some(_) => Some(pdf::to_pdf(&scene, size_mm)?),
+            None => None,
+        };
+        if let Some(path) = &self.args.png {
+            let gpu = Gpu::headless()?;
+            write_scene_png(&gpu, &scene, self.args.size, path)?;
+        }
+        if let Some(path) = &self.args.svg {
+            svg::write_svg(path, &scene, size_mm)?;
+        }
+        if let (Some(path), Some(bytes)) = (&self.args.pdf, pdf_bytes) {
+            write_bytes(path, &bytes)?;
+        }
+        Ok(())
     }
-    bar.finish_and_clear();
+
+    fn write_animation(&self) -> Result<()> {
+        let args = self.args;
+        let gpu = Gpu::headless()?;
+        let mut exporter = Exporter::new(
+            &gpu,
+            self.params,
+            Layout::default(),
+            self.view,
+            self.scale,
+            args.size,
+            false,
+        )?;
+        let bar = progress_bar(args.quiet || self.frames < 24, self.frames);
+        let frame_of = |k: usize| {
+            let (pose, t) = self.motion.frame(k, self.frames);
+            (pose, self.captions.frame(t))
+        };
+        if let Some(dir) = &args.png_dir {
+            exporter.write_png_frames(dir, self.frames, frame_of, || bar.inc(1))?;
+        } else if let Some(path) = &args.out {
+            exporter.write_gif(path, self.frames, args.fps, frame_of, || bar.inc(1))?;
+        }
+        bar.finish_and_clear();
+        Ok(())
+    }
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_bytes(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write as _;
+    let (file, mut f) = AtomicFile::create(path)?;
+    f.write_all(bytes)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    drop(f);
+    file.commit()?;
     Ok(())
+}
+
+/// A progress bar on a terminal, else a hidden one.
+pub fn progress_bar(hidden: bool, len: usize) -> ProgressBar {
+    if hidden || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message("rendering");
+    bar
 }

@@ -17,8 +17,8 @@ use handarm::physics::params::ParamKey;
 /// State of the UI itself (not of the model).
 #[derive(Debug, Clone)]
 pub struct Chrome {
-    /// Path of the PNG export.
-    pub png_path: String,
+    /// Path of the still exports (its extension follows the format saved).
+    pub still_path: String,
     /// Path of the GIF export.
     pub gif_path: String,
     /// Frames of an exported GIF.
@@ -47,7 +47,7 @@ pub enum RightTab {
 impl Default for Chrome {
     fn default() -> Chrome {
         Chrome {
-            png_path: "handarm-view.png".to_string(),
+            still_path: "handarm-view.png".to_string(),
             gif_path: "handarm.gif".to_string(),
             gif_frames: 48,
             export_size: [800, 600],
@@ -58,13 +58,35 @@ impl Default for Chrome {
     }
 }
 
+/// The formats of a still export.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StillFormat {
+    /// Raster, through the GPU renderer.
+    Png,
+    /// Vector.
+    Svg,
+    /// Vector, DejaVu Sans embedded.
+    Pdf,
+}
+
+impl StillFormat {
+    /// The file extension and button label.
+    pub fn extension(self) -> &'static str {
+        match self {
+            StillFormat::Png => "png",
+            StillFormat::Svg => "svg",
+            StillFormat::Pdf => "pdf",
+        }
+    }
+}
+
 /// What the panels asked for this frame.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct UiActions {
     /// The view's rectangle, points.
     pub view_rect: Option<egui::Rect>,
-    /// Save the current view as a PNG.
-    pub export_png: bool,
+    /// Save the current view as a still in this format.
+    pub export_still: Option<StillFormat>,
     /// Export the current mode or trajectory as a GIF.
     pub export_gif: bool,
     /// The state changed in a way the next frame must show.
@@ -180,9 +202,16 @@ fn top_bar(ui: &mut egui::Ui, state: &mut AppState, chrome: &mut Chrome, out: &m
             state.save_file(&p);
         }
         ui.separator();
-        ui.add(egui::TextEdit::singleline(&mut chrome.png_path).desired_width(110.0));
-        if ui.button("Save PNG").clicked() {
-            out.export_png = true;
+        ui.add(egui::TextEdit::singleline(&mut chrome.still_path).desired_width(110.0));
+        ui.label("Save");
+        for (format, label) in [
+            (StillFormat::Png, "PNG"),
+            (StillFormat::Svg, "SVG"),
+            (StillFormat::Pdf, "PDF"),
+        ] {
+            if ui.button(label).clicked() {
+                out.export_still = Some(format);
+            }
         }
         ui.add(egui::TextEdit::singleline(&mut chrome.gif_path).desired_width(90.0));
         match chrome.gif_progress {

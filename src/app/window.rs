@@ -11,8 +11,9 @@
 //!    last frame (the only clock; the scene step is given the time);
 //! 2. egui runs the panels ([`ui::draw`]), which edit the [`AppState`]
 //!    (a parameter change re-solves inside that call);
-//! 3. exports asked for are carried out (a PNG at once, a GIF on a thread
-//!    with its own renderer on the same device);
+//! 3. exports asked for are carried out (a PNG, SVG or PDF of the view's
+//!    scene at once, a GIF on a thread with its own renderer on the same
+//!    device);
 //! 4. the linkage view is rendered into its texture at the size egui laid
 //!    it out at, in physical pixels (HiDPI), then egui paints the window
 //!    into the surface texture, which is presented (vsync: `AutoVsync`).
@@ -41,12 +42,13 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use super::state::{AppState, Level, Source, panic_message};
-use super::ui::{self, Chrome};
+use super::ui::{self, Chrome, StillFormat};
 use super::view::LinkView;
 use handarm::draw::export::write_png;
-use handarm::draw::movie::Exporter;
+use handarm::draw::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::{self, Frame, Layout};
+use handarm::draw::scene::{self, Frame, Layout, Scene};
+use handarm::draw::{pdf, svg};
 
 /// How the app is started.
 #[derive(Debug, Clone)]
@@ -351,9 +353,284 @@ impl Gfx {
         self.config.height = height;
         self.surface.configure(&self.gpu.device, &self.config);
     }
+
+    /// Runs the panels on this frame's input.
+    fn run_ui(
+        &mut self,
+        state: &mut AppState,
+        chrome: &mut Chrome,
+    ) -> (egui::FullOutput, ui::UiActions) {
+        let raw_input = self.egui_state.take_egui_input(&self.window);
+        let texture = self.view.texture_id;
+        let mut actions = ui::UiActions::default();
+        let mut output = self.egui_ctx.run_ui(raw_input, |ui| {
+            actions = ui::draw(ui, state, chrome, texture);
+        });
+        self.egui_state
+            .handle_platform_output(&self.window, std::mem::take(&mut output.platform_output));
+        (output, actions)
+    }
+
+    /// Tessellates egui's shapes, or reuses the cached UI when they are
+    /// what it drew last time (see [`UiCache`]); uploads textures and
+    /// buffers. The jobs are empty on a cache hit.
+    fn prepare_ui(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        output: &mut egui::FullOutput,
+    ) -> PreparedUi {
+        let ppp = output.pixels_per_point;
+        let size_px = [self.config.width, self.config.height];
+        let shapes = std::mem::take(&mut output.shapes);
+        let textures_changed =
+            !output.textures_delta.set.is_empty() || !output.textures_delta.free.is_empty();
+        let hit = self.can_cache
+            && !textures_changed
+            && self.ui_cache.as_ref().is_some_and(|c| {
+                c.size == size_px && c.pixels_per_point == ppp && c.shapes == shapes
+            });
+        let (jobs, fresh_shapes) = if hit {
+            (Vec::new(), None)
+        } else {
+            (self.egui_ctx.tessellate(shapes.clone(), ppp), Some(shapes))
+        };
+        let t_tess = Instant::now();
+        // Drained, not just read: egui debug-asserts that every delta is
+        // applied.
+        for (id, deltas) in std::mem::take(&mut output.textures_delta.set) {
+            for delta in deltas {
+                self.egui_rend
+                    .update_texture(&self.gpu.device, &self.gpu.queue, id, &delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size_px,
+            pixels_per_point: ppp,
+        };
+        let draw_jobs: &[egui::ClippedPrimitive] = match (&self.ui_cache, hit) {
+            (Some(c), true) => &c.view_jobs,
+            _ => &jobs,
+        };
+        let extra = self.egui_rend.update_buffers(
+            &self.gpu.device,
+            &self.gpu.queue,
+            encoder,
+            draw_jobs,
+            &screen,
+        );
+        PreparedUi {
+            jobs,
+            fresh_shapes,
+            hit,
+            screen,
+            extra,
+            t_tess,
+        }
+    }
+
+    /// The surface texture to paint, reconfiguring a lost or outdated
+    /// surface (that frame is skipped).
+    fn acquire(&mut self) -> Option<wgpu::SurfaceTexture> {
+        match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => Some(t),
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                let size = self.window.inner_size();
+                self.resize(size.width, size.height);
+                None
+            }
+            _ => None,
+        }
+    }
+
+    /// Paints egui into the surface (through the cache when it can), and
+    /// into a capture texture too when `capture`; submits and presents.
+    fn paint_window(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+        output: &mut egui::FullOutput,
+        view_rect: Option<egui::Rect>,
+        capture: bool,
+    ) -> Painted {
+        let ui = self.prepare_ui(&mut encoder, output);
+        let t_upd = Instant::now();
+        let size_px = ui.screen.size_in_pixels;
+        let frame = self.acquire();
+        let capture = capture.then(|| Capture::new(&self.gpu, self.config.format, size_px));
+        if let Some(frame) = &frame {
+            self.paint_surface(&mut encoder, &frame.texture, &ui, view_rect);
+        }
+        if let Some(c) = &capture {
+            self.paint_capture(&mut encoder, c, &ui);
+        }
+        self.gpu.queue.submit(
+            ui.extra
+                .into_iter()
+                .chain(std::iter::once(encoder.finish())),
+        );
+        let t_submit = Instant::now();
+        if let Some(frame) = frame {
+            self.window.pre_present_notify();
+            self.gpu.queue.present(frame);
+        }
+        for id in std::mem::take(&mut output.textures_delta.free) {
+            self.egui_rend.free_texture(&id);
+        }
+        Painted {
+            capture,
+            size_px,
+            hit: ui.hit,
+            t_tess: ui.t_tess,
+            t_upd,
+            t_submit,
+        }
+    }
+
+    /// Paints the window's surface: the cached UI with the view on top, or
+    /// the whole UI (refilling the cache when the view is on top).
+    fn paint_surface(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        surface: &wgpu::Texture,
+        ui: &PreparedUi,
+        view_rect: Option<egui::Rect>,
+    ) {
+        let size_px = ui.screen.size_in_pixels;
+        let target = surface.create_view(&wgpu::TextureViewDescriptor::default());
+        if let (Some(cache), true) = (&self.ui_cache, ui.hit) {
+            copy_whole(encoder, &cache.texture, surface, size_px);
+            paint(
+                encoder,
+                &self.egui_rend,
+                &target,
+                &cache.view_jobs,
+                &ui.screen,
+                true,
+            );
+            return;
+        }
+        let view_jobs =
+            view_rect.and_then(|rect| view_on_top(&ui.jobs, self.view.texture_id, rect));
+        match (&ui.fresh_shapes, view_jobs) {
+            (Some(shapes), Some(view_jobs)) if self.can_cache => {
+                let texture = match self.ui_cache.take() {
+                    Some(c) if c.size == size_px => c.texture,
+                    _ => cache_texture(&self.gpu, self.config.format, size_px),
+                };
+                let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+                paint(encoder, &self.egui_rend, &view, &ui.jobs, &ui.screen, false);
+                copy_whole(encoder, &texture, surface, size_px);
+                self.ui_cache = Some(UiCache {
+                    texture,
+                    shapes: shapes.clone(),
+                    pixels_per_point: ui.screen.pixels_per_point,
+                    size: size_px,
+                    view_jobs,
+                });
+            }
+            _ => {
+                self.ui_cache = None;
+                paint(
+                    encoder,
+                    &self.egui_rend,
+                    &target,
+                    &ui.jobs,
+                    &ui.screen,
+                    false,
+                );
+            }
+        }
+    }
+
+    /// Paints the same picture into the screenshot texture.
+    fn paint_capture(&self, encoder: &mut wgpu::CommandEncoder, c: &Capture, ui: &PreparedUi) {
+        match (&self.ui_cache, ui.hit) {
+            (Some(cache), true) => {
+                copy_whole(
+                    encoder,
+                    &cache.texture,
+                    &c.texture,
+                    ui.screen.size_in_pixels,
+                );
+                paint(
+                    encoder,
+                    &self.egui_rend,
+                    &c.view,
+                    &cache.view_jobs,
+                    &ui.screen,
+                    true,
+                );
+            }
+            _ => paint(
+                encoder,
+                &self.egui_rend,
+                &c.view,
+                &ui.jobs,
+                &ui.screen,
+                false,
+            ),
+        }
+        c.copy(encoder);
+    }
+}
+
+/// egui's output of one frame, ready to paint.
+struct PreparedUi {
+    /// Tessellated shapes (empty on a cache hit).
+    jobs: Vec<egui::ClippedPrimitive>,
+    /// The shapes `jobs` came from, to cache (none on a hit).
+    fresh_shapes: Option<Vec<egui::epaint::ClippedShape>>,
+    hit: bool,
+    screen: egui_wgpu::ScreenDescriptor,
+    extra: Vec<wgpu::CommandBuffer>,
+    t_tess: Instant,
+}
+
+/// What painting a frame left: the screenshot capture and the phase times.
+struct Painted {
+    capture: Option<Capture>,
+    size_px: [u32; 2],
+    hit: bool,
+    t_tess: Instant,
+    t_upd: Instant,
+    t_submit: Instant,
+}
+
+impl Painted {
+    /// `HANDARM_PROFILE`: the frame's phases, ms since its start.
+    fn print_profile(&self, t_ui: Duration, t_view: Duration, start: Instant) {
+        let ms = |t: Instant| (t - start).as_secs_f64() * 1e3;
+        eprintln!(
+            "ui {:.1} view {:.1} tess {:.1} upd {:.1} submit {:.1} present {:.1} ms{}",
+            t_ui.as_secs_f64() * 1e3,
+            t_view.as_secs_f64() * 1e3,
+            ms(self.t_tess),
+            ms(self.t_upd),
+            ms(self.t_submit),
+            start.elapsed().as_secs_f64() * 1e3,
+            if self.hit { " (cached UI)" } else { "" }
+        );
+    }
+}
+
+/// The scene the view shows now (and a Save click writes).
+fn view_scene(state: &AppState, [w, h]: [u32; 2]) -> Scene {
+    let (pose, overlays, caption) = state.frame_content();
+    scene::build(&Frame {
+        params: state.params(),
+        layout: &Layout::default(),
+        pose,
+        scale: state.scale(),
+        overlays: &overlays,
+        caption: &caption,
+        view: &state.anim.view,
+        aspect: f64::from(w) / f64::from(h.max(1)),
+    })
 }
 
 impl App {
+    /// One frame: advance the clock, run the panels, carry out what they
+    /// asked for, draw the view and paint the window (module doc).
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
         let start = Instant::now();
         let interval = self.last_frame.map(|t| start - t);
@@ -367,46 +644,31 @@ impl App {
             return;
         };
 
-        let raw_input = gfx.egui_state.take_egui_input(&gfx.window);
-        let texture = gfx.view.texture_id;
-        let mut actions = ui::UiActions::default();
-        let (state, chrome) = (&mut self.state, &mut self.chrome);
-        let mut output = gfx.egui_ctx.run_ui(raw_input, |ui| {
-            actions = ui::draw(ui, state, chrome, texture);
-        });
+        let (mut output, actions) = gfx.run_ui(&mut self.state, &mut self.chrome);
         let t_ui = start.elapsed();
-        gfx.egui_state
-            .handle_platform_output(&gfx.window, output.platform_output);
         let ppp = output.pixels_per_point;
-
-        // The view at its laid-out size in physical pixels.
         if let Some(rect) = actions.view_rect {
+            // The view at its laid-out size in physical pixels.
             let px = [
                 (rect.width() * ppp).round().max(1.0) as u32,
                 (rect.height() * ppp).round().max(1.0) as u32,
             ];
             gfx.view.resize(&gfx.gpu, &mut gfx.egui_rend, px);
         }
-        if actions.export_png {
-            export_png(&mut self.state, &self.chrome, &gfx.gpu, gfx.view.size());
+        if let Some(format) = actions.export_still {
+            export_still(
+                &mut self.state,
+                &self.chrome,
+                &gfx.gpu,
+                gfx.view.size(),
+                format,
+            );
         }
         if actions.export_gif && self.gif.is_none() {
             self.gif = start_gif(&mut self.state, &self.chrome, gfx.gpu.clone());
         }
 
-        let (pose, overlays, caption) = self.state.frame_content();
-        let [vw, vh] = gfx.view.size();
-        let layout = Layout::default();
-        let scene = scene::build(&Frame {
-            params: self.state.params(),
-            layout: &layout,
-            pose,
-            scale: self.state.scale(),
-            overlays: &overlays,
-            caption: &caption,
-            view: &self.state.anim.view,
-            aspect: vw as f64 / vh as f64,
-        });
+        let scene = view_scene(&self.state, gfx.view.size());
         let mut encoder = gfx
             .gpu
             .device
@@ -414,149 +676,14 @@ impl App {
                 label: Some("handarm window frame"),
             });
         gfx.view.draw(&gfx.gpu, &mut encoder, &scene);
-
         let t_view = start.elapsed();
-        let size_px = [gfx.config.width, gfx.config.height];
+
         let last = self.opts.screenshot.is_some()
             && self.state.job.is_none()
             && self.frames + 1 >= self.opts.frames;
-        let shapes = std::mem::take(&mut output.shapes);
-        let textures_changed =
-            !output.textures_delta.set.is_empty() || !output.textures_delta.free.is_empty();
-        // The cached UI is reused when egui drew exactly what it drew last
-        // time (see UiCache). A screenshot takes whichever path the frame
-        // takes, so it shows what the window shows.
-        let hit = gfx.can_cache
-            && !textures_changed
-            && gfx.ui_cache.as_ref().is_some_and(|c| {
-                c.size == size_px && c.pixels_per_point == ppp && c.shapes == shapes
-            });
-        let (jobs, fresh_shapes) = if hit {
-            (Vec::new(), None)
-        } else {
-            (gfx.egui_ctx.tessellate(shapes.clone(), ppp), Some(shapes))
-        };
-        let t_tess = start.elapsed();
-        // Drained, not just read: egui debug-asserts that every delta is
-        // applied.
-        for (id, deltas) in std::mem::take(&mut output.textures_delta.set) {
-            for delta in deltas {
-                gfx.egui_rend
-                    .update_texture(&gfx.gpu.device, &gfx.gpu.queue, id, &delta);
-            }
-        }
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: size_px,
-            pixels_per_point: ppp,
-        };
-        let draw_jobs: &[egui::ClippedPrimitive] = match (&gfx.ui_cache, hit) {
-            (Some(c), true) => &c.view_jobs,
-            _ => &jobs,
-        };
-        let extra = gfx.egui_rend.update_buffers(
-            &gfx.gpu.device,
-            &gfx.gpu.queue,
-            &mut encoder,
-            draw_jobs,
-            &screen,
-        );
-
-        let t_upd = start.elapsed();
-        let frame = match gfx.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => Some(t),
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                let size = gfx.window.inner_size();
-                gfx.resize(size.width, size.height);
-                None
-            }
-            _ => None,
-        };
-        let capture = last.then(|| Capture::new(&gfx.gpu, gfx.config.format, size_px));
-        if let Some(frame) = &frame {
-            let target = frame
-                .texture
-                .create_view(&wgpu::TextureViewDescriptor::default());
-            match (&gfx.ui_cache, hit) {
-                (Some(cache), true) => {
-                    copy_whole(&mut encoder, &cache.texture, &frame.texture, size_px);
-                    paint(
-                        &mut encoder,
-                        &gfx.egui_rend,
-                        &target,
-                        &cache.view_jobs,
-                        &screen,
-                        true,
-                    );
-                }
-                _ => {
-                    let view_jobs = actions
-                        .view_rect
-                        .and_then(|rect| view_on_top(&jobs, gfx.view.texture_id, rect));
-                    match (fresh_shapes, view_jobs) {
-                        (Some(shapes), Some(view_jobs)) if gfx.can_cache => {
-                            let texture = match gfx.ui_cache.take() {
-                                Some(c) if c.size == size_px => c.texture,
-                                _ => cache_texture(&gfx.gpu, gfx.config.format, size_px),
-                            };
-                            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-                            paint(&mut encoder, &gfx.egui_rend, &view, &jobs, &screen, false);
-                            copy_whole(&mut encoder, &texture, &frame.texture, size_px);
-                            gfx.ui_cache = Some(UiCache {
-                                texture,
-                                shapes,
-                                pixels_per_point: ppp,
-                                size: size_px,
-                                view_jobs,
-                            });
-                        }
-                        _ => {
-                            gfx.ui_cache = None;
-                            paint(&mut encoder, &gfx.egui_rend, &target, &jobs, &screen, false);
-                        }
-                    }
-                }
-            }
-        }
-        if let Some(c) = &capture {
-            match (&gfx.ui_cache, hit) {
-                (Some(cache), true) => {
-                    copy_whole(&mut encoder, &cache.texture, &c.texture, size_px);
-                    paint(
-                        &mut encoder,
-                        &gfx.egui_rend,
-                        &c.view,
-                        &cache.view_jobs,
-                        &screen,
-                        true,
-                    );
-                }
-                _ => paint(&mut encoder, &gfx.egui_rend, &c.view, &jobs, &screen, false),
-            }
-            c.copy(&mut encoder);
-        }
-        gfx.gpu
-            .queue
-            .submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
-        let t_submit = start.elapsed();
-        if let Some(frame) = frame {
-            gfx.window.pre_present_notify();
-            gfx.gpu.queue.present(frame);
-        }
+        let painted = gfx.paint_window(encoder, &mut output, actions.view_rect, last);
         if std::env::var_os("HANDARM_PROFILE").is_some() {
-            eprintln!(
-                "ui {:.1} view {:.1} tess {:.1} upd {:.1} submit {:.1} present {:.1} ms{}",
-                t_ui.as_secs_f64() * 1e3,
-                t_view.as_secs_f64() * 1e3,
-                t_tess.as_secs_f64() * 1e3,
-                t_upd.as_secs_f64() * 1e3,
-                t_submit.as_secs_f64() * 1e3,
-                start.elapsed().as_secs_f64() * 1e3,
-                if hit { " (cached UI)" } else { "" }
-            );
-        }
-        for id in std::mem::take(&mut output.textures_delta.free) {
-            gfx.egui_rend.free_texture(&id);
+            painted.print_profile(t_ui, t_view, start);
         }
         let work = start.elapsed();
         if self.state.job.is_none() || self.opts.screenshot.is_none() {
@@ -564,28 +691,40 @@ impl App {
         }
         self.log.record(interval, work, self.opts.frame_times);
 
-        if let Some(c) = capture {
-            let path = self.opts.screenshot.clone().unwrap_or_default();
-            match c.save(&gfx.gpu, &path) {
-                Ok(()) => eprintln!(
-                    "handarm: wrote {} ({}x{}) after {} frames",
-                    path.display(),
-                    screen.size_in_pixels[0],
-                    screen.size_in_pixels[1],
-                    self.frames
-                ),
-                Err(e) => self.fatal = Some(format!("--screenshot {}: {e}", path.display())),
-            }
+        if let Some(c) = painted.capture {
+            self.save_screenshot(&c, painted.size_px);
             event_loop.exit();
             return;
         }
-
-        // The next frame: at once while anything moves, else when egui asks.
         moving |= self.state.anim.playing
             || self.state.job.is_some()
             || self.gif.is_some()
             || actions.changed
             || self.opts.screenshot.is_some();
+        self.schedule(&output, moving);
+    }
+
+    /// Writes the `--screenshot` capture, or records why it failed.
+    fn save_screenshot(&mut self, capture: &Capture, [w, h]: [u32; 2]) {
+        let Some(gfx) = &self.gfx else {
+            return;
+        };
+        let path = self.opts.screenshot.clone().unwrap_or_default();
+        match capture.save(&gfx.gpu, &path) {
+            Ok(()) => eprintln!(
+                "handarm: wrote {} ({w}x{h}) after {} frames",
+                path.display(),
+                self.frames
+            ),
+            Err(e) => self.fatal = Some(format!("--screenshot {}: {e}", path.display())),
+        }
+    }
+
+    /// The next frame: at once while anything moves, else when egui asks.
+    fn schedule(&mut self, output: &egui::FullOutput, moving: bool) {
+        let Some(gfx) = &self.gfx else {
+            return;
+        };
         let delay = output
             .viewport_output
             .get(&egui::ViewportId::ROOT)
@@ -711,28 +850,28 @@ fn paint(
     rend.render(&mut pass, jobs, screen);
 }
 
-/// The current view as a PNG, drawn by the exporter at the view's size.
-fn export_png(state: &mut AppState, chrome: &Chrome, gpu: &Gpu, size: [u32; 2]) {
-    let path = PathBuf::from(chrome.png_path.trim());
-    let (pose, overlays, caption) = state.frame_content();
-    let result = Exporter::new(
-        gpu,
-        *state.params(),
-        Layout::default(),
-        state.anim.view,
-        state.scale(),
-        size,
-        true,
-    )
-    .map_err(|e| e.to_string())
-    .and_then(|mut ex| {
-        ex.write_png(&path, pose, &overlays, &caption)
-            .map_err(|e| e.to_string())
-    });
+/// The current view as a still file in `format`: the scene the view shows,
+/// at the view's size (a vector file as large as that at 96 px per inch),
+/// the path's extension set to the format's.
+fn export_still(
+    state: &mut AppState,
+    chrome: &Chrome,
+    gpu: &Gpu,
+    size: [u32; 2],
+    format: StillFormat,
+) {
+    let path = PathBuf::from(chrome.still_path.trim()).with_extension(format.extension());
+    let scene = view_scene(state, size);
+    let size_mm = size.map(|px| f64::from(px) * 25.4 / 96.0);
+    let result = match format {
+        StillFormat::Png => write_scene_png(gpu, &scene, size, &path).map_err(|e| e.to_string()),
+        StillFormat::Svg => svg::write_svg(&path, &scene, size_mm).map_err(|e| e.to_string()),
+        StillFormat::Pdf => pdf::write_pdf(&path, &scene, size_mm).map_err(|e| e.to_string()),
+    };
     match result {
         Ok(()) => state.message(
             Level::Info,
-            format!("wrote {} ({}x{})", path.display(), size[0], size[1]),
+            format!("wrote {} ({}x{} px)", path.display(), size[0], size[1]),
         ),
         Err(e) => state.message(Level::Error, format!("{}: {e}", path.display())),
     }
@@ -979,24 +1118,31 @@ mod tests {
     }
 
     #[test]
-    fn the_export_buttons_write_a_png_and_a_gif() {
+    fn the_export_buttons_write_png_svg_pdf_and_a_gif() {
         let Some(gpu) = gpu() else { return };
         let dir = std::env::temp_dir().join(format!("handarm-app-export-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
         let mut state = AppState::new(Params::preset("report").expect("report"), "preset `report`");
         let chrome = Chrome {
-            png_path: dir.join("view.png").display().to_string(),
+            still_path: dir.join("view.png").display().to_string(),
             gif_path: dir.join("mode.gif").display().to_string(),
             gif_frames: 5,
             export_size: [240, 180],
             ..Chrome::default()
         };
-        // What the Save PNG button does.
-        export_png(&mut state, &chrome, &gpu, [320, 240]);
+        // What the Save PNG, SVG and PDF buttons do.
+        for format in [StillFormat::Png, StillFormat::Svg, StillFormat::Pdf] {
+            export_still(&mut state, &chrome, &gpu, [320, 240], format);
+        }
         let png = image::open(dir.join("view.png"))
             .expect("the PNG")
             .to_rgba8();
         assert_eq!(png.dimensions(), (320, 240));
+        let svg = std::fs::read_to_string(dir.join("view.svg")).expect("the SVG");
+        assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{svg}");
+        assert!(svg.contains("84.67mm"), "320 px at 96 px/in: {svg}");
+        let pdf = std::fs::read(dir.join("view.pdf")).expect("the PDF");
+        assert!(pdf.starts_with(b"%PDF"));
         // What the Save GIF button does, on its thread.
         let mut job = start_gif(&mut state, &chrome, gpu.clone()).expect("a job");
         let path = wait(&mut job).expect("written");

@@ -6,7 +6,9 @@
 pub mod animate;
 pub mod export;
 pub mod movie;
+pub mod pdf;
 pub mod plot;
 pub mod render;
 pub mod scene;
+pub mod svg;
 pub mod table;
