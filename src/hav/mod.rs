@@ -3,5 +3,6 @@
 //! vibration does to the linearised arm.
 
 pub mod exposure;
+pub mod iso10068;
 pub mod tools;
 pub mod weighting;

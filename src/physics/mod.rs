@@ -3,7 +3,9 @@
 //! only.
 
 pub mod excitation;
+pub mod fit;
 pub mod linearity;
+pub mod measured;
 pub mod modal;
 pub mod model;
 pub mod params;
