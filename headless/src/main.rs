@@ -6,8 +6,10 @@
 //! the user's input is one line on stderr and exit code 2, with nothing on
 //! stdout.
 
+mod calibrate;
 mod check_linear;
 mod exposure;
+
 mod output;
 mod render;
 mod runtime_dir;
@@ -37,7 +39,8 @@ struct Cli {
 /// Where the parameters come from.
 #[derive(Debug, Args)]
 struct ParamSource {
-    /// A shipped parameter set: report (the reference arm) or undamped.
+    /// A shipped parameter set: report (the reference arm), undamped, or
+    /// iso10068-zh (the report arm calibrated to the ISO 10068 zh mean).
     #[arg(long, global = true, value_name = "NAME", conflicts_with = "params")]
     preset: Option<String>,
     /// A TOML parameter file (flat keys m1 … theta_eq, SI units; may start
@@ -134,6 +137,11 @@ enum Command {
         #[command(flatten)]
         format: Format,
     },
+    /// Every figure and table of the parameter set for a report, in one
+    /// directory: PNG, SVG and PDF figures, mode GIFs, CSV/Markdown/LaTeX
+    /// tables, index.md and the figures.json manifest.
+    #[command(allow_negative_numbers = true)]
+
     /// Animate a mode or a simulated trajectory as a GIF, PNG frames, or a still.
     #[command(allow_negative_numbers = true)]
     Render(render::RenderArgs),
@@ -146,6 +154,15 @@ enum Command {
     /// mode by the mass-weighted MAC.
     #[command(allow_negative_numbers = true)]
     Sweep(sweep::SweepArgs),
+    /// The driving-point impedance against the ISO 10068 reference band, band
+    /// by band: inside or outside the limits, the fraction inside, the
+    /// r.m.s. misfit.
+    Iso10068(calibrate::IsoArgs),
+    /// Identify parameters from measured driving-point data or the ISO
+    /// 10068 mean: fitted values, standard errors, correlation,
+    /// identifiability, residuals.
+    #[command(allow_negative_numbers = true)]
+    Fit(calibrate::FitArgs),
     /// Release the nonlinear arm in one damped mode and compare its measured
     /// decay rate and frequency with the eigenvalue.
     #[command(allow_negative_numbers = true)]
@@ -186,6 +203,7 @@ fn main() -> ExitCode {
 fn draws(command: &Command) -> bool {
     match command {
         Command::Render(_) => true,
+
         Command::Sweep(args) => args.draws(),
         _ => false,
     }
@@ -251,6 +269,7 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             }
         }
         Command::Render(args) => render::run(args, params, &origin)?,
+
         Command::Simulate {
             excitation,
             duration,
@@ -278,6 +297,8 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
         Command::Exposure(args) => exposure::run(args, &model, &origin, out)?,
         Command::Sweep(args) => sweep::run(args, &params, &origin, out)?,
         Command::CheckLinear(args) => check_linear::run(args, &model, &origin, out)?,
+        Command::Iso10068(args) => calibrate::run_iso(args, &model, &origin, out)?,
+        Command::Fit(args) => calibrate::run_fit(args, params, &origin, out)?,
     }
     Ok(())
 }

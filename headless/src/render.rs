@@ -131,7 +131,7 @@ pub fn parse_size(text: &str) -> Result<[u32; 2], String> {
 }
 
 /// What is animated.
-enum Motion {
+pub(crate) enum Motion {
     Mode(ModeAnimation),
     Trajectory {
         spec: String,
@@ -242,7 +242,7 @@ impl Motion {
     }
 
     /// Pose and time of frame `k` of `frames`.
-    fn frame(&self, k: usize, frames: usize) -> (Pose, f64) {
+    pub(crate) fn frame(&self, k: usize, frames: usize) -> (Pose, f64) {
         match self {
             Motion::Mode(a) => {
                 let t = a.loop_s() * k as f64 / frames as f64;
@@ -270,7 +270,7 @@ impl Motion {
 }
 
 /// The caption lines of every frame and of the still.
-struct Captions<'a> {
+pub(crate) struct Captions<'a> {
     motion: &'a Motion,
     title: String,
     /// A mode's frequencies and damping (empty for a trajectory).
@@ -281,7 +281,13 @@ struct Captions<'a> {
 }
 
 impl<'a> Captions<'a> {
-    fn new(motion: &'a Motion, origin: &str, amplitude: f64, scale: f64, playback_s: f64) -> Self {
+    pub(crate) fn new(
+        motion: &'a Motion,
+        origin: &str,
+        amplitude: f64,
+        scale: f64,
+        playback_s: f64,
+    ) -> Self {
         let (title, numbers) = match motion {
             Motion::Mode(a) => {
                 let kind = match a.motion {
@@ -318,7 +324,7 @@ impl<'a> Captions<'a> {
     }
 
     /// The lines of the frame at time `t_s`.
-    fn frame(&self, t_s: f64) -> Vec<String> {
+    pub(crate) fn frame(&self, t_s: f64) -> Vec<String> {
         let last = match self.motion {
             Motion::Mode(a) => {
                 let phase = if a.lambda.im > 0.0 {
@@ -478,7 +484,8 @@ impl Job<'_> {
             args.size,
             false,
         )?;
-        let bar = progress_bar(args.quiet || self.frames < 24, self.frames);
+        let bar = progress_bar(args.quiet || self.frames < 24, self.frames, "frames");
+        bar.set_message("rendering");
         let frame_of = |k: usize| {
             let (pose, t) = self.motion.frame(k, self.frames);
             (pose, self.captions.frame(t))
@@ -505,15 +512,16 @@ pub fn write_bytes(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// A progress bar on a terminal, else a hidden one.
-pub fn progress_bar(hidden: bool, len: usize) -> ProgressBar {
+pub fn progress_bar(hidden: bool, len: usize, unit: &str) -> ProgressBar {
     if hidden || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(len as u64);
     bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(&format!(
+            "{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{eta}})"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    bar.set_message("rendering");
     bar
 }

@@ -239,6 +239,15 @@ mod tests {
     }
 
     #[test]
+    fn the_calibrated_preset_lies_in_the_zh_band() {
+        let model = Model::new(Params::preset("iso10068-zh").expect("preset"));
+        let c = compare(&model, Axis::Zh).expect("compares");
+        assert_eq!(c.bands.iter().filter(|b| b.inside_abs).count(), 17);
+        assert_eq!(c.bands.iter().filter(|b| b.inside_deg).count(), 16);
+        assert!(c.rms_ln_abs < 0.08, "{}", c.rms_ln_abs);
+    }
+
+    #[test]
     fn axes_are_named_as_on_the_command_line() {
         for axis in Axis::ALL {
             assert_eq!(Axis::from_name(axis.name()), Some(axis));

@@ -344,6 +344,40 @@ fn projected_gradient(
     (clamp(&(x - g), lo, hi) - x).amax()
 }
 
+/// The variables held at a bound this iteration: on it, with the gradient
+/// pushing outwards.
+fn active(x: &DVector<f64>, g: &DVector<f64>, lo: &DVector<f64>, hi: &DVector<f64>) -> Vec<bool> {
+    (0..x.len())
+        .map(|i| (x[i] <= lo[i] && g[i] > 0.0) || (x[i] >= hi[i] && g[i] < 0.0))
+        .collect()
+}
+
+/// The Levenberg–Marquardt step (JᵀJ + λ diag(JᵀJ)) δ = −g over the
+/// variables not held at a bound (theirs is 0).
+fn damped_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64, held: Vec<bool>) -> DVector<f64> {
+    let idx: Vec<usize> = (0..g.len()).filter(|&i| !held[i]).collect();
+    let mut step = DVector::zeros(g.len());
+    if idx.is_empty() {
+        return step;
+    }
+    let dmax = a.diagonal().max();
+    let m = DMatrix::from_fn(idx.len(), idx.len(), |r, c| {
+        let v = a[(idx[r], idx[c])];
+        if r == c {
+            v + lambda * v.max(1e-12 * dmax).max(1e-300)
+        } else {
+            v
+        }
+    });
+    let rhs = DVector::from_fn(idx.len(), |r, _| -g[idx[r]]);
+    if let Some(sol) = m.cholesky().map(|c| c.solve(&rhs)) {
+        for (r, &i) in idx.iter().enumerate() {
+            step[i] = sol[r];
+        }
+    }
+    step
+}
+
 fn lm_run(
     p: &Problem,
     x0: DVector<f64>,
@@ -368,18 +402,8 @@ fn lm_run(
         }
         let g = j.transpose() * &r;
         let a = j.transpose() * &j;
-        let scale = a
-            .diagonal()
-            .map(|d| d.max(1e-12 * a.diagonal().max()).max(1e-300));
         let lam = *lambda.get_or_insert(1e-3);
-        let mut damped = a.clone();
-        for i in 0..x.len() {
-            damped[(i, i)] += lam * scale[i];
-        }
-        let step = damped
-            .cholesky()
-            .map(|c| c.solve(&(-&g)))
-            .unwrap_or_else(|| DVector::zeros(x.len()));
+        let step = damped_step(&a, &g, lam, active(&x, &g, lo, hi));
         let x_new = clamp(&(&x + &step), lo, hi);
         let dx = &x_new - &x;
         if dx.amax() < 1e-12 || projected_gradient(&x, &g, lo, hi) < 1e-10 * (1.0 + cost) {
@@ -855,6 +879,46 @@ mod tests {
             .expect_err("too few")
             .to_string();
         assert!(e.contains("2 data points for 3 free parameters"), "{e}");
+    }
+
+    #[test]
+    fn the_iso10068_zh_preset_is_what_its_command_makes() {
+        // The command in assets/presets/iso10068-zh.toml, run again.
+        let bounds = [
+            (ParamKey::M1, 0.3, 0.6),
+            (ParamKey::K1, 19581.0, 1958100.0),
+            (ParamKey::C1, 3.249, 324.9),
+            (ParamKey::M2, 0.8, 1.6),
+            (ParamKey::K2, 2360.2, 236020.0),
+            (ParamKey::C2, 16.075, 1607.5),
+            (ParamKey::K3, 48459.0, 4845900.0),
+            (ParamKey::C3, 59.373, 5937.3),
+        ];
+        let free: Vec<FreeParam> = bounds
+            .iter()
+            .map(|&(key, lower, upper)| FreeParam { key, lower, upper })
+            .collect();
+        let f = fit(
+            &report(),
+            &Target::iso(Axis::Zh),
+            &free,
+            &FitOptions::default(),
+            |_| true,
+        )
+        .expect("fits");
+        assert!(f.converged);
+        let preset = Params::preset("iso10068-zh").expect("preset");
+        for key in ParamKey::ALL {
+            let (a, b) = (f.params.get(key), preset.get(key));
+            assert!(
+                (a - b).abs() <= 1e-6 * b.abs(),
+                "{}: {a} vs {b}",
+                key.name()
+            );
+        }
+        // At least halves the report's log-modulus misfit (0.677 -> 0.076).
+        assert!(f.rms_ln_abs < 0.5 * f.rms_ln_abs_before);
+        assert!((f.rms_ln_abs - 0.0756).abs() < 5e-4, "{}", f.rms_ln_abs);
     }
 
     #[test]

@@ -25,6 +25,10 @@ const PRESETS: &[(&str, &str)] = &[
         "undamped",
         include_str!("../../assets/presets/undamped.toml"),
     ),
+    (
+        "iso10068-zh",
+        include_str!("../../assets/presets/iso10068-zh.toml"),
+    ),
 ];
 
 /// Names of the shipped presets, in the order they are listed to users.

@@ -1,0 +1,440 @@
+//! `handarm-headless iso10068` and `fit`: the model's driving-point
+//! impedance against the ISO 10068 reference band, and its parameters
+//! identified from measured data or the ISO mean
+//! ([`handarm::hav::iso10068`], [`handarm::physics::fit`]).
+
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use handarm::hav::iso10068::{Axis, Comparison, compare};
+use handarm::physics::fit::{FitOptions, FitReport, FreeParam, Target, fit};
+use handarm::physics::measured::DrivingPointData;
+use handarm::physics::params::readable_number;
+use handarm::{Model, ParamKey, Params};
+use serde::Serialize;
+
+use crate::output::{Digits, cell, write_json};
+use crate::render::{progress_bar, write_bytes};
+
+/// The axis named `text`, for `flag`.
+fn parse_axis(flag: &str, text: &str) -> Result<Axis> {
+    Axis::from_name(text).with_context(|| format!("{flag} {text}: the axes are zh, xh and yh"))
+}
+
+/// Options of `iso10068`.
+#[derive(Debug, Args)]
+pub struct IsoArgs {
+    /// The ISO 5349-1 direction to compare with: zh (along the forearm, the
+    /// model's x in the standard posture), xh or yh.
+    #[arg(long, value_name = "AXIS", default_value = "zh")]
+    axis: String,
+    /// Write JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct BandJson {
+    hz: f64,
+    model_abs: f64,
+    model_deg: f64,
+    iso_mean_abs: f64,
+    iso_lower_abs: f64,
+    iso_upper_abs: f64,
+    iso_mean_deg: f64,
+    iso_lower_deg: f64,
+    iso_upper_deg: f64,
+    inside_abs: bool,
+    inside_deg: bool,
+}
+
+#[derive(Serialize)]
+struct IsoJson {
+    axis: &'static str,
+    bands: Vec<BandJson>,
+    inside_fraction_abs: f64,
+    inside_fraction_deg: f64,
+    rms_ln_abs: f64,
+    rms_phase_deg: f64,
+}
+
+fn iso_json(c: &Comparison) -> IsoJson {
+    IsoJson {
+        axis: c.axis.name(),
+        bands: c
+            .bands
+            .iter()
+            .map(|b| BandJson {
+                hz: b.band.hz,
+                model_abs: b.model_abs,
+                model_deg: b.model_deg,
+                iso_mean_abs: b.band.abs_mean,
+                iso_lower_abs: b.band.abs_lower,
+                iso_upper_abs: b.band.abs_upper,
+                iso_mean_deg: b.band.deg_mean,
+                iso_lower_deg: b.band.deg_lower,
+                iso_upper_deg: b.band.deg_upper,
+                inside_abs: b.inside_abs,
+                inside_deg: b.inside_deg,
+            })
+            .collect(),
+        inside_fraction_abs: c.inside_fraction_abs,
+        inside_fraction_deg: c.inside_fraction_deg,
+        rms_ln_abs: c.rms_ln_abs,
+        rms_phase_deg: c.rms_phase_deg,
+    }
+}
+
+fn mark(inside: bool) -> &'static str {
+    if inside { "in " } else { "OUT" }
+}
+
+/// Runs `iso10068`.
+pub fn run_iso(args: IsoArgs, model: &Model, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+    let c = compare(model, parse_axis("--axis", &args.axis)?)?;
+    if args.json {
+        return write_json(out, &iso_json(&c));
+    }
+    writeln!(
+        out,
+        "ISO 10068 {}: driving-point impedance Z = F/v of {origin} against the reference band",
+        c.axis.name()
+    )?;
+    writeln!(
+        out,
+        "(the model's x, along the forearm, taken as ISO's {})\n",
+        c.axis.name()
+    )?;
+    writeln!(
+        out,
+        "{:>6}  {:>9} {:>7} {:>7} {:>7}     {:>8} {:>6} {:>6} {:>6}",
+        "f Hz", "|Z| N s/m", "mean", "lower", "upper", "phase °", "mean", "lower", "upper"
+    )?;
+    for b in &c.bands {
+        let r = &b.band;
+        writeln!(
+            out,
+            "{:>6}  {} {:>7} {:>7} {:>7} {} {} {:>6} {:>6} {:>6} {}",
+            readable_number(r.hz),
+            format!("{:>9.1}", b.model_abs),
+            r.abs_mean,
+            r.abs_lower,
+            r.abs_upper,
+            mark(b.inside_abs),
+            format!("{:>8.1}", b.model_deg),
+            r.deg_mean,
+            r.deg_lower,
+            r.deg_upper,
+            mark(b.inside_deg),
+        )?;
+    }
+    let n = c.bands.len() as f64;
+    writeln!(
+        out,
+        "\ninside the band: |Z| in {:.0} of {n} bands ({:.0} %), phase in {:.0} of {n} ({:.0} %)",
+        c.inside_fraction_abs * n,
+        100.0 * c.inside_fraction_abs,
+        c.inside_fraction_deg * n,
+        100.0 * c.inside_fraction_deg
+    )?;
+    writeln!(
+        out,
+        "r.m.s. misfit against the mean: ln|Z| {:.3} (a factor {:.2}), phase {:.1}°",
+        c.rms_ln_abs,
+        c.rms_ln_abs.exp(),
+        c.rms_phase_deg
+    )?;
+    Ok(())
+}
+
+/// Options of `fit`.
+#[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("target").required(true).args(["data", "iso"]))]
+pub struct FitArgs {
+    /// Measured driving-point data: a CSV with hz and z_abs,z_deg or
+    /// z_re,z_im or m_abs,m_deg or m_re,m_im, and optionally weight (see the
+    /// README).
+    #[arg(long, value_name = "FILE.csv")]
+    data: Option<PathBuf>,
+    /// Fit the ISO 10068 mean of this axis instead: zh, xh or yh.
+    #[arg(long, value_name = "AXIS")]
+    iso: Option<String>,
+    /// The parameters to fit, comma-separated keys (e.g. k1,c1,m1).
+    #[arg(long, value_name = "KEY,KEY,…", value_delimiter = ',', required = true)]
+    free: Vec<String>,
+    /// Bounds of a free parameter, KEY=LO..HI in its SI unit (default: a
+    /// factor 100 either way of its starting value, within its range).
+    #[arg(long, value_name = "KEY=LO..HI")]
+    bounds: Vec<String>,
+    /// Write the fitted parameter set as a parameter file.
+    #[arg(long, value_name = "FITTED.toml")]
+    out: Option<PathBuf>,
+    /// Starts of the iteration (the given values, then points spread over
+    /// the bounds).
+    #[arg(long, value_name = "N", default_value_t = FitOptions::default().starts)]
+    starts: usize,
+    /// Iterations of one start at most.
+    #[arg(long, value_name = "N", default_value_t = FitOptions::default().max_iterations)]
+    max_iterations: usize,
+    /// Write JSON instead of the report.
+    #[arg(long)]
+    json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn parse_bound(text: &str) -> Result<(ParamKey, f64, f64)> {
+    let bad = || format!("--bounds {text}: must be KEY=LO..HI, e.g. k1=1e4..1e6");
+    let (key, range) = text.split_once('=').with_context(bad)?;
+    let key = ParamKey::from_name(key.trim())
+        .with_context(|| format!("--bounds {text}: unknown parameter `{}`", key.trim()))?;
+    let (a, b) = range.split_once("..").with_context(bad)?;
+    let num = |s: &str| s.trim().parse::<f64>().ok();
+    match (num(a), num(b)) {
+        (Some(a), Some(b)) => Ok((key, a, b)),
+        _ => bail!(bad()),
+    }
+}
+
+/// The free parameters with their bounds.
+fn free_params(args: &FitArgs, params: &Params) -> Result<Vec<FreeParam>> {
+    let mut free = Vec::new();
+    for name in &args.free {
+        let key = ParamKey::from_name(name.trim())
+            .with_context(|| format!("--free {name}: unknown parameter"))?;
+        free.push(FreeParam::around(key, params.get(key)));
+    }
+    for text in &args.bounds {
+        let (key, lower, upper) = parse_bound(text)?;
+        let Some(f) = free.iter_mut().find(|f| f.key == key) else {
+            bail!(
+                "--bounds {text}: `{}` is not a free parameter (--free)",
+                key.name()
+            );
+        };
+        (f.lower, f.upper) = (lower, upper);
+    }
+    Ok(free)
+}
+
+#[derive(Serialize)]
+struct FreeJson {
+    key: &'static str,
+    value: f64,
+    std_error: Option<f64>,
+    initial: f64,
+    lower: f64,
+    upper: f64,
+    at_bound: bool,
+    identifiable: bool,
+}
+
+#[derive(Serialize)]
+struct ResidualJson {
+    hz: f64,
+    ln_abs: f64,
+    phase_deg: f64,
+}
+
+#[derive(Serialize)]
+struct FitJson {
+    params: Params,
+    free: Vec<FreeJson>,
+    correlation: Vec<Vec<Option<f64>>>,
+    rms_ln_abs: f64,
+    rms_phase_deg: f64,
+    rms_ln_abs_before: f64,
+    rms_phase_deg_before: f64,
+    iterations: usize,
+    converged: bool,
+    condition: f64,
+    residuals: Vec<ResidualJson>,
+}
+
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+fn fit_json(r: &FitReport) -> FitJson {
+    let n = r.free.len();
+    FitJson {
+        params: r.params,
+        free: r
+            .free
+            .iter()
+            .map(|f| FreeJson {
+                key: f.key.name(),
+                value: f.value,
+                std_error: finite(f.std_error),
+                initial: f.initial,
+                lower: f.lower,
+                upper: f.upper,
+                at_bound: f.at_bound,
+                identifiable: f.identifiable,
+            })
+            .collect(),
+        correlation: (0..n)
+            .map(|i| (0..n).map(|k| finite(r.correlation[(i, k)])).collect())
+            .collect(),
+        rms_ln_abs: r.rms_ln_abs,
+        rms_phase_deg: r.rms_phase_deg,
+        rms_ln_abs_before: r.rms_ln_abs_before,
+        rms_phase_deg_before: r.rms_phase_deg_before,
+        iterations: r.iterations,
+        converged: r.converged,
+        condition: r.condition,
+        residuals: r
+            .residuals
+            .iter()
+            .map(|x| ResidualJson {
+                hz: x.hz,
+                ln_abs: x.ln_abs,
+                phase_deg: x.phase_deg,
+            })
+            .collect(),
+    }
+}
+
+fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> Result<()> {
+    writeln!(
+        out,
+        "Fit of {origin} to {what}: ln|Z| and phase, Levenberg-Marquardt in log-parameters\n"
+    )?;
+    writeln!(
+        out,
+        "{:<9} {:>11} {:>11} {:>11} {:>7}  {:>11} {:>11}  note",
+        "key", "initial", "fitted", "std error", "rel", "lower", "upper"
+    )?;
+    for f in &r.free {
+        let note = match (f.identifiable, f.at_bound) {
+            (_, true) => "at a bound: the data push it further; widen --bounds or fix it",
+            (false, false) => "NOT IDENTIFIABLE from these data: do not trust this value",
+            (true, false) => "",
+        };
+        let (se, rel) = if f.std_error.is_finite() {
+            (
+                cell(f.std_error, 11, Digits::Significant(3)),
+                format!("{:>6.1}%", 100.0 * f.std_error / f.value),
+            )
+        } else {
+            (format!("{:>11}", "∞"), format!("{:>7}", "–"))
+        };
+        writeln!(
+            out,
+            "{:<9} {} {} {se} {rel}  {} {}  {note}",
+            f.key.name(),
+            cell(f.initial, 11, Digits::Significant(5)),
+            cell(f.value, 11, Digits::Significant(5)),
+            cell(f.lower, 11, Digits::Significant(3)),
+            cell(f.upper, 11, Digits::Significant(3)),
+        )?;
+    }
+    writeln!(out, "\ncorrelation of the estimates:")?;
+    write!(out, "{:<9}", "")?;
+    for f in &r.free {
+        write!(out, " {:>7}", f.key.name())?;
+    }
+    writeln!(out)?;
+    for (i, f) in r.free.iter().enumerate() {
+        write!(out, "{:<9}", f.key.name())?;
+        for k in 0..r.free.len() {
+            let c = r.correlation[(i, k)];
+            if c.is_finite() {
+                write!(out, " {c:>7.3}")?;
+            } else {
+                write!(out, " {:>7}", "–")?;
+            }
+        }
+        writeln!(out)?;
+    }
+    writeln!(
+        out,
+        "\nr.m.s. misfit: ln|Z| {:.4} → {:.4}, phase {:.2}° → {:.2}°",
+        r.rms_ln_abs_before, r.rms_ln_abs, r.rms_phase_deg_before, r.rms_phase_deg
+    )?;
+    writeln!(
+        out,
+        "{} after {} iterations (best of {} starts); Jacobian condition {}",
+        if r.converged {
+            "converged"
+        } else {
+            "NOT converged (iteration bound)"
+        },
+        r.iterations,
+        r.starts,
+        format!("{:.3}", r.condition)
+    )?;
+    writeln!(
+        out,
+        "\nresiduals (model − data):\n{:>9} {:>9} {:>9}",
+        "f Hz", "ln|Z|", "phase °"
+    )?;
+    for x in &r.residuals {
+        writeln!(
+            out,
+            "{} {} {}",
+            cell(x.hz, 9, Digits::Significant(4)),
+            cell(x.ln_abs, 9, Digits::Places(4)),
+            cell(x.phase_deg, 9, Digits::Places(2))
+        )?;
+    }
+    Ok(())
+}
+
+/// Runs `fit`.
+pub fn run_fit(args: FitArgs, params: Params, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+    if let Some(p) = &args.out {
+        crate::render::check_output_path("--out", p, "toml")?;
+    }
+    if args.starts == 0 || args.starts > 1000 {
+        bail!("--starts {}: must be from 1 to 1000", args.starts);
+    }
+    if args.max_iterations == 0 || args.max_iterations > 100_000 {
+        bail!(
+            "--max-iterations {}: must be from 1 to 100000",
+            args.max_iterations
+        );
+    }
+    let free = free_params(&args, &params)?;
+    let (target, what) = match (&args.data, &args.iso) {
+        (Some(path), _) => (
+            Target::from_data(&DrivingPointData::from_file(path)?),
+            format!("the data of {}", path.display()),
+        ),
+        (None, Some(axis)) => {
+            let axis = parse_axis("--iso", axis)?;
+            (
+                Target::iso(axis),
+                format!("the ISO 10068 {} mean", axis.name()),
+            )
+        }
+        (None, None) => bail!("give --data FILE or --iso AXIS"),
+    };
+    let opts = FitOptions {
+        max_iterations: args.max_iterations,
+        starts: args.starts,
+    };
+    let bar = progress_bar(args.quiet, opts.starts, "starts");
+    bar.set_message("fitting");
+    let report = fit(&params, &target, &free, &opts, |p| {
+        bar.set_position(p.start as u64);
+        true
+    })?;
+    bar.finish_and_clear();
+    if let Some(path) = &args.out {
+        let mut text = format!(
+            "# fitted by handarm-headless fit to {what} from {origin}: r.m.s. ln|Z| {:.4}, phase {:.2} deg\n",
+            report.rms_ln_abs, report.rms_phase_deg
+        );
+        text += &report.params.values().to_toml();
+        write_bytes(path, text.as_bytes())?;
+    }
+    if args.json {
+        write_json(out, &fit_json(&report))
+    } else {
+        write_report(out, &report, &what, origin)
+    }
+}
