@@ -116,14 +116,14 @@ pub fn run_iso(args: IsoArgs, model: &Model, origin: &str, out: &mut Vec<u8>) ->
         let r = &b.band;
         writeln!(
             out,
-            "{:>6}  {} {:>7} {:>7} {:>7} {} {} {:>6} {:>6} {:>6} {}",
+            "{:>6}  {:>9.1} {:>7} {:>7} {:>7} {} {:>8.1} {:>6} {:>6} {:>6} {}",
             readable_number(r.hz),
-            format!("{:>9.1}", b.model_abs),
+            b.model_abs,
             r.abs_mean,
             r.abs_lower,
             r.abs_upper,
             mark(b.inside_abs),
-            format!("{:>8.1}", b.model_deg),
+            b.model_deg,
             r.deg_mean,
             r.deg_lower,
             r.deg_upper,
@@ -357,7 +357,7 @@ fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> R
     )?;
     writeln!(
         out,
-        "{} after {} iterations (best of {} starts); Jacobian condition {}",
+        "{} after {} iterations (best of {} starts); Jacobian condition {:.3}",
         if r.converged {
             "converged"
         } else {
@@ -365,7 +365,7 @@ fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> R
         },
         r.iterations,
         r.starts,
-        format!("{:.3}", r.condition)
+        r.condition
     )?;
     writeln!(
         out,
