@@ -92,6 +92,7 @@ enum PanelArg {
     Modes,
     Trajectory,
     Exposure,
+    Fit,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -169,6 +170,7 @@ impl Args {
                 PanelArg::Modes => RightTab::Modes,
                 PanelArg::Trajectory => RightTab::Trajectory,
                 PanelArg::Exposure => RightTab::Exposure,
+                PanelArg::Fit => RightTab::Fit,
             },
             ..Chrome::default()
         };

@@ -1,23 +1,27 @@
-//! The desktop explorer (the `handarm` binary, feature `gui`): the model's parameters
-//! edited live, its modes and trajectories animated by the exporter's
+//! The desktop explorer (the `handarm` binary, feature `gui`): the model's
+//! parameters edited live, its modes and trajectories animated by the exporter's
 //! renderer, and its harmonic response plotted.
 //!
 //! - [`state`]: the GUI-free state (editing, solving, mode tracking, the
 //!   animation clock value, simulation jobs); tested without a window.
 //!   [`analyses`]: the GUI-free inputs and evaluation of the exposure tab
-//!   and the mode sweep.
+//!   and the mode sweep; [`calibration`]: those of the Fit panel and the
+//!   ISO band (the fit on its own thread).
 //! - [`ui`] and [`plots`] (every plot tab, the mode sweep included): the
-//!   egui panels; [`hav`]: the exposure tab.
-//!
-//! Imports run one way: `window` → `ui` → `plots`, `hav` → `state`,
-//! `analyses` → the library.
+//!   egui panels; [`hav`]: the exposure tab; [`fit_panel`]: the ISO band
+//!   and the Fit tab.
 //! - [`view`]: the linkage view, the library's renderer drawing into a
 //!   texture egui shows.
 //! - [`window`]: the winit/wgpu event loop (and `--screenshot`).
 //! - [`cli`]: the command line of the binary.
+//!
+//! Imports run one way: `window` → `ui` → `plots`, `hav`, `fit_panel` →
+//! `state` → `analyses`, `calibration` → the library.
 
 pub mod analyses;
+pub mod calibration;
 pub mod cli;
+pub mod fit_panel;
 pub mod hav;
 pub mod plots;
 pub mod state;

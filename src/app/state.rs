@@ -25,11 +25,14 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, Vector5};
+
+use super::calibration::{FitInputs, FitJob};
 use num_complex::Complex64;
 
 use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
 use handarm::draw::scene::{Overlay, PALETTE, Pose, ViewOptions};
 use handarm::physics::excitation::Excitation;
+use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{ModalError, Modes};
 use handarm::physics::model::{Linear, Model};
 use handarm::physics::params::{ParamKey, ParamValues, Params, preset_names};
@@ -531,6 +534,16 @@ pub struct AppState {
     pub sweep: super::analyses::SweepInputs,
     /// The last sweep, redone when its inputs or the parameters change.
     pub sweep_cache: Option<super::analyses::SweepCache>,
+    /// The Fit panel's inputs and the ISO band's axis.
+    pub fit: FitInputs,
+    /// The running fit.
+    pub fit_job: Option<FitJob>,
+    /// The last fit, until accepted or discarded: its report and what it
+    /// matched.
+    pub fit_result: Option<(FitReport, String)>,
+    /// Parameter sets replaced by accepted fits, newest last, with their
+    /// origins.
+    pub undo: Vec<(Params, String)>,
 }
 
 impl AppState {
@@ -570,6 +583,10 @@ impl AppState {
             exposure: super::analyses::ExposureInputs::default(),
             sweep: super::analyses::SweepInputs::default(),
             sweep_cache: None,
+            fit: FitInputs::new(&params),
+            fit_job: None,
+            fit_result: None,
+            undo: Vec::new(),
         };
         if let Some(text) = failure {
             state.message(Level::Error, text);
@@ -1018,6 +1035,96 @@ impl AppState {
         if let Some(job) = self.job.take() {
             job.cancel();
             self.message(Level::Info, format!("cancelled the run of {}", job.spec));
+        }
+    }
+
+    /// Starts fitting the Fit panel's free parameters (one fit at a time).
+    pub fn start_fit(&mut self) {
+        if self.fit_job.is_some() {
+            return;
+        }
+        let free = self.fit.free();
+        if free.is_empty() {
+            self.message(Level::Error, "fit: tick at least one parameter to fit");
+            return;
+        }
+        match self.fit.target() {
+            Ok((target, what)) => {
+                self.fit_job = Some(FitJob::spawn(
+                    *self.params(),
+                    target,
+                    free,
+                    self.fit.starts,
+                    what,
+                ));
+            }
+            Err(e) => self.message(Level::Error, format!("fit: {e}")),
+        }
+    }
+
+    /// Collects a finished fit. Returns whether the state changed.
+    pub fn poll_fit(&mut self) -> bool {
+        let Some(outcome) = self.fit_job.as_mut().and_then(FitJob::poll) else {
+            return false;
+        };
+        let Some(job) = self.fit_job.take() else {
+            return false;
+        };
+        match outcome {
+            Ok(report) => {
+                self.message(
+                    Level::Info,
+                    format!(
+                        "fit to {}: r.m.s. ln|Z| {:.4} -> {:.4}, phase {:.1} -> {:.1} deg{}",
+                        job.what,
+                        report.rms_ln_abs_before,
+                        report.rms_ln_abs,
+                        report.rms_phase_deg_before,
+                        report.rms_phase_deg,
+                        if report.converged {
+                            ""
+                        } else {
+                            " (not converged)"
+                        }
+                    ),
+                );
+                self.fit_result = Some((report, job.what));
+            }
+            Err(e) => self.message(Level::Error, format!("fit: {e}")),
+        }
+        true
+    }
+
+    /// Applies the last fit's parameters (the current ones go on the undo
+    /// stack); they animate at once like any other edit.
+    pub fn accept_fit(&mut self) {
+        let Some((report, what)) = self.fit_result.take() else {
+            return;
+        };
+        let before = (*self.params(), self.origin.clone());
+        match self.apply(report.params) {
+            Ok(()) => {
+                self.origin = format!("{} fitted to {what}", before.1);
+                self.undo.push(before);
+                self.fields = fields_of(&report.params.values());
+                self.message(Level::Info, format!("applied the fit to {what}"));
+            }
+            Err(e) => self.message(Level::Error, format!("fit: {e}")),
+        }
+    }
+
+    /// Restores the parameters an accepted fit replaced.
+    pub fn undo_fit(&mut self) {
+        let Some((params, origin)) = self.undo.pop() else {
+            return;
+        };
+        match self.apply(params) {
+            Ok(()) => {
+                self.fields = fields_of(&params.values());
+                self.origin = origin;
+                self.message(Level::Info, "restored the parameters before the fit");
+            }
+            Err(e) => self.message(Level::Error, e),
         }
     }
 

@@ -224,3 +224,73 @@ fn parameter_files_round_trip_and_bad_files_are_messages() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_fit_runs_off_the_thread_and_is_accepted_and_undone() {
+    let mut app = app();
+    let before = *app.params();
+    app.start_fit();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while app.fit_job.is_some() {
+        app.poll_fit();
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the fit did not finish"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let (report, what) = app.fit_result.clone().expect("a result");
+    assert_eq!(what, "the ISO 10068 zh mean");
+    // k1, c1, m1 free by default: the zh misfit falls.
+    assert!(
+        report.rms_ln_abs < 0.5 * report.rms_ln_abs_before,
+        "{report:?}"
+    );
+    app.accept_fit();
+    assert_eq!(app.params().k1, report.params.k1);
+    assert_ne!(app.params().k1, before.k1);
+    assert_eq!(
+        app.field(ParamKey::K1).text,
+        super::state::format_value(report.params.k1)
+    );
+    assert!(
+        app.origin.contains("fitted to the ISO 10068 zh mean"),
+        "{}",
+        app.origin
+    );
+    app.undo_fit();
+    assert_eq!(*app.params(), before);
+    assert_eq!(app.origin, "preset `report`");
+}
+
+#[test]
+fn a_fit_without_data_or_parameters_is_a_message() {
+    let mut app = app();
+    app.fit.source = super::calibration::FitSource::Data;
+    app.start_fit();
+    assert!(app.fit_job.is_none());
+    assert!(
+        app.messages
+            .last()
+            .expect("message")
+            .text
+            .contains("load a data file first")
+    );
+    app.fit.source = super::calibration::FitSource::Iso;
+    for row in &mut app.fit.rows {
+        row.on = false;
+    }
+    app.start_fit();
+    assert!(
+        app.messages
+            .last()
+            .expect("message")
+            .text
+            .contains("at least one parameter")
+    );
+    let e = app
+        .fit
+        .load_data(std::path::Path::new("/no/such.csv"))
+        .expect_err("missing");
+    assert!(e.contains("/no/such.csv"), "{e}");
+}

@@ -42,6 +42,8 @@ pub enum RightTab {
     Trajectory,
     /// Daily exposure and what it does to the arm.
     Exposure,
+    /// The ISO 10068 band and parameter identification.
+    Fit,
 }
 
 impl Default for Chrome {
@@ -130,6 +132,7 @@ pub fn draw(
                 ui.selectable_value(&mut chrome.right_tab, RightTab::Modes, "Modes");
                 ui.selectable_value(&mut chrome.right_tab, RightTab::Trajectory, "Trajectory");
                 ui.selectable_value(&mut chrome.right_tab, RightTab::Exposure, "Exposure");
+                ui.selectable_value(&mut chrome.right_tab, RightTab::Fit, "Fit");
             });
             ui.separator();
             egui::ScrollArea::vertical().show(ui, |ui| match chrome.right_tab {
@@ -147,6 +150,7 @@ pub fn draw(
                     let model = state.solution.model;
                     super::hav::show_exposure(ui, &mut state.exposure, &model);
                 }
+                RightTab::Fit => out.changed |= super::fit_panel::show(ui, state),
             });
         });
     egui::CentralPanel::no_frame().show(ui, |ui| view(ui, state, view_texture, &mut out));

@@ -638,6 +638,7 @@ impl App {
         // A long pause (the loop slept) must not jump the animation.
         let dt = interval.map_or(0.0, |d| d.as_secs_f64().min(0.1));
         let mut moving = self.state.poll_job();
+        moving |= self.state.poll_fit();
         moving |= self.state.advance(dt);
         self.poll_gif();
         let Some(gfx) = self.gfx.as_mut() else {
@@ -698,6 +699,7 @@ impl App {
         }
         moving |= self.state.anim.playing
             || self.state.job.is_some()
+            || self.state.fit_job.is_some()
             || self.gif.is_some()
             || actions.changed
             || self.opts.screenshot.is_some();

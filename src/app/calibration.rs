@@ -1,0 +1,216 @@
+//! The GUI-free side of the explorer's Fit panel and ISO band: what to fit
+//! (the ISO 10068 mean of an axis, or a CSV of measured data), which
+//! parameters with which bounds, and the fit itself on its own thread with
+//! progress and cancel ([`handarm::physics::fit`], the code of
+//! `handarm-headless fit`).
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::thread::JoinHandle;
+
+use handarm::hav::iso10068::Axis;
+use handarm::physics::fit::{FitOptions, FitReport, FreeParam, Progress, Target, fit};
+use handarm::physics::measured::DrivingPointData;
+use handarm::{ParamKey, Params};
+
+use super::state::panic_message;
+
+/// What the fit matches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FitSource {
+    /// The ISO 10068 mean of [`FitInputs::axis`].
+    Iso,
+    /// The loaded CSV.
+    Data,
+}
+
+/// One row of the free-parameter table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeRow {
+    /// The parameter.
+    pub key: ParamKey,
+    /// Whether it is fitted.
+    pub on: bool,
+    /// Lower bound, SI unit.
+    pub lower: f64,
+    /// Upper bound.
+    pub upper: f64,
+}
+
+/// The Fit panel's inputs.
+#[derive(Debug, Clone)]
+pub struct FitInputs {
+    /// What to fit.
+    pub source: FitSource,
+    /// The ISO axis fitted and drawn behind the impedance plot.
+    pub axis: Axis,
+    /// Draw the ISO band behind the impedance plot.
+    pub show_band: bool,
+    /// Path in the data field.
+    pub data_path: String,
+    /// The loaded data and the file they came from.
+    pub data: Option<(String, DrivingPointData)>,
+    /// Every parameter but the posture, with its bounds.
+    pub rows: Vec<FreeRow>,
+    /// Starts of the iteration.
+    pub starts: usize,
+}
+
+impl FitInputs {
+    /// The defaults around `params`: k1, c1 and m1 free, every bound a
+    /// factor 100 either way within the key's range.
+    pub fn new(params: &Params) -> FitInputs {
+        let rows = ParamKey::ALL
+            .into_iter()
+            .filter(|k| *k != ParamKey::ThetaEq)
+            .map(|key| {
+                let f = FreeParam::around(key, params.get(key));
+                FreeRow {
+                    key,
+                    on: matches!(key, ParamKey::K1 | ParamKey::C1 | ParamKey::M1),
+                    lower: f.lower,
+                    upper: f.upper,
+                }
+            })
+            .collect();
+        FitInputs {
+            source: FitSource::Iso,
+            axis: Axis::Zh,
+            show_band: true,
+            data_path: "measured.csv".to_owned(),
+            data: None,
+            rows,
+            starts: FitOptions::default().starts,
+        }
+    }
+
+    /// Resets every row's bounds around `params` (after the parameters
+    /// changed under them).
+    pub fn rebound(&mut self, params: &Params) {
+        for row in &mut self.rows {
+            let f = FreeParam::around(row.key, params.get(row.key));
+            (row.lower, row.upper) = (f.lower, f.upper);
+        }
+    }
+
+    /// Loads the CSV at `path`; the error is the parser's message.
+    pub fn load_data(&mut self, path: &Path) -> Result<usize, String> {
+        let data = DrivingPointData::from_file(path).map_err(|e| e.to_string())?;
+        let n = data.points.len();
+        self.data = Some((path.display().to_string(), data));
+        self.source = FitSource::Data;
+        Ok(n)
+    }
+
+    /// What the fit matches now, and a phrase naming it.
+    pub fn target(&self) -> Result<(Target, String), String> {
+        match (self.source, &self.data) {
+            (FitSource::Iso, _) => Ok((
+                Target::iso(self.axis),
+                format!("the ISO 10068 {} mean", self.axis.name()),
+            )),
+            (FitSource::Data, Some((file, data))) => {
+                Ok((Target::from_data(data), format!("the data of {file}")))
+            }
+            (FitSource::Data, None) => Err("load a data file first".to_owned()),
+        }
+    }
+
+    /// The free parameters.
+    pub fn free(&self) -> Vec<FreeParam> {
+        self.rows
+            .iter()
+            .filter(|r| r.on)
+            .map(|r| FreeParam {
+                key: r.key,
+                lower: r.lower,
+                upper: r.upper,
+            })
+            .collect()
+    }
+}
+
+/// A fit running on its own thread: progress, cancel, and a channel that
+/// alone says how it ended (a result, or a failure if the worker panicked).
+#[derive(Debug)]
+pub struct FitJob {
+    /// What it fits, for messages.
+    pub what: String,
+    progress: Arc<Mutex<Option<Progress>>>,
+    cancel: Arc<AtomicBool>,
+    rx: mpsc::Receiver<Result<FitReport, String>>,
+    worker: Option<JoinHandle<()>>,
+}
+
+impl FitJob {
+    /// Starts fitting `free` of `start` to `target`.
+    pub fn spawn(
+        start: Params,
+        target: Target,
+        free: Vec<FreeParam>,
+        starts: usize,
+        what: String,
+    ) -> FitJob {
+        let progress = Arc::new(Mutex::new(None));
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (tx, rx) = mpsc::channel();
+        let (p, c) = (progress.clone(), cancel.clone());
+        let worker = std::thread::spawn(move || {
+            let opts = FitOptions {
+                starts: starts.max(1),
+                ..FitOptions::default()
+            };
+            let result = fit(&start, &target, &free, &opts, |now| {
+                if let Ok(mut slot) = p.lock() {
+                    *slot = Some(*now);
+                }
+                !c.load(Ordering::Relaxed)
+            })
+            .map_err(|e| e.to_string());
+            // The receiver is gone only if the job was dropped.
+            let _ = tx.send(result);
+        });
+        FitJob {
+            what,
+            progress,
+            cancel,
+            rx,
+            worker: Some(worker),
+        }
+    }
+
+    /// The latest progress report.
+    pub fn progress(&self) -> Option<Progress> {
+        self.progress.lock().ok().and_then(|p| *p)
+    }
+
+    /// The fraction done, 0..1, by starts.
+    pub fn fraction(&self) -> f64 {
+        self.progress().map_or(0.0, |p| {
+            (p.start as f64 + (p.iteration as f64 / 50.0).min(0.95)) / p.starts.max(1) as f64
+        })
+    }
+
+    /// Asks the worker to stop.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// The outcome, once there is one.
+    pub fn poll(&mut self) -> Option<Result<FitReport, String>> {
+        match self.rx.try_recv() {
+            Ok(result) => Some(result),
+            Err(mpsc::TryRecvError::Empty) => None,
+            Err(mpsc::TryRecvError::Disconnected) => {
+                let why = match self.worker.take().map(JoinHandle::join) {
+                    Some(Err(payload)) => format!(": {}", panic_message(payload)),
+                    _ => String::new(),
+                };
+                Some(Err(format!(
+                    "the fit failed: the worker thread panicked{why}"
+                )))
+            }
+        }
+    }
+}

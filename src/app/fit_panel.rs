@@ -1,0 +1,187 @@
+//! The Fit tab of the right panel: choose what to fit (the ISO 10068 mean
+//! of an axis or a loaded CSV), the free parameters and their bounds; run
+//! the fit on a thread with progress and Cancel; read the fitted values,
+//! their standard errors and identifiability; accept (the arm animates the
+//! fitted parameters at once) or undo. The inputs and the job are in
+//! [`super::calibration`]; the fitted curve and the data are drawn over
+//! the impedance plot ([`super::plots`]).
+
+use egui::{Color32, RichText};
+use handarm::hav::iso10068::{Axis, compare};
+use handarm::physics::params::readable_number;
+
+use super::calibration::FitSource;
+use super::state::AppState;
+
+const WARN: Color32 = Color32::from_rgb(230, 150, 60);
+
+/// Draws the tab; returns whether the parameters changed (a fit accepted
+/// or undone).
+pub fn show(ui: &mut egui::Ui, state: &mut AppState) -> bool {
+    ui.heading("ISO 10068 band");
+    band_row(ui, state);
+    ui.separator();
+    ui.heading("Fit");
+    target_rows(ui, state);
+    ui.label(RichText::new("free parameters and bounds (SI units):").small());
+    free_table(ui, state);
+    run_row(ui, state);
+    result(ui, state)
+}
+
+fn band_row(ui: &mut egui::Ui, state: &mut AppState) {
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut state.fit.show_band, "draw behind the impedance plot");
+        egui::ComboBox::from_id_salt("iso axis")
+            .selected_text(state.fit.axis.name())
+            .show_ui(ui, |ui| {
+                for axis in Axis::ALL {
+                    ui.selectable_value(&mut state.fit.axis, axis, axis.name());
+                }
+            });
+    });
+    match compare(&state.solution.model, state.fit.axis) {
+        Ok(c) => {
+            let n = c.bands.len() as f64;
+            ui.label(format!(
+                "inside the {} band: |Z| {:.0} of {n:.0} bands, phase {:.0} of {n:.0}; r.m.s. ln|Z| {:.3}, phase {:.1}°",
+                c.axis.name(),
+                c.inside_fraction_abs * n,
+                c.inside_fraction_deg * n,
+                c.rms_ln_abs,
+                c.rms_phase_deg
+            ));
+        }
+        Err(e) => {
+            ui.colored_label(WARN, e.to_string());
+        }
+    }
+    ui.label(
+        RichText::new("the model's x, along the forearm, is ISO's zh in the standard posture")
+            .small(),
+    );
+}
+
+fn target_rows(ui: &mut egui::Ui, state: &mut AppState) {
+    ui.horizontal(|ui| {
+        ui.label("fit to");
+        ui.radio_value(&mut state.fit.source, FitSource::Iso, "the ISO mean");
+        ui.radio_value(&mut state.fit.source, FitSource::Data, "measured data");
+    });
+    ui.horizontal(|ui| {
+        ui.add(egui::TextEdit::singleline(&mut state.fit.data_path).desired_width(180.0));
+        if ui.button("Load CSV").clicked() {
+            let path = std::path::PathBuf::from(state.fit.data_path.trim());
+            match state.fit.load_data(&path) {
+                Ok(n) => state.message(
+                    super::state::Level::Info,
+                    format!("loaded {n} points from {}", path.display()),
+                ),
+                Err(e) => state.message(super::state::Level::Error, e),
+            }
+        }
+    });
+    if let Some((file, data)) = &state.fit.data {
+        ui.label(RichText::new(format!("{file}: {} points", data.points.len())).small());
+    }
+}
+
+fn free_table(ui: &mut egui::Ui, state: &mut AppState) {
+    egui::Grid::new("fit free")
+        .num_columns(4)
+        .striped(true)
+        .show(ui, |ui| {
+            for row in &mut state.fit.rows {
+                ui.checkbox(&mut row.on, row.key.name());
+                let r = row.key.range();
+                let (lo_speed, hi_speed) = (0.01 * row.lower, 0.01 * row.upper);
+                ui.add(
+                    egui::DragValue::new(&mut row.lower)
+                        .range(r.min..=r.max)
+                        .speed(lo_speed),
+                );
+                ui.add(
+                    egui::DragValue::new(&mut row.upper)
+                        .range(r.min..=r.max)
+                        .speed(hi_speed),
+                );
+                ui.label(RichText::new(row.key.unit()).small());
+                ui.end_row();
+            }
+        });
+}
+
+fn run_row(ui: &mut egui::Ui, state: &mut AppState) {
+    ui.horizontal(|ui| {
+        match &state.fit_job {
+            Some(job) => {
+                ui.add(egui::ProgressBar::new(job.fraction() as f32).desired_width(140.0));
+                if ui.button("Cancel").clicked() {
+                    job.cancel();
+                }
+            }
+            None => {
+                if ui.button("Run fit").clicked() {
+                    state.start_fit();
+                }
+            }
+        }
+        ui.add(
+            egui::DragValue::new(&mut state.fit.starts)
+                .range(1..=50)
+                .suffix(" starts"),
+        );
+        if ui.button("bounds around current").clicked() {
+            let p = *state.params();
+            state.fit.rebound(&p);
+        }
+    });
+}
+
+fn result(ui: &mut egui::Ui, state: &mut AppState) -> bool {
+    let mut changed = false;
+    if let Some((report, what)) = &state.fit_result {
+        ui.label(format!(
+            "fit to {what}: r.m.s. ln|Z| {:.4} → {:.4}, phase {:.1}° → {:.1}°, {} after {} iterations",
+            report.rms_ln_abs_before,
+            report.rms_ln_abs,
+            report.rms_phase_deg_before,
+            report.rms_phase_deg,
+            if report.converged { "converged" } else { "NOT converged" },
+            report.iterations
+        ));
+        egui::Grid::new("fit result").striped(true).show(ui, |ui| {
+            for f in &report.free {
+                ui.label(f.key.name());
+                ui.label(readable_number(f.value));
+                ui.label(if f.std_error.is_finite() {
+                    format!("± {}", readable_number(f.std_error))
+                } else {
+                    "± ∞".to_owned()
+                });
+                if f.at_bound {
+                    ui.colored_label(WARN, "at a bound");
+                } else if !f.identifiable {
+                    ui.colored_label(WARN, "not identifiable from these data");
+                } else {
+                    ui.label("");
+                }
+                ui.end_row();
+            }
+        });
+        ui.horizontal(|ui| {
+            if ui.button("Accept").clicked() {
+                state.accept_fit();
+                changed = true;
+            }
+            if ui.button("Discard").clicked() {
+                state.fit_result = None;
+            }
+        });
+    }
+    if !state.undo.is_empty() && ui.button("Undo the last accepted fit").clicked() {
+        state.undo_fit();
+        changed = true;
+    }
+    changed
+}
