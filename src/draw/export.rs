@@ -42,6 +42,9 @@ pub enum ExportError {
         /// The reason.
         message: String,
     },
+    /// A PDF could not be made.
+    #[error("PDF conversion failed: {0}")]
+    Pdf(String),
 }
 
 fn io_error(path: &Path, e: impl std::fmt::Display) -> ExportError {

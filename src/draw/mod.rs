@@ -5,7 +5,10 @@
 
 pub mod animate;
 pub mod export;
+pub mod font;
 pub mod movie;
+pub mod pdf;
 pub mod plot;
 pub mod render;
 pub mod scene;
+pub mod svg;

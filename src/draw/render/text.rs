@@ -1,8 +1,7 @@
 //! Text for the renderer: layout with ab_glyph's metrics and kerning, glyphs
 //! rasterised on the CPU into an R8 atlas texture, one instance per glyph.
 //!
-//! The font is DejaVu Sans (`assets/fonts`, Bitstream Vera licence),
-//! compiled in. Glyphs are rasterised at the exact pixel size they are drawn
+//! The font is [`draw::font`](crate::draw::font)'s DejaVu Sans. Glyphs are rasterised at the exact pixel size they are drawn
 //! at and placed on whole pixels, so text is crisp at every output size; the
 //! atlas keeps each (glyph, size) once, packed in shelves.
 
@@ -11,7 +10,6 @@ use std::collections::HashMap;
 use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont};
 use bytemuck::{Pod, Zeroable};
 
-const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 /// Side of the square atlas texture, px.
 pub const ATLAS_SIZE: u32 = 1024;
 
@@ -80,7 +78,7 @@ impl GlyphAtlas {
     /// An empty atlas with the built-in font.
     pub fn new() -> GlyphAtlas {
         GlyphAtlas {
-            font: FontRef::try_from_slice(FONT).expect("the bundled DejaVu Sans is a valid font"),
+            font: crate::draw::font::font(),
             cache: HashMap::new(),
             shelf_x: 1,
             shelf_y: 1,
@@ -92,18 +90,7 @@ impl GlyphAtlas {
 
     /// Width and height of `text` at `size_px`, px (height: ascent − descent).
     pub fn measure(&self, text: &str, size_px: f32) -> [f32; 2] {
-        let font = self.font.as_scaled(PxScale::from(size_px));
-        let mut width = 0.0;
-        let mut prev: Option<GlyphId> = None;
-        for ch in text.chars() {
-            let id = font.glyph_id(ch);
-            if let Some(p) = prev {
-                width += font.kern(p, id);
-            }
-            width += font.h_advance(id);
-            prev = Some(id);
-        }
-        [width, font.ascent() - font.descent()]
+        crate::draw::font::measure(&self.font, text, size_px)
     }
 
     /// Lays out `text` with its box's top-left at `top_left_px` and appends
