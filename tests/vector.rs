@@ -42,8 +42,9 @@ fn out_dir() -> PathBuf {
 }
 
 /// The report preset's mode 1 at one extreme with the other overlaid, as
-/// `handarm-headless render --png` draws it.
-fn linkage_scene(aspect: f64) -> Scene {
+/// `handarm-headless render --png` draws it, for a figure `size_mm` wide
+/// and high.
+fn linkage_scene(size_mm: [f64; 2]) -> Scene {
     let params = Params::preset("report").expect("report");
     let model = Model::new(params);
     let modes = Modes::of(&model.linearise()).expect("solves");
@@ -66,16 +67,19 @@ fn linkage_scene(aspect: f64) -> Scene {
         overlays: &overlay,
         caption: &caption,
         view: &ViewOptions::default(),
-        aspect,
+        aspect: size_mm[0] / size_mm[1],
     })
 }
 
 /// Line series of the plot scene.
 const PLOT_CURVES: usize = 2;
 
-/// A small plot: two curves on log axes, one series of markers, a marker
-/// line and a legend.
-fn plot_scene(aspect: f64) -> Scene {
+/// Points per millimetre.
+const PT_PER_MM: f64 = 72.0 / 25.4;
+
+/// A small plot for a figure `size_mm` wide and high: two curves on log
+/// axes, one series of markers, a marker line and a legend.
+fn plot_scene(size_mm: [f64; 2]) -> Scene {
     let curve = |f: fn(f64) -> f64| -> Vec<[f64; 2]> {
         (0..=120)
             .map(|i| {
@@ -115,7 +119,8 @@ fn plot_scene(aspect: f64) -> Scene {
         marker: Some((30.0, "f1".to_owned())),
         legend_extra: vec![],
     };
-    plot::build(&p, aspect)
+    let size_pt = size_mm.map(|m| m * PT_PER_MM);
+    plot::build(&p, size_pt[0] / size_pt[1])
 }
 
 /// RGBA8 pixels of a PNG.
@@ -165,7 +170,9 @@ struct Difference {
 }
 
 /// The mean error may be this large, levels. Measured on lavapipe: the
-/// linkage 1.24, the plot 0.89; the linkage with its text moved 3 px 2.55.
+/// linkage 1.24, the plot 0.89; the linkage with its text moved 3 px 2.55,
+/// with a background 15 levels too dark 15.0 (while its local error, 48,
+/// passes).
 /// What remains between two right pictures is anti-aliasing: the GPU blends
 /// coverage and translucent colours in linear light, resvg (like every SVG
 /// viewer) in sRGB, and the GPU snaps glyphs to whole pixels.
@@ -308,15 +315,24 @@ fn check(d: &[Difference], variants: &[(&str, Scene)]) {
 fn linkage_svg_looks_like_the_gpu_png() {
     let Some(gpu) = gpu() else { return };
     let size_px = [800, 600];
-    let scene = linkage_scene(4.0 / 3.0);
+    let size_mm = [120.0, 90.0];
+    let scene = linkage_scene(size_mm);
     let variants = [
         (
             "springs-red",
             recoloured(&scene, PALETTE.spring, PALETTE.extreme_a),
         ),
         ("text-moved", text_moved(&scene, size_px, 3.0)),
+        // Slightly grey everywhere: locally faint, caught by the mean.
+        (
+            "background-grey",
+            Scene {
+                background: Some([0.94, 0.94, 0.94, 1.0]),
+                ..scene.clone()
+            },
+        ),
     ];
-    let d = compare(&gpu, "linkage", &scene, &variants, size_px, [120.0, 90.0]);
+    let d = compare(&gpu, "linkage", &scene, &variants, size_px, size_mm);
     check(&d, &variants);
 }
 
@@ -324,7 +340,8 @@ fn linkage_svg_looks_like_the_gpu_png() {
 fn plot_svg_looks_like_the_gpu_png() {
     let Some(gpu) = gpu() else { return };
     let size_px = [900, 600];
-    let scene = plot_scene(1.5);
+    let size_mm = [150.0, 100.0];
+    let scene = plot_scene(size_mm);
     let variants = [
         (
             "curve-red",
@@ -332,7 +349,7 @@ fn plot_svg_looks_like_the_gpu_png() {
         ),
         ("text-moved", text_moved(&scene, size_px, 3.0)),
     ];
-    let d = compare(&gpu, "plot", &scene, &variants, size_px, [150.0, 100.0]);
+    let d = compare(&gpu, "plot", &scene, &variants, size_px, size_mm);
     check(&d, &variants);
 }
 
@@ -369,11 +386,12 @@ fn segments(scene: &Scene) -> usize {
 
 #[test]
 fn svg_is_vector_only_with_one_path_per_spring_and_curve() {
+    let size_mm = [120.0, 80.0];
     for (name, scene) in [
-        ("linkage", linkage_scene(4.0 / 3.0)),
-        ("plot", plot_scene(1.5)),
+        ("linkage", linkage_scene(size_mm)),
+        ("plot", plot_scene(size_mm)),
     ] {
-        let doc = svg::to_svg(&scene, [120.0, 80.0]);
+        let doc = svg::to_svg(&scene, size_mm);
         for raster in ["<image", "base64", "data:", "<foreignObject"] {
             assert!(!doc.contains(raster), "{name}: {raster} in the SVG");
         }
@@ -392,11 +410,11 @@ fn svg_is_vector_only_with_one_path_per_spring_and_curve() {
     }
     // The main pose draws k1..k5 and the spiral kt3 in the spring colour
     // (the ghost and the overlay are tinted): six springs, six paths.
-    let doc = svg::to_svg(&linkage_scene(4.0 / 3.0), [120.0, 90.0]);
+    let doc = svg::to_svg(&linkage_scene([120.0, 90.0]), [120.0, 90.0]);
     assert_eq!(stroked(&doc, PALETTE.spring), (6, 0));
     // Each curve is one path; its colour's other stroke is the legend's
     // sample line.
-    let doc = svg::to_svg(&plot_scene(1.5), [150.0, 100.0]);
+    let doc = svg::to_svg(&plot_scene([150.0, 100.0]), [150.0, 100.0]);
     for colour in &SERIES_COLOURS[..PLOT_CURVES] {
         assert_eq!(stroked(&doc, *colour), (1, 1), "{colour:?}");
     }
@@ -421,8 +439,8 @@ fn contains(hay: &[u8], needle: &str) -> bool {
 #[test]
 fn pdf_embeds_the_font_and_has_the_page_size() {
     for (name, scene, mm) in [
-        ("linkage", linkage_scene(4.0 / 3.0), [85.0, 63.75]),
-        ("plot", plot_scene(1.5), [170.0, 113.3]),
+        ("linkage", linkage_scene([85.0, 63.75]), [85.0, 63.75]),
+        ("plot", plot_scene([170.0, 113.3]), [170.0, 113.3]),
     ] {
         let bytes = pdf::to_pdf(&scene, mm).expect("PDF");
         std::fs::write(out_dir().join(format!("{name}.pdf")), &bytes).expect("write");
@@ -447,7 +465,7 @@ fn pdf_embeds_the_font_and_has_the_page_size() {
 #[test]
 fn files_appear_whole_or_not_at_all() {
     let dir = out_dir();
-    let scene = plot_scene(1.5);
+    let scene = plot_scene([90.0, 60.0]);
     let (s, p) = (dir.join("written.svg"), dir.join("written.pdf"));
     svg::write_svg(&s, &scene, [90.0, 60.0]).expect("svg");
     pdf::write_pdf(&p, &scene, [90.0, 60.0]).expect("pdf");
