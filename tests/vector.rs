@@ -171,7 +171,7 @@ struct Difference {
 
 /// The mean error may be this large, levels. Measured on lavapipe: the
 /// linkage 1.24, the plot 0.89; the linkage with its text moved 3 px 2.55,
-/// with a background 15 levels too dark 15.0 (while its local error, 48,
+/// with a background 15 levels too dark 15.0 (while its local error, 47,
 /// passes).
 /// What remains between two right pictures is anti-aliasing: the GPU blends
 /// coverage and translucent colours in linear light, resvg (like every SVG
@@ -182,8 +182,8 @@ const MEAN_LIMIT: f64 = 2.0;
 /// out where an anti-aliased edge falls (per pixel, right pictures reach
 /// 108 levels at the 99.9th percentile, wrong ones 169); a wrong colour or
 /// a moved label does not average out. Measured on lavapipe: right
-/// pictures 39 (linkage) and 33 (plot); springs or a curve recoloured 80
-/// and 113, text moved by 3 px 87 and 82. The limit sits near the
+/// pictures 39 (linkage) and 31 (plot); springs or a curve recoloured 80
+/// and 113, text moved by 3 px 87 and 85. The limit sits near the
 /// geometric mean of 39 and 80, a factor 1.4 from each.
 const LOCAL_LIMIT: f64 = 56.0;
 

@@ -14,9 +14,11 @@
 //!   renderer (the stroke is inset by half its width);
 //! - text is `<text>` in DejaVu Sans (with fallbacks), drawn after every
 //!   shape like the renderer does. Its box is the renderer's box: the same
-//!   font metrics ([`font`]) place the baseline and the start, and
-//!   `textLength` holds the measured width, so an anchored label stays where
-//!   it belongs even where a viewer substitutes another font.
+//!   font metrics ([`font`]) place the baseline and the start, and labels
+//!   anchored at their start, middle or end say so (`text-anchor`), so they
+//!   stay anchored where a viewer substitutes another font. (`textLength`
+//!   would pin the width too, but in a narrower font it spreads the digits
+//!   of "10" apart; a label a little wider or narrower reads better.)
 //!
 //! Colours are the scene's sRGB values, alpha as `fill-opacity` and
 //! `stroke-opacity`. Widths are exact (the renderer keeps hairlines at one
@@ -368,9 +370,6 @@ impl Writer<'_> {
             N(baseline),
             N(em)
         );
-        if w > 0.0 {
-            let _ = write!(self.out, r#" textLength="{}" lengthAdjust="spacing""#, N(w));
-        }
         let _ = writeln!(self.out, "{}>{}</text>", fill(color), escape(text));
     }
 }
@@ -646,7 +645,7 @@ mod tests {
     fn text_box_is_the_renderers() {
         let f = font::font();
         let (size, text) = (10.0f32, "m1 & k2");
-        let [w, h] = font::measure(&f, text, size);
+        let h = font::measure(&f, text, size)[1];
         let doc = to_svg(
             &scene(vec![Primitive::Text {
                 pos: Vec2::new(0.0, 25.0),
@@ -661,10 +660,9 @@ mod tests {
         // below the centre's top, the box's top an ascent above it.
         let baseline = 25.0 - 0.5 * h + font::ascent_per_size(&f) * size;
         let expect = format!(
-            r##"<text x="50" y="{}" font-size="{}" text-anchor="middle" textLength="{}" lengthAdjust="spacing" fill="#000000" fill-opacity="0.5">m1 &amp; k2</text>"##,
+            r##"<text x="50" y="{}" font-size="{}" text-anchor="middle" fill="#000000" fill-opacity="0.5">m1 &amp; k2</text>"##,
             N(baseline.into()),
             N((size * font::em_per_size(&f)).into()),
-            N(w.into())
         );
         assert_eq!(elements(&doc, "<text"), [expect.as_str()]);
         assert!(doc.contains("font-family=\"'DejaVu Sans',"));
