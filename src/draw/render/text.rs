@@ -1,9 +1,11 @@
 //! Text for the renderer: layout with ab_glyph's metrics and kerning, glyphs
 //! rasterised on the CPU into an R8 atlas texture, one instance per glyph.
 //!
-//! The font is [`draw::font`](crate::draw::font)'s DejaVu Sans. Glyphs are rasterised at the exact pixel size they are drawn
-//! at and placed on whole pixels, so text is crisp at every output size; the
-//! atlas keeps each (glyph, size) once, packed in shelves.
+//! The font is [`draw::font`](crate::draw::font)'s DejaVu Sans, whose
+//! metrics the vector backends share. Glyphs are rasterised at the exact
+//! pixel size they are drawn at and placed on whole pixels, so text is crisp
+//! at every output size; the atlas keeps each (glyph, size) once, packed in
+//! shelves.
 
 use std::collections::HashMap;
 
