@@ -5,6 +5,7 @@
 
 pub mod animate;
 pub mod export;
+pub mod font;
 pub mod movie;
 pub mod pdf;
 pub mod plot;
