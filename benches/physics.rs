@@ -1,13 +1,15 @@
 //! Benchmarks of the physics hot paths: modal analysis, a 2000-point
-//! frequency sweep, and one second of nonlinear simulation.
+//! frequency sweep, one second of nonlinear simulation, and a 4-parameter
+//! fit to 40 points.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use handarm::physics::excitation::Excitation;
+use handarm::physics::fit::{FitOptions, FreeParam, Target, fit};
 use handarm::physics::response::{Harmonic, log_spaced};
 use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::{Model, Modes, Params};
+use handarm::{Model, Modes, ParamKey, Params};
 
 fn report() -> Model {
     Model::new(Params::preset("report").expect("report preset"))
@@ -45,5 +47,44 @@ fn simulation(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, modal, frf, simulation);
+/// Four parameters (k1, c1, m1, c2) of the report arm fitted to the
+/// impedance of another arm at 40 log-spaced points, 10–500 Hz, from the
+/// report values, one start (what each start of `fit` costs).
+fn identification(c: &mut Criterion) {
+    let start = Params::preset("report").expect("report preset");
+    let mut hidden = start.values();
+    hidden.set(ParamKey::K1, 1.4e5);
+    hidden.set(ParamKey::C1, 55.0);
+    hidden.set(ParamKey::M1, 0.32);
+    hidden.set(ParamKey::C2, 240.0);
+    let h = Harmonic::new(&Model::new(Params::new(hidden).expect("valid")));
+    let hz = log_spaced(10.0, 500.0, 40).expect("grid");
+    let z: Vec<_> = hz
+        .iter()
+        .map(|&f| h.at(f).expect("response").impedance)
+        .collect();
+    let target = Target {
+        ln_abs: z.iter().map(|z| z.norm().ln()).collect(),
+        phase_rad: z.iter().map(|z| z.arg()).collect(),
+        weight: vec![1.0; hz.len()],
+        hz,
+    };
+    let free: Vec<FreeParam> = [ParamKey::K1, ParamKey::C1, ParamKey::M1, ParamKey::C2]
+        .into_iter()
+        .map(|k| FreeParam::around(k, start.get(k)))
+        .collect();
+    let mut group = c.benchmark_group("fit");
+    for starts in [1, FitOptions::default().starts] {
+        let opts = FitOptions {
+            starts,
+            ..FitOptions::default()
+        };
+        group.bench_function(format!("4 parameters, 40 points, {starts} start(s)"), |b| {
+            b.iter(|| fit(black_box(&start), &target, &free, &opts, |_| true))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, modal, frf, simulation, identification);
 criterion_main!(benches);
