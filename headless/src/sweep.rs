@@ -83,7 +83,7 @@ pub fn run(args: SweepArgs, params: &Params, origin: &str, out: &mut Vec<u8>) ->
     let values = sweep_values(key, args.from, args.to, args.points, args.log)?;
     let sweep = sweep_modes(&params.values(), key, &values)?;
     if let Some(path) = &args.png {
-        plot_png(path, args.size, origin, args.log, params, &sweep)?;
+        plot_png(path, args.size, origin, params, &sweep)?;
     }
     if args.json {
         write_json(out, &SweepJson::new(&sweep))
@@ -94,79 +94,25 @@ pub fn run(args: SweepArgs, params: &Params, origin: &str, out: &mut Vec<u8>) ->
     }
 }
 
-/// The sweep as a figure: each undamped curve's frequency (line) and the
-/// damped f_n (markers) against the parameter, the parameter set's own
-/// value marked.
+/// The sweep as a figure (the library's sweep plot, as the `figures`
+/// command draws it), titled; the size in px is read as points at 96 dpi
+/// (1 pt = 4/3 px), so the text reads at its screen size.
 fn plot_png(
     path: &std::path::Path,
     size: [u32; 2],
     origin: &str,
-    log: bool,
     base: &Params,
     sweep: &ModeSweep,
 ) -> Result<()> {
-    let current = base.get(sweep.key);
-    use handarm::draw::plot::{Plot, SERIES_COLOURS, Series, Style};
     let key = sweep.key;
-    let colour = |c: usize| SERIES_COLOURS[c % SERIES_COLOURS.len()];
-    let mut series = Vec::new();
-    for c in 0..sweep.undamped_curves() {
-        series.push(Series {
-            label: format!("curve {}", c + 1),
-            points: sweep
-                .steps
-                .iter()
-                .map(|s| [s.value, s.undamped(c).freq_hz])
-                .collect(),
-            color: colour(c),
-            style: Style::Line,
-        });
-    }
-    // A damped curve takes the colour of the undamped curve whose shape it
-    // matches at the first step (by the mass-weighted MAC), so a colour is
-    // one physical mode in both analyses.
-    let pairing = sweep.damped_pairing(&base.values())?;
-    for c in 0..sweep.damped_curves() {
-        let colour_of = pairing[c].unwrap_or(sweep.undamped_curves() + c);
-        series.push(Series {
-            label: String::new(),
-            points: sweep
-                .steps
-                .iter()
-                .map(|s| {
-                    [
-                        s.value,
-                        s.damped(c)
-                            .map_or(f64::NAN, |d| d.omega_n_rad_s / std::f64::consts::TAU),
-                    ]
-                })
-                .collect(),
-            color: colour(colour_of),
-            style: Style::Markers,
-        });
-    }
-    let ink = [0.13, 0.13, 0.13, 1.0];
-    let plot = Plot {
-        title: vec![
-            format!(
-                "handarm mode sweep of {origin}: {} ({})",
-                key.name(),
-                key.description()
-            ),
-            "curves follow one mode each by the mass-weighted MAC".to_owned(),
-        ],
-        x_label: format!("{} ({})", key.name(), key.unit()),
-        y_label: "frequency, Hz".to_owned(),
-        x_log: log,
-        y_log: true,
-        series,
-        marker: Some((current, format!("{} = {}", key.name(), value_text(current)))),
-        legend_extra: vec![
-            ("undamped f".to_owned(), ink, Style::Line),
-            ("damped f_n".to_owned(), ink, Style::Markers),
-        ],
-    };
-    let scene = handarm::draw::plot::build(&plot, size[0] as f64 / size[1] as f64);
+    let mut plot = handarm::draw::figure::sweep_plot(sweep, base)?;
+    plot.title = vec![format!(
+        "handarm mode sweep of {origin}: {} ({}); curves follow one mode each by the mass-weighted MAC",
+        key.name(),
+        key.description()
+    )];
+    let size_pt = [size[0] as f64 * 0.75, size[1] as f64 * 0.75];
+    let scene = handarm::draw::plot::build(&plot, size_pt);
     let gpu = handarm::draw::render::Gpu::headless()?;
     handarm::draw::movie::write_scene_png(&gpu, &scene, size, path)?;
     Ok(())

@@ -249,6 +249,35 @@ impl ModeAnimation {
     }
 }
 
+impl ModeAnimation {
+    /// `phases` poses (at least 2) evenly spaced over the half cycle from
+    /// one extreme ([`ModeAnimation::extremes`]' first) to the other, for a
+    /// strobe picture. An overdamped decay: from its start to its end.
+    pub fn strobe(&self, phases: usize) -> Vec<Pose> {
+        let n = phases.max(2);
+        let steady = ModeAnimation {
+            motion: match self.motion {
+                ModeMotion::DampedDecaying => ModeMotion::DampedSteady,
+                m => m,
+            },
+            ..self.clone()
+        };
+        let last = (n - 1) as f64;
+        if self.lambda.im > 0.0 {
+            let w = self.lambda.im;
+            let t_max = self.extreme_phase_rad / w;
+            let half = std::f64::consts::PI / w;
+            (0..n)
+                .map(|k| steady.pose_at(t_max + half * k as f64 / last))
+                .collect()
+        } else {
+            (0..n)
+                .map(|k| self.pose_at(self.loop_s() * k as f64 / last))
+                .collect()
+        }
+    }
+}
+
 /// A simulated trajectory as poses.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Playback<'a> {
@@ -415,6 +444,28 @@ mod tests {
                 assert!((peak(&hi) - UNIT_PEAK_M).abs() < 1e-15, "{motion:?} {r}");
                 assert!((dq(&model, &hi) + dq(&model, &lo)).norm() < 1e-12 * scan.max(1.0));
             }
+        }
+    }
+
+    #[test]
+    fn strobe_runs_from_one_extreme_to_the_other() {
+        let (model, modes) = setup("report");
+        for r in 1..=5 {
+            let a = ModeAnimation::new(&model, &modes, r, ModeMotion::Undamped).expect("mode");
+            let poses = a.strobe(7);
+            assert_eq!(poses.len(), 7);
+            let [hi, lo] = a.extremes();
+            assert!(
+                (dq(&model, &poses[0]) - dq(&model, &hi)).norm() < 1e-15,
+                "mode {r}"
+            );
+            assert!(
+                (dq(&model, &poses[6]) - dq(&model, &lo)).norm() < 1e-15,
+                "mode {r}"
+            );
+            // The middle phase is a quarter cycle on: the undamped mode
+            // passes through the undeformed arm.
+            assert!(dq(&model, &poses[3]).norm() < 1e-15, "mode {r}");
         }
     }
 

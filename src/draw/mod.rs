@@ -4,7 +4,9 @@
 //! files ([`export`]: PNG, GIF; [`movie`]: the frame loop of every export).
 
 pub mod animate;
+pub mod captions;
 pub mod export;
+pub mod figure;
 pub mod movie;
 pub mod plot;
 pub mod render;

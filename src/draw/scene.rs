@@ -276,6 +276,11 @@ pub struct ViewOptions {
     pub pan: [f64; 2],
     /// Leave the background transparent.
     pub transparent: bool,
+    /// The printed width of the picture, pt: labels, caption and line
+    /// widths are then sized in points for that width (7 pt labels, 8 pt
+    /// caption, 0.8 pt lines). `None` keeps the screen sizes, fixed in
+    /// metres of the drawing.
+    pub print_width_pt: Option<f64>,
 }
 
 impl Default for ViewOptions {
@@ -286,6 +291,7 @@ impl Default for ViewOptions {
             zoom: 1.0,
             pan: [0.0, 0.0],
             transparent: false,
+            print_width_pt: None,
         }
     }
 }
@@ -351,12 +357,42 @@ fn with_alpha(c: Rgba, a: f32) -> Rgba {
     [c[0], c[1], c[2], c[3] * a]
 }
 
-/// How one configuration is coloured: the full palette, or everything in
-/// one faint colour.
+/// Line widths and text sizes of one picture, m of the drawing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pens {
+    line: f32,
+    thin: f32,
+    label: f32,
+    caption: f32,
+}
+
+impl Pens {
+    /// The screen sizes: fixed in metres, so they scale with the window.
+    const SCREEN: Pens = Pens {
+        line: 0.0022,
+        thin: 0.0014,
+        label: 0.017,
+        caption: 0.019,
+    };
+
+    /// Sizes in points, for `m_per_pt` metres of drawing per printed point.
+    fn print(m_per_pt: f32) -> Pens {
+        Pens {
+            line: 0.8 * m_per_pt,
+            thin: 0.5 * m_per_pt,
+            label: 7.0 * m_per_pt,
+            caption: 8.0 * m_per_pt,
+        }
+    }
+}
+
+/// How one configuration is coloured (the full palette, or everything in
+/// one faint colour) and the pens it is drawn with.
 #[derive(Debug, Clone, Copy)]
 struct Style {
     tint: Option<Rgba>,
     alpha: f32,
+    pens: Pens,
 }
 
 impl Style {
@@ -370,15 +406,36 @@ impl Style {
             None => with_alpha(c, self.alpha),
         }
     }
+    fn line(&self) -> f32 {
+        self.pens.line
+    }
+    fn thin(&self) -> f32 {
+        self.pens.thin
+    }
 }
 
-/// Line widths and sizes of the drawing, m.
-const LINE: f32 = 0.0022;
-const THIN: f32 = 0.0014;
+/// Sizes of the drawing's elements, m.
 const SPRING_HALF_WIDTH: f64 = 0.008;
 const DAMPER_HALF_WIDTH: f64 = 0.007;
-const LABEL_SIZE: f32 = 0.017;
-const CAPTION_SIZE: f32 = 0.019;
+
+/// The view and the pens of `frame`. For print the pens depend on the
+/// view's width and the caption band on the pens: a few rounds settle it
+/// (the band is a small part of the height).
+fn view_and_pens(rest: &Geometry, frame: &Frame) -> (Rect, Pens) {
+    let mut pens = Pens::SCREEN;
+    let mut view = fit_view(rest, frame, pens.caption);
+    if let Some(w_pt) = frame
+        .view
+        .print_width_pt
+        .filter(|w| w.is_finite() && *w > 0.0)
+    {
+        for _ in 0..4 {
+            pens = Pens::print(view.size().x / w_pt as f32);
+            view = fit_view(rest, frame, pens.caption);
+        }
+    }
+    (view, pens)
+}
 
 /// The scene step.
 pub fn build(frame: &Frame) -> Scene {
@@ -387,12 +444,13 @@ pub fn build(frame: &Frame) -> Scene {
     let rest = Geometry::of(p, layout, &Pose::reference(p), 1.0);
     let mut prims = Vec::with_capacity(512);
 
-    let view = fit_view(&rest, layout, frame);
-    draw_ground(&mut prims, &rest, layout);
+    let (view, pens) = view_and_pens(&rest, frame);
+    draw_ground(&mut prims, &rest, layout, pens);
     if frame.view.ghost {
         let ghost = Style {
             tint: Some(PALETTE.ghost),
             alpha: 0.9,
+            pens,
         };
         draw_arm(&mut prims, p, layout, &rest, &rest, ghost);
     }
@@ -401,6 +459,7 @@ pub fn build(frame: &Frame) -> Scene {
         let style = Style {
             tint: Some(o.color),
             alpha: o.alpha,
+            pens,
         };
         draw_arm(&mut prims, p, layout, &rest, &g, style);
     }
@@ -408,21 +467,23 @@ pub fn build(frame: &Frame) -> Scene {
     let full = Style {
         tint: None,
         alpha: 1.0,
+        pens,
     };
     draw_arm(&mut prims, p, layout, &rest, &main, full);
     if frame.view.labels {
-        draw_labels(&mut prims, layout, &main);
+        draw_labels(&mut prims, layout, &main, pens.label);
     }
-    let mut y = view.max.y - 0.6 * CAPTION_SIZE;
+    let size = pens.caption;
+    let mut y = view.max.y - 0.6 * size;
     for line in frame.caption {
         prims.push(Primitive::Text {
-            pos: Vec2::new(view.min.x + 0.6 * CAPTION_SIZE, y),
+            pos: Vec2::new(view.min.x + 0.6 * size, y),
             text: line.clone(),
-            size: CAPTION_SIZE,
+            size,
             color: PALETTE.text,
             anchor: [0.0, 0.0],
         });
-        y -= 1.35 * CAPTION_SIZE;
+        y -= 1.35 * size;
     }
     Scene {
         view,
@@ -431,9 +492,11 @@ pub fn build(frame: &Frame) -> Scene {
     }
 }
 
-/// The world rectangle showing the whole drawing (and the caption band) at
-/// the target's aspect, then zoomed and panned.
-fn fit_view(rest: &Geometry, layout: &Layout, frame: &Frame) -> Rect {
+/// The world rectangle showing the whole drawing (and a band for the
+/// caption in text of `caption_size` m) at the target's aspect, then
+/// zoomed and panned.
+fn fit_view(rest: &Geometry, frame: &Frame, caption_size: f32) -> Rect {
+    let layout = frame.layout;
     let s0 = rest.shoulder;
     let xs = [
         layout.handle_x - 0.12,
@@ -460,7 +523,9 @@ fn fit_view(rest: &Geometry, layout: &Layout, frame: &Frame) -> Rect {
         ),
     );
     // Room for the caption above everything.
-    max.y += (frame.caption.len() as f64 * 1.35 + 0.6) * CAPTION_SIZE as f64;
+    if !frame.caption.is_empty() || frame.view.print_width_pt.is_none() {
+        max.y += (frame.caption.len() as f64 * 1.35 + 0.6) * caption_size as f64;
+    }
     let aspect = if frame.aspect.is_finite() && frame.aspect > 0.0 {
         frame.aspect
     } else {
@@ -493,11 +558,12 @@ fn fit_view(rest: &Geometry, layout: &Layout, frame: &Frame) -> Rect {
 
 /// Hatched ground: a line from `a` to `b` with ticks on the side `side`
 /// points to.
-fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2, color: Rgba) {
+fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2, pens: Pens) {
+    let color = PALETTE.ink;
     prims.push(Primitive::Segment {
         a: v(a),
         b: v(b),
-        width: LINE * 1.3,
+        width: pens.line * 1.3,
         color,
     });
     let len = (b - a).length();
@@ -509,7 +575,7 @@ fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2, color: Rgb
         prims.push(Primitive::Segment {
             a: v(p),
             b: v(p + tick),
-            width: THIN,
+            width: pens.thin,
             color,
         });
     }
@@ -517,7 +583,7 @@ fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2, color: Rgb
 
 /// The body: the wall k4 pushes against and the ceiling k5 hangs from, with
 /// the anchor of the shoulder's spiral.
-fn draw_ground(prims: &mut Vec<Primitive>, rest: &Geometry, layout: &Layout) {
+fn draw_ground(prims: &mut Vec<Primitive>, rest: &Geometry, layout: &Layout, pens: Pens) {
     let s0 = rest.shoulder;
     let g = layout.anchor_gap;
     let wall = s0.x + g;
@@ -527,14 +593,14 @@ fn draw_ground(prims: &mut Vec<Primitive>, rest: &Geometry, layout: &Layout) {
         DVec2::new(wall, s0.y - 0.05),
         DVec2::new(wall, s0.y + 0.05),
         DVec2::X,
-        PALETTE.ink,
+        pens,
     );
     hatch(
         prims,
         DVec2::new(s0.x - 0.05, ceiling),
         DVec2::new(s0.x + 0.05, ceiling),
         DVec2::Y,
-        PALETTE.ink,
+        pens,
     );
     // The spiral's outer end and the rotary damper's cylinder are fixed to
     // the body: a short hatched stub left of the shoulder.
@@ -544,7 +610,7 @@ fn draw_ground(prims: &mut Vec<Primitive>, rest: &Geometry, layout: &Layout) {
         anchor + DVec2::new(0.0, -0.014),
         anchor + DVec2::new(0.0, 0.014),
         -DVec2::X,
-        PALETTE.ink,
+        pens,
     );
 }
 
@@ -557,7 +623,7 @@ fn spiral_anchor(s0: DVec2) -> DVec2 {
 const SHOULDER_YOKE: f64 = 0.036;
 
 /// A zig-zag spring from `a` to `b` with `points` zig-zag points.
-fn spring(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, points: u32, color: Rgba) {
+fn spring(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, points: u32, width: f32, color: Rgba) {
     let len = (b - a).length().max(1e-9);
     let dir = (b - a) / len;
     let nrm = dir.perp();
@@ -571,7 +637,7 @@ fn spring(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, points: u32, color: Rg
         pts.push(p0 + (p1 - p0) * t + nrm * (SPRING_HALF_WIDTH * side));
     }
     pts.extend([p1, b]);
-    polyline(prims, &pts, LINE, color);
+    polyline(prims, &pts, width, color);
 }
 
 fn polyline(prims: &mut Vec<Primitive>, pts: &[DVec2], width: f32, color: Rgba) {
@@ -588,7 +654,7 @@ fn polyline(prims: &mut Vec<Primitive>, pts: &[DVec2], width: f32, color: Rgba) 
 /// A dashpot from `a` (cylinder end) to `b` (piston end). `rest_len` fixes
 /// the cylinder's and the rod's lengths, so the piston visibly slides in
 /// the cylinder as the ends move.
-fn dashpot(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, rest_len: f64, color: Rgba) {
+fn dashpot(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, rest_len: f64, width: f32, color: Rgba) {
     let len = (b - a).length().max(1e-9);
     let dir = (b - a) / len;
     let nrm = dir.perp();
@@ -596,7 +662,7 @@ fn dashpot(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, rest_len: f64, color:
     let base = a + dir * (0.18 * rest_len);
     let open = a + dir * (0.68 * rest_len);
     let plate = b - dir * (0.56 * rest_len);
-    polyline(prims, &[a, base], LINE, color);
+    polyline(prims, &[a, base], width, color);
     polyline(
         prims,
         &[
@@ -605,14 +671,14 @@ fn dashpot(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, rest_len: f64, color:
             base - nrm * h,
             open - nrm * h,
         ],
-        LINE,
+        width,
         color,
     );
-    polyline(prims, &[plate, b], LINE, color);
+    polyline(prims, &[plate, b], width, color);
     polyline(
         prims,
         &[plate + nrm * (h * 0.72), plate - nrm * (h * 0.72)],
-        LINE * 1.4,
+        width * 1.4,
         color,
     );
 }
@@ -631,10 +697,11 @@ fn spring_damper(
     let len = (b - a).length().max(1e-9);
     let nrm = ((b - a) / len).perp();
     let o = nrm * offset;
-    spring(prims, a + o, b + o, coils, style.c(PALETTE.spring));
-    dashpot(prims, a - o, b - o, rest_len, style.c(PALETTE.damper));
+    let w = style.line();
+    spring(prims, a + o, b + o, coils, w, style.c(PALETTE.spring));
+    dashpot(prims, a - o, b - o, rest_len, w, style.c(PALETTE.damper));
     for end in [a, b] {
-        polyline(prims, &[end + o, end - o], LINE, style.c(PALETTE.ink));
+        polyline(prims, &[end + o, end - o], w, style.c(PALETTE.ink));
     }
 }
 
@@ -646,7 +713,7 @@ fn block(prims: &mut Vec<Primitive>, center: DVec2, half: [f64; 2], fill: Rgba, 
         corner: 0.006,
         fill: style.fill(fill),
         stroke: style.c(PALETTE.ink),
-        stroke_width: LINE,
+        stroke_width: style.line(),
     });
 }
 
@@ -656,11 +723,12 @@ fn joint(prims: &mut Vec<Primitive>, at: DVec2, radius: f64, style: Style) {
         radius: radius as f32,
         fill: style.fill(PALETTE.joint),
         stroke: style.c(PALETTE.ink),
-        stroke_width: LINE,
+        stroke_width: style.line(),
     });
 }
 
-/// One configuration of the arm: bodies, springs, dampers.
+/// One configuration of the arm: tool, the chain of bodies, the shoulder's
+/// springs and dampers, the upper arm.
 fn draw_arm(
     prims: &mut Vec<Primitive>,
     p: &Params,
@@ -669,13 +737,19 @@ fn draw_arm(
     g: &Geometry,
     style: Style,
 ) {
-    let off = layout.element_offset;
-    let (ph, fh, hh) = (layout.palm_half, layout.forearm_half, layout.handle_half);
-    let right = |c: DVec2, half: [f64; 2]| c + DVec2::new(half[0], 0.0);
-    let left = |c: DVec2, half: [f64; 2]| c - DVec2::new(half[0], 0.0);
-    let rest_len = |a: DVec2, b: DVec2| (b - a).length();
+    draw_tool(prims, layout, g, style);
+    draw_chain(prims, layout, rest, g, style);
+    draw_shoulder_springs(prims, layout, rest, g, style);
+    let twist = g.theta - p.theta_eq;
+    let anchor = spiral_anchor(rest.shoulder);
+    draw_spiral(prims, layout, g, twist, anchor, style);
+    draw_rotary_damper(prims, p.theta_eq, g.shoulder, twist, anchor, style);
+    draw_upper_arm(prims, g, style);
+}
 
-    // Tool: the grip the hand holds and the housing behind it.
+/// The tool: the grip the hand holds and the housing behind it.
+fn draw_tool(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry, style: Style) {
+    let hh = layout.handle_half;
     prims.push(Primitive::RoundedBox {
         center: v(g.handle + DVec2::new(-hh[0] - 0.045, hh[1] * 0.55)),
         half: Vec2::new(0.045, 0.026),
@@ -683,7 +757,7 @@ fn draw_arm(
         corner: 0.01,
         fill: style.fill(PALETTE.handle),
         stroke: style.c(PALETTE.ink),
-        stroke_width: LINE,
+        stroke_width: style.line(),
     });
     prims.push(Primitive::RoundedBox {
         center: v(g.handle),
@@ -692,83 +766,86 @@ fn draw_arm(
         corner: 0.008,
         fill: style.fill(PALETTE.handle),
         stroke: style.c(PALETTE.ink),
-        stroke_width: LINE,
+        stroke_width: style.line(),
     });
+}
 
-    // k1, c1: handle – palm; k2, c2: palm – forearm; k3, c3: forearm – elbow.
+/// k1, c1: handle – palm; k2, c2: palm – forearm; k3, c3: forearm – elbow;
+/// and the palm and forearm blocks.
+fn draw_chain(
+    prims: &mut Vec<Primitive>,
+    layout: &Layout,
+    rest: &Geometry,
+    g: &Geometry,
+    style: Style,
+) {
+    let (ph, fh, hh) = (layout.palm_half, layout.forearm_half, layout.handle_half);
+    let right = |c: DVec2, half: [f64; 2]| c + DVec2::new(half[0], 0.0);
+    let left = |c: DVec2, half: [f64; 2]| c - DVec2::new(half[0], 0.0);
+    let yoke = DVec2::new(0.012, 0.0);
+    // (drawn from, to), (rest from, to) of each pair.
     let chain = [
         (
-            right(g.handle, hh),
-            left(g.palm, ph),
-            right(rest.handle, hh),
-            left(rest.palm, ph),
-            0,
+            [right(g.handle, hh), left(g.palm, ph)],
+            [right(rest.handle, hh), left(rest.palm, ph)],
         ),
         (
-            right(g.palm, ph),
-            left(g.forearm, fh),
-            right(rest.palm, ph),
-            left(rest.forearm, fh),
-            1,
+            [right(g.palm, ph), left(g.forearm, fh)],
+            [right(rest.palm, ph), left(rest.forearm, fh)],
         ),
         (
-            right(g.forearm, fh),
-            g.elbow - DVec2::new(0.012, 0.0),
-            right(rest.forearm, fh),
-            rest.elbow - DVec2::new(0.012, 0.0),
-            2,
+            [right(g.forearm, fh), g.elbow - yoke],
+            [right(rest.forearm, fh), rest.elbow - yoke],
         ),
     ];
-    for (a, b, ra, rb, i) in chain {
-        spring_damper(prims, a, b, rest_len(ra, rb), off, layout.coils[i], style);
+    for (i, ([a, b], [ra, rb])) in chain.into_iter().enumerate() {
+        let rest_len = (rb - ra).length();
+        let (off, coils) = (layout.element_offset, layout.coils[i]);
+        spring_damper(prims, a, b, rest_len, off, coils, style);
     }
     // The elbow's yoke joins k3 and c3 to the pin.
-    polyline(
-        prims,
-        &[g.elbow - DVec2::new(0.012, 0.0), g.elbow],
-        LINE,
-        style.c(PALETTE.ink),
-    );
-
+    let ink = style.c(PALETTE.ink);
+    polyline(prims, &[g.elbow - yoke, g.elbow], style.line(), ink);
     block(prims, g.palm, ph, PALETTE.mass, style);
     block(prims, g.forearm, fh, PALETTE.mass, style);
+}
 
-    // Shoulder to body: k4 along x to the wall, k5 along y to the ceiling.
-    // Their body ends slide along wall and ceiling (the springs act along
-    // one axis each), so they stay straight.
-    let s = g.shoulder;
-    let s0 = rest.shoulder;
-    let gap = layout.anchor_gap;
-    let yoke = SHOULDER_YOKE;
+/// Shoulder to body: k4 along x to the wall, k5 along y to the ceiling.
+/// Their body ends slide along wall and ceiling (the springs act along one
+/// axis each), so they stay straight.
+fn draw_shoulder_springs(
+    prims: &mut Vec<Primitive>,
+    layout: &Layout,
+    rest: &Geometry,
+    g: &Geometry,
+    style: Style,
+) {
+    let (s, s0) = (g.shoulder, rest.shoulder);
+    let (gap, off) = (layout.anchor_gap, layout.element_offset);
     let wall = DVec2::new(s0.x + gap, s.y);
     let ceiling = DVec2::new(s.x, s0.y + gap);
-    let k4_from = s + DVec2::new(yoke, 0.0);
-    let k5_from = s + DVec2::new(0.0, yoke);
-    spring_damper(
-        prims,
-        k4_from,
-        wall,
-        gap - yoke,
-        off,
-        layout.coils[3],
-        style,
-    );
+    let k4_from = s + DVec2::new(SHOULDER_YOKE, 0.0);
+    let k5_from = s + DVec2::new(0.0, SHOULDER_YOKE);
+    let len = gap - SHOULDER_YOKE;
+    spring_damper(prims, k4_from, wall, len, off, layout.coils[3], style);
     // k5: spring on the right of the shoulder, damper on the left.
-    spring_damper(
-        prims,
-        ceiling,
-        k5_from,
-        gap - yoke,
-        off,
-        layout.coils[4],
-        style,
-    );
-    polyline(prims, &[s, k4_from], LINE, style.c(PALETTE.ink));
-    polyline(prims, &[s, k5_from], LINE, style.c(PALETTE.ink));
+    spring_damper(prims, ceiling, k5_from, len, off, layout.coils[4], style);
+    let ink = style.c(PALETTE.ink);
+    polyline(prims, &[s, k4_from], style.line(), ink);
+    polyline(prims, &[s, k5_from], style.line(), ink);
+}
 
-    // kt3: a spiral whose inner end turns with the arm and whose outer end
-    // is fixed to the body, so it winds up by θ3 − θ̃.
-    let twist = g.theta - p.theta_eq;
+/// kt3: a spiral whose inner end turns with the arm and whose outer end is
+/// fixed to the body at `anchor`, so it winds up by `twist` = θ3 − θ̃.
+fn draw_spiral(
+    prims: &mut Vec<Primitive>,
+    layout: &Layout,
+    g: &Geometry,
+    twist: f64,
+    anchor: DVec2,
+    style: Style,
+) {
+    let s = g.shoulder;
     let turns = layout.spiral_turns * std::f64::consts::TAU;
     let (r_in, r_out) = (0.006, 0.026);
     let n = 90;
@@ -779,119 +856,93 @@ fn draw_arm(
             s + DVec2::new(angle.cos(), angle.sin()) * (r_in + (r_out - r_in) * u)
         })
         .collect();
-    polyline(prims, &spiral, THIN * 1.2, style.c(PALETTE.spring));
+    let w = style.thin() * 1.2;
+    polyline(prims, &spiral, w, style.c(PALETTE.spring));
     let outer = *spiral.last().unwrap_or(&s);
-    let anchor = spiral_anchor(s0);
-    polyline(prims, &[outer, anchor], THIN * 1.2, style.c(PALETTE.ink));
+    polyline(prims, &[outer, anchor], w, style.c(PALETTE.ink));
+}
 
-    // ct3: a rotary dashpot on an arc about the shoulder: the cylinder is
-    // fixed to the body, the piston rides on a lever that turns with the arm.
+/// ct3: a rotary dashpot on an arc about the shoulder `s`: the cylinder is
+/// fixed to the body, the piston rides on a lever that turns with the arm.
+fn draw_rotary_damper(
+    prims: &mut Vec<Primitive>,
+    theta_eq: f64,
+    s: DVec2,
+    twist: f64,
+    anchor: DVec2,
+    style: Style,
+) {
     let r = 0.048;
+    let at = |a: f64, radius: f64| s + DVec2::new(a.cos(), a.sin()) * radius;
     let arc = |from: f64, to: f64, radius: f64| -> Vec<DVec2> {
         (0..=16)
-            .map(|i| {
-                let a = from + (to - from) * i as f64 / 16.0;
-                s + DVec2::new(a.cos(), a.sin()) * radius
-            })
+            .map(|i| at(from + (to - from) * i as f64 / 16.0, radius))
             .collect()
     };
     // Left of the shoulder for the vertical arm: clear of k4 (right), k5
     // (up) and the arm itself (down).
-    let base = p.theta_eq + 0.55;
-    let damper_c = style.c(PALETTE.damper);
-    polyline(
-        prims,
-        &arc(base, base + 0.55, r + DAMPER_HALF_WIDTH),
-        LINE,
-        damper_c,
-    );
-    polyline(
-        prims,
-        &arc(base, base + 0.55, r - DAMPER_HALF_WIDTH),
-        LINE,
-        damper_c,
-    );
-    let cap = |a: f64, half: f64| {
-        [
-            s + DVec2::new(a.cos(), a.sin()) * (r - half),
-            s + DVec2::new(a.cos(), a.sin()) * (r + half),
-        ]
-    };
-    polyline(prims, &cap(base, DAMPER_HALF_WIDTH), LINE, damper_c);
-    polyline(prims, &arc(base - 0.25, base, r), LINE, damper_c);
-    let fixed_end = s + DVec2::new((base - 0.25).cos(), (base - 0.25).sin()) * r;
-    polyline(
-        prims,
-        &[fixed_end, anchor + DVec2::new(0.0, 0.01)],
-        THIN * 1.2,
-        style.c(PALETTE.ink),
-    );
+    let base = theta_eq + 0.55;
+    let (line, damper_c) = (style.line(), style.c(PALETTE.damper));
+    let h = DAMPER_HALF_WIDTH;
+    polyline(prims, &arc(base, base + 0.55, r + h), line, damper_c);
+    polyline(prims, &arc(base, base + 0.55, r - h), line, damper_c);
+    let cap = |a: f64, half: f64| [at(a, r - half), at(a, r + half)];
+    polyline(prims, &cap(base, h), line, damper_c);
+    polyline(prims, &arc(base - 0.25, base, r), line, damper_c);
+    let fixed_end = at(base - 0.25, r);
+    let thin = style.thin() * 1.2;
+    let ink = style.c(PALETTE.ink);
+    let to_anchor = [fixed_end, anchor + DVec2::new(0.0, 0.01)];
+    polyline(prims, &to_anchor, thin, ink);
     let plate = base + 0.3 + twist;
-    polyline(
-        prims,
-        &cap(plate, DAMPER_HALF_WIDTH * 0.7),
-        LINE * 1.4,
-        damper_c,
-    );
+    polyline(prims, &cap(plate, h * 0.7), line * 1.4, damper_c);
     let lever = base + 0.85 + twist;
-    polyline(prims, &arc(plate, lever, r), LINE, damper_c);
-    let lever_end = s + DVec2::new(lever.cos(), lever.sin()) * r;
-    polyline(prims, &[lever_end, s], THIN * 1.2, style.c(PALETTE.ink));
+    polyline(prims, &arc(plate, lever, r), line, damper_c);
+    polyline(prims, &[at(lever, r), s], thin, ink);
+}
 
-    // m3: the upper arm from elbow to shoulder, its centre of mass marked.
+/// m3: the upper arm from elbow to shoulder, its centre of mass marked.
+fn draw_upper_arm(prims: &mut Vec<Primitive>, g: &Geometry, style: Style) {
     prims.push(Primitive::Segment {
         a: v(g.elbow),
         b: v(g.shoulder),
         width: 0.020,
         color: style.fill(PALETTE.arm),
     });
+    let (thin, ink) = (style.thin(), style.c(PALETTE.ink));
     let dir = (g.shoulder - g.elbow).normalize_or_zero();
     let nrm = dir.perp() * 0.010;
-    polyline(
-        prims,
-        &[g.elbow + nrm, g.shoulder + nrm],
-        THIN,
-        style.c(PALETTE.ink),
-    );
-    polyline(
-        prims,
-        &[g.elbow - nrm, g.shoulder - nrm],
-        THIN,
-        style.c(PALETTE.ink),
-    );
+    polyline(prims, &[g.elbow + nrm, g.shoulder + nrm], thin, ink);
+    polyline(prims, &[g.elbow - nrm, g.shoulder - nrm], thin, ink);
     joint(prims, g.com, 0.0075, style);
     let d = dir * 0.0075;
     let e = dir.perp() * 0.0075;
-    polyline(prims, &[g.com - d, g.com + d], THIN, style.c(PALETTE.ink));
-    polyline(prims, &[g.com - e, g.com + e], THIN, style.c(PALETTE.ink));
+    polyline(prims, &[g.com - d, g.com + d], thin, ink);
+    polyline(prims, &[g.com - e, g.com + e], thin, ink);
     joint(prims, g.elbow, 0.0065, style);
     joint(prims, g.shoulder, 0.0065, style);
 }
 
-fn label(prims: &mut Vec<Primitive>, at: DVec2, text: &str, anchor: [f32; 2]) {
+fn label(prims: &mut Vec<Primitive>, at: DVec2, text: &str, anchor: [f32; 2], size: f32) {
     prims.push(Primitive::Text {
         pos: v(at),
         text: text.to_owned(),
-        size: LABEL_SIZE,
+        size,
         color: PALETTE.text,
         anchor,
     });
 }
 
-fn draw_labels(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry) {
+fn draw_labels(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry, size: f32) {
     let off = layout.element_offset;
     let (ph, fh, hh) = (layout.palm_half, layout.forearm_half, layout.handle_half);
     let above = [0.5, 1.0];
     let below = [0.5, 0.0];
     let pad = 0.006;
-    label(prims, g.palm + DVec2::new(0.0, ph[1] + pad), "m1", above);
-    label(prims, g.forearm + DVec2::new(0.0, fh[1] + pad), "m2", above);
-    label(
-        prims,
-        g.handle - DVec2::new(0.0, hh[1] + pad),
-        "x0(t)",
-        below,
-    );
+    let mut put = |at: DVec2, text: &str, anchor: [f32; 2]| label(prims, at, text, anchor, size);
+    put(g.palm + DVec2::new(0.0, ph[1] + pad), "m1", above);
+    put(g.forearm + DVec2::new(0.0, fh[1] + pad), "m2", above);
+    put(g.handle - DVec2::new(0.0, hh[1] + pad), "x0(t)", below);
     let mids = [
         ((g.handle.x + hh[0] + g.palm.x - ph[0]) / 2.0, "1"),
         ((g.palm.x + ph[0] + g.forearm.x - fh[0]) / 2.0, "2"),
@@ -900,31 +951,21 @@ fn draw_labels(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry) {
     let spring_top = off + SPRING_HALF_WIDTH + pad;
     let damper_bottom = off + DAMPER_HALF_WIDTH + pad;
     for (x, n) in mids {
-        label(prims, DVec2::new(x, spring_top), &format!("k{n}"), above);
-        label(
-            prims,
-            DVec2::new(x, -damper_bottom),
-            &format!("c{n}"),
-            below,
-        );
+        put(DVec2::new(x, spring_top), &format!("k{n}"), above);
+        put(DVec2::new(x, -damper_bottom), &format!("c{n}"), below);
     }
     let s = g.shoulder;
     let gap = layout.anchor_gap;
     let k4x = s.x + SHOULDER_YOKE + (gap - SHOULDER_YOKE) / 2.0;
-    label(prims, DVec2::new(k4x, s.y + spring_top), "k4", above);
-    label(prims, DVec2::new(k4x, s.y - damper_bottom), "c4", below);
+    put(DVec2::new(k4x, s.y + spring_top), "k4", above);
+    put(DVec2::new(k4x, s.y - damper_bottom), "c4", below);
     let k5y = s.y + SHOULDER_YOKE + (gap - SHOULDER_YOKE) / 2.0;
-    label(prims, DVec2::new(s.x + spring_top, k5y), "k5", [0.0, 0.5]);
-    label(
-        prims,
-        DVec2::new(s.x - damper_bottom, k5y),
-        "c5",
-        [1.0, 0.5],
-    );
+    put(DVec2::new(s.x + spring_top, k5y), "k5", [0.0, 0.5]);
+    put(DVec2::new(s.x - damper_bottom, k5y), "c5", [1.0, 0.5]);
     let dir = (g.shoulder - g.elbow).normalize_or_zero();
-    label(prims, g.com + dir.perp() * -0.016, "m3", [0.0, 0.5]);
-    label(prims, s + DVec2::new(-0.03, -0.03), "kt3", [1.0, 0.0]);
-    label(prims, s + DVec2::new(-0.045, 0.05), "ct3", [1.0, 1.0]);
+    put(g.com + dir.perp() * -0.016, "m3", [0.0, 0.5]);
+    put(s + DVec2::new(-0.03, -0.03), "kt3", [1.0, 0.0]);
+    put(s + DVec2::new(-0.045, 0.05), "ct3", [1.0, 1.0]);
 }
 
 #[cfg(test)]
@@ -1067,7 +1108,8 @@ mod tests {
                 .iter()
                 .filter_map(|p| match p {
                     Primitive::Segment { a, b, color, width }
-                        if *color == PALETTE.spring && (*width - THIN * 1.2).abs() < 1e-9 =>
+                        if *color == PALETTE.spring
+                            && (*width - Pens::SCREEN.thin * 1.2).abs() < 1e-9 =>
                     {
                         Some((*a, *b))
                     }

@@ -1,0 +1,310 @@
+//! Figure captions, built once here and used by the window, every export
+//! and the figures manifest, so all three say the same thing.
+//!
+//! A caption says what is plotted, in which units, and for which parameter
+//! set (`set`: a preset name or a file name, as the caller names it). The
+//! numbers are the analyses' own (frequencies to 0.01 Hz, ζ to three
+//! places). Plain UTF-8 text, one or two sentences, no markup.
+
+use std::f64::consts::TAU;
+
+use crate::physics::modal::{DampedMode, UndampedMode};
+use crate::physics::params::ParamKey;
+
+/// What each coordinate is, in the order of `physics::model::coord`.
+pub const COORD_WORDS: [&str; 5] = [
+    "palm",
+    "forearm",
+    "elbow, along the forearm",
+    "elbow, vertical",
+    "upper-arm angle",
+];
+
+/// The coordinates as written in captions and plot labels.
+pub const COORD_SYMBOLS: [&str; 5] = ["x1", "x2", "x3", "y3", "θ3"];
+
+/// A number to six significant digits, trailing zeros dropped: 35, 0.21,
+/// 195810, 2.5e-7.
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    if !(-3..6).contains(&e) {
+        let s = format!("{v:.5e}");
+        let (m, x) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{x}");
+    }
+    let places = (5 - e).max(0) as usize;
+    let s = format!("{v:.places$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
+fn set_sentence(set: &str) -> String {
+    format!("Parameter set: {set}.")
+}
+
+/// A mode's numbers: "16.60 Hz undamped (ζ = 0.210, damped f_n 17.12 Hz)",
+/// or "(overdamped)" where its damped twin does not oscillate.
+pub fn mode_numbers(mode: &UndampedMode, damped: Option<&DampedMode>) -> String {
+    let mut s = format!("{:.2} Hz undamped", mode.freq_hz);
+    match damped {
+        Some(d) if d.overdamped => s += " (its damped twin is overdamped)",
+        Some(d) => {
+            if let Some(z) = d.zeta {
+                s += &format!(" (ζ = {z:.3}, damped f_n {:.2} Hz)", d.omega_n_rad_s / TAU);
+            }
+        }
+        None => {}
+    }
+    s
+}
+
+fn scale_phrase(scale: f64) -> String {
+    format!(
+        "displacements drawn ×{} (the largest point displacement drawn {} mm on the arm's scale)",
+        short(scale),
+        short(scale * crate::draw::animate::UNIT_PEAK_M * 1e3)
+    )
+}
+
+/// A mode still: the two extremes of undamped mode `n`.
+pub fn mode_still(
+    set: &str,
+    n: usize,
+    mode: &UndampedMode,
+    damped: Option<&DampedMode>,
+    scale: f64,
+) -> String {
+    format!(
+        "Mode {n} of the arm: {}; the two extremes of the motion, the second in green, over the undeformed arm in grey; {}. {}",
+        mode_numbers(mode, damped),
+        scale_phrase(scale),
+        set_sentence(set)
+    )
+}
+
+/// A mode GIF: undamped mode `n` looping over one period.
+pub fn mode_gif(
+    set: &str,
+    n: usize,
+    mode: &UndampedMode,
+    damped: Option<&DampedMode>,
+    scale: f64,
+) -> String {
+    format!(
+        "Mode {n} of the arm: {}; one period of the motion, looping, over the undeformed arm in grey; {}. {}",
+        mode_numbers(mode, damped),
+        scale_phrase(scale),
+        set_sentence(set)
+    )
+}
+
+/// A strobe still: `phases` phases of undamped mode `n` overlaid.
+pub fn mode_strobe(
+    set: &str,
+    n: usize,
+    mode: &UndampedMode,
+    damped: Option<&DampedMode>,
+    phases: usize,
+    scale: f64,
+) -> String {
+    format!(
+        "Mode {n} of the arm: {}; {phases} phases of half a cycle, from one extreme (red) to the other (green) in steps of {}°, behind the undeformed arm in full colour; {}. {}",
+        mode_numbers(mode, damped),
+        short(180.0 / (phases.max(2) - 1) as f64),
+        scale_phrase(scale),
+        set_sentence(set)
+    )
+}
+
+/// The resonance markers of a frequency plot, in words.
+fn markers_phrase(resonances: &[usize]) -> String {
+    match resonances {
+        [] => "no damped mode resonates inside the band".to_owned(),
+        [one] => format!("dashed line: the damped natural frequency f_n = |λ|/2π of mode {one}"),
+        many => {
+            let (last, rest) = many.split_last().unwrap_or((&0, &[]));
+            let list: Vec<String> = rest.iter().map(|n| n.to_string()).collect();
+            format!(
+                "dashed lines: the damped natural frequencies f_n = |λ|/2π of modes {} and {last}",
+                list.join(", ")
+            )
+        }
+    }
+}
+
+fn band(from_hz: f64, to_hz: f64) -> String {
+    format!("{}–{} Hz", short(from_hz), short(to_hz))
+}
+
+/// A Bode plot of coordinate `coord` (0..5) over `from_hz`–`to_hz`, with
+/// markers at the damped modes `resonances` (1-based).
+pub fn bode(set: &str, coord: usize, band_hz: [f64; 2], resonances: &[usize]) -> String {
+    let c = coord.min(4);
+    let (sym, unit) = (COORD_SYMBOLS[c], if c == 4 { "rad/m" } else { "m/m" });
+    format!(
+        "Frequency response of {sym} ({}) to handle displacement x0: magnitude |{sym}/x0| in {unit} and phase in degrees, {}; {}. {}",
+        COORD_WORDS[c],
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// The driving-point impedance plot.
+pub fn impedance(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
+    format!(
+        "Driving-point impedance at the handle, Z = F/(iΩX0): magnitude |Z| in N s/m and phase in degrees, {}; {}. {}",
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// The apparent-mass plot.
+pub fn apparent_mass(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
+    format!(
+        "Apparent mass at the handle, M = F/(−Ω²X0) = Z/(iΩ): magnitude |M| in kg and phase in degrees, {}; {}. {}",
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// The segment transmissibility plot.
+pub fn transmissibility(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
+    format!(
+        "Transmissibility from the handle to each segment: |x1/x0| (palm), |x2/x0| (forearm), |x3/x0| (elbow) and the shoulder's horizontal and vertical motion per handle displacement, m/m, {}; {}. {}",
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// The damper power plot (per unit handle acceleration).
+pub fn damper_power(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
+    format!(
+        "Time-averaged power dissipated in each damper per unit handle acceleration amplitude, W/(m/s²)², and their total (the power absorbed at the handle), {}; {}. {}",
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// The mode sweep of `key` from `from` to `to`, the set's own value
+/// `current`.
+pub fn sweep(set: &str, key: ParamKey, from: f64, to: f64, current: f64) -> String {
+    format!(
+        "Natural frequencies as {} ({}) varies from {} to {} {}: undamped f (lines) and damped f_n = |λ|/2π (markers) of each mode, Hz, each curve following one mode by the mass-weighted MAC and numbered by its order at the first value; dashed: the set's own value {} = {} {}. {}",
+        key.name(),
+        key.description(),
+        short(from),
+        short(to),
+        key.unit(),
+        key.name(),
+        short(current),
+        key.unit(),
+        set_sentence(set)
+    )
+}
+
+/// The q(t) plot of a simulated run under `excitation`.
+pub fn trajectory(set: &str, excitation: &str) -> String {
+    format!(
+        "Simulated motion under the handle excitation {excitation}: handle x0 and coordinates x1, x2, x3, y3 in mm (top), upper-arm rotation θ3 − θ̃ in mrad (bottom), against time in s. {}",
+        set_sentence(set)
+    )
+}
+
+/// The energy account of a simulated run.
+pub fn energy(set: &str, excitation: &str) -> String {
+    format!(
+        "Energy account of the simulated run under {excitation}: kinetic energy T, potential energy V, energy dissipated by the dampers and work done by the handle, J (top), and the balance error T + V + E_diss − W − E0, J (bottom), against time in s. {}",
+        set_sentence(set)
+    )
+}
+
+/// The modes table.
+pub fn table_modes(set: &str) -> String {
+    format!(
+        "Undamped natural frequencies ω (rad/s) and f (Hz), and the damped modes' σ (1/s), ω_d, ω_n = |λ| (rad/s) and damping ratio ζ. {}",
+        set_sentence(set)
+    )
+}
+
+/// The parameter table.
+pub fn table_params(set: &str) -> String {
+    format!(
+        "Model parameters: masses, inertia, lengths, stiffnesses and damping coefficients in SI units. {}",
+        set_sentence(set)
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::modal::Modes;
+    use crate::physics::model::Model;
+    use crate::physics::params::Params;
+
+    fn report() -> (Model, Modes) {
+        let model = Model::new(Params::preset("report").expect("report"));
+        let modes = Modes::of(&model.linearise()).expect("solves");
+        (model, modes)
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(0.035 / 1e-3), "35");
+        assert_eq!(short(195810.0), "195810");
+        assert_eq!(short(0.21), "0.21");
+        assert_eq!(short(2.5e-7), "2.5e-7");
+        assert_eq!(short(1000.0), "1000");
+    }
+
+    #[test]
+    fn mode_captions_carry_the_analysis_numbers() {
+        let (_, modes) = report();
+        let u = &modes.undamped[0];
+        let d = &modes.damped[0];
+        let c = mode_still("report", 1, u, Some(d), 35.0);
+        assert!(c.starts_with("Mode 1 of the arm: "), "{c}");
+        assert!(c.contains(&format!("{:.2} Hz undamped", u.freq_hz)), "{c}");
+        let zeta = d.zeta.expect("oscillates");
+        assert!(c.contains(&format!("ζ = {zeta:.3}")), "{c}");
+        assert!(
+            c.contains(&format!("damped f_n {:.2} Hz", d.omega_n_rad_s / TAU)),
+            "{c}"
+        );
+        assert!(c.contains("×35"), "{c}");
+        assert!(c.contains("35 mm"), "{c}");
+        assert!(c.ends_with("Parameter set: report."), "{c}");
+        // `handarm-headless modes`: 16.600 Hz, f_n 17.117 Hz.
+        assert!(c.contains("16.60 Hz undamped"), "{c}");
+        assert!(c.contains("17.12 Hz"), "{c}");
+    }
+
+    #[test]
+    fn plot_captions_name_quantity_units_and_set() {
+        let b = bode("my.toml", 0, [1.0, 1000.0], &[1, 2, 3]);
+        assert!(b.contains("x1 (palm)"), "{b}");
+        assert!(b.contains("|x1/x0| in m/m"), "{b}");
+        assert!(b.contains("1–1000 Hz"), "{b}");
+        assert!(b.contains("modes 1, 2 and 3"), "{b}");
+        assert!(b.ends_with("Parameter set: my.toml."), "{b}");
+        assert!(bode("r", 4, [1.0, 1000.0], &[1]).contains("rad/m"));
+        assert!(impedance("r", [1.0, 1000.0], &[]).contains("N s/m"));
+        assert!(apparent_mass("r", [1.0, 1000.0], &[]).contains("in kg"));
+        assert!(damper_power("r", [1.0, 1000.0], &[]).contains("W/(m/s²)²"));
+        let s = sweep("report", ParamKey::K1, 1e5, 4e5, 195810.0);
+        assert!(s.contains("k1"), "{s}");
+        assert!(s.contains("195810"), "{s}");
+        assert!(s.contains("N/m"), "{s}");
+    }
+}
