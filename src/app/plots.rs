@@ -1,7 +1,11 @@
-//! The plots of the bottom panel (egui_plot): Bode magnitude and phase of
-//! each coordinate, the driving-point impedance and the power per damper
-//! on a logarithmic frequency axis with the resonances marked, and a
-//! trajectory's q(t) and energy account.
+//! The plots of the bottom panel (egui_plot), drawn from the library's
+//! plot specs ([`handarm::draw::figure`]): the same series, labels,
+//! legend names and captions as the exported figures, with egui_plot's
+//! zoom, pan and hover on top. Bode magnitude and phase of each
+//! coordinate, the driving-point impedance and the apparent mass (each on
+//! its own axes), the power per damper on a logarithmic frequency axis
+//! with the resonances marked, a trajectory's q(t) and energy account, and
+//! the mode sweep (legend by mode).
 //!
 //! The resonances are the damped modes' natural frequencies
 //! f_n = ω_n/2π = |λ|/2π, not the undamped ω: with the arm's damping
@@ -14,29 +18,19 @@
 use std::f64::consts::TAU;
 
 use egui::Color32;
-use egui_plot::{
-    GridMark, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine,
-};
+use egui_plot::{GridMark, HoverPosition, Legend, Line, LineStyle, PlotPoints, Points, VLine};
 
 use super::analyses::{SweepCache, SweepInputs, sweep};
 use super::state::{AppState, PLOT_FROM_HZ, PLOT_TO_HZ, PlotTab};
-use handarm::physics::model::{ELEMENT_NAMES, coord};
+use handarm::draw::captions;
+use handarm::draw::figure;
+use handarm::draw::plot::{Marker, Plot, Style};
+use handarm::draw::scene::Rgba;
 use handarm::physics::params::{ParamKey, Params};
-use handarm::physics::response::{Point, PowerBasis};
+use handarm::physics::response::PowerBasis;
 
 /// Height of a plot, points (the bottom panel sizes to it).
 pub const PLOT_HEIGHT: f32 = 230.0;
-
-/// One colour per coordinate, damper, or energy term.
-const COLOURS: [Color32; 7] = [
-    Color32::from_rgb(31, 119, 180),
-    Color32::from_rgb(255, 127, 14),
-    Color32::from_rgb(44, 160, 44),
-    Color32::from_rgb(214, 39, 40),
-    Color32::from_rgb(148, 103, 189),
-    Color32::from_rgb(140, 86, 75),
-    Color32::from_rgb(90, 90, 90),
-];
 
 /// Shows the plot tab of `state`.
 pub fn show(ui: &mut egui::Ui, state: &mut AppState) {
@@ -48,7 +42,14 @@ pub fn show(ui: &mut egui::Ui, state: &mut AppState) {
         PlotTab::Energy => energy(ui, state),
         PlotTab::Sweep => {
             let params = *state.params();
-            show_sweep(ui, &mut state.sweep, &mut state.sweep_cache, &params);
+            let origin = state.origin.clone();
+            show_sweep(
+                ui,
+                &mut state.sweep,
+                &mut state.sweep_cache,
+                &params,
+                &origin,
+            );
         }
     }
 }
@@ -68,19 +69,11 @@ fn log_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
 /// The legend entry of the resonance markers.
 const RESONANCES: &str = "resonances: damped f_n = |λ|/2π";
 
-/// A damped mode's resonance: its track number (1-based), f_n = |λ|/2π in
-/// Hz, and ζ.
-#[derive(Debug, Clone, Copy)]
-struct Resonance {
-    mode: usize,
-    freq_hz: f64,
-    zeta: f64,
-}
-
 /// The resonances of every oscillating damped mode inside the plotted
-/// band, in track order; overdamped modes have none (a marker outside the
-/// band would stretch the axis past the data).
-fn resonances(state: &AppState) -> Vec<Resonance> {
+/// band, numbered by track (the explorer's mode numbers); overdamped
+/// modes have none (a marker outside the band would stretch the axis past
+/// the data).
+fn resonances(state: &AppState) -> Vec<figure::Resonance> {
     let s = &state.solution;
     s.damped_track
         .iter()
@@ -91,7 +84,7 @@ fn resonances(state: &AppState) -> Vec<Resonance> {
             let freq_hz = d.omega_n_rad_s / TAU;
             (PLOT_FROM_HZ..=PLOT_TO_HZ)
                 .contains(&freq_hz)
-                .then_some(Resonance {
+                .then_some(figure::Resonance {
                     mode: n + 1,
                     freq_hz,
                     zeta,
@@ -100,165 +93,208 @@ fn resonances(state: &AppState) -> Vec<Resonance> {
         .collect()
 }
 
-fn log_plot(id: &str, y_log: bool, marks: Vec<Resonance>) -> Plot<'static> {
-    let plot = Plot::new(id.to_string())
-        .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
-        .x_axis_formatter(log_label)
-        .x_grid_spacer(egui_plot::log_grid_spacer(10))
-        .x_axis_label("f Hz")
-        .link_axis(egui::Id::unique("handarm frequency axis"), [true, false])
-        .label_formatter(move |h| {
-            let (name, p) = match h {
-                HoverPosition::NearDataPoint {
-                    plot_name,
-                    position,
-                    ..
-                } => (*plot_name, position),
-                HoverPosition::Elsewhere { position } => ("", position),
-            };
-            let f = 10f64.powf(p.x);
-            // Within 1 % of a marker: which mode's resonance it is.
-            let near = marks
-                .iter()
-                .find(|r| (r.freq_hz.log10() - p.x).abs() < 0.0043);
-            let y = if y_log { 10f64.powf(p.y) } else { p.y };
-            let mut text = match name {
-                "" => format!("f = {f:.3} Hz\ny = {y:.4}"),
-                _ => format!("{name}\nf = {f:.3} Hz\ny = {y:.4}"),
-            };
-            if let Some(r) = near {
-                text += &format!(
-                    "\nresonance of damped mode {}: f_n = |λ|/2π = {:.3} Hz, ζ = {:.3}",
-                    r.mode, r.freq_hz, r.zeta
-                );
-            }
-            Some(text)
-        });
-    if y_log {
-        plot.y_axis_formatter(log_label)
-            .y_grid_spacer(egui_plot::log_grid_spacer(10))
-    } else {
-        plot
-    }
+fn colour(c: Rgba) -> Color32 {
+    let b = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    Color32::from_rgba_unmultiplied(b(c[0]), b(c[1]), b(c[2]), b(c[3]))
 }
 
-/// Dashed lines at the damped modes' natural frequencies f_n = |λ|/2π
-/// (see the module docs). They share one name, so the legend has one entry
-/// for them all.
-fn mark_resonances(plot: &mut egui_plot::PlotUi<'_>, state: &AppState) {
-    for r in resonances(state) {
-        plot.vline(
-            VLine::new(RESONANCES, r.freq_hz.log10())
-                .style(LineStyle::dashed_loose())
-                .color(Color32::from_gray(140))
-                .width(1.0),
+/// How the vertical markers of a spec are named in the legend: one entry
+/// for all resonances, or each marker by its own label.
+#[derive(Debug, Clone, Copy)]
+enum MarkerNames {
+    Resonances,
+    Own,
+}
+
+/// The hover text of a frequency plot: the point, and which resonance it
+/// is near.
+fn frequency_hover(h: &HoverPosition, y_log: bool, marks: &[figure::Resonance]) -> Option<String> {
+    let (name, p) = match h {
+        HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (*plot_name, position),
+        HoverPosition::Elsewhere { position } => ("", position),
+    };
+    let f = 10f64.powf(p.x);
+    // Within 1 % of a marker: which mode's resonance it is.
+    let near = marks
+        .iter()
+        .find(|r| (r.freq_hz.log10() - p.x).abs() < 0.0043);
+    let y = if y_log { 10f64.powf(p.y) } else { p.y };
+    let mut text = match name {
+        "" => format!("f = {f:.3} Hz\ny = {y:.4}"),
+        _ => format!("{name}\nf = {f:.3} Hz\ny = {y:.4}"),
+    };
+    if let Some(r) = near {
+        text += &format!(
+            "\nresonance of damped mode {}: f_n = |λ|/2π = {:.3} Hz, ζ = {:.3}",
+            r.mode, r.freq_hz, r.zeta
         );
     }
+    Some(text)
 }
 
-/// Phase in degrees, unwrapped along the sweep (no ±180° jumps).
-fn unwrapped_deg(state: &AppState, f: impl Fn(&Point) -> f64) -> PlotPoints<'static> {
-    let mut prev: Option<f64> = None;
-    state
-        .solution
-        .response
-        .iter()
-        .map(|p| {
-            let mut a = f(p).to_degrees();
-            if let Some(q) = prev {
-                a -= 360.0 * ((a - q) / 360.0).round();
+/// One panel of a library plot spec as an egui_plot plot: log axes as
+/// log10, series by their own names and colours, markers dashed.
+fn panel_plot<'a>(
+    id: &str,
+    spec: &Plot,
+    i: usize,
+    marks: &[figure::Resonance],
+) -> egui_plot::Plot<'a> {
+    let panel = &spec.panels[i];
+    let mut plot = egui_plot::Plot::new(format!("{id} {i}"))
+        .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
+        .x_axis_label(spec.x_label.clone())
+        .y_axis_label(panel.y_label.clone())
+        .link_axis(egui::Id::unique(("handarm x axis", id)), [true, false]);
+    let tx = |x: f64| if spec.x_log { x.log10() } else { x };
+    if let Some([a, b]) = spec.x_range {
+        plot = plot.include_x(tx(a)).include_x(tx(b));
+    }
+    if spec.x_log {
+        let marks = marks.to_vec();
+        let y_log = panel.y_log;
+        plot = plot
+            .x_axis_formatter(log_label)
+            .x_grid_spacer(egui_plot::log_grid_spacer(10))
+            .label_formatter(move |h| frequency_hover(h, y_log, &marks));
+    }
+    if panel.y_log {
+        plot = plot
+            .y_axis_formatter(log_label)
+            .y_grid_spacer(egui_plot::log_grid_spacer(10));
+    }
+    plot
+}
+
+/// Draws panel `i` of `spec` into `ui`, `height` high.
+fn show_panel(
+    ui: &mut egui::Ui,
+    id: &str,
+    spec: &Plot,
+    i: usize,
+    height: f32,
+    names: MarkerNames,
+    marks: &[figure::Resonance],
+) {
+    let panel = &spec.panels[i];
+    let tx = |x: f64| if spec.x_log { x.log10() } else { x };
+    let ty = |y: f64| if panel.y_log { y.log10() } else { y };
+    let drawable = |p: &[f64; 2]| {
+        p[0].is_finite()
+            && p[1].is_finite()
+            && (!spec.x_log || p[0] > 0.0)
+            && (!panel.y_log || p[1] > 0.0)
+    };
+    panel_plot(id, spec, i, marks)
+        .height(height)
+        .show(ui, |pui| {
+            for s in &panel.series {
+                let pts: Vec<[f64; 2]> = s
+                    .points
+                    .iter()
+                    .filter(|p| drawable(p))
+                    .map(|p| [tx(p[0]), ty(p[1])])
+                    .collect();
+                let pts: PlotPoints = pts.into();
+                let c = colour(s.color);
+                match s.style {
+                    Style::Line => pui.line(Line::new(s.label.clone(), pts).color(c)),
+                    Style::Dashed => pui.line(
+                        Line::new(s.label.clone(), pts)
+                            .color(c)
+                            .style(LineStyle::dashed_loose()),
+                    ),
+                    Style::Markers => {
+                        pui.points(Points::new(s.label.clone(), pts).color(c).radius(2.5))
+                    }
+                }
             }
-            prev = Some(a);
-            [p.hz.log10(), a]
-        })
-        .collect::<Vec<_>>()
-        .into()
+            for m in &spec.markers {
+                let name = match names {
+                    MarkerNames::Resonances => RESONANCES.to_owned(),
+                    MarkerNames::Own => m.label.clone(),
+                };
+                pui.vline(
+                    VLine::new(name, tx(m.x))
+                        .style(LineStyle::dashed_loose())
+                        .color(colour(m.color))
+                        .width(1.0),
+                );
+            }
+        });
 }
 
-/// Whether coordinate `c` moves at all (y3 does not at θ̃ = π/2: its
-/// response is rounding noise).
-fn moves(state: &AppState, c: usize) -> bool {
-    let r = &state.solution.response;
-    let peak = |c: usize| r.iter().map(|p| p.h[c].norm()).fold(0.0, f64::max);
-    let largest = (0..4).map(peak).fold(0.0, f64::max);
-    peak(c) > 1e-9 * largest.max(f64::MIN_POSITIVE)
-}
-
-fn log_points(state: &AppState, f: impl Fn(&Point) -> f64) -> PlotPoints<'static> {
-    state
-        .solution
-        .response
-        .iter()
-        .filter_map(|p| {
-            let v = f(p);
-            (v > 0.0 && v.is_finite()).then(|| [p.hz.log10(), v.log10()])
-        })
-        .collect::<Vec<_>>()
-        .into()
+/// A library plot spec with its caption: the panels side by side (the
+/// bottom panel is short), x axes linked.
+fn show_spec(
+    ui: &mut egui::Ui,
+    id: &str,
+    spec: &Plot,
+    caption: &str,
+    names: MarkerNames,
+    marks: &[figure::Resonance],
+) {
+    ui.small(caption);
+    let height = PLOT_HEIGHT - 30.0;
+    let n = spec.panels.len();
+    if n <= 1 {
+        if n == 1 {
+            show_panel(ui, id, spec, 0, height, names, marks);
+        }
+        return;
+    }
+    ui.columns(n, |cols| {
+        for (i, col) in cols.iter_mut().enumerate() {
+            show_panel(col, id, spec, i, height, names, marks);
+        }
+    });
 }
 
 fn bode(ui: &mut egui::Ui, state: &AppState) {
-    let height = PLOT_HEIGHT;
-    ui.columns(2, |cols| {
-        cols[0].label(
-            "|H| per handle displacement (θ3: rad/m); x, along the forearm, is ISO 5349-1's z_h",
-        );
-        log_plot("bode magnitude", true, resonances(state))
-            .height(height - 24.0)
-            .show(&mut cols[0], |plot| {
-                for c in (0..5).filter(|&c| moves(state, c)) {
-                    plot.line(
-                        Line::new(coord::NAMES[c], log_points(state, |p| p.h[c].norm()))
-                            .color(COLOURS[c]),
-                    );
-                }
-                mark_resonances(plot, state);
-            });
-        cols[1].label("phase of H, degrees (unwrapped)");
-        log_plot("bode phase", false, resonances(state))
-            .height(height - 24.0)
-            .show(&mut cols[1], |plot| {
-                for c in (0..5).filter(|&c| moves(state, c)) {
-                    plot.line(
-                        Line::new(coord::NAMES[c], unwrapped_deg(state, |p| p.h[c].arg()))
-                            .color(COLOURS[c]),
-                    );
-                }
-                mark_resonances(plot, state);
-            });
-    });
+    let res = resonances(state);
+    let pts = &state.solution.response;
+    let spec = figure::bode_overview_plot(pts, &res);
+    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
+    let coords = figure::moving_coords(pts);
+    let caption = captions::bode_overview(&state.origin, &coords, figure::BAND_HZ, &numbers);
+    show_spec(ui, "bode", &spec, &caption, MarkerNames::Resonances, &res);
 }
 
 fn impedance(ui: &mut egui::Ui, state: &AppState) {
-    let height = PLOT_HEIGHT;
-    ui.columns(2, |cols| {
-        cols[0].label("|Z| = |F/(iΩX0)| N s/m; |M| = |F/(−Ω²X0)| kg; along x = ISO 5349-1's z_h");
-        log_plot("impedance magnitude", true, resonances(state))
-            .height(height - 24.0)
-            .show(&mut cols[0], |plot| {
-                plot.line(
-                    Line::new("|Z|", log_points(state, |p| p.impedance.norm())).color(COLOURS[0]),
-                );
-                plot.line(
-                    Line::new(
-                        "|apparent mass| kg",
-                        log_points(state, |p| p.apparent_mass().norm()),
-                    )
-                    .color(COLOURS[1]),
-                );
-                mark_resonances(plot, state);
-            });
-        cols[1].label("arg Z, degrees");
-        log_plot("impedance phase", false, resonances(state))
-            .height(height - 24.0)
-            .show(&mut cols[1], |plot| {
-                plot.line(
-                    Line::new("arg Z", unwrapped_deg(state, |p| p.impedance.arg()))
-                        .color(COLOURS[0]),
-                );
-                mark_resonances(plot, state);
-            });
+    let res = resonances(state);
+    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
+    let pts = &state.solution.response;
+    // Impedance or apparent mass: N s/m and kg do not share one axis.
+    let id = egui::Id::unique("impedance shows apparent mass");
+    let mut mass = ui.data(|d| d.get_temp::<bool>(id)).unwrap_or(false);
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut mass, false, "impedance |Z|, N s/m");
+        ui.selectable_value(&mut mass, true, "apparent mass |M|, kg");
     });
+    ui.data_mut(|d| d.insert_temp(id, mass));
+    let (spec, caption) = if mass {
+        (
+            figure::apparent_mass_plot(pts, &res),
+            captions::apparent_mass(&state.origin, figure::BAND_HZ, &numbers),
+        )
+    } else {
+        (
+            figure::impedance_plot(pts, &res),
+            captions::impedance(&state.origin, figure::BAND_HZ, &numbers),
+        )
+    };
+    show_spec(
+        ui,
+        "impedance",
+        &spec,
+        &caption,
+        MarkerNames::Resonances,
+        &res,
+    );
 }
 
 /// The power plot's basis in words, for its menu.
@@ -290,39 +326,34 @@ fn power(ui: &mut egui::Ui, state: &mut AppState) {
         }
     });
     let state = &*state;
-    // Per damper, per unit amplitude of the basis or for the displacement.
-    let dampers = |p: &Point| match state.power_basis {
-        PowerBasis::Displacement => p.damper_power_w(state.power_amp_mm * 1e-3),
-        basis => p.damper_power_per(basis),
+    let res = resonances(state);
+    let amplitude_m =
+        (state.power_basis == PowerBasis::Displacement).then_some(state.power_amp_mm * 1e-3);
+    let spec = figure::damper_power_plot(
+        &state.solution.response,
+        state.power_basis,
+        amplitude_m,
+        &res,
+    );
+    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
+    let caption = match state.power_basis {
+        PowerBasis::Acceleration => {
+            captions::damper_power(&state.origin, figure::BAND_HZ, &numbers)
+        }
+        basis => format!(
+            "Time-averaged power dissipated in each damper {} and their total (the power absorbed at the handle). Parameter set: {}.",
+            basis_label(basis),
+            state.origin
+        ),
     };
-    let absorbed = |p: &Point| match state.power_basis {
-        PowerBasis::Displacement => p.absorbed_power_w(state.power_amp_mm * 1e-3),
-        basis => p.absorbed_power_per(basis),
-    };
-    let height = PLOT_HEIGHT - 24.0;
-    log_plot("damper power", true, resonances(state))
-        .height(height)
-        .show(ui, |plot| {
-            let r = &state.solution.response;
-            let total = r.iter().map(absorbed).fold(0.0, f64::max);
-            for (e, name) in ELEMENT_NAMES.iter().enumerate() {
-                // A damper that does not work (c5 at θ̃ = π/2) shows rounding noise.
-                let peak = r.iter().map(|p| dampers(p)[e]).fold(0.0, f64::max);
-                if peak <= 1e-9 * total {
-                    continue;
-                }
-                plot.line(
-                    Line::new(format!("c{name}"), log_points(state, |p| dampers(p)[e]))
-                        .color(COLOURS[e]),
-                );
-            }
-            plot.line(
-                Line::new("total", log_points(state, absorbed))
-                    .color(COLOURS[6])
-                    .width(2.5),
-            );
-            mark_resonances(plot, state);
-        });
+    show_spec(
+        ui,
+        "damper power",
+        &spec,
+        &caption,
+        MarkerNames::Resonances,
+        &res,
+    );
 }
 
 fn no_run(ui: &mut egui::Ui) {
@@ -331,65 +362,33 @@ fn no_run(ui: &mut egui::Ui) {
     );
 }
 
-fn time_plot(id: &str, y_label: &str) -> Plot<'static> {
-    Plot::new(id.to_string())
-        .legend(Legend::default())
-        .x_axis_label("t s")
-        .y_axis_label(y_label.to_string())
+/// The animation's current time as a marker.
+fn now_marker(spec: &mut Plot, t_s: f64) {
+    spec.markers.push(Marker {
+        x: t_s,
+        label: "now".to_owned(),
+        color: [0.47, 0.47, 0.47, 1.0],
+    });
 }
 
 fn coordinates(ui: &mut egui::Ui, state: &AppState) {
     let Some(run) = &state.run else {
         return no_run(ui);
     };
-    let tr = &run.trajectory;
-    let theta_eq = run.params.theta_eq;
-    let height = PLOT_HEIGHT;
-    time_plot("q(t)", "mm (θ3 − θ̃ in mrad)")
-        .height(height)
-        .show(ui, |plot| {
-            let series = |f: &dyn Fn(usize) -> f64| -> PlotPoints<'static> {
-                (0..tr.t.len())
-                    .map(|i| [tr.t[i], f(i)])
-                    .collect::<Vec<_>>()
-                    .into()
-            };
-            plot.line(Line::new("x0 (handle)", series(&|i| tr.x0[i] * 1e3)).color(COLOURS[6]));
-            for c in 0..4 {
-                plot.line(
-                    Line::new(coord::NAMES[c], series(&|i| tr.q[i][c] * 1e3)).color(COLOURS[c]),
-                );
-            }
-            plot.line(
-                Line::new("θ3 − θ̃", series(&|i| (tr.q[i][4] - theta_eq) * 1e3)).color(COLOURS[4]),
-            );
-            plot.vline(VLine::new("now", state.anim.t_s).color(Color32::from_gray(120)));
-        });
+    let mut spec = figure::trajectory_plot(&run.trajectory, &run.params);
+    now_marker(&mut spec, state.anim.t_s);
+    let caption = captions::trajectory(&state.origin, &run.spec);
+    show_spec(ui, "q(t)", &spec, &caption, MarkerNames::Own, &[]);
 }
 
 fn energy(ui: &mut egui::Ui, state: &AppState) {
     let Some(run) = &state.run else {
         return no_run(ui);
     };
-    let tr = &run.trajectory;
-    let e = &tr.energy;
-    let height = PLOT_HEIGHT;
-    time_plot("energy", "J").height(height).show(ui, |plot| {
-        let series = |v: &[f64]| -> PlotPoints<'static> {
-            tr.t.iter()
-                .zip(v)
-                .map(|(&t, &y)| [t, y])
-                .collect::<Vec<_>>()
-                .into()
-        };
-        plot.line(Line::new("kinetic T", series(&e.kinetic)).color(COLOURS[0]));
-        plot.line(Line::new("potential V", series(&e.potential)).color(COLOURS[1]));
-        plot.line(Line::new("dissipated", series(&e.dissipated)).color(COLOURS[2]));
-        plot.line(Line::new("handle work", series(&e.input)).color(COLOURS[3]));
-        let imbalance: Vec<f64> = (0..tr.t.len()).map(|i| e.imbalance(i)).collect();
-        plot.line(Line::new("T + V + E_diss − W − E0", series(&imbalance)).color(COLOURS[6]));
-        plot.vline(VLine::new("now", state.anim.t_s).color(Color32::from_gray(120)));
-    });
+    let mut spec = figure::energy_plot(&run.trajectory);
+    now_marker(&mut spec, state.anim.t_s);
+    let caption = captions::energy(&state.origin, &run.spec);
+    show_spec(ui, "energy", &spec, &caption, MarkerNames::Own, &[]);
 }
 
 /// The sweep plot tab.
@@ -398,6 +397,7 @@ pub fn show_sweep(
     inputs: &mut SweepInputs,
     cache: &mut Option<SweepCache>,
     params: &Params,
+    origin: &str,
 ) {
     ui.horizontal(|ui| {
         egui::ComboBox::from_id_salt("sweep key")
@@ -438,56 +438,20 @@ pub fn show_sweep(
             return;
         }
     };
-    ui.small("lines: undamped f of each curve (one physical mode, tracked by the mass-weighted MAC); markers: damped f_n; grey: the current value");
-    let colours = handarm::draw::plot::SERIES_COLOURS;
-    let colour = |c: usize| {
-        let [r, g, b, _] = colours[c % colours.len()];
-        egui::Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
+    let spec = match figure::sweep_plot(sweep, params) {
+        Ok(spec) => spec,
+        Err(e) => {
+            ui.colored_label(egui::Color32::from_rgb(230, 90, 90), e.to_string());
+            return;
+        }
     };
-    Plot::new("sweep plot")
-        .height(PLOT_HEIGHT - 24.0)
-        .legend(egui_plot::Legend::default())
-        .x_axis_label(format!("{} ({})", inputs.key.name(), inputs.key.unit()))
-        .y_axis_label("f, Hz")
-        .show(ui, |plot| {
-            for c in 0..sweep.undamped_curves() {
-                let pts: PlotPoints = sweep
-                    .steps
-                    .iter()
-                    .map(|s| [s.value, s.undamped(c).freq_hz])
-                    .collect();
-                plot.line(
-                    Line::new(format!("curve {}", c + 1), pts)
-                        .color(colour(c))
-                        .width(2.0),
-                );
-            }
-            // A damped curve in the colour of its undamped twin (MAC at the first step).
-            let pairing = sweep.damped_pairing(&params.values()).unwrap_or_default();
-            for c in 0..sweep.damped_curves() {
-                let twin = pairing
-                    .get(c)
-                    .copied()
-                    .flatten()
-                    .unwrap_or(sweep.undamped_curves() + c);
-                let pts: PlotPoints = sweep
-                    .steps
-                    .iter()
-                    .filter_map(|s| {
-                        s.damped(c)
-                            .map(|d| [s.value, d.omega_n_rad_s / std::f64::consts::TAU])
-                    })
-                    .collect();
-                plot.points(
-                    Points::new(format!("damped {}", c + 1), pts)
-                        .color(colour(twin))
-                        .radius(2.5),
-                );
-            }
-            plot.vline(
-                VLine::new("current value", params.get(inputs.key)).color(egui::Color32::GRAY),
-            );
-        });
+    let key = sweep.key;
+    let (from, to) = (
+        sweep.steps.first().map_or(inputs.from, |s| s.value),
+        sweep.steps.last().map_or(inputs.to, |s| s.value),
+    );
+    let caption = captions::sweep(origin, key, from, to, params.get(key));
+    show_spec(ui, "sweep", &spec, &caption, MarkerNames::Own, &[]);
 }
 
 #[cfg(test)]

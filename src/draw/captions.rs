@@ -157,6 +157,27 @@ pub fn bode(set: &str, coord: usize, band_hz: [f64; 2], resonances: &[usize]) ->
     )
 }
 
+/// The explorer's overview: the Bode plots of the coordinates `coords`
+/// (0..5) in one.
+pub fn bode_overview(
+    set: &str,
+    coords: &[usize],
+    band_hz: [f64; 2],
+    resonances: &[usize],
+) -> String {
+    let names: Vec<String> = coords
+        .iter()
+        .map(|&c| format!("{} ({})", COORD_SYMBOLS[c.min(4)], COORD_WORDS[c.min(4)]))
+        .collect();
+    format!(
+        "Frequency response of {} to handle displacement x0 (x runs along the forearm, ISO 5349-1's z_h): magnitude per unit x0 in m/m (θ3 in rad/m) and phase in degrees, {}; {}. {}",
+        names.join(", "),
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
 /// The driving-point impedance plot.
 pub fn impedance(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
     format!(

@@ -357,23 +357,50 @@ pub fn mode_strobe(
     })
 }
 
-/// The resonances inside the band: (damped mode number, f_n Hz).
-fn resonances(modes: &Modes) -> Vec<(usize, f64)> {
+/// A resonance marked on the frequency plots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resonance {
+    /// The damped mode's number (1-based, ascending in |λ|).
+    pub mode: usize,
+    /// Its natural frequency f_n = |λ|/2π, Hz.
+    pub freq_hz: f64,
+    /// Its damping ratio.
+    pub zeta: f64,
+}
+
+/// The resonances inside [`BAND_HZ`]: every oscillating damped mode
+/// (overdamped and rigid-body ones have none), in mode order.
+pub fn resonances(modes: &Modes) -> Vec<Resonance> {
     modes
         .damped
         .iter()
         .enumerate()
-        .filter(|(_, d)| !d.overdamped && !d.rigid_body && d.zeta.is_some())
-        .map(|(i, d)| (i + 1, d.omega_n_rad_s / TAU))
-        .filter(|(_, f)| (BAND_HZ[0]..=BAND_HZ[1]).contains(f))
+        .filter(|(_, d)| !d.overdamped && !d.rigid_body)
+        .filter_map(|(i, d)| {
+            Some(Resonance {
+                mode: i + 1,
+                freq_hz: d.omega_n_rad_s / TAU,
+                zeta: d.zeta?,
+            })
+        })
+        .filter(|r| (BAND_HZ[0]..=BAND_HZ[1]).contains(&r.freq_hz))
         .collect()
 }
 
-fn resonance_markers(res: &[(usize, f64)]) -> Vec<Marker> {
+/// The harmonic response on the figures' grid ([`BAND_HZ`],
+/// [`RESPONSE_POINTS`]).
+pub fn response_points(model: &Model) -> Result<Vec<Point>, FigureError> {
+    let hz = log_spaced(BAND_HZ[0], BAND_HZ[1], RESPONSE_POINTS)?;
+    let harmonic = Harmonic::new(model);
+    // Only an undamped resonance hit exactly is singular: skip that point.
+    Ok(hz.iter().filter_map(|&f| harmonic.at(f).ok()).collect())
+}
+
+fn resonance_markers(res: &[Resonance]) -> Vec<Marker> {
     res.iter()
-        .map(|&(n, f)| Marker {
-            x: f,
-            label: n.to_string(),
+        .map(|r| Marker {
+            x: r.freq_hz,
+            label: r.mode.to_string(),
             color: MARKER_GREY,
         })
         .collect()
@@ -406,6 +433,17 @@ fn moves(points: &[Point], largest: f64, f: impl Fn(&Point) -> f64) -> bool {
     peak > 1e-9 * largest.max(f64::MIN_POSITIVE)
 }
 
+/// The coordinates (0..5) that move more than rounding noise: θ3 always,
+/// y3 not at θ̃ = π/2.
+pub fn moving_coords(points: &[Point]) -> Vec<usize> {
+    let largest = (0..4)
+        .map(|c| points.iter().map(|p| p.h[c].norm()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    (0..5)
+        .filter(|&c| c == 4 || moves(points, largest, |p| p.h[c].norm()))
+        .collect()
+}
+
 fn line(label: &str, points: Vec<[f64; 2]>, color: Rgba) -> Series {
     Series {
         label: label.to_owned(),
@@ -416,7 +454,7 @@ fn line(label: &str, points: Vec<[f64; 2]>, color: Rgba) -> Series {
 }
 
 /// A frequency plot: log x over the band, resonances marked.
-fn frequency_plot(panels: Vec<Panel>, res: &[(usize, f64)]) -> Plot {
+fn frequency_plot(panels: Vec<Panel>, res: &[Resonance]) -> Plot {
     Plot {
         x_label: "frequency, Hz".to_owned(),
         x_log: true,
@@ -427,22 +465,140 @@ fn frequency_plot(panels: Vec<Panel>, res: &[(usize, f64)]) -> Plot {
     }
 }
 
-/// Magnitude (log) over phase (degrees, ticks every 90°).
-fn magnitude_phase(label: &str, mag: Vec<[f64; 2]>, phase: Vec<[f64; 2]>) -> Vec<Panel> {
+/// Magnitude (log) over phase (degrees, ticks every 90°) of `series`:
+/// (legend name, magnitude, phase, colour).
+fn magnitude_phase(
+    label: &str,
+    series: Vec<(String, Vec<[f64; 2]>, Vec<[f64; 2]>, Rgba)>,
+) -> Vec<Panel> {
+    let (mut mag, mut phase) = (Vec::new(), Vec::new());
+    for (name, m, p, c) in series {
+        mag.push(line(&name, m, c));
+        phase.push(line("", p, c));
+    }
     vec![
         Panel {
             y_label: label.to_owned(),
             y_log: true,
-            series: vec![line("", mag, SERIES_COLOURS[0])],
+            series: mag,
             ..Panel::default()
         },
         Panel {
             y_label: "phase, °".to_owned(),
             y_step: Some(90.0),
-            series: vec![line("", phase, SERIES_COLOURS[0])],
+            series: phase,
             ..Panel::default()
         },
     ]
+}
+
+/// The magnitude label of coordinate `c`'s response: "|x1/x0|, m/m".
+fn bode_label(c: usize) -> String {
+    let unit = if c == 4 { "rad/m" } else { "m/m" };
+    format!("|{}/x0|, {unit}", COORD_SYMBOLS[c])
+}
+
+/// The Bode plot of coordinate `c` (0..5): |q_c/x0| over its phase.
+pub fn bode_plot(points: &[Point], c: usize, res: &[Resonance]) -> Plot {
+    let c = c.min(4);
+    let series = vec![(
+        String::new(),
+        curve(points, |p| p.h[c].norm()),
+        unwrapped_deg(points, |p| p.h[c].arg()),
+        SERIES_COLOURS[0],
+    )];
+    frequency_plot(magnitude_phase(&bode_label(c), series), res)
+}
+
+/// Every moving coordinate's Bode plot in one (the explorer's overview),
+/// legend by coordinate.
+pub fn bode_overview_plot(points: &[Point], res: &[Resonance]) -> Plot {
+    let series = moving_coords(points)
+        .into_iter()
+        .map(|c| {
+            (
+                COORD_SYMBOLS[c].to_owned(),
+                curve(points, |p| p.h[c].norm()),
+                unwrapped_deg(points, |p| p.h[c].arg()),
+                SERIES_COLOURS[c],
+            )
+        })
+        .collect();
+    let label = "|q/x0|, m/m (θ3: rad/m)";
+    frequency_plot(magnitude_phase(label, series), res)
+}
+
+/// The driving-point impedance |Z| (N s/m) over its phase.
+pub fn impedance_plot(points: &[Point], res: &[Resonance]) -> Plot {
+    let series = vec![(
+        String::new(),
+        curve(points, |p| p.impedance.norm()),
+        unwrapped_deg(points, |p| p.impedance.arg()),
+        SERIES_COLOURS[0],
+    )];
+    frequency_plot(magnitude_phase("|Z|, N s/m", series), res)
+}
+
+/// The apparent mass |M| (kg) over its phase.
+pub fn apparent_mass_plot(points: &[Point], res: &[Resonance]) -> Plot {
+    let series = vec![(
+        String::new(),
+        curve(points, |p| p.apparent_mass().norm()),
+        unwrapped_deg(points, |p| p.apparent_mass().arg()),
+        SERIES_COLOURS[1],
+    )];
+    frequency_plot(magnitude_phase("|M|, kg", series), res)
+}
+
+/// Every moving coordinate's figure, then impedance, apparent mass,
+/// transmissibility and damper power: see [`response_figures`].
+fn frequency_figures(pts: &[Point], res: &[Resonance], set: &str, size: &PrintSize) -> Vec<Figure> {
+    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
+    let stacked = size.taller(1.5);
+    let mut out = Vec::new();
+    for c in moving_coords(pts) {
+        let stem = format!("bode-{}", crate::physics::model::coord::NAMES[c]);
+        let caption = captions::bode(set, c, BAND_HZ, &numbers);
+        let plot = bode_plot(pts, c, res);
+        out.push(figure(FigureKind::Bode, stem, caption, &plot, stacked));
+    }
+    let caption = captions::impedance(set, BAND_HZ, &numbers);
+    let plot = impedance_plot(pts, res);
+    out.push(figure(
+        FigureKind::Impedance,
+        "impedance".into(),
+        caption,
+        &plot,
+        stacked,
+    ));
+    let caption = captions::apparent_mass(set, BAND_HZ, &numbers);
+    let plot = apparent_mass_plot(pts, res);
+    out.push(figure(
+        FigureKind::ApparentMass,
+        "apparent-mass".into(),
+        caption,
+        &plot,
+        stacked,
+    ));
+    let caption = captions::transmissibility(set, BAND_HZ, &numbers);
+    let plot = transmissibility_plot(pts, res);
+    out.push(figure(
+        FigureKind::Transmissibility,
+        "transmissibility".into(),
+        caption,
+        &plot,
+        *size,
+    ));
+    let caption = captions::damper_power(set, BAND_HZ, &numbers);
+    let plot = damper_power_plot(pts, PowerBasis::Acceleration, None, res);
+    out.push(figure(
+        FigureKind::DamperPower,
+        "damper-power".into(),
+        caption,
+        &plot,
+        *size,
+    ));
+    out
 }
 
 fn figure(kind: FigureKind, stem: String, caption: String, plot: &Plot, size: PrintSize) -> Figure {
@@ -467,68 +623,13 @@ pub fn response_figures(
     set: &str,
     size: &PrintSize,
 ) -> Result<Vec<Figure>, FigureError> {
-    let hz = log_spaced(BAND_HZ[0], BAND_HZ[1], RESPONSE_POINTS)?;
-    let harmonic = Harmonic::new(model);
-    // Only an undamped resonance hit exactly is singular: skip that point.
-    let pts: Vec<Point> = hz.iter().filter_map(|&f| harmonic.at(f).ok()).collect();
-    let res = resonances(modes);
-    let numbers: Vec<usize> = res.iter().map(|r| r.0).collect();
-    let stacked = size.taller(1.5);
-    let mut out = Vec::new();
-    let largest = (0..4)
-        .map(|c| pts.iter().map(|p| p.h[c].norm()).fold(0.0, f64::max))
-        .fold(0.0, f64::max);
-    for c in 0..5 {
-        if !moves(&pts, largest, |p| p.h[c].norm()) && c != 4 {
-            continue;
-        }
-        let sym = COORD_SYMBOLS[c];
-        let unit = if c == 4 { "rad/m" } else { "m/m" };
-        let panels = magnitude_phase(
-            &format!("|{sym}/x0|, {unit}"),
-            curve(&pts, |p| p.h[c].norm()),
-            unwrapped_deg(&pts, |p| p.h[c].arg()),
-        );
-        let stem = format!("bode-{}", crate::physics::model::coord::NAMES[c]);
-        let caption = captions::bode(set, c, BAND_HZ, &numbers);
-        let plot = frequency_plot(panels, &res);
-        out.push(figure(FigureKind::Bode, stem, caption, &plot, stacked));
-    }
-    let panels = magnitude_phase(
-        "|Z|, N s/m",
-        curve(&pts, |p| p.impedance.norm()),
-        unwrapped_deg(&pts, |p| p.impedance.arg()),
-    );
-    let caption = captions::impedance(set, BAND_HZ, &numbers);
-    let plot = frequency_plot(panels, &res);
-    out.push(figure(
-        FigureKind::Impedance,
-        "impedance".into(),
-        caption,
-        &plot,
-        stacked,
-    ));
-    let panels = magnitude_phase(
-        "|M|, kg",
-        curve(&pts, |p| p.apparent_mass().norm()),
-        unwrapped_deg(&pts, |p| p.apparent_mass().arg()),
-    );
-    let caption = captions::apparent_mass(set, BAND_HZ, &numbers);
-    let plot = frequency_plot(panels, &res);
-    out.push(figure(
-        FigureKind::ApparentMass,
-        "apparent-mass".into(),
-        caption,
-        &plot,
-        stacked,
-    ));
-    out.push(transmissibility(&pts, &res, set, size));
-    out.push(damper_power(&pts, &res, set, size));
-    Ok(out)
+    let pts = response_points(model)?;
+    Ok(frequency_figures(&pts, &resonances(modes), set, size))
 }
 
-/// |x1/x0|, |x2/x0|, |x3/x0| and the shoulder's two directions.
-fn transmissibility(pts: &[Point], res: &[(usize, f64)], set: &str, size: &PrintSize) -> Figure {
+/// |x1/x0|, |x2/x0|, |x3/x0| and the shoulder's two directions (those
+/// that move), legend by segment.
+pub fn transmissibility_plot(pts: &[Point], res: &[Resonance]) -> Plot {
     type Of = fn(&Point) -> f64;
     let all: [(&str, Of); 5] = [
         ("x1 palm", |p| p.h[0].norm()),
@@ -550,60 +651,54 @@ fn transmissibility(pts: &[Point], res: &[(usize, f64)], set: &str, size: &Print
         series,
         ..Panel::default()
     };
-    let plot = frequency_plot(vec![panel], res);
-    let numbers: Vec<usize> = res.iter().map(|r| r.0).collect();
-    let caption = captions::transmissibility(set, BAND_HZ, &numbers);
-    figure(
-        FigureKind::Transmissibility,
-        "transmissibility".into(),
-        caption,
-        &plot,
-        *size,
-    )
+    frequency_plot(vec![panel], res)
 }
 
-/// Power per damper per unit handle acceleration, and the total.
-fn damper_power(pts: &[Point], res: &[(usize, f64)], set: &str, size: &PrintSize) -> Figure {
-    let basis = PowerBasis::Acceleration;
-    let total = pts
-        .iter()
-        .map(|p| p.absorbed_power_per(basis))
-        .fold(0.0, f64::max);
+/// Power per damper (those that work) and the total, per unit amplitude
+/// of `basis`, or in W for a handle displacement amplitude `amplitude_m`
+/// where given; legend by element name (c1 … ct3).
+pub fn damper_power_plot(
+    pts: &[Point],
+    basis: PowerBasis,
+    amplitude_m: Option<f64>,
+    res: &[Resonance],
+) -> Plot {
+    let dampers = |p: &Point| match amplitude_m {
+        Some(a) => p.damper_power_w(a),
+        None => p.damper_power_per(basis),
+    };
+    let absorbed = |p: &Point| match amplitude_m {
+        Some(a) => p.absorbed_power_w(a),
+        None => p.absorbed_power_per(basis),
+    };
+    let total = pts.iter().map(absorbed).fold(0.0, f64::max);
     let mut series: Vec<Series> = (0..6)
-        .filter(|&e| moves(pts, total, |p| p.damper_power_per(basis)[e]))
+        .filter(|&e| moves(pts, total, |p| dampers(p)[e]))
         .map(|e| {
             let name = format!("c{}", ELEMENT_NAMES[e]);
-            line(
-                &name,
-                curve(pts, |p| p.damper_power_per(basis)[e]),
-                SERIES_COLOURS[e],
-            )
+            line(&name, curve(pts, |p| dampers(p)[e]), SERIES_COLOURS[e])
         })
         .collect();
     series.push(Series {
         style: Style::Dashed,
-        ..line(
-            "total",
-            curve(pts, |p| p.absorbed_power_per(basis)),
-            plot::INK,
-        )
+        ..line("total", curve(pts, absorbed), plot::INK)
     });
+    let y_label = match (amplitude_m, basis) {
+        (Some(a), _) => format!(
+            "power at {} mm handle amplitude, W",
+            captions::short(a * 1e3)
+        ),
+        (None, PowerBasis::Acceleration) => "power per unit acceleration, W/(m/s²)²".to_owned(),
+        (None, PowerBasis::Velocity) => "power per unit velocity, W/(m/s)²".to_owned(),
+        (None, PowerBasis::Displacement) => "power per unit displacement, W/m²".to_owned(),
+    };
     let panel = Panel {
-        y_label: "power per unit acceleration, W/(m/s²)²".to_owned(),
+        y_label,
         y_log: true,
         series,
         ..Panel::default()
     };
-    let plot = frequency_plot(vec![panel], res);
-    let numbers: Vec<usize> = res.iter().map(|r| r.0).collect();
-    let caption = captions::damper_power(set, BAND_HZ, &numbers);
-    figure(
-        FigureKind::DamperPower,
-        "damper-power".into(),
-        caption,
-        &plot,
-        *size,
-    )
+    frequency_plot(vec![panel], res)
 }
 
 /// Whether the sweep's values are evenly spaced in log rather than linearly.
@@ -704,9 +799,76 @@ pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError>
     })
 }
 
-/// A simulated run's figures: `trajectory` (x0 and x1, x2, x3, y3 in mm
-/// over θ3 − θ̃ in mrad) and `energy` (T, V, dissipated, handle work over
-/// the balance error), against time; both 1.5 times `size`'s height.
+/// q(t) of a run: x0 and the moving ones of x1, x2, x3, y3 in mm, over
+/// θ3 − θ̃ in mrad (`params` gives θ̃).
+pub fn trajectory_plot(traj: &Trajectory, params: &Params) -> Plot {
+    let t = &traj.t;
+    let of = |f: &dyn Fn(usize) -> f64| -> Vec<[f64; 2]> {
+        (0..t.len()).map(|i| [t[i], f(i)]).collect()
+    };
+    let mut q_series = vec![line("x0 handle", of(&|i| traj.x0[i] * 1e3), plot::INK)];
+    let peak = |c: usize| traj.q.iter().map(|q| q[c].abs()).fold(0.0, f64::max);
+    let largest = (0..4).map(peak).fold(0.0, f64::max);
+    // A coordinate that does not move (y3 at θ̃ = π/2) is left out.
+    for c in (0..4).filter(|&c| peak(c) > 1e-9 * largest) {
+        let name = format!(
+            "{} {}",
+            COORD_SYMBOLS[c],
+            ["palm", "forearm", "elbow", "elbow"][c]
+        );
+        q_series.push(line(&name, of(&|i| traj.q[i][c] * 1e3), SERIES_COLOURS[c]));
+    }
+    let theta = of(&|i| (traj.q[i][4] - params.theta_eq) * 1e3);
+    Plot {
+        x_label: "time, s".to_owned(),
+        panels: vec![
+            Panel {
+                y_label: "displacement, mm".to_owned(),
+                series: q_series,
+                ..Panel::default()
+            },
+            Panel {
+                y_label: "θ3 − θ̃, mrad".to_owned(),
+                series: vec![line("", theta, SERIES_COLOURS[4])],
+                ..Panel::default()
+            },
+        ],
+        ..Plot::default()
+    }
+}
+
+/// The energy account of a run: T, V, dissipated and handle work over
+/// the balance error, J.
+pub fn energy_plot(traj: &Trajectory) -> Plot {
+    let t = &traj.t;
+    let e = &traj.energy;
+    let at = |v: &[f64]| -> Vec<[f64; 2]> { t.iter().zip(v).map(|(&t, &y)| [t, y]).collect() };
+    let balance = (0..t.len()).map(|i| [t[i], e.imbalance(i)]).collect();
+    Plot {
+        x_label: "time, s".to_owned(),
+        panels: vec![
+            Panel {
+                y_label: "energy, J".to_owned(),
+                series: vec![
+                    line("kinetic T", at(&e.kinetic), SERIES_COLOURS[0]),
+                    line("potential V", at(&e.potential), SERIES_COLOURS[1]),
+                    line("dissipated", at(&e.dissipated), SERIES_COLOURS[2]),
+                    line("handle work", at(&e.input), SERIES_COLOURS[3]),
+                ],
+                ..Panel::default()
+            },
+            Panel {
+                y_label: "balance error T + V + E_diss − W − E0, J".to_owned(),
+                series: vec![line("", balance, plot::INK)],
+                ..Panel::default()
+            },
+        ],
+        ..Plot::default()
+    }
+}
+
+/// A simulated run's figures: `trajectory` ([`trajectory_plot`]) and
+/// `energy` ([`energy_plot`]), both 1.5 times `size`'s height.
 /// `params` gives θ̃, `excitation` the run's handle motion in words.
 pub fn trajectory_figures(
     traj: &Trajectory,
@@ -716,69 +878,19 @@ pub fn trajectory_figures(
     size: &PrintSize,
 ) -> Vec<Figure> {
     let stacked = size.taller(1.5);
-    let t = &traj.t;
-    let of = |f: &dyn Fn(usize) -> f64| -> Vec<[f64; 2]> {
-        (0..t.len()).map(|i| [t[i], f(i)]).collect()
-    };
-    let mut q_series = vec![line("x0 handle", of(&|i| traj.x0[i] * 1e3), plot::INK)];
-    for c in 0..4 {
-        let name = format!(
-            "{} {}",
-            COORD_SYMBOLS[c],
-            ["palm", "forearm", "elbow", "elbow"][c]
-        );
-        q_series.push(line(&name, of(&|i| traj.q[i][c] * 1e3), SERIES_COLOURS[c]));
-    }
-    let theta = of(&|i| (traj.q[i][4] - params.theta_eq) * 1e3);
-    let time_plot = |panels: Vec<Panel>| Plot {
-        x_label: "time, s".to_owned(),
-        panels,
-        ..Plot::default()
-    };
-    let q_plot = time_plot(vec![
-        Panel {
-            y_label: "displacement, mm".to_owned(),
-            series: q_series,
-            ..Panel::default()
-        },
-        Panel {
-            y_label: "θ3 − θ̃, mrad".to_owned(),
-            series: vec![line("", theta, SERIES_COLOURS[4])],
-            ..Panel::default()
-        },
-    ]);
-    let e = &traj.energy;
-    let at = |v: &[f64]| -> Vec<[f64; 2]> { t.iter().zip(v).map(|(&t, &y)| [t, y]).collect() };
-    let e_plot = time_plot(vec![
-        Panel {
-            y_label: "energy, J".to_owned(),
-            series: vec![
-                line("kinetic T", at(&e.kinetic), SERIES_COLOURS[0]),
-                line("potential V", at(&e.potential), SERIES_COLOURS[1]),
-                line("dissipated", at(&e.dissipated), SERIES_COLOURS[2]),
-                line("handle work", at(&e.input), SERIES_COLOURS[3]),
-            ],
-            ..Panel::default()
-        },
-        Panel {
-            y_label: "balance error T + V + E_diss − W − E0, J".to_owned(),
-            series: vec![line("", of(&|i| e.imbalance(i)), plot::INK)],
-            ..Panel::default()
-        },
-    ]);
     vec![
         figure(
             FigureKind::Trajectory,
             "trajectory".into(),
             captions::trajectory(set, excitation),
-            &q_plot,
+            &trajectory_plot(traj, params),
             stacked,
         ),
         figure(
             FigureKind::Energy,
             "energy".into(),
             captions::energy(set, excitation),
-            &e_plot,
+            &energy_plot(traj),
             stacked,
         ),
     ]
@@ -1030,6 +1142,22 @@ mod tests {
         let values = sweep_values(ParamKey::K1, 1e5, 4e5, 24, true).expect("values");
         let sweep = sweep_modes(&p.values(), ParamKey::K1, &values).expect("sweep");
         figs.push(sweep_figure(&sweep, &p, "report", &size).expect("sweep"));
+        let ex = crate::physics::excitation::Excitation::parse("sine:amp=1e-3,hz=20", 0.5)
+            .expect("spec");
+        let opts = crate::physics::simulate::SimOptions {
+            duration_s: 0.5,
+            sample_hz: 2000.0,
+            linear: false,
+            rtol: 1e-9,
+        };
+        let traj = crate::physics::simulate::simulate(&model, &ex, &opts).expect("runs");
+        figs.extend(trajectory_figures(
+            &traj,
+            &p,
+            "report",
+            "sine 1 mm 20 Hz",
+            &size,
+        ));
         for f in &figs {
             let path = dir.join(format!("{}.png", f.stem));
             crate::draw::movie::write_scene_png(&gpu, &f.scene, f.size.pixels(), &path)

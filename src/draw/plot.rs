@@ -312,17 +312,42 @@ fn nice_step(raw: f64) -> f64 {
     n * 10f64.powf(e)
 }
 
+/// A linear tick's label: plain from 0.001 to 10⁵, else m×10ⁿ; a true
+/// minus sign.
 fn tick_text(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 {
+    let s = if v == 0.0 {
         "0".to_owned()
     } else if !(1e-3..1e5).contains(&a) {
-        format!("{v:.0e}")
+        let e = a.log10().floor() as i32;
+        let m = v / 10f64.powi(e);
+        let m = format!("{m:.2}");
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        let mut out = if m == "1" || m == "-1" {
+            format!("{}10", if v < 0.0 { "-" } else { "" })
+        } else {
+            format!("{m}×10")
+        };
+        out.push_str(&superscript(e));
+        out
     } else {
         let s = format!("{v:.4}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.replace('-', "−")
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    };
+    s.replace('-', "−")
+}
+
+/// An exponent in superscript digits.
+fn superscript(e: i32) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if e < 0 {
+        s.push('⁻');
     }
+    for d in e.unsigned_abs().to_string().bytes() {
+        s.push(SUP[(d - b'0') as usize]);
+    }
+    s
 }
 
 /// `m·10^e` as a log tick label: plain from 0.01 to 10 000, else 10ⁿ.
@@ -330,18 +355,12 @@ fn decade_text(m: u32, e: i32) -> String {
     if (-2..=4).contains(&e) {
         return tick_text(m as f64 * 10f64.powi(e));
     }
-    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     let mut s = if m == 1 {
         "10".to_owned()
     } else {
         format!("{m}×10")
     };
-    if e < 0 {
-        s.push('⁻');
-    }
-    for d in e.unsigned_abs().to_string().bytes() {
-        s.push(SUP[(d - b'0') as usize]);
-    }
+    s.push_str(&superscript(e));
     s
 }
 
@@ -1005,6 +1024,10 @@ mod tests {
         let phase = Axis::new([0.0, -170.0].into_iter(), false, None, Some(90.0));
         let labels: Vec<String> = phase.ticks().into_iter().filter_map(|t| t.label).collect();
         assert_eq!(labels, ["−180", "−90", "0"]);
+        assert_eq!(tick_text(-2e-10), "−2×10⁻¹⁰");
+        assert_eq!(tick_text(-1e-10), "−10⁻¹⁰");
+        assert_eq!(tick_text(2.5e6), "2.5×10⁶");
+        assert_eq!(tick_text(0.25), "0.25");
     }
 
     #[test]
