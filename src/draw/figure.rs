@@ -14,6 +14,7 @@
 use std::f64::consts::TAU;
 
 use nalgebra::DMatrix;
+use num_complex::Complex64;
 
 use crate::draw::animate::{AnimationError, ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use crate::draw::captions::{self, COORD_SYMBOLS};
@@ -465,16 +466,31 @@ fn frequency_plot(panels: Vec<Panel>, res: &[Resonance]) -> Plot {
     }
 }
 
-/// Magnitude (log) over phase (degrees, ticks every 90°) of `series`:
-/// (legend name, magnitude, phase, colour).
-fn magnitude_phase(
-    label: &str,
-    series: Vec<(String, Vec<[f64; 2]>, Vec<[f64; 2]>, Rgba)>,
-) -> Vec<Panel> {
+/// One response on a magnitude-and-phase plot.
+struct Trace {
+    name: String,
+    magnitude: Vec<[f64; 2]>,
+    phase: Vec<[f64; 2]>,
+    color: Rgba,
+}
+
+impl Trace {
+    fn of(name: &str, points: &[Point], f: impl Fn(&Point) -> Complex64, color: Rgba) -> Trace {
+        Trace {
+            name: name.to_owned(),
+            magnitude: curve(points, |p| f(p).norm()),
+            phase: unwrapped_deg(points, |p| f(p).arg()),
+            color,
+        }
+    }
+}
+
+/// Magnitude (log) over phase (degrees, ticks every 90°) of `traces`.
+fn magnitude_phase(label: &str, traces: Vec<Trace>) -> Vec<Panel> {
     let (mut mag, mut phase) = (Vec::new(), Vec::new());
-    for (name, m, p, c) in series {
-        mag.push(line(&name, m, c));
-        phase.push(line("", p, c));
+    for t in traces {
+        mag.push(line(&t.name, t.magnitude, t.color));
+        phase.push(line("", t.phase, t.color));
     }
     vec![
         Panel {
@@ -501,13 +517,8 @@ fn bode_label(c: usize) -> String {
 /// The Bode plot of coordinate `c` (0..5): |q_c/x0| over its phase.
 pub fn bode_plot(points: &[Point], c: usize, res: &[Resonance]) -> Plot {
     let c = c.min(4);
-    let series = vec![(
-        String::new(),
-        curve(points, |p| p.h[c].norm()),
-        unwrapped_deg(points, |p| p.h[c].arg()),
-        SERIES_COLOURS[0],
-    )];
-    frequency_plot(magnitude_phase(&bode_label(c), series), res)
+    let traces = vec![Trace::of("", points, |p| p.h[c], SERIES_COLOURS[0])];
+    frequency_plot(magnitude_phase(&bode_label(c), traces), res)
 }
 
 /// Every moving coordinate's Bode plot in one (the explorer's overview),
@@ -515,14 +526,7 @@ pub fn bode_plot(points: &[Point], c: usize, res: &[Resonance]) -> Plot {
 pub fn bode_overview_plot(points: &[Point], res: &[Resonance]) -> Plot {
     let series = moving_coords(points)
         .into_iter()
-        .map(|c| {
-            (
-                COORD_SYMBOLS[c].to_owned(),
-                curve(points, |p| p.h[c].norm()),
-                unwrapped_deg(points, |p| p.h[c].arg()),
-                SERIES_COLOURS[c],
-            )
-        })
+        .map(|c| Trace::of(COORD_SYMBOLS[c], points, |p| p.h[c], SERIES_COLOURS[c]))
         .collect();
     let label = "|q/x0|, m/m (θ3: rad/m)";
     frequency_plot(magnitude_phase(label, series), res)
@@ -530,24 +534,19 @@ pub fn bode_overview_plot(points: &[Point], res: &[Resonance]) -> Plot {
 
 /// The driving-point impedance |Z| (N s/m) over its phase.
 pub fn impedance_plot(points: &[Point], res: &[Resonance]) -> Plot {
-    let series = vec![(
-        String::new(),
-        curve(points, |p| p.impedance.norm()),
-        unwrapped_deg(points, |p| p.impedance.arg()),
-        SERIES_COLOURS[0],
-    )];
-    frequency_plot(magnitude_phase("|Z|, N s/m", series), res)
+    let traces = vec![Trace::of("", points, |p| p.impedance, SERIES_COLOURS[0])];
+    frequency_plot(magnitude_phase("|Z|, N s/m", traces), res)
 }
 
 /// The apparent mass |M| (kg) over its phase.
 pub fn apparent_mass_plot(points: &[Point], res: &[Resonance]) -> Plot {
-    let series = vec![(
-        String::new(),
-        curve(points, |p| p.apparent_mass().norm()),
-        unwrapped_deg(points, |p| p.apparent_mass().arg()),
+    let traces = vec![Trace::of(
+        "",
+        points,
+        |p| p.apparent_mass(),
         SERIES_COLOURS[1],
     )];
-    frequency_plot(magnitude_phase("|M|, kg", series), res)
+    frequency_plot(magnitude_phase("|M|, kg", traces), res)
 }
 
 /// Every moving coordinate's figure, then impedance, apparent mass,
