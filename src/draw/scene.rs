@@ -1020,6 +1020,63 @@ mod tests {
     }
 
     #[test]
+    fn print_width_sets_text_and_lines_in_points() {
+        let p = Params::preset("report").expect("report");
+        let layout = Layout::default();
+        let caption = vec!["Mode 1".to_owned()];
+        let scene = |print_width_pt| {
+            let view = ViewOptions {
+                print_width_pt,
+                ..ViewOptions::default()
+            };
+            build(&Frame {
+                params: &p,
+                layout: &layout,
+                pose: Pose::reference(&p),
+                scale: 1.0,
+                overlays: &[],
+                caption: &caption,
+                view: &view,
+                aspect: 1.5,
+            })
+        };
+        let size_of = |s: &Scene, what: &str| {
+            s.primitives.iter().find_map(|prim| match prim {
+                Primitive::Text { text, size, .. } if text == what => Some(*size),
+                _ => None,
+            })
+        };
+        // The screen look: sizes fixed in metres.
+        let screen = scene(None);
+        assert_eq!(size_of(&screen, "m1"), Some(Pens::SCREEN.label));
+        assert_eq!(size_of(&screen, "Mode 1"), Some(Pens::SCREEN.caption));
+        // 85 mm = 240.9 pt wide: 7 pt labels, 8 pt caption, 0.8 pt lines.
+        let print = scene(Some(240.9));
+        let m_per_pt = print.view.size().x / 240.9;
+        let label = size_of(&print, "m1").expect("labelled") / m_per_pt;
+        let caption = size_of(&print, "Mode 1").expect("captioned") / m_per_pt;
+        assert!(
+            (label - 7.0).abs() < 1e-3 && (caption - 8.0).abs() < 1e-3,
+            "{label} {caption}"
+        );
+        let widest = print
+            .primitives
+            .iter()
+            .filter_map(|prim| match prim {
+                Primitive::Segment { width, color, .. } if *color == PALETTE.spring => Some(*width),
+                _ => None,
+            })
+            .fold(0.0, f32::max);
+        assert!(
+            (widest / m_per_pt - 0.8).abs() < 1e-3,
+            "{}",
+            widest / m_per_pt
+        );
+        let size = print.view.size();
+        assert!((size.x / size.y - 1.5).abs() < 1e-4);
+    }
+
+    #[test]
     fn view_has_the_target_aspect_and_contains_the_drawing() {
         let p = Params::preset("report").expect("report");
         let s = frame_scene(Pose::reference(&p), 1.0, true);
