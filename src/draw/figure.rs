@@ -237,8 +237,10 @@ pub struct Figure {
 }
 
 /// Undamped mode `n` (1-based) and the damped mode of the same shape (the
-/// assignment maximising the mass-weighted MAC over all modes).
-fn mode_pair<'a>(
+/// assignment maximising the mass-weighted MAC over all modes), for a
+/// caption ([`captions::mode_still`], [`captions::mode_gif`]); an error
+/// for a mode number out of range.
+pub fn mode_pair<'a>(
     model: &Model,
     modes: &'a Modes,
     n: usize,
