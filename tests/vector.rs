@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use handarm::draw::movie::write_scene_png;
-use handarm::draw::plot::{self, Plot, SERIES_COLOURS, Series, Style};
+use handarm::draw::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Primitive, Scene, ViewOptions};
 use handarm::draw::{pdf, svg};
@@ -91,36 +91,45 @@ fn plot_scene(size_mm: [f64; 2]) -> Scene {
     let p = Plot {
         title: vec!["Transmissibility of the palm (fit, <test>)".to_owned()],
         x_label: "frequency f, Hz".to_owned(),
-        y_label: "|T|".to_owned(),
         x_log: true,
-        y_log: true,
-        series: vec![
-            Series {
-                label: "x1".to_owned(),
-                points: curve(|x| {
-                    1.0 / ((1.0 - (x / 30.0).powi(2)).powi(2) + 0.04 * (x / 30.0).powi(2)).sqrt()
-                }),
-                color: SERIES_COLOURS[0],
-                style: Style::Line,
-            },
-            Series {
-                label: "x2".to_owned(),
-                points: curve(|x| 1.0 / (1.0 + (x / 80.0).powi(2))),
-                color: SERIES_COLOURS[1],
-                style: Style::Line,
-            },
-            Series {
-                label: "measured".to_owned(),
-                points: vec![[3.0, 1.1], [10.0, 1.3], [30.0, 3.5], [100.0, 0.3]],
-                color: SERIES_COLOURS[2],
-                style: Style::Markers,
-            },
-        ],
-        marker: Some((30.0, "f1".to_owned())),
+        x_range: None,
+        panels: vec![Panel {
+            y_label: "|T|".to_owned(),
+            y_log: true,
+            y_step: None,
+            series: vec![
+                Series {
+                    label: "x1".to_owned(),
+                    points: curve(|x| {
+                        1.0 / ((1.0 - (x / 30.0).powi(2)).powi(2) + 0.04 * (x / 30.0).powi(2))
+                            .sqrt()
+                    }),
+                    color: SERIES_COLOURS[0],
+                    style: Style::Line,
+                },
+                Series {
+                    label: "x2".to_owned(),
+                    points: curve(|x| 1.0 / (1.0 + (x / 80.0).powi(2))),
+                    color: SERIES_COLOURS[1],
+                    style: Style::Line,
+                },
+                Series {
+                    label: "measured".to_owned(),
+                    points: vec![[3.0, 1.1], [10.0, 1.3], [30.0, 3.5], [100.0, 0.3]],
+                    color: SERIES_COLOURS[2],
+                    style: Style::Markers,
+                },
+            ],
+        }],
+        markers: vec![Marker {
+            x: 30.0,
+            label: "f1".to_owned(),
+            color: plot::INK,
+        }],
         legend_extra: vec![],
     };
     let size_pt = size_mm.map(|m| m * PT_PER_MM);
-    plot::build(&p, size_pt[0] / size_pt[1])
+    plot::build(&p, size_pt)
 }
 
 /// RGBA8 pixels of a PNG.

@@ -9,6 +9,7 @@
 mod calibrate;
 mod check_linear;
 mod exposure;
+mod figures;
 
 mod output;
 mod render;
@@ -142,6 +143,11 @@ enum Command {
     /// tables, index.md and the figures.json manifest.
     #[command(allow_negative_numbers = true)]
 
+    /// Every figure and table of the parameter set for a report, in one
+    /// directory: PNG, SVG and PDF figures, mode GIFs, CSV/Markdown/LaTeX
+    /// tables, index.md and the figures.json manifest.
+    #[command(allow_negative_numbers = true)]
+    Figures(figures::FiguresArgs),
     /// Animate a mode or a simulated trajectory as a GIF, PNG frames, or a still.
     #[command(allow_negative_numbers = true)]
     Render(render::RenderArgs),
@@ -203,6 +209,7 @@ fn main() -> ExitCode {
 fn draws(command: &Command) -> bool {
     match command {
         Command::Render(_) => true,
+        Command::Figures(args) => args.draws(),
 
         Command::Sweep(args) => args.draws(),
         _ => false,
@@ -216,6 +223,16 @@ fn load_params(source: &ParamSource) -> Result<(Params, String)> {
         (Some(name), None) => (Params::preset(name)?, format!("preset `{name}`")),
         (None, None) => (Params::preset("report")?, "preset `report`".to_owned()),
     })
+}
+
+/// The parameter set's name in figure captions: the preset's name, or the
+/// file's path.
+fn set_name(source: &ParamSource) -> String {
+    match (&source.preset, &source.params) {
+        (_, Some(path)) => path.display().to_string(),
+        (Some(name), None) => name.clone(),
+        (None, None) => "report".to_owned(),
+    }
 }
 
 fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
@@ -269,6 +286,9 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             }
         }
         Command::Render(args) => render::run(args, params, &origin)?,
+        Command::Figures(args) => {
+            figures::run(args, params, (&set_name(&cli.source), &origin), out)?
+        }
 
         Command::Simulate {
             excitation,

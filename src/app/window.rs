@@ -1142,7 +1142,10 @@ mod tests {
         assert_eq!(png.dimensions(), (320, 240));
         let svg = std::fs::read_to_string(dir.join("view.svg")).expect("the SVG");
         assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{svg}");
-        assert!(svg.contains("width=\"84.667mm\""), "320 px at 96 px/in: {svg}");
+        assert!(
+            svg.contains("width=\"84.667mm\""),
+            "320 px at 96 px/in: {svg}"
+        );
         let pdf = std::fs::read(dir.join("view.pdf")).expect("the PDF");
         assert!(pdf.starts_with(b"%PDF"));
         // What the Save GIF button does, on its thread.

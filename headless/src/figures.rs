@@ -1,0 +1,497 @@
+//! `handarm-headless figures`: every figure and table of one parameter set
+//! for a report, in one directory: the mode stills and strobes, the
+//! harmonic-response plots, the mode sweep (and, with `--simulate`, a
+//! trajectory and its energy account) in each format asked for, the mode
+//! GIFs, the tables as CSV, Markdown and LaTeX, `index.md` (a report draft
+//! embedding all of it) and `figures.json` (the manifest).
+//!
+//! Everything is computed and drawn before the directory is committed: it
+//! appears complete, or not at all.
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::export::{AtomicDir, check_replaceable_dir};
+use handarm::draw::figure::{self, Figure, FigureKind, PrintSize};
+use handarm::draw::movie::{Exporter, write_scene_png};
+use handarm::draw::render::Gpu;
+use handarm::draw::scene::{Layout, ViewOptions};
+use handarm::draw::table::{modes_table, params_table};
+use handarm::draw::{captions, pdf, svg};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::simulate::{SimOptions, simulate};
+use handarm::physics::sweep::{sweep_modes, sweep_values};
+use handarm::{Model, Modes, ParamKey, Params};
+use serde::Serialize;
+
+use crate::render::{Captions, Motion, write_bytes};
+
+/// Options of `figures`.
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// The directory to write. It is created whole when everything is
+    /// written; an existing one is replaced only if it holds nothing but
+    /// files a `figures` run writes.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Formats of the figures, comma-separated: png, svg, pdf.
+    #[arg(long, value_name = "LIST", default_value = "png,svg,pdf")]
+    formats: String,
+    /// Printed width of every figure, mm (85: one column of a journal
+    /// page; 170: the full width).
+    #[arg(long, value_name = "W", default_value_t = PrintSize::DEFAULT_WIDTH_MM)]
+    width_mm: f64,
+    /// Printed height, mm [default: 2/3 of the width; figures with two
+    /// stacked panels are drawn 1.5 times as high].
+    #[arg(long, value_name = "H")]
+    height_mm: Option<f64>,
+    /// Resolution of the PNGs, pixels per inch.
+    #[arg(long, value_name = "D", default_value_t = PrintSize::DEFAULT_DPI)]
+    dpi: f64,
+    /// No mode GIFs.
+    #[arg(long)]
+    no_gif: bool,
+    /// Also simulate the nonlinear arm under this handle motion (see
+    /// `simulate --help`) and add its q(t) and energy figures.
+    #[arg(long, value_name = "SPEC", requires = "duration")]
+    simulate: Option<String>,
+    /// Length of the simulation, s.
+    #[arg(long, value_name = "S", requires = "simulate")]
+    duration: Option<f64>,
+    /// The mode sweep's parameter and range, KEY=FROM..TO (SI units).
+    #[arg(long, value_name = "KEY=A..B", default_value = "theta_eq=0.3..2.8")]
+    sweep: String,
+}
+
+impl FiguresArgs {
+    /// Whether the GPU is needed (PNGs or GIFs).
+    pub fn draws(&self) -> bool {
+        !self.no_gif || parse_formats(&self.formats).is_ok_and(|f| f.contains(&Format::Png))
+    }
+}
+
+/// A figure file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Format {
+    Png,
+    Svg,
+    Pdf,
+}
+
+impl Format {
+    fn extension(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Svg => "svg",
+            Format::Pdf => "pdf",
+        }
+    }
+}
+
+fn parse_formats(list: &str) -> Result<Vec<Format>> {
+    let mut formats = BTreeSet::new();
+    for name in list.split(',').map(str::trim) {
+        formats.insert(match name.to_ascii_lowercase().as_str() {
+            "png" => Format::Png,
+            "svg" => Format::Svg,
+            "pdf" => Format::Pdf,
+            "" => bail!("--formats {list}: an empty entry; give e.g. png,svg,pdf"),
+            _ => {
+                bail!("--formats {list}: unknown format `{name}`; the formats are png, svg and pdf")
+            }
+        });
+    }
+    Ok(formats.into_iter().collect())
+}
+
+/// Parses `KEY=FROM..TO`.
+fn parse_sweep(text: &str) -> Result<(ParamKey, f64, f64)> {
+    let bad = || format!("--sweep {text}: must be KEY=FROM..TO, e.g. theta_eq=0.3..2.8");
+    let (key, range) = text.split_once('=').with_context(bad)?;
+    let key = ParamKey::from_name(key.trim())
+        .with_context(|| format!("--sweep {text}: unknown parameter `{}`", key.trim()))?;
+    let (a, b) = range.split_once("..").with_context(bad)?;
+    let num = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+    match (num(a), num(b)) {
+        (Some(a), Some(b)) if a != b => Ok((key, a, b)),
+        _ => bail!(bad()),
+    }
+}
+
+/// Points of the mode sweep.
+const SWEEP_POINTS: usize = 26;
+/// Frames of a mode GIF (one cycle), and its size.
+const GIF_FRAMES: usize = 48;
+const GIF_SIZE: [u32; 2] = [640, 480];
+/// Largest drawn displacement of a GIF, m on the drawing's scale.
+const GIF_AMPLITUDE_M: f64 = 0.035;
+
+/// One manifest entry.
+#[derive(Debug, Serialize)]
+struct Entry {
+    file: String,
+    kind: &'static str,
+    format: &'static str,
+    caption: String,
+}
+
+/// The stems of the plots a `figures` run writes (besides `mode-N`,
+/// `strobe-N` and `sweep-KEY`).
+const PLOT_STEMS: [&str; 11] = [
+    "bode-x1",
+    "bode-x2",
+    "bode-x3",
+    "bode-y3",
+    "bode-theta3",
+    "impedance",
+    "apparent-mass",
+    "transmissibility",
+    "damper-power",
+    "trajectory",
+    "energy",
+];
+
+/// Whether `name` is a file a `figures` run writes, for the check that an
+/// existing directory is a figure set (and may be replaced).
+fn is_figure_file(name: &str) -> bool {
+    let Some((stem, ext)) = name.rsplit_once('.') else {
+        return false;
+    };
+    let numbered = |prefix: &str| {
+        stem.strip_prefix(prefix)
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+    };
+    match ext {
+        "png" | "svg" | "pdf" => {
+            numbered("mode-")
+                || numbered("strobe-")
+                || PLOT_STEMS.contains(&stem)
+                || stem
+                    .strip_prefix("sweep-")
+                    .is_some_and(|k| ParamKey::from_name(k).is_some())
+        }
+        "gif" => numbered("mode-"),
+        "csv" | "md" | "tex" => ["modes", "params"].contains(&stem) || name == "index.md",
+        "json" => stem == "figures",
+        _ => false,
+    }
+}
+
+/// Everything of one set, computed before anything is written.
+struct Set {
+    figures: Vec<Figure>,
+    model: Model,
+    modes: Modes,
+}
+
+fn build_set(args: &FiguresArgs, params: Params, set: &str, size: &PrintSize) -> Result<Set> {
+    let model = Model::new(params);
+    let lin = model.linearise();
+    let modes = Modes::of(&lin)?;
+    let mut figures = Vec::new();
+    for n in 1..=modes.undamped.len() {
+        figures.push(figure::mode_still(&model, &modes, n, set, size)?);
+        figures.push(figure::mode_strobe(&model, &modes, n, set, size)?);
+    }
+    figures.extend(figure::response_figures(&model, &modes, set, size)?);
+    let (key, from, to) = parse_sweep(&args.sweep)?;
+    let values = sweep_values(key, from, to, SWEEP_POINTS, false)?;
+    let sweep = sweep_modes(&params.values(), key, &values)?;
+    figures.push(figure::sweep_figure(&sweep, &params, set, size)?);
+    if let (Some(spec), Some(duration)) = (&args.simulate, args.duration) {
+        let excitation = Excitation::parse(spec, duration)?;
+        let opts = SimOptions {
+            duration_s: duration,
+            sample_hz: 2000.0_f64.min(20_000.0 / duration),
+            linear: false,
+            rtol: 1e-9,
+        };
+        let trajectory = simulate(&model, &excitation, &opts)?;
+        figures.extend(figure::trajectory_figures(
+            &trajectory,
+            &params,
+            set,
+            spec,
+            size,
+        ));
+    }
+    Ok(Set {
+        figures,
+        model,
+        modes,
+    })
+}
+
+/// Writes one figure in `format` into `dir`.
+fn write_figure(dir: &Path, fig: &Figure, format: Format, gpu: Option<&Gpu>) -> Result<String> {
+    let file = format!("{}.{}", fig.stem, format.extension());
+    let path = dir.join(&file);
+    let size_mm = fig.size.size_mm();
+    match format {
+        Format::Png => {
+            let gpu = gpu.context("PNG output needs the GPU renderer")?;
+            write_scene_png(gpu, &fig.scene, fig.size.pixels(), &path)?;
+        }
+        Format::Svg => svg::write_svg(&path, &fig.scene, size_mm)?,
+        Format::Pdf => write_bytes(&path, &pdf::to_pdf(&fig.scene, size_mm)?)?,
+    }
+    Ok(file)
+}
+
+/// Writes mode `n`'s GIF (one cycle of the undamped mode) into `dir`.
+fn write_gif(dir: &Path, set: &Set, n: usize, names: (&str, &str), gpu: &Gpu) -> Result<Entry> {
+    let (name, origin) = names;
+    let anim = ModeAnimation::new(&set.model, &set.modes, n, ModeMotion::Undamped)?;
+    let scale = GIF_AMPLITUDE_M / UNIT_PEAK_M;
+    let (u, d) = figure::mode_pair(&set.model, &set.modes, n)?;
+    let caption = captions::mode_gif(name, n, u, d, scale);
+    let motion = Motion::Mode(anim);
+    let lines = Captions::new(
+        &motion,
+        origin,
+        GIF_AMPLITUDE_M,
+        scale,
+        GIF_FRAMES as f64 / 24.0,
+    );
+    let mut exporter = Exporter::new(
+        gpu,
+        *set.model.params(),
+        Layout::default(),
+        ViewOptions::default(),
+        scale,
+        GIF_SIZE,
+        false,
+    )?;
+    let file = format!("mode-{n}.gif");
+    exporter.write_gif(
+        &dir.join(&file),
+        GIF_FRAMES,
+        24.0,
+        |k| {
+            let (pose, t) = motion.frame(k, GIF_FRAMES);
+            (pose, lines.frame(t))
+        },
+        || {},
+    )?;
+    Ok(Entry {
+        file,
+        kind: FigureKind::ModeGif.name(),
+        format: "gif",
+        caption,
+    })
+}
+
+/// Writes the modes and parameter tables into `dir`; returns their
+/// entries and the Markdown of both for `index.md`.
+fn write_tables(dir: &Path, set: &Set, name: &str) -> Result<(Vec<Entry>, [String; 2])> {
+    let lin = set.model.linearise();
+    let tables = [
+        (
+            "modes",
+            FigureKind::TableModes,
+            modes_table(&lin, &set.modes),
+            captions::table_modes(name),
+        ),
+        (
+            "params",
+            FigureKind::TableParams,
+            params_table(set.model.params()),
+            captions::table_params(name),
+        ),
+    ];
+    let mut entries = Vec::new();
+    let mut markdown = [String::new(), String::new()];
+    for (i, (stem, kind, table, caption)) in tables.into_iter().enumerate() {
+        let md = table.to_markdown();
+        let texts = [
+            ("csv", table.to_csv()),
+            ("md", md.clone()),
+            ("tex", table.to_latex(&caption, &format!("tab:{stem}"))),
+        ];
+        for (ext, text) in texts {
+            let file = format!("{stem}.{ext}");
+            write_bytes(&dir.join(&file), text.as_bytes())?;
+            entries.push(Entry {
+                file,
+                kind: kind.name(),
+                format: ext,
+                caption: caption.clone(),
+            });
+        }
+        markdown[i] = md;
+    }
+    Ok((entries, markdown))
+}
+
+/// `index.md`: a report draft embedding every figure (its PNG, else its
+/// SVG) with its caption, and the tables.
+fn index_markdown(name: &str, entries: &[Entry], tables: &[String; 2]) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# The hand-arm vibration model: parameter set {name}\n");
+    let _ = writeln!(
+        md,
+        "Figures and tables written by `handarm-headless figures` (handarm {}). \
+         Every number comes from the same analysis as `handarm-headless modes` and `frf`; \
+         the model is the planar 5-degree-of-freedom hand-arm model of handarm's README \
+         (palm x1, forearm x2, upper arm x3, y3, θ3, driven by the handle's motion x0).\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        md,
+        "## Parameters\n\n*Table 1.* {}\n\n{}",
+        captions::table_params(name),
+        tables[1]
+    );
+    let _ = writeln!(
+        md,
+        "## Modes\n\n*Table 2.* {}\n\n{}",
+        captions::table_modes(name),
+        tables[0]
+    );
+    let mut section = "";
+    let mut number = 0;
+    let mut shown = BTreeSet::new();
+    for e in entries {
+        let Some(stem) = e.file.rsplit_once('.').map(|(s, _)| s.to_owned()) else {
+            continue;
+        };
+        let embeddable = matches!(e.format, "png" | "svg" | "gif");
+        if !embeddable || e.kind.starts_with("table") || !shown.insert((stem.clone(), e.kind)) {
+            continue;
+        }
+        // Each figure once, as PNG where there is one.
+        let file = entries
+            .iter()
+            .find(|o| o.file == format!("{stem}.png"))
+            .map_or(&e.file, |o| &o.file);
+        let heading = match e.kind {
+            "mode-still" | "mode-strobe" | "mode-gif" => "Mode shapes",
+            "sweep" => "Modes against a parameter",
+            "trajectory" | "energy" => "A simulated trajectory",
+            _ => "Harmonic response",
+        };
+        if heading != section {
+            let _ = writeln!(md, "## {heading}\n");
+            section = heading;
+        }
+        number += 1;
+        let _ = writeln!(
+            md,
+            "![Figure {number}]({file})\n\n*Figure {number}.* {}\n",
+            e.caption
+        );
+    }
+    md
+}
+
+/// Runs `figures` on `params`, named `name` in captions (a preset's name
+/// or a file's path) and `origin` in the GIFs' titles; the summary line
+/// goes to `out`.
+pub fn run(
+    args: FiguresArgs,
+    params: Params,
+    (name, origin): (&str, &str),
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let formats = parse_formats(&args.formats)?;
+    let size = match args.height_mm {
+        Some(h) => PrintSize::new(args.width_mm, h, args.dpi),
+        None => PrintSize::with_width(args.width_mm, args.dpi),
+    }
+    .map_err(|e| anyhow::anyhow!("--width-mm/--height-mm/--dpi: {e}"))?;
+    check_replaceable_dir(&args.out, is_figure_file).context("--out")?;
+    let set = build_set(&args, params, name, &size)?;
+    let gpu = if args.draws() {
+        Some(Gpu::headless()?)
+    } else {
+        None
+    };
+
+    let dir = AtomicDir::create(&args.out, is_figure_file).context("--out")?;
+    let mut entries = Vec::new();
+    for fig in &set.figures {
+        for &format in &formats {
+            entries.push(Entry {
+                file: write_figure(dir.path(), fig, format, gpu.as_ref())?,
+                kind: fig.kind.name(),
+                format: format.extension(),
+                caption: fig.caption.clone(),
+            });
+        }
+    }
+    if let (false, Some(gpu)) = (args.no_gif, &gpu) {
+        for n in 1..=set.modes.undamped.len() {
+            entries.push(write_gif(dir.path(), &set, n, (name, origin), gpu)?);
+        }
+    }
+    let (table_entries, tables) = write_tables(dir.path(), &set, name)?;
+    entries.extend(table_entries);
+    write_bytes(
+        &dir.path().join("index.md"),
+        index_markdown(name, &entries, &tables).as_bytes(),
+    )?;
+    let manifest = serde_json::to_string_pretty(&serde_json::json!({ "figures": entries }))?;
+    write_bytes(&dir.path().join("figures.json"), manifest.as_bytes())?;
+    let count = entries.len() + 2;
+    dir.commit()?;
+    writeln!(
+        out,
+        "wrote {count} files to {} ({} figures; index.md, figures.json)",
+        args.out.display(),
+        set.figures.len()
+    )?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_parse_and_unknown_ones_are_named() {
+        assert_eq!(
+            parse_formats("svg, PNG,svg").expect("valid"),
+            vec![Format::Png, Format::Svg]
+        );
+        let e = parse_formats("png,jpg").expect_err("jpg").to_string();
+        assert!(e.contains("unknown format `jpg`"), "{e}");
+        assert!(parse_formats("png,").is_err());
+    }
+
+    #[test]
+    fn the_sweep_spec_parses() {
+        let (k, a, b) = parse_sweep("k1=1e5..4e5").expect("valid");
+        assert_eq!((k, a, b), (ParamKey::K1, 1e5, 4e5));
+        assert!(parse_sweep("k9=1..2").is_err());
+        assert!(parse_sweep("k1=1").is_err());
+        assert!(parse_sweep("k1=2..2").is_err());
+    }
+
+    #[test]
+    fn only_figure_files_count_as_a_figure_set() {
+        for ok in [
+            "mode-1.png",
+            "strobe-5.pdf",
+            "mode-3.gif",
+            "modes.tex",
+            "index.md",
+            "figures.json",
+        ] {
+            assert!(is_figure_file(ok), "{ok}");
+        }
+        for not in [
+            "notes.md",
+            "mode-.png",
+            "mode-1.jpg",
+            "thesis.tex",
+            "figures.csv",
+        ] {
+            assert!(!is_figure_file(not), "{not}");
+        }
+    }
+}
