@@ -17,13 +17,15 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
-use handarm::draw::figure::{self, Figure, FigureKind, PrintSize};
+use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, ViewOptions};
 use handarm::draw::table::{modes_table, params_table};
 use handarm::draw::{captions, pdf, svg};
+use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
+use handarm::physics::measured::DrivingPointData;
 use handarm::physics::simulate::{SimOptions, simulate};
 use handarm::physics::sweep::{sweep_modes, sweep_values};
 use handarm::{Model, Modes, ParamKey, Params};
@@ -63,6 +65,15 @@ pub struct FiguresArgs {
     /// Length of the simulation, s.
     #[arg(long, value_name = "S", requires = "simulate")]
     duration: Option<f64>,
+    /// The ISO 10068 band behind the impedance figure: zh (along the
+    /// forearm, the model's x in the standard posture), xh, yh or none.
+    #[arg(long, value_name = "AXIS", default_value = "zh")]
+    iso_axis: String,
+    /// Measured driving-point data (the CSV of `fit --data`) drawn over the
+    /// impedance figure: with `--params FITTED.toml` from `fit --out`, the
+    /// data beside the fit.
+    #[arg(long, value_name = "FILE.csv")]
+    data: Option<PathBuf>,
     /// The mode sweep's parameter and range, KEY=FROM..TO (SI units).
     #[arg(long, value_name = "KEY=A..B", default_value = "theta_eq=0.3..2.8")]
     sweep: String,
@@ -198,7 +209,27 @@ fn build_set(args: &FiguresArgs, params: Params, set: &str, size: &PrintSize) ->
         figures.push(figure::mode_still(&model, &modes, n, set, size)?);
         figures.push(figure::mode_strobe(&model, &modes, n, set, size)?);
     }
-    figures.extend(figure::response_figures(&model, &modes, set, size)?);
+    let band =
+        match args.iso_axis.as_str() {
+            "none" => None,
+            name => Some(Axis::from_name(name).with_context(|| {
+                format!("--iso-axis {name}: the axes are zh, xh and yh (or none)")
+            })?),
+        };
+    let data = match &args.data {
+        Some(path) => Some((
+            path.display().to_string(),
+            DrivingPointData::from_file(path)?,
+        )),
+        None => None,
+    };
+    let reference = ImpedanceReference {
+        band,
+        data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
+    };
+    figures.extend(figure::response_figures_with(
+        &model, &modes, set, size, &reference,
+    )?);
     let (key, from, to) = parse_sweep(&args.sweep)?;
     let values = sweep_values(key, from, to, SWEEP_POINTS, false)?;
     let sweep = sweep_modes(&params.values(), key, &values)?;

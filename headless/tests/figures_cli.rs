@@ -263,6 +263,46 @@ fn a_simulation_adds_trajectory_and_energy_figures() {
 }
 
 #[test]
+fn the_impedance_figure_shows_the_iso_band_and_measured_data() {
+    let dir = temp_dir("data").join("set");
+    let data = dir.parent().expect("parent").join("grip.csv");
+    std::fs::write(&data, "hz,z_abs,z_deg\n10,150,30\n40,300,0\n200,190,20\n").expect("csv");
+    let out = run(&[
+        "figures",
+        "--out",
+        dir.to_str().expect("path"),
+        "--formats",
+        "svg",
+        "--no-gif",
+        "--data",
+        data.to_str().expect("path"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let manifest = json(&dir.join("figures.json"));
+    let caption = manifest["figures"]
+        .as_array()
+        .expect("array")
+        .iter()
+        .find(|f| f["kind"] == "impedance")
+        .and_then(|f| f["caption"].as_str())
+        .expect("impedance caption")
+        .to_owned();
+    assert!(caption.contains("ISO 10068 zh reference"), "{caption}");
+    assert!(caption.contains("inside it in 6 of 18"), "{caption}");
+    assert!(caption.contains("grip.csv"), "{caption}");
+    let svg = std::fs::read_to_string(dir.join("impedance.svg")).expect("svg");
+    assert!(
+        svg.contains("ISO 10068 zh mean") && svg.contains("grip.csv"),
+        "legend"
+    );
+    std::fs::remove_dir_all(dir.parent().expect("parent")).ok();
+}
+
+#[test]
 fn bad_requests_are_one_line_and_leave_nothing() {
     let base = temp_dir("bad");
     let out = base.join("set");
@@ -275,6 +315,8 @@ fn bad_requests_are_one_line_and_leave_nothing() {
     assert!(e.contains("dpi"), "{e}");
     let e = user_error(&["figures", "--out", out_s, "--sweep", "k9=1..2"]);
     assert!(e.contains("k9"), "{e}");
+    let e = user_error(&["figures", "--out", out_s, "--iso-axis", "qh", "--no-gif"]);
+    assert!(e.contains("--iso-axis qh"), "{e}");
     let missing = base.join("no/such/dir");
     let e = user_error(&[
         "figures",

@@ -23,9 +23,11 @@ use egui_plot::{GridMark, HoverPosition, Legend, Line, LineStyle, PlotPoints, Po
 use super::analyses::{SweepCache, SweepInputs, sweep};
 use super::state::{AppState, PLOT_FROM_HZ, PLOT_TO_HZ, PlotTab};
 use handarm::draw::captions;
-use handarm::draw::figure;
+use handarm::draw::figure::{self, ImpedanceReference};
 use handarm::draw::plot::{Marker, Plot, Style};
 use handarm::draw::scene::Rgba;
+use handarm::hav::iso10068::compare;
+use handarm::physics::model::Model;
 use handarm::physics::params::{ParamKey, Params};
 use handarm::physics::response::PowerBasis;
 
@@ -282,10 +284,7 @@ fn impedance(ui: &mut egui::Ui, state: &AppState) {
             captions::apparent_mass(&state.origin, figure::BAND_HZ, &numbers),
         )
     } else {
-        (
-            figure::impedance_plot(pts, &res),
-            captions::impedance(&state.origin, figure::BAND_HZ, &numbers),
-        )
+        impedance_with_references(state, &res, &numbers)
     };
     show_spec(
         ui,
@@ -296,6 +295,55 @@ fn impedance(ui: &mut egui::Ui, state: &AppState) {
         &res,
     );
 }
+
+/// The impedance plot with what the Fit tab asks for: the ISO band behind
+/// it, the loaded data over it, and a fit not yet accepted as a dashed
+/// curve.
+fn impedance_with_references(
+    state: &AppState,
+    res: &[figure::Resonance],
+    numbers: &[usize],
+) -> (Plot, String) {
+    let reference = ImpedanceReference {
+        band: state.fit.show_band.then_some(state.fit.axis),
+        data: state.fit.data.as_ref().map(|(name, d)| (name.as_str(), d)),
+    };
+    let mut spec = figure::impedance_plot_with(&state.solution.response, res, &reference);
+    let band = reference.band.and_then(|axis| {
+        let c = compare(&state.solution.model, axis).ok()?;
+        let inside = c.bands.iter().filter(|b| b.inside_abs).count();
+        Some((axis.name(), inside, c.bands.len()))
+    });
+    let mut caption = captions::impedance_with(
+        &state.origin,
+        figure::BAND_HZ,
+        numbers,
+        band,
+        reference.data.map(|(name, _)| name),
+    );
+    if let Some((report, _)) = &state.fit_result
+        && let Ok(fitted) = figure::response_points(&Model::new(report.params))
+    {
+        let fit = figure::impedance_plot(&fitted, &[]);
+        for (panel, fit_panel) in spec.panels.iter_mut().zip(fit.panels) {
+            for mut s in fit_panel.series {
+                s.style = Style::Dashed;
+                s.color = FIT_COLOUR;
+                s.label = if panel.y_log {
+                    "fit (not applied)".to_owned()
+                } else {
+                    String::new()
+                };
+                panel.series.push(s);
+            }
+        }
+        caption += " Dashed: the last fit, not yet applied (Fit tab: Accept).";
+    }
+    (spec, caption)
+}
+
+/// The colour of a fitted curve not yet applied.
+const FIT_COLOUR: Rgba = [0.84, 0.15, 0.16, 1.0];
 
 /// The power plot's basis in words, for its menu.
 fn basis_label(basis: PowerBasis) -> &'static str {

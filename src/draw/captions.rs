@@ -188,6 +188,33 @@ pub fn impedance(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
     )
 }
 
+/// The impedance plot with the ISO 10068 band of an axis behind it
+/// (`iso`: the axis, the bands |Z| lies inside, the bands) and measured
+/// data over it (`data`: what they are called).
+pub fn impedance_with(
+    set: &str,
+    band_hz: [f64; 2],
+    resonances: &[usize],
+    iso: Option<(&str, usize, usize)>,
+    data: Option<&str>,
+) -> String {
+    let mut extra = String::new();
+    if let Some((axis, inside, of)) = iso {
+        extra += &format!(
+            "; grey: the ISO 10068 {axis} reference (mean solid, limits dashed; the model's x, along the forearm, taken as {axis}), the model's |Z| inside it in {inside} of {of} one-third-octave bands"
+        );
+    }
+    if let Some(name) = data {
+        extra += &format!("; markers: the measured data of {name}");
+    }
+    format!(
+        "Driving-point impedance at the handle, Z = F/(iΩX0): magnitude |Z| in N s/m and phase in degrees, {}; {}{extra}. {}",
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
 /// The apparent-mass plot.
 pub fn apparent_mass(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
     format!(

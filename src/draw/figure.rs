@@ -23,6 +23,8 @@ use crate::draw::plot::{
 };
 use crate::draw::render::MAX_SIDE;
 use crate::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Rgba, Scene, ViewOptions};
+use crate::hav::iso10068::{Axis, Band, compare, reference};
+use crate::physics::measured::DrivingPointData;
 use crate::physics::modal::{DampedMode, Modes, UndampedMode};
 use crate::physics::model::{ELEMENT_NAMES, Model};
 use crate::physics::params::{Params, ParamsError};
@@ -540,6 +542,101 @@ pub fn impedance_plot(points: &[Point], res: &[Resonance]) -> Plot {
     frequency_plot(magnitude_phase("|Z|, N s/m", traces), res)
 }
 
+/// What the impedance figure shows behind and over the model: the
+/// ISO 10068 band of an axis, and measured data (with the file's name).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ImpedanceReference<'a> {
+    /// The reference band drawn behind the model.
+    pub band: Option<Axis>,
+    /// Measured points drawn over it, and what to call them.
+    pub data: Option<(&'a str, &'a DrivingPointData)>,
+}
+
+/// The grey of the ISO band's lines.
+const BAND_GREY: Rgba = [0.45, 0.45, 0.48, 1.0];
+
+/// The ISO 10068 band of `axis`: the mean solid and the limits dashed, for
+/// the magnitude and the phase panels.
+fn band_series(axis: Axis) -> [Vec<Series>; 2] {
+    let b = reference(axis);
+    let pts = |f: fn(&Band) -> f64| b.iter().map(|b| [b.hz, f(b)]).collect::<Vec<_>>();
+    let name = format!("ISO 10068 {}", axis.name());
+    let set = |mean: fn(&Band) -> f64, lo: fn(&Band) -> f64, hi: fn(&Band) -> f64, legend: bool| {
+        let label = |s: String| if legend { s } else { String::new() };
+        vec![
+            Series {
+                label: label(format!("{name} mean")),
+                points: pts(mean),
+                color: BAND_GREY,
+                style: Style::Line,
+            },
+            Series {
+                label: label(format!("{name} limits")),
+                points: pts(lo),
+                color: BAND_GREY,
+                style: Style::Dashed,
+            },
+            Series {
+                label: String::new(),
+                points: pts(hi),
+                color: BAND_GREY,
+                style: Style::Dashed,
+            },
+        ]
+    };
+    [
+        set(|b| b.abs_mean, |b| b.abs_lower, |b| b.abs_upper, true),
+        set(|b| b.deg_mean, |b| b.deg_lower, |b| b.deg_upper, false),
+    ]
+}
+
+/// The impedance plot with `reference` behind (the band) and over (the
+/// data) the model's curve, which is then named in the legend.
+pub fn impedance_plot_with(
+    points: &[Point],
+    res: &[Resonance],
+    reference: &ImpedanceReference,
+) -> Plot {
+    let mut plot = impedance_plot(points, res);
+    if reference.band.is_none() && reference.data.is_none() {
+        return plot;
+    }
+    if let Some(first) = plot.panels[0].series.first_mut() {
+        first.label = "model".to_owned();
+    }
+    if let Some(axis) = reference.band {
+        for (panel, band) in plot.panels.iter_mut().zip(band_series(axis)) {
+            panel.series.splice(0..0, band);
+        }
+    }
+    if let Some((name, data)) = reference.data {
+        let abs = data
+            .points
+            .iter()
+            .map(|d| [d.hz, d.impedance.norm()])
+            .collect();
+        let deg = data
+            .points
+            .iter()
+            .map(|d| [d.hz, d.impedance.arg().to_degrees()])
+            .collect();
+        let colour = SERIES_COLOURS[3];
+        plot.panels[0].series.push(Series {
+            label: name.to_owned(),
+            points: abs,
+            color: colour,
+            style: Style::Markers,
+        });
+        plot.panels[1].series.push(Series {
+            label: String::new(),
+            points: deg,
+            color: colour,
+            style: Style::Markers,
+        });
+    }
+    plot
+}
+
 /// The apparent mass |M| (kg) over its phase.
 pub fn apparent_mass_plot(points: &[Point], res: &[Resonance]) -> Plot {
     let traces = vec![Trace::of(
@@ -553,7 +650,12 @@ pub fn apparent_mass_plot(points: &[Point], res: &[Resonance]) -> Plot {
 
 /// Every moving coordinate's figure, then impedance, apparent mass,
 /// transmissibility and damper power: see [`response_figures`].
-fn frequency_figures(pts: &[Point], res: &[Resonance], set: &str, size: &PrintSize) -> Vec<Figure> {
+fn frequency_figures(
+    pts: &[Point],
+    res: &[Resonance],
+    (set, reference, model): (&str, &ImpedanceReference, &Model),
+    size: &PrintSize,
+) -> Result<Vec<Figure>, FigureError> {
     let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
     let stacked = size.taller(1.5);
     let mut out = Vec::new();
@@ -563,8 +665,20 @@ fn frequency_figures(pts: &[Point], res: &[Resonance], set: &str, size: &PrintSi
         let plot = bode_plot(pts, c, res);
         out.push(figure(FigureKind::Bode, stem, caption, &plot, stacked));
     }
-    let caption = captions::impedance(set, BAND_HZ, &numbers);
-    let plot = impedance_plot(pts, res);
+    let band = match reference.band {
+        Some(axis) => {
+            let c = compare(model, axis)?;
+            Some((
+                axis.name(),
+                c.bands.iter().filter(|b| b.inside_abs).count(),
+                c.bands.len(),
+            ))
+        }
+        None => None,
+    };
+    let data = reference.data.map(|(name, _)| name);
+    let caption = captions::impedance_with(set, BAND_HZ, &numbers, band, data);
+    let plot = impedance_plot_with(pts, res, reference);
     out.push(figure(
         FigureKind::Impedance,
         "impedance".into(),
@@ -599,7 +713,7 @@ fn frequency_figures(pts: &[Point], res: &[Resonance], set: &str, size: &PrintSi
         &plot,
         *size,
     ));
-    out
+    Ok(out)
 }
 
 fn figure(kind: FigureKind, stem: String, caption: String, plot: &Plot, size: PrintSize) -> Figure {
@@ -615,17 +729,33 @@ fn figure(kind: FigureKind, stem: String, caption: String, plot: &Plot, size: Pr
 /// Every frequency-response figure of `model`: a Bode plot per moving
 /// coordinate (stems `bode-x1`, `bode-x2`, `bode-x3`, `bode-y3`,
 /// `bode-theta3`; a coordinate that does not move, y3 at θ̃ = π/2, has
-/// none), `impedance`, `apparent-mass` (magnitude and phase panels, drawn
-/// 1.5 times `size`'s height), `transmissibility` and `damper-power` (per
-/// unit handle acceleration).
+/// none), `impedance` (with the ISO 10068 zh band behind it),
+/// `apparent-mass` (magnitude and phase panels, drawn 1.5 times `size`'s
+/// height), `transmissibility` and `damper-power` (per unit handle
+/// acceleration).
 pub fn response_figures(
     model: &Model,
     modes: &Modes,
     set: &str,
     size: &PrintSize,
 ) -> Result<Vec<Figure>, FigureError> {
+    let reference = ImpedanceReference {
+        band: Some(Axis::Zh),
+        data: None,
+    };
+    response_figures_with(model, modes, set, size, &reference)
+}
+
+/// [`response_figures`] with the impedance figure's band and data chosen.
+pub fn response_figures_with(
+    model: &Model,
+    modes: &Modes,
+    set: &str,
+    size: &PrintSize,
+    reference: &ImpedanceReference,
+) -> Result<Vec<Figure>, FigureError> {
     let pts = response_points(model)?;
-    Ok(frequency_figures(&pts, &resonances(modes), set, size))
+    frequency_figures(&pts, &resonances(modes), (set, reference, model), size)
 }
 
 /// |x1/x0|, |x2/x0|, |x3/x0| and the shoulder's two directions (those

@@ -248,7 +248,7 @@ impl Axis {
     /// Decades labelled (every second or third one where there are many),
     /// minor ticks at 2…9 where the axis spans up to five decades; up to
     /// about two decades the 2 and 5 of each are labelled too, within one
-    /// decade every minor tick.
+    /// decade the 3 and 7 as well.
     fn log_ticks(&self) -> Vec<Tick> {
         let span = (self.hi / self.lo).log10();
         let l = (self.lo.log10() + 1e-9).floor() as i32;
@@ -268,7 +268,10 @@ impl Axis {
                 let labelled = match m {
                     1 => e.rem_euclid(every) == 0,
                     2 | 5 => span <= 2.2,
-                    _ => span <= 1.05,
+                    // Not 4, 6, 8, 9: their labels would crowd their
+                    // neighbours' (90 sits 0.046 decade below 100).
+                    3 | 7 => span <= 1.05,
+                    _ => false,
                 };
                 out.push(Tick {
                     value: v,

@@ -910,8 +910,9 @@ mod tests {
         let preset = Params::preset("iso10068-zh").expect("preset");
         for key in ParamKey::ALL {
             let (a, b) = (f.params.get(key), preset.get(key));
+            // The file's values are rounded to 6 significant digits.
             assert!(
-                (a - b).abs() <= 1e-6 * b.abs(),
+                (a - b).abs() <= 1e-5 * b.abs(),
                 "{}: {a} vs {b}",
                 key.name()
             );
