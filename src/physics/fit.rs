@@ -319,7 +319,7 @@ impl Problem<'_> {
     }
 }
 
-/// One Levenberg–Marquardt run from `x`: the optimum, its residuals,
+/// The end of one Levenberg–Marquardt run: the optimum, its residuals,
 /// iterations and whether it converged.
 struct Run {
     x: DVector<f64>,
@@ -378,6 +378,96 @@ fn damped_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64, held: Vec<bool>)
     step
 }
 
+/// Where one Levenberg–Marquardt run stands.
+struct State {
+    x: DVector<f64>,
+    r: DVector<f64>,
+    cost: f64,
+    j: DMatrix<f64>,
+    /// Nielsen's damping λ and its growth factor ν.
+    lambda: f64,
+    nu: f64,
+}
+
+/// What one iteration did.
+enum Step {
+    /// Moved, or grew λ: go on.
+    Going,
+    /// Stationary: the step or the projected gradient vanished, or no step
+    /// lowers the cost at any λ.
+    Converged,
+    /// No Jacobian at the new point.
+    Stuck,
+}
+
+impl State {
+    fn at(p: &Problem, x: DVector<f64>) -> Option<State> {
+        let r = p.residuals(&x)?;
+        let j = p.jacobian(&x, &r)?;
+        Some(State {
+            cost: 0.5 * r.norm_squared(),
+            x,
+            r,
+            j,
+            lambda: 1e-3,
+            nu: 2.0,
+        })
+    }
+
+    /// One projected, damped Gauss–Newton step, accepted if it lowers the
+    /// cost (λ shrinks by Nielsen's rule), else refused (λ grows).
+    fn step(&mut self, p: &Problem, (lo, hi): (&DVector<f64>, &DVector<f64>)) -> Step {
+        let g = self.j.transpose() * &self.r;
+        let a = self.j.transpose() * &self.j;
+        let step = damped_step(&a, &g, self.lambda, active(&self.x, &g, lo, hi));
+        let x_new = clamp(&(&self.x + &step), lo, hi);
+        let dx = &x_new - &self.x;
+        if dx.amax() < 1e-12 || projected_gradient(&self.x, &g, lo, hi) < 1e-10 * (1.0 + self.cost)
+        {
+            return Step::Converged;
+        }
+        let predicted = -(g.dot(&dx) + 0.5 * dx.dot(&(&a * &dx)));
+        let Some(r_new) = p
+            .residuals(&x_new)
+            .filter(|r| 0.5 * r.norm_squared() < self.cost)
+        else {
+            if self.lambda > 1e20 {
+                // A (local) minimum to the precision of the residuals.
+                return Step::Converged;
+            }
+            self.lambda *= self.nu;
+            self.nu *= 2.0;
+            return Step::Going;
+        };
+        let cost_new = 0.5 * r_new.norm_squared();
+        let rho = (self.cost - cost_new) / predicted.max(f64::MIN_POSITIVE);
+        self.lambda *= (1.0f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
+        self.nu = 2.0;
+        let small = self.cost - cost_new < 1e-14 * self.cost;
+        let Some(j) = p.jacobian(&x_new, &r_new) else {
+            return Step::Stuck;
+        };
+        (self.x, self.r, self.cost, self.j) = (x_new, r_new, cost_new, j);
+        if small && dx.amax() < 1e-9 {
+            Step::Converged
+        } else {
+            Step::Going
+        }
+    }
+
+    fn finish(self, iterations: usize, converged: bool) -> Run {
+        Run {
+            x: self.x,
+            r: self.r,
+            cost: self.cost,
+            iterations,
+            converged,
+        }
+    }
+}
+
+/// One Levenberg–Marquardt run from `x0`, at most `max_iterations`
+/// iterations; `None` where `x0` gives no residuals.
 fn lm_run(
     p: &Problem,
     x0: DVector<f64>,
@@ -385,91 +475,20 @@ fn lm_run(
     max_iterations: usize,
     mut on_iteration: impl FnMut(usize, f64) -> bool,
 ) -> Result<Option<Run>, FitError> {
-    let (lo, hi) = bounds;
-    let Some(mut r) = p.residuals(&x0) else {
+    let Some(mut state) = State::at(p, x0) else {
         return Ok(None);
     };
-    let mut x = x0;
-    let mut cost = 0.5 * r.norm_squared();
-    let Some(mut j) = p.jacobian(&x, &r) else {
-        return Ok(None);
-    };
-    let mut lambda: Option<f64> = None;
-    let mut nu = 2.0;
     for it in 1..=max_iterations {
-        if !on_iteration(it, cost) {
+        if !on_iteration(it, state.cost) {
             return Err(FitError::Cancelled);
         }
-        let g = j.transpose() * &r;
-        let a = j.transpose() * &j;
-        let lam = *lambda.get_or_insert(1e-3);
-        let step = damped_step(&a, &g, lam, active(&x, &g, lo, hi));
-        let x_new = clamp(&(&x + &step), lo, hi);
-        let dx = &x_new - &x;
-        if dx.amax() < 1e-12 || projected_gradient(&x, &g, lo, hi) < 1e-10 * (1.0 + cost) {
-            return Ok(Some(Run {
-                x,
-                r,
-                cost,
-                iterations: it,
-                converged: true,
-            }));
-        }
-        let predicted = -(g.dot(&dx) + 0.5 * dx.dot(&(&a * &dx)));
-        match p.residuals(&x_new) {
-            Some(r_new) if 0.5 * r_new.norm_squared() < cost => {
-                let cost_new = 0.5 * r_new.norm_squared();
-                let rho = (cost - cost_new) / predicted.max(f64::MIN_POSITIVE);
-                lambda = Some(lam * (1.0f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3)));
-                nu = 2.0;
-                let small = cost - cost_new < 1e-14 * cost;
-                x = x_new;
-                r = r_new;
-                cost = cost_new;
-                let Some(j_new) = p.jacobian(&x, &r) else {
-                    return Ok(Some(Run {
-                        x,
-                        r,
-                        cost,
-                        iterations: it,
-                        converged: false,
-                    }));
-                };
-                j = j_new;
-                if small && dx.amax() < 1e-9 {
-                    return Ok(Some(Run {
-                        x,
-                        r,
-                        cost,
-                        iterations: it,
-                        converged: true,
-                    }));
-                }
-            }
-            _ => {
-                lambda = Some(lam * nu);
-                nu *= 2.0;
-                if lam > 1e20 {
-                    // No step lowers the cost: a (local) minimum to the
-                    // precision of the residuals.
-                    return Ok(Some(Run {
-                        x,
-                        r,
-                        cost,
-                        iterations: it,
-                        converged: true,
-                    }));
-                }
-            }
+        match state.step(p, bounds) {
+            Step::Going => {}
+            Step::Converged => return Ok(Some(state.finish(it, true))),
+            Step::Stuck => return Ok(Some(state.finish(it, false))),
         }
     }
-    Ok(Some(Run {
-        x,
-        r,
-        cost,
-        iterations: max_iterations,
-        converged: false,
-    }))
+    Ok(Some(state.finish(max_iterations, false)))
 }
 
 /// The start points: the given values, then a Kronecker sequence over the
@@ -606,27 +625,12 @@ fn report(
     let j = p
         .jacobian(&best.x, &best.r)
         .ok_or_else(|| FitError::Start("no Jacobian at the optimum".to_owned()))?;
-    let (m, n) = j.shape();
-    let s2 = best.r.norm_squared() / (m - n).max(1) as f64;
-    let svd = j.clone().svd(false, true);
-    let sv = &svd.singular_values;
-    let smax = sv.max();
-    let smin = sv.min();
-    let v_t = svd.v_t.as_ref().expect("asked for V");
-    // cov = s² V Σ⁻² Vᵀ, directions with σ below 1e-8 σ_max left out (and
-    // flagged).
-    let mut cov = DMatrix::zeros(n, n);
-    let mut weak = vec![false; n];
-    for k in 0..n {
-        let vk = v_t.row(k).transpose();
-        if sv[k] > 1e-8 * smax {
-            cov += (&vk * vk.transpose()) * (s2 / (sv[k] * sv[k]));
-        } else {
-            for i in 0..n {
-                weak[i] |= vk[i].abs() > 1e-3;
-            }
-        }
-    }
+    let Uncertainty {
+        cov,
+        weak,
+        condition,
+    } = uncertainty(&j, &best.r);
+    let n = weak.len();
     let free: Vec<FittedParam> = p
         .free
         .iter()
@@ -677,13 +681,50 @@ fn report(
         iterations: best.iterations,
         converged: best.converged,
         starts,
+        condition,
+        residuals,
+    })
+}
+
+/// The estimates' covariance in log-parameters, which of them lie along a
+/// direction the Jacobian cannot see, and its condition number.
+struct Uncertainty {
+    cov: DMatrix<f64>,
+    weak: Vec<bool>,
+    condition: f64,
+}
+
+/// cov = s² V Σ⁻² Vᵀ from the SVD J = U Σ Vᵀ, s² = ‖r‖²/(m − n); the
+/// directions with σ below 1e-8 σ_max are left out, and the parameters
+/// they involve flagged.
+fn uncertainty(j: &DMatrix<f64>, r: &DVector<f64>) -> Uncertainty {
+    let (m, n) = j.shape();
+    let s2 = r.norm_squared() / (m - n).max(1) as f64;
+    let svd = j.clone().svd(false, true);
+    let sv = &svd.singular_values;
+    let (smax, smin) = (sv.max(), sv.min());
+    let v_t = svd.v_t.as_ref().expect("asked for V");
+    let mut cov = DMatrix::zeros(n, n);
+    let mut weak = vec![false; n];
+    for k in 0..n {
+        let vk = v_t.row(k).transpose();
+        if sv[k] > 1e-8 * smax {
+            cov += (&vk * vk.transpose()) * (s2 / (sv[k] * sv[k]));
+        } else {
+            for i in 0..n {
+                weak[i] |= vk[i].abs() > 1e-3;
+            }
+        }
+    }
+    Uncertainty {
+        cov,
+        weak,
         condition: if smin > 0.0 {
             smax / smin
         } else {
             f64::INFINITY
         },
-        residuals,
-    })
+    }
 }
 
 #[cfg(test)]
