@@ -30,7 +30,8 @@ fn gif_export(c: &mut Criterion) {
     group.bench_function("mode 1, 120 frames 800x600, GIF", |b| {
         b.iter(|| {
             // Built inside the loop: the measured job is the whole export,
-            // pipelines and target included.
+            // target included (the pipelines are built once per device, on
+            // the first iteration).
             let mut exporter = Exporter::new(
                 &gpu,
                 params,
@@ -38,7 +39,6 @@ fn gif_export(c: &mut Criterion) {
                 ViewOptions::default(),
                 0.035 / UNIT_PEAK_M,
                 [800, 600],
-                false,
             )
             .expect("exporter");
             exporter

@@ -9,7 +9,7 @@ struct Globals {
 };
 @group(0) @binding(0) var<uniform> globals: Globals;
 
-// Mirrors `ShapeInstance` in src/render/mod.rs field by field.
+// Mirrors `ShapeInstance` in src/draw/render/prepare.rs field by field.
 struct Instance {
     @location(0) p0: vec2<f32>,
     @location(1) p1: vec2<f32>,

@@ -10,7 +10,7 @@ struct Globals {
 @group(1) @binding(0) var atlas: texture_2d<f32>;
 @group(1) @binding(1) var atlas_sampler: sampler;
 
-// Mirrors `GlyphInstance` in src/render/text.rs.
+// Mirrors `GlyphInstance` in src/draw/render/text.rs.
 struct Instance {
     @location(0) rect_px: vec4<f32>,
     @location(1) uv: vec4<f32>,

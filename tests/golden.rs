@@ -1,11 +1,18 @@
 //! Golden images: fixed phases of the report's five modes rendered on the
-//! GPU and compared with committed PNGs under `tests/golden/`.
+//! GPU and compared with committed PNGs under `tests/golden/`; and the
+//! renderer's other promises that need a GPU (two prepared scenes in one
+//! submission, the GIF palette's ramps matching its blending).
 //!
 //! The images were generated on lavapipe (Mesa's software Vulkan) at
-//! 320x240 with one sample per pixel, the renderer's deterministic option.
-//! Bless new ones with `HANDARM_BLESS=1 cargo test --test golden`; a failing
-//! comparison writes `target/golden-diff/<name>.png` (differing pixels in
-//! red over a faded copy of the expected image).
+//! 320x240. Bless new ones with `HANDARM_BLESS=1 cargo test --test golden`;
+//! a failing comparison writes `target/golden-diff/<name>.png` (differing
+//! pixels in red over a faded copy of the expected image).
+//!
+//! A comparison has two bounds: few pixels may differ by much (edges that
+//! moved: another rasteriser's anti-aliasing), and the drawing's colour may
+//! not drift on average (a missing or doubled sRGB encode, a wrong palette
+//! colour: they move every pixel of a colour a little, under the per-pixel
+//! bound).
 //!
 //! GPU tests need an adapter. In CI (`CI` set) a missing adapter fails the
 //! test; elsewhere the tests report themselves skipped.
@@ -13,8 +20,12 @@
 use std::path::{Path, PathBuf};
 
 use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::render::{Gpu, OFFSCREEN_FORMAT, Offscreen, Renderer};
-use handarm::draw::scene::{self, Frame, Layout, ViewOptions};
+use handarm::draw::export::GifPalette;
+use handarm::draw::render::colour::{linear_from_srgb, srgb_from_linear, to_u8};
+use handarm::draw::render::{Gpu, Offscreen};
+use handarm::draw::scene::{
+    self, Frame, Layout, PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions,
+};
 use handarm::{Model, Modes, Params};
 
 const SIZE: [u32; 2] = [320, 240];
@@ -32,6 +43,17 @@ const CHANNEL_TOLERANCE: u8 = 96;
 /// not noise: it moves the pixel-snapped text by a whole pixel.)
 const PIXEL_LIMIT: usize = 24;
 
+/// The largest colour bias allowed, levels: per channel, the mean signed
+/// difference over the drawing's pixels (those not background in the
+/// expected image). Anti-aliasing differences move edges both ways and
+/// cancel; a colour error moves every pixel of that colour one way.
+/// Measured on lavapipe (mode 1): a 0.1 px shift 0.10, a 0.25 px shift
+/// 0.35, k1 one link off 0.51; the springs drawn in the damper's grey 3.4,
+/// the masses' red 30 levels low 5.0, a doubled sRGB encode 46, a missing
+/// one 50. The limit sits near the geometric mean of the 0.25 px shift and
+/// the grey springs, a factor 3 from each.
+const BIAS_LIMIT: f64 = 1.0;
+
 fn gpu() -> Option<Gpu> {
     match Gpu::headless() {
         Ok(g) => Some(g),
@@ -48,14 +70,12 @@ struct Setup {
     model: Model,
     modes: Modes,
     gpu: Gpu,
-    renderer: Renderer,
     target: Offscreen,
 }
 
 fn setup() -> Option<Setup> {
     let gpu = gpu()?;
-    let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, 1);
-    let target = Offscreen::new(&gpu, &renderer, SIZE).expect("target");
+    let target = Offscreen::new(&gpu, SIZE).expect("target");
     let params = Params::preset("report").expect("report");
     let model = Model::new(params);
     let modes = Modes::of(&model.linearise()).expect("solves");
@@ -64,35 +84,41 @@ fn setup() -> Option<Setup> {
         model,
         modes,
         gpu,
-        renderer,
         target,
     })
 }
 
-/// Mode `r` at phase 90° (its extreme), drawn with `layout` and `pan`.
-fn render_mode(s: &mut Setup, r: usize, layout: &Layout, pan: [f64; 2]) -> Vec<u8> {
+/// The scene of mode `r` at phase 90° (its extreme), drawn with `layout`
+/// and `view` for a picture of `size`.
+fn mode_scene(s: &Setup, r: usize, layout: &Layout, view: &ViewOptions, size: [u32; 2]) -> Scene {
     let anim = ModeAnimation::new(&s.model, &s.modes, r, ModeMotion::Undamped).expect("mode");
     let pose = anim.pose_at(anim.period_s() / 4.0);
-    let view = ViewOptions {
-        pan,
-        ..ViewOptions::default()
-    };
     let caption = vec![format!("mode {r}, phase 90°")];
-    let scene = scene::build(&Frame {
+    scene::build(&Frame {
         params: &s.params,
         layout,
         pose,
         scale: 0.035 / UNIT_PEAK_M,
         overlays: &[],
         caption: &caption,
-        view: &view,
-        aspect: SIZE[0] as f64 / SIZE[1] as f64,
-    });
+        view,
+        aspect: size[0] as f64 / size[1] as f64,
+    })
+}
+
+fn render(s: &Setup, scene: &Scene) -> Vec<u8> {
     let mut pixels = Vec::new();
-    s.target
-        .render(&s.gpu, &mut s.renderer, &scene, &mut pixels)
-        .expect("render");
+    s.target.render(&s.gpu, scene, &mut pixels).expect("render");
     pixels
+}
+
+/// Mode `r` at phase 90°, rendered at [`SIZE`] with `layout` and `pan`.
+fn render_mode(s: &Setup, r: usize, layout: &Layout, pan: [f64; 2]) -> Vec<u8> {
+    let view = ViewOptions {
+        pan,
+        ..ViewOptions::default()
+    };
+    render(s, &mode_scene(s, r, layout, &view, SIZE))
 }
 
 fn golden_path(name: &str) -> PathBuf {
@@ -111,6 +137,48 @@ fn differing(a: &[u8], b: &[u8]) -> Vec<bool> {
                 .any(|(x, y)| x.abs_diff(*y) > CHANNEL_TOLERANCE)
         })
         .collect()
+}
+
+/// The colour bias of `actual` against `expected` (see [`BIAS_LIMIT`]):
+/// the largest over R, G, B of the mean signed difference over the pixels
+/// not background in `expected`.
+fn colour_bias(expected: &[u8], actual: &[u8]) -> f64 {
+    let bg = PALETTE.background.map(to_u8);
+    let mut sum = [0i64; 3];
+    let mut n = 0i64;
+    for (p, q) in expected.chunks_exact(4).zip(actual.chunks_exact(4)) {
+        if p[..3] != bg[..3] {
+            for (i, s) in sum.iter_mut().enumerate() {
+                *s += q[i] as i64 - p[i] as i64;
+            }
+            n += 1;
+        }
+    }
+    sum.iter()
+        .map(|s| (*s as f64 / n.max(1) as f64).abs())
+        .fold(0.0, f64::max)
+}
+
+/// What is wrong with `actual` as a copy of `expected`, if anything.
+struct Verdict {
+    mask: Vec<bool>,
+    differing: usize,
+    bias: f64,
+}
+
+impl Verdict {
+    fn of(expected: &[u8], actual: &[u8]) -> Verdict {
+        let mask = differing(expected, actual);
+        Verdict {
+            differing: mask.iter().filter(|&&b| b).count(),
+            bias: colour_bias(expected, actual),
+            mask,
+        }
+    }
+
+    fn passes(&self) -> bool {
+        self.differing <= PIXEL_LIMIT && self.bias <= BIAS_LIMIT
+    }
 }
 
 fn write_diff(name: &str, expected: &[u8], mask: &[bool]) {
@@ -159,55 +227,218 @@ fn check(name: &str, pixels: &[u8]) {
         return;
     }
     let expected = load(&path);
-    let mask = differing(&expected, pixels);
-    let count = mask.iter().filter(|&&b| b).count();
-    if count > PIXEL_LIMIT {
-        write_diff(name, &expected, &mask);
+    let v = Verdict::of(&expected, pixels);
+    let exact = expected
+        .chunks_exact(4)
+        .zip(pixels.chunks_exact(4))
+        .filter(|(p, q)| p != q);
+    eprintln!(
+        "{name}: {} pixels not identical, {} over the tolerance, colour bias {:.3}",
+        exact.count(),
+        v.differing,
+        v.bias
+    );
+    if !v.passes() {
+        write_diff(name, &expected, &v.mask);
         panic!(
-            "{name}: {count} pixels differ (limit {PIXEL_LIMIT}); diff in target/golden-diff/{name}.png"
+            "{name}: {} pixels differ (limit {PIXEL_LIMIT}), colour bias {:.2} levels (limit {BIAS_LIMIT}); diff in target/golden-diff/{name}.png",
+            v.differing, v.bias
         );
     }
 }
 
 #[test]
 fn report_modes_match_their_golden_images() {
-    let Some(mut s) = setup() else { return };
+    let Some(s) = setup() else { return };
     let layout = Layout::default();
     for r in 1..=5 {
-        let pixels = render_mode(&mut s, r, &layout, [0.0, 0.0]);
+        let pixels = render_mode(&s, r, &layout, [0.0, 0.0]);
         check(&format!("report_mode{r}_phase90"), &pixels);
     }
 }
 
 #[test]
 fn tolerance_accepts_subpixel_shifts_and_rejects_a_wrong_spring() {
-    let Some(mut s) = setup() else { return };
+    let Some(s) = setup() else { return };
     let layout = Layout::default();
-    let reference = render_mode(&mut s, 1, &layout, [0.0, 0.0]);
-    let count = |other: &[u8]| differing(&reference, other).iter().filter(|&&b| b).count();
+    let reference = render_mode(&s, 1, &layout, [0.0, 0.0]);
+    let verdict = |other: &[u8]| Verdict::of(&reference, other);
 
+    let same = verdict(&render_mode(&s, 1, &layout, [0.0, 0.0]));
     assert_eq!(
-        count(&render_mode(&mut s, 1, &layout, [0.0, 0.0])),
-        0,
+        (same.differing, same.bias),
+        (0, 0.0),
         "rendering is deterministic"
     );
     // Rasteriser noise: the whole picture a fraction of a pixel off.
     for frac in [0.1, 0.25] {
         let shift = frac / SIZE[0] as f64;
-        let n = count(&render_mode(&mut s, 1, &layout, [shift, shift * 0.7]));
-        eprintln!("shift {frac} px: {n} pixels differ");
-        assert!(
-            n <= PIXEL_LIMIT,
-            "a {frac}-pixel shift must pass: {n} differ"
+        let v = verdict(&render_mode(&s, 1, &layout, [shift, shift * 0.7]));
+        eprintln!(
+            "shift {frac} px: {} pixels differ, bias {:.3}",
+            v.differing, v.bias
         );
+        assert!(v.passes(), "a {frac}-pixel shift must pass");
     }
     // k1 drawn one link off.
     let mut wrong = layout;
     wrong.coils[0] -= 1;
-    let n = count(&render_mode(&mut s, 1, &wrong, [0.0, 0.0]));
-    eprintln!("k1 one link off: {n} pixels differ");
+    let v = verdict(&render_mode(&s, 1, &wrong, [0.0, 0.0]));
+    eprintln!("k1 one link off: {} pixels differ", v.differing);
     assert!(
-        n > PIXEL_LIMIT,
-        "a spring one link off must fail: only {n} differ"
+        v.differing > PIXEL_LIMIT && !v.passes(),
+        "a spring one link off must fail: only {} differ",
+        v.differing
     );
+}
+
+/// Every colour channel mapped through `f` (0..=1 to 0..=1).
+fn recode(pixels: &[u8], f: impl Fn(f32) -> f32) -> Vec<u8> {
+    pixels
+        .chunks_exact(4)
+        .flat_map(|p| {
+            [
+                f(p[0] as f32 / 255.0),
+                f(p[1] as f32 / 255.0),
+                f(p[2] as f32 / 255.0),
+            ]
+            .map(to_u8)
+            .into_iter()
+            .chain([p[3]])
+        })
+        .collect()
+}
+
+/// The scene with every primitive colour `from` replaced by `to`.
+fn recolour(mut scene: Scene, from: Rgba, to: Rgba) -> Scene {
+    let swap = |c: &mut Rgba| {
+        if c[..3] == from[..3] {
+            c[..3].copy_from_slice(&to[..3]);
+        }
+    };
+    for p in &mut scene.primitives {
+        match p {
+            Primitive::Segment { color, .. } | Primitive::Text { color, .. } => swap(color),
+            Primitive::Disc { fill, stroke, .. } | Primitive::RoundedBox { fill, stroke, .. } => {
+                swap(fill);
+                swap(stroke);
+            }
+        }
+    }
+    scene
+}
+
+#[test]
+fn tolerance_rejects_a_recoloured_picture() {
+    let Some(s) = setup() else { return };
+    let golden = load(&golden_path("report_mode1_phase90"));
+    let scene = mode_scene(&s, 1, &Layout::default(), &ViewOptions::default(), SIZE);
+    let cases = [
+        // The stored bytes encoded once more (sRGB applied twice) ...
+        ("a doubled sRGB encode", recode(&golden, srgb_from_linear)),
+        // ... or not at all (linear values stored as if encoded).
+        ("a missing sRGB encode", recode(&golden, linear_from_srgb)),
+        (
+            "the springs in the damper's grey",
+            render(&s, &recolour(scene, PALETTE.spring, PALETTE.damper)),
+        ),
+    ];
+    for (what, pixels) in cases {
+        let v = Verdict::of(&golden, &pixels);
+        eprintln!("{what}: {} pixels differ, bias {:.2}", v.differing, v.bias);
+        // Every one of them slips under the per-pixel bound: the colour
+        // bound is what catches it.
+        assert!(v.differing <= PIXEL_LIMIT, "{what}: {} differ", v.differing);
+        assert!(!v.passes(), "{what} must fail: bias only {:.2}", v.bias);
+    }
+}
+
+#[test]
+fn two_prepared_scenes_draw_in_one_submission_as_each_alone() {
+    let Some(s) = setup() else { return };
+    let layout = Layout::default();
+    let size_b = [240, 120];
+    let a = mode_scene(&s, 1, &layout, &ViewOptions::default(), SIZE);
+    let transparent = ViewOptions {
+        transparent: true,
+        ..ViewOptions::default()
+    };
+    let b = mode_scene(&s, 3, &layout, &transparent, size_b);
+    let target_b = Offscreen::new(&s.gpu, size_b).expect("target");
+    let alone_a = render(&s, &a);
+    let mut alone_b = Vec::new();
+    target_b.render(&s.gpu, &b, &mut alone_b).expect("render");
+
+    // Both prepared before either is drawn, drawn by one encoder, one
+    // submission: neither's buffers may hold the other's scene.
+    let renderer = s.gpu.renderer();
+    let prepared_a = renderer.prepare(&s.gpu, &a, SIZE);
+    let prepared_b = renderer.prepare(&s.gpu, &b, size_b);
+    let mut encoder = s
+        .gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("two scenes"),
+        });
+    s.target.encode(&s.gpu, &mut encoder, &prepared_a);
+    target_b.encode(&s.gpu, &mut encoder, &prepared_b);
+    s.gpu.queue.submit([encoder.finish()]);
+    let (mut got_a, mut got_b) = (Vec::new(), Vec::new());
+    s.target
+        .read(&s.gpu, &prepared_a, &mut got_a)
+        .expect("read");
+    target_b
+        .read(&s.gpu, &prepared_b, &mut got_b)
+        .expect("read");
+    assert!(
+        got_a == alone_a,
+        "scene A drawn beside B differs from A alone"
+    );
+    assert!(
+        got_b == alone_b,
+        "scene B drawn beside A differs from B alone"
+    );
+    assert!(alone_a != alone_b[..], "two different pictures");
+    // B is transparent around the drawing, A is not.
+    assert_eq!((alone_a[3], alone_b[3]), (255, 0));
+}
+
+#[test]
+fn gif_ramps_hold_the_renderers_blends() {
+    let Some(s) = setup() else { return };
+    let gif = GifPalette::new(&PALETTE);
+    let target = Offscreen::new(&s.gpu, [8, 8]).expect("target");
+    for colour in PALETTE.colours().into_iter().skip(1) {
+        for alpha in [0.25, 0.5, 0.75] {
+            // The whole target covered by the colour at `alpha`.
+            let view = Rect {
+                min: glam::Vec2::ZERO,
+                max: glam::Vec2::ONE,
+            };
+            let scene = Scene {
+                view,
+                background: Some(PALETTE.background),
+                primitives: vec![Primitive::RoundedBox {
+                    center: glam::Vec2::splat(0.5),
+                    half: glam::Vec2::ONE,
+                    angle: 0.0,
+                    corner: 0.0,
+                    fill: [colour[0], colour[1], colour[2], alpha],
+                    stroke: [0.0; 4],
+                    stroke_width: 0.0,
+                }],
+            };
+            let mut pixels = Vec::new();
+            target.render(&s.gpu, &scene, &mut pixels).expect("render");
+            let drawn = &pixels[4 * 27..4 * 27 + 3];
+            let found = gif
+                .rgb
+                .chunks_exact(3)
+                .any(|c| c.iter().zip(drawn).all(|(x, y)| x.abs_diff(*y) <= 1));
+            assert!(
+                found,
+                "{colour:?} at alpha {alpha} renders as {drawn:?}, which the GIF palette lacks"
+            );
+        }
+    }
 }

@@ -77,10 +77,6 @@ pub struct RenderArgs {
     /// No ghost of the undeformed configuration.
     #[arg(long)]
     no_ghost: bool,
-    /// Add 4x MSAA. The shapes carry their own analytic anti-aliasing, so
-    /// this changes edges little, and costs lavapipe about 5x the time.
-    #[arg(long)]
-    msaa: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -312,7 +308,7 @@ pub fn run(mut args: RenderArgs, params: Params, origin: &str) -> Result<()> {
         }
     };
 
-    let mut exporter = Exporter::new(&gpu, params, layout, view, scale, args.size, args.msaa)?;
+    let mut exporter = Exporter::new(&gpu, params, layout, view, scale, args.size)?;
 
     if let Some(path) = &args.png {
         // One still: the motion at one extreme, the other extreme overlaid.

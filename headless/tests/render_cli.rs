@@ -93,7 +93,7 @@ fn gif_loops_with_the_right_frames_and_delays() {
         "--frames",
         "8",
         "--fps",
-        "20",
+        "24",
         "--size",
         "240x180",
         "--out",
@@ -104,10 +104,10 @@ fn gif_loops_with_the_right_frames_and_delays() {
     assert_eq!((w, h), (240, 180));
     assert!(looping, "loops forever");
     assert_eq!(frames.len(), 8);
-    assert!(
-        frames.iter().all(|(delay, _)| *delay == 5),
-        "20 fps = 5 cs per frame"
-    );
+    // GIF delays are whole centiseconds: at 24 fps they alternate so that
+    // frame k ends at round(100 (k + 1) / 24) cs, 8 frames in 33 cs.
+    let delays: Vec<u16> = frames.iter().map(|(delay, _)| *delay).collect();
+    assert_eq!(delays, [4, 4, 5, 4, 4, 4, 4, 4], "24 fps on average");
     for pair in frames.windows(2) {
         assert_ne!(pair[0].1, pair[1].1, "consecutive frames differ");
     }

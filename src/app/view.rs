@@ -1,24 +1,21 @@
 //! The linkage view: the library's scene step and renderer drawing into a
 //! texture that egui shows as an image.
 //!
-//! The texture is a [`Target`] of the offscreen format, drawn by the same
-//! [`Renderer`] the headless exporter uses, so the window shows the picture
-//! an export writes. egui samples it through an undecoded (`Rgba8Unorm`)
-//! view: egui-wgpu on a non-sRGB framebuffer expects sRGB-encoded texels,
-//! and the sRGB view would hand it linear values (a darker picture). It is
-//! registered once as a native texture; when the view's size in physical
-//! pixels changes, a new target replaces it under the same egui id.
-//!
-//! On a software rasteriser (lavapipe) the view renders with one sample per
-//! pixel: the shapes carry their own analytic anti-aliasing, and 4x MSAA
-//! would cost that CPU about five times the frame. GPUs get 4x MSAA.
+//! The texture is a [`Target`] of the offscreen format, drawn by the
+//! device's shared [`Renderer`](handarm::draw::render::Renderer), the one
+//! the exports use, so the window shows the picture an export writes. egui
+//! samples it through an undecoded (`Rgba8Unorm`) view: egui-wgpu on a
+//! non-sRGB framebuffer expects sRGB-encoded texels, and the sRGB view would
+//! hand it linear values (a darker picture). It is registered once as a
+//! native texture; when the view's size in physical pixels changes, a new
+//! target replaces it under the same egui id. One sample per pixel: the
+//! shapes carry their own anti-aliasing.
 
-use handarm::draw::render::{Gpu, OFFSCREEN_FORMAT, Renderer, Target};
+use handarm::draw::render::{Gpu, Target};
 use handarm::draw::scene::Scene;
 
 /// The view's GPU side.
 pub struct LinkView {
-    renderer: Renderer,
     target: Target,
     /// The egui texture id the UI shows.
     pub texture_id: egui::TextureId,
@@ -45,19 +42,13 @@ impl LinkView {
         gpu: &Gpu,
         egui_rend: &mut egui_wgpu::Renderer,
     ) -> Result<LinkView, handarm::draw::render::RenderError> {
-        let msaa = gpu.info.device_type != wgpu::DeviceType::Cpu;
-        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, gpu.sample_count(msaa));
-        let target = Target::new(gpu, &renderer, [16, 16], usage())?;
+        let target = Target::new(gpu, [16, 16], usage())?;
         let texture_id = egui_rend.register_native_texture(
             &gpu.device,
             &target.unorm_view(),
             wgpu::FilterMode::Linear,
         );
-        Ok(LinkView {
-            renderer,
-            target,
-            texture_id,
-        })
+        Ok(LinkView { target, texture_id })
     }
 
     /// Size of the texture, px.
@@ -73,7 +64,7 @@ impl LinkView {
         }
         // Within the device's limits by the clamp, so this cannot fail; keep
         // the old target if it somehow does.
-        if let Ok(target) = Target::new(gpu, &self.renderer, size, usage()) {
+        if let Ok(target) = Target::new(gpu, size, usage()) {
             egui_rend.update_egui_texture_from_wgpu_texture(
                 &gpu.device,
                 &target.unorm_view(),
@@ -86,6 +77,6 @@ impl LinkView {
 
     /// Records `scene` into the texture.
     pub fn draw(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, scene: &Scene) {
-        self.target.encode(gpu, &mut self.renderer, encoder, scene);
+        self.target.encode(gpu, encoder, scene);
     }
 }

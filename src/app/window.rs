@@ -722,7 +722,6 @@ fn export_png(state: &mut AppState, chrome: &Chrome, gpu: &Gpu, size: [u32; 2]) 
         state.anim.view,
         state.scale(),
         size,
-        true,
     )
     .map_err(|e| e.to_string())
     .and_then(|mut ex| {
@@ -754,7 +753,7 @@ fn start_gif(state: &mut AppState, chrome: &Chrome, gpu: Arc<Gpu>) -> Option<Gif
     let scale = state.scale();
     let size = chrome.export_size;
     Some(GifJob::spawn(total, move |done| {
-        Exporter::new(&gpu, params, Layout::default(), view, scale, size, true)
+        Exporter::new(&gpu, params, Layout::default(), view, scale, size)
             .map_err(|e| e.to_string())
             .and_then(|mut ex| {
                 ex.write_gif(

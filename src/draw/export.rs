@@ -6,13 +6,16 @@
 //! **GIF.** The drawing uses a known palette ([`crate::draw::scene::PALETTE`]), so
 //! the GIF has one fixed global palette: every palette colour blended over
 //! the background in 8 steps of alpha (what anti-aliased edges and faint
-//! overlays produce), plus a grey ramp. Pixels are quantised through a
+//! overlays produce), blended in linear light as the renderer blends, plus
+//! a grey ramp. Pixels are quantised through a
 //! 64×64×64 lookup table filled as cells are first met, so each distinct
 //! colour is searched for once per export, not per frame. Each frame
 //! stores only the rectangle that changed since the previous one, with the
 //! unchanged pixels inside it transparent (kept from before), and LZW
 //! encoding runs on its own thread while the next frame renders; frames
-//! stream to disk, so memory stays bounded however long the export.
+//! stream to disk, so memory stays bounded however long the export. GIF
+//! delays are whole centiseconds, so frame delays alternate
+//! ([`gif_delay_cs`]) to keep the average rate exact (24 fps: 4 and 5 cs).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -21,6 +24,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 
+use crate::draw::render::colour::{blend_over, to_u8};
 use crate::draw::scene::{PALETTE, Palette};
 
 /// Why an export failed.
@@ -278,10 +282,6 @@ pub struct GifPalette {
     lut: Vec<u16>,
 }
 
-fn to_u8(c: f32) -> u8 {
-    (c.clamp(0.0, 1.0) * 255.0).round() as u8
-}
-
 impl GifPalette {
     /// The palette of `palette` drawn over its background.
     pub fn new(palette: &Palette) -> GifPalette {
@@ -293,12 +293,11 @@ impl GifPalette {
             }
         };
         add([to_u8(bg[0]), to_u8(bg[1]), to_u8(bg[2])]);
-        // Blends are computed in sRGB space, like the 8-bit ramps the
-        // rasteriser's edges produce closely enough for a 256-colour image.
+        // Blended as the renderer blends (linear light, then encoded), so a
+        // half-covered edge pixel finds its own colour in the palette.
         for c in palette.colours().iter().skip(1) {
             for step in 1..=8 {
-                let a = step as f32 / 8.0;
-                add(std::array::from_fn(|i| to_u8(bg[i] + (c[i] - bg[i]) * a)));
+                add(blend_over(*c, step as f32 / 8.0, bg));
             }
         }
         for g in 0..16 {
@@ -361,7 +360,7 @@ const UNFILLED: u16 = u16::MAX;
 pub struct GifWriter {
     path: PathBuf,
     size: [u32; 2],
-    delay_cs: u16,
+    fps: f64,
     palette: GifPalette,
     previous: Option<Vec<u8>>,
     frames: usize,
@@ -378,10 +377,14 @@ impl std::fmt::Debug for GifWriter {
     }
 }
 
-/// GIF frame delay in hundredths of a second for `fps`, at least 2 (most
-/// viewers slow anything shorter to 10).
-pub fn gif_delay_cs(fps: f64) -> u16 {
-    (100.0 / fps).round().clamp(2.0, 65535.0) as u16
+/// The delay of frame `k` of a GIF at `fps`, in hundredths of a second:
+/// frame k ends at round(100 (k + 1) / fps) cs, so the delays alternate
+/// (24 fps: 4, 4, 5, 4, 4, 4, …) and any n frames take 100 n / fps cs to within
+/// one. At least 2 (most viewers slow anything shorter to 10), so above
+/// 50 fps a GIF plays at 50.
+pub fn gif_delay_cs(fps: f64, k: usize) -> u16 {
+    let end_cs = |k: usize| (100.0 * k as f64 / fps).round();
+    (end_cs(k + 1) - end_cs(k)).clamp(2.0, 65535.0) as u16
 }
 
 impl GifWriter {
@@ -424,7 +427,7 @@ impl GifWriter {
         Ok(GifWriter {
             path: path.to_path_buf(),
             size,
-            delay_cs: gif_delay_cs(fps),
+            fps,
             palette,
             previous: None,
             frames: 0,
@@ -462,7 +465,7 @@ impl GifWriter {
         let mut frame = gif::Frame::from_indexed_pixels(rw as u16, rh as u16, sub, transparent);
         frame.left = x0 as u16;
         frame.top = y0 as u16;
-        frame.delay = self.delay_cs;
+        frame.delay = gif_delay_cs(self.fps, self.frames);
         frame.dispose = gif::DisposalMethod::Keep;
         self.previous = Some(indices);
         self.frames += 1;
@@ -564,6 +567,56 @@ mod tests {
             }
         }
         assert_eq!(p.index(255, 255, 255), 0, "the background is index 0");
+    }
+
+    #[test]
+    fn ramps_are_blended_in_linear_light() {
+        let p = GifPalette::new(&PALETTE);
+        let has = |c: [u8; 3]| p.rgb.chunks_exact(3).any(|x| x == c);
+        for c in PALETTE.colours() {
+            for step in 1..=8 {
+                let blend = blend_over(c, step as f32 / 8.0, PALETTE.background);
+                assert!(has(blend), "{c:?} at {step}/8: {blend:?} missing");
+            }
+        }
+        // The ink (34, 34, 34) half over white, worked by hand: linear
+        // 0.01600 / 2 + 1 / 2 = 0.50800, sRGB-encoded 0.7406 = 189. The
+        // byte average (145) would be a visibly darker edge.
+        assert!(has([189; 3]) && !has([145; 3]));
+        // The spring blue half over white.
+        let lin = |b: f32| crate::draw::render::colour::linear_from_srgb(b / 255.0);
+        let mid = |b: f32| {
+            to_u8(crate::draw::render::colour::srgb_from_linear(
+                0.5 * lin(b) + 0.5,
+            ))
+        };
+        assert!(has([mid(31.0), mid(119.0), mid(180.0)]));
+        assert_eq!([mid(31.0), mid(119.0), mid(180.0)], [189, 202, 222]);
+    }
+
+    #[test]
+    fn gif_delays_keep_the_average_rate() {
+        let total = |fps: f64, n: usize| (0..n).map(|k| gif_delay_cs(fps, k) as u32).sum::<u32>();
+        assert_eq!(total(24.0, 24), 100, "24 frames at 24 fps take one second");
+        let delays: Vec<u16> = (0..6).map(|k| gif_delay_cs(24.0, k)).collect();
+        assert_eq!(delays, [4, 4, 5, 4, 4, 4]);
+        assert_eq!(total(24.0, 48), 200);
+        assert_eq!(total(20.0, 8), 40, "20 fps: 5 cs each");
+        assert!((0..8).all(|k| gif_delay_cs(20.0, k) == 5));
+        // Other rates average right over a loop: within 1 cs of 100 n / fps.
+        for fps in [12.0, 15.0, 23.976, 25.0, 29.97, 30.0, 33.0, 48.0] {
+            for n in [1, 7, 24, 100, 1000] {
+                let ideal = 100.0 * n as f64 / fps;
+                let got = total(fps, n) as f64;
+                assert!(
+                    (got - ideal).abs() <= 1.0,
+                    "{fps} fps, {n} frames: {got} cs"
+                );
+            }
+        }
+        // Above 50 fps the 2 cs floor holds.
+        assert!((0..10).all(|k| gif_delay_cs(60.0, k) == 2));
+        assert_eq!(gif_delay_cs(0.001, 0), 65535);
     }
 
     #[test]

@@ -1,13 +1,13 @@
 //! Frames to files: the loop shared by every export (the headless command,
 //! the benchmark, the desktop app's export). One [`Exporter`] holds what
-//! stays fixed over an export (device, pipelines, target, parameters, view,
-//! display scale); each frame is a pose and its caption, turned into pixels
+//! stays fixed over an export (device, target, parameters, view, display
+//! scale; the pipelines are the device's shared ones); each frame is a pose and its caption, turned into pixels
 //! by the scene step and the renderer, then streamed to a GIF or a PNG.
 
 use std::path::Path;
 
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
-use crate::draw::render::{Gpu, OFFSCREEN_FORMAT, Offscreen, RenderError, Renderer};
+use crate::draw::render::{Gpu, Offscreen, RenderError};
 use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
 use crate::physics::params::Params;
 
@@ -29,10 +29,9 @@ pub fn write_scene_png(
     size_px: [u32; 2],
     path: &Path,
 ) -> Result<(), MovieError> {
-    let mut renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, 1);
-    let target = Offscreen::new(gpu, &renderer, size_px)?;
+    let target = Offscreen::new(gpu, size_px)?;
     let mut pixels = Vec::new();
-    target.render(gpu, &mut renderer, scene, &mut pixels)?;
+    target.render(gpu, scene, &mut pixels)?;
     write_png(path, &pixels, size_px)?;
     Ok(())
 }
@@ -40,7 +39,6 @@ pub fn write_scene_png(
 /// Renders frames of one export.
 pub struct Exporter<'a> {
     gpu: &'a Gpu,
-    renderer: Renderer,
     target: Offscreen,
     params: Params,
     layout: Layout,
@@ -59,8 +57,8 @@ impl std::fmt::Debug for Exporter<'_> {
 
 impl<'a> Exporter<'a> {
     /// An exporter of `size_px` images of `params`, drawn with `layout` and
-    /// `view`, displacements multiplied by `scale`; 4x MSAA if `msaa` and
-    /// supported.
+    /// `view`, displacements multiplied by `scale`, through `gpu`'s shared
+    /// renderer.
     pub fn new(
         gpu: &'a Gpu,
         params: Params,
@@ -68,13 +66,10 @@ impl<'a> Exporter<'a> {
         view: ViewOptions,
         scale: f64,
         size_px: [u32; 2],
-        msaa: bool,
     ) -> Result<Exporter<'a>, RenderError> {
-        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, gpu.sample_count(msaa));
-        let target = Offscreen::new(gpu, &renderer, size_px)?;
+        let target = Offscreen::new(gpu, size_px)?;
         Ok(Exporter {
             gpu,
-            renderer,
             target,
             params,
             layout,
@@ -107,8 +102,7 @@ impl<'a> Exporter<'a> {
             view: &self.view,
             aspect: w as f64 / h as f64,
         });
-        self.target
-            .render(self.gpu, &mut self.renderer, &scene, &mut self.pixels)?;
+        self.target.render(self.gpu, &scene, &mut self.pixels)?;
         Ok(&self.pixels)
     }
 

@@ -151,13 +151,6 @@ pub enum Primitive {
         /// Outline width (0 for none), drawn inside the box.
         stroke_width: f32,
     },
-    /// A filled simple polygon (any winding, not self-intersecting).
-    Polygon {
-        /// Corners in order.
-        points: Vec<Vec2>,
-        /// Colour.
-        color: Rgba,
-    },
     /// A line of text.
     Text {
         /// Anchor point.

@@ -215,6 +215,8 @@ impl GlyphAtlas {
         }
         if self.shelf_y + h + 1 > ATLAS_SIZE {
             self.cache.clear();
+            // What was rasterised before lives in the old atlas.
+            self.pending.clear();
             self.shelf_x = 1;
             self.shelf_y = 1;
             self.shelf_h = 0;

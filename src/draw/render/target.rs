@@ -1,0 +1,241 @@
+//! Textures the renderer draws into: a [`Target`] (the window's view draws
+//! through one) and an [`Offscreen`] target with read-back (what every
+//! export renders into).
+
+use super::colour::{linear_from_srgb, srgb_from_linear, to_u8};
+use super::prepare::PreparedScene;
+use super::{Gpu, MAX_SIDE, OFFSCREEN_FORMAT, RenderError, UNORM_FORMAT};
+use crate::draw::scene::Scene;
+
+/// A colour texture of the renderer's format.
+pub struct Target {
+    size: [u32; 2],
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+}
+
+impl std::fmt::Debug for Target {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Target").field("size", &self.size).finish()
+    }
+}
+
+impl Target {
+    /// A target of `size_px` for `gpu`'s renderer, usable as `usage`
+    /// besides a render attachment (COPY_SRC for read-back,
+    /// TEXTURE_BINDING to show it in a UI).
+    pub fn new(
+        gpu: &Gpu,
+        size_px: [u32; 2],
+        usage: wgpu::TextureUsages,
+    ) -> Result<Target, RenderError> {
+        let [width, height] = size_px;
+        let max = MAX_SIDE.min(gpu.device.limits().max_texture_dimension_2d);
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::BadSize {
+                width,
+                height,
+                rule: format!("each side must be between 1 and {max} px"),
+            });
+        }
+        let format = gpu.renderer().format();
+        let unorm = if format == OFFSCREEN_FORMAT {
+            &[UNORM_FORMAT][..]
+        } else {
+            &[]
+        };
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("handarm target"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | usage,
+            view_formats: unorm,
+        });
+        Ok(Target {
+            size: size_px,
+            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            texture,
+        })
+    }
+
+    /// Size, px.
+    pub fn size(&self) -> [u32; 2] {
+        self.size
+    }
+
+    /// The colour texture.
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
+
+    /// The view the renderer draws into.
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
+    }
+
+    /// A view of the colour texture as [`UNORM_FORMAT`] (the stored sRGB
+    /// bytes, undecoded), for showing it in a UI.
+    pub fn unorm_view(&self) -> wgpu::TextureView {
+        self.texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("handarm target (unorm view)"),
+            format: Some(UNORM_FORMAT),
+            ..Default::default()
+        })
+    }
+
+    /// Prepares `scene` with `gpu`'s renderer and records its drawing into
+    /// `encoder`.
+    pub fn encode(&self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, scene: &Scene) {
+        let renderer = gpu.renderer();
+        let prepared = renderer.prepare(gpu, scene, self.size);
+        renderer.render(encoder, &self.view, &prepared);
+    }
+}
+
+/// An offscreen target with read-back: what the exporter renders into.
+pub struct Offscreen {
+    target: Target,
+    readback: wgpu::Buffer,
+    padded_bytes_per_row: u32,
+}
+
+impl std::fmt::Debug for Offscreen {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Offscreen")
+            .field("size", &self.target.size)
+            .finish()
+    }
+}
+
+impl Offscreen {
+    /// A target of `size_px`.
+    pub fn new(gpu: &Gpu, size_px: [u32; 2]) -> Result<Offscreen, RenderError> {
+        let target = Target::new(gpu, size_px, wgpu::TextureUsages::COPY_SRC)?;
+        let [width, height] = size_px;
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_bytes_per_row = (width * 4).div_ceil(align) * align;
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("handarm readback"),
+            size: padded_bytes_per_row as u64 * height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Ok(Offscreen {
+            target,
+            readback,
+            padded_bytes_per_row,
+        })
+    }
+
+    /// Size, px.
+    pub fn size(&self) -> [u32; 2] {
+        self.target.size
+    }
+
+    /// The view the renderer draws into.
+    pub fn view(&self) -> &wgpu::TextureView {
+        self.target.view()
+    }
+
+    /// Renders `scene` and reads it back as RGBA8, sRGB, straight alpha,
+    /// rows top to bottom, into `pixels` (resized to width·height·4).
+    pub fn render(
+        &self,
+        gpu: &Gpu,
+        scene: &Scene,
+        pixels: &mut Vec<u8>,
+    ) -> Result<(), RenderError> {
+        let prepared = gpu.renderer().prepare(gpu, scene, self.size());
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("handarm offscreen frame"),
+            });
+        self.encode(gpu, &mut encoder, &prepared);
+        gpu.queue.submit(std::iter::once(encoder.finish()));
+        self.read(gpu, &prepared, pixels)
+    }
+
+    /// Records drawing `prepared` (of this target's size) and copying the
+    /// result to the read-back buffer.
+    pub fn encode(&self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, prepared: &PreparedScene) {
+        debug_assert_eq!(prepared.size_px(), self.size(), "prepared for this size");
+        gpu.renderer().render(encoder, self.view(), prepared);
+        let [width, height] = self.target.size;
+        encoder.copy_texture_to_buffer(
+            self.target.texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_bytes_per_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+
+    /// Waits for the submitted [`Offscreen::encode`] of `prepared` and
+    /// reads its pixels as [`Offscreen::render`] returns them.
+    pub fn read(
+        &self,
+        gpu: &Gpu,
+        prepared: &PreparedScene,
+        pixels: &mut Vec<u8>,
+    ) -> Result<(), RenderError> {
+        let slice = self.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        let failed = |e: &dyn std::fmt::Display| RenderError::Readback(e.to_string());
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| failed(&e))?;
+        rx.recv().map_err(|e| failed(&e))?.map_err(|e| failed(&e))?;
+        {
+            let data = slice.get_mapped_range().map_err(|e| failed(&e))?;
+            let [width, height] = self.target.size;
+            let row = (width * 4) as usize;
+            pixels.clear();
+            pixels.reserve(row * height as usize);
+            for y in 0..height as usize {
+                let start = y * self.padded_bytes_per_row as usize;
+                pixels.extend_from_slice(&data[start..start + row]);
+            }
+        }
+        self.readback.unmap();
+        if prepared.is_transparent() {
+            unpremultiply(pixels);
+        }
+        Ok(())
+    }
+}
+
+/// The target holds sRGB-encoded linear premultiplied colour; PNG wants
+/// straight alpha. Divide by alpha in linear light, then encode again.
+fn unpremultiply(pixels: &mut [u8]) {
+    let to_linear: Vec<f32> = (0..=255)
+        .map(|i| linear_from_srgb(i as f32 / 255.0))
+        .collect();
+    for px in pixels.chunks_exact_mut(4) {
+        let a = px[3] as f32 / 255.0;
+        if a > 0.0 && a < 1.0 {
+            for c in &mut px[..3] {
+                *c = to_u8(srgb_from_linear(to_linear[*c as usize] / a));
+            }
+        }
+    }
+}
