@@ -1,12 +1,51 @@
 //! The real desktop app under Xvfb: it starts, plays a mode for some
 //! frames, saves its window (`--screenshot FILE --frames N`) and exits; the
-//! picture must have the window's size and show the UI and the arm.
+//! picture must have the window's size and show the UI and the arm, in the
+//! palette's colours (a wrong sRGB path between the renderer's texture and
+//! the window shifts them by tens of levels).
 //!
 //! Needs `xvfb-run` and a wgpu adapter (lavapipe). In CI (`CI` set) their
 //! absence fails the test; elsewhere it reports itself skipped.
 #![cfg(feature = "gui")]
 
 use std::process::Command;
+
+use handarm::draw::render::colour::to_u8;
+use handarm::draw::scene::PALETTE;
+
+/// The linkage view's rectangle (x0, y0, x1, y1, exclusive ends): the
+/// columns and rows that are mostly its white background (the egui panels
+/// around it are dark).
+fn view_rect(img: &image::RgbaImage) -> (u32, u32, u32, u32) {
+    let white = |x: u32, y: u32| img.get_pixel(x, y).0[..3] == [255, 255, 255];
+    let (w, h) = img.dimensions();
+    let cols: Vec<u32> = (0..w)
+        .filter(|&x| (0..h).filter(|&y| white(x, y)).count() > h as usize / 4)
+        .collect();
+    let rows: Vec<u32> = (0..h)
+        .filter(|&y| (0..w).filter(|&x| white(x, y)).count() > w as usize / 8)
+        .collect();
+    match (cols.first(), cols.last(), rows.first(), rows.last()) {
+        (Some(&x0), Some(&x1), Some(&y0), Some(&y1)) => (x0, y0, x1 + 1, y1 + 1),
+        _ => panic!("no white view on the screenshot"),
+    }
+}
+
+/// Pixels in `rect` within `tol` levels (every channel) of `colour`.
+fn count_near(img: &image::RgbaImage, rect: (u32, u32, u32, u32), colour: [u8; 3]) -> usize {
+    // The view is shown 1:1, so a colour's flat interior arrives exactly;
+    // 6 levels absorb any rounding on the way, while a missing or doubled
+    // sRGB encode moves these colours by 20 to 70 levels.
+    const TOL: u8 = 6;
+    let (x0, y0, x1, y1) = rect;
+    (y0..y1)
+        .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let p = img.get_pixel(x, y).0;
+            (0..3).all(|i| p[i].abs_diff(colour[i]) <= TOL)
+        })
+        .count()
+}
 
 fn skip_or_fail(why: &str) {
     if std::env::var_os("CI").is_some() {
@@ -63,5 +102,40 @@ fn the_app_renders_a_playing_mode_and_saves_its_window() {
     assert!(colours.len() > 200, "only {} colours", colours.len());
     assert!(light as f64 / n > 0.05, "no view: {light} light pixels");
     assert!(dark as f64 / n > 0.2, "no panels: {dark} dark pixels");
+
+    assert_palette_shows(&img);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The arm in its colours: mode 1 at 35 mm shows every element.
+fn assert_palette_shows(img: &image::RgbaImage) {
+    // The least counts are about a quarter of those measured on lavapipe
+    // (264, 640, 4153, 2372, 3153, 717 at 1280x800). With the view's
+    // texture sampled through its sRGB view (one decode too many) the
+    // spring, mass and arm colours fell to 0 pixels and the handle's to 122.
+    let rect = view_rect(img);
+    eprintln!("view {rect:?}");
+    let (x0, y0, x1, y1) = rect;
+    assert!(x1 - x0 > 300 && y1 - y0 > 300, "view {rect:?}");
+    let missing: Vec<String> = [
+        ("spring blue", PALETTE.spring, 100),
+        ("damper grey", PALETTE.damper, 150),
+        ("mass yellow", PALETTE.mass, 1000),
+        ("arm orange", PALETTE.arm, 600),
+        ("handle grey", PALETTE.handle, 800),
+        ("ink", PALETTE.ink, 150),
+    ]
+    .into_iter()
+    .filter_map(|(name, colour, least)| {
+        let rgb = [to_u8(colour[0]), to_u8(colour[1]), to_u8(colour[2])];
+        let n = count_near(img, rect, rgb);
+        eprintln!("{name} {rgb:?}: {n} pixels");
+        (n < least).then(|| format!("{name} {rgb:?}: {n} pixels, want {least}"))
+    })
+    .collect();
+    assert!(
+        missing.is_empty(),
+        "palette colours missing from the view: {}",
+        missing.join("; ")
+    );
 }
