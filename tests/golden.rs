@@ -442,3 +442,88 @@ fn gif_ramps_hold_the_renderers_blends() {
         }
     }
 }
+
+/// One line of large text across a `size` target.
+fn text_scene(text: &str, size: [u32; 2]) -> Scene {
+    let view = Rect {
+        min: glam::Vec2::ZERO,
+        max: glam::Vec2::new(size[0] as f32, size[1] as f32),
+    };
+    Scene {
+        view,
+        background: Some(PALETTE.background),
+        primitives: vec![Primitive::Text {
+            pos: glam::Vec2::new(4.0, size[1] as f32 / 2.0),
+            text: text.to_owned(),
+            size: size[1] as f32 * 0.8,
+            color: PALETTE.text,
+            anchor: [0.0, 0.5],
+        }],
+    }
+}
+
+#[test]
+fn a_full_glyph_atlas_starts_over_without_disturbing_prepared_scenes() {
+    let Some(s) = setup() else { return };
+    let a = mode_scene(&s, 1, &Layout::default(), &ViewOptions::default(), SIZE);
+    let alone_a = render(&s, &a);
+    let renderer = s.gpu.renderer();
+    let prepared_a = renderer.prepare(&s.gpu, &a, SIZE);
+
+    // 52 letters at 200 px fill most of the 1024² atlas; the same at 190 px
+    // do not fit beside them, so the atlas starts over (a new texture of
+    // the same side) while A waits to be drawn.
+    let letters: String = ('A'..='Z').chain('a'..='z').collect();
+    let before = renderer.atlas_generation();
+    let mut pixels = Vec::new();
+    for height in [250, 238] {
+        let scene = text_scene(&letters, [8192, height]);
+        let target = Offscreen::new(&s.gpu, [8192, height]).expect("target");
+        target.render(&s.gpu, &scene, &mut pixels).expect("render");
+    }
+    assert!(
+        renderer.atlas_generation() > before,
+        "the atlas started over"
+    );
+    let mut got_a = Vec::new();
+    let mut encoder = s
+        .gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("after the atlas started over"),
+        });
+    s.target.encode(&s.gpu, &mut encoder, &prepared_a);
+    s.gpu.queue.submit([encoder.finish()]);
+    s.target
+        .read(&s.gpu, &prepared_a, &mut got_a)
+        .expect("read");
+    assert!(got_a == alone_a, "A's glyphs were overwritten");
+}
+
+#[test]
+fn text_too_big_for_the_glyph_atlas_grows_it() {
+    let Some(s) = setup() else { return };
+    let renderer = s.gpu.renderer();
+    // 62 letters and digits at 256 px, some beyond the right edge (laid
+    // out all the same): about 2 Mpx of glyphs, more than a 1024² atlas
+    // holds on its own.
+    let size = [8192, 320];
+    let letters: String = ('A'..='Z').chain('a'..='z').chain('0'..='9').collect();
+    let big = text_scene(&letters, size);
+    let target = Offscreen::new(&s.gpu, size).expect("target");
+    let (mut first, mut second) = (Vec::new(), Vec::new());
+    let before = renderer.atlas_generation();
+    target.render(&s.gpu, &big, &mut first).expect("render");
+    assert!(
+        renderer.atlas_generation() > before,
+        "the atlas started over"
+    );
+    // Again, now that every glyph is in the grown atlas from the start: the
+    // picture drawn through the start-over is the same.
+    let after = renderer.atlas_generation();
+    target.render(&s.gpu, &big, &mut second).expect("render");
+    assert_eq!(renderer.atlas_generation(), after, "it fits now");
+    assert!(first == second, "text drawn across a start-over differs");
+    let inked = first.chunks_exact(4).filter(|p| p[0] < 128).count();
+    assert!(inked > 100_000, "the letters show: {inked} dark pixels");
+}

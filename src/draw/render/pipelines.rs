@@ -6,14 +6,16 @@
 //! A [`Renderer`] is `Sync`: [`Renderer::prepare`] takes `&self`, and the
 //! one piece of state it changes, the glyph atlas, sits behind a mutex.
 //! When the atlas fills up it starts over on a fresh texture (an
-//! [`AtlasPage`]); scenes prepared against the old page keep it alive
-//! through their `Arc`, so no prepared scene ever samples a glyph another
-//! scene overwrote.
+//! [`AtlasPage`], twice the side if one scene's glyphs alone overfilled
+//! it); scenes prepared against the old page keep it alive through their
+//! `Arc`, so no prepared scene ever samples a glyph another scene
+//! overwrote.
 
 use std::sync::{Arc, Mutex, PoisonError};
 
+use super::MAX_SIDE;
 use super::prepare::{Globals, ShapeInstance};
-use super::text::{ATLAS_SIZE, AtlasUpdate, GlyphAtlas, GlyphInstance};
+use super::text::{AtlasUpdate, GlyphAtlas, GlyphInstance};
 
 /// The WGSL sources, by file name, for the pipelines and the validation test.
 pub const SHADERS: &[(&str, &str)] = &[
@@ -99,7 +101,8 @@ impl Renderer {
             &[Some(&globals_layout), Some(&atlas_layout)],
             instances::<GlyphInstance>(&GLYPH_ATTRS),
         );
-        let page = Arc::new(AtlasPage::new(device, &atlas_layout, &sampler, 0));
+        let glyphs = GlyphAtlas::new();
+        let page = AtlasPage::new(device, &atlas_layout, &sampler, 0, glyphs.side());
         Renderer {
             format,
             shapes,
@@ -108,8 +111,8 @@ impl Renderer {
             atlas_layout,
             sampler,
             atlas: Mutex::new(Atlas {
-                glyphs: GlyphAtlas::new(),
-                page,
+                glyphs,
+                page: Arc::new(page),
             }),
         }
     }
@@ -119,8 +122,18 @@ impl Renderer {
         self.format
     }
 
-    /// Lays `texts` out against the atlas, appending glyph quads to `out`,
-    /// uploads what was rasterised, and returns the page they sample.
+    /// How many times the glyph atlas has started over (a diagnostic).
+    pub fn atlas_generation(&self) -> u64 {
+        self.atlas
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .glyphs
+            .generation
+    }
+
+    /// Runs `lay_out` (a scene's text layout) against the atlas until one
+    /// run fits, uploads what was rasterised, and returns the page the
+    /// glyphs sample.
     pub(super) fn layout_text(
         &self,
         device: &wgpu::Device,
@@ -128,18 +141,31 @@ impl Renderer {
         mut lay_out: impl FnMut(&mut GlyphAtlas),
     ) -> Arc<AtlasPage> {
         let mut atlas = self.atlas.lock().unwrap_or_else(PoisonError::into_inner);
-        // If the atlas fills up mid-scene it starts over, and the scene's
-        // glyphs are laid out again against the empty atlas.
-        for _ in 0..2 {
+        let max_side = MAX_SIDE.min(device.limits().max_texture_dimension_2d);
+        // Whether the atlas held only this scene's glyphs when the run began.
+        let mut only_ours = false;
+        loop {
             let generation = atlas.glyphs.generation;
             lay_out(&mut atlas.glyphs);
             if atlas.glyphs.generation == generation {
                 break;
             }
+            // It filled up and started over mid-run: run again. If it was
+            // already this scene's alone, the scene needs a bigger one.
+            if only_ours {
+                let side = 2 * atlas.glyphs.side();
+                if side > max_side {
+                    // Some glyphs are drawn wrong; no GPU holds more.
+                    break;
+                }
+                atlas.glyphs.start_over(side);
+            }
+            only_ours = true;
         }
         let generation = atlas.glyphs.generation;
         if atlas.page.generation != generation {
-            let page = AtlasPage::new(device, &self.atlas_layout, &self.sampler, generation);
+            let side = atlas.glyphs.side();
+            let page = AtlasPage::new(device, &self.atlas_layout, &self.sampler, generation, side);
             atlas.page = Arc::new(page);
         }
         for u in atlas.glyphs.take_updates() {
@@ -155,12 +181,13 @@ impl AtlasPage {
         layout: &wgpu::BindGroupLayout,
         sampler: &wgpu::Sampler,
         generation: u64,
+        side: u32,
     ) -> AtlasPage {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("handarm glyph atlas"),
             size: wgpu::Extent3d {
-                width: ATLAS_SIZE,
-                height: ATLAS_SIZE,
+                width: side,
+                height: side,
                 depth_or_array_layers: 1,
             },
             mip_level_count: 1,

@@ -4,7 +4,9 @@
 //! The font is DejaVu Sans (`assets/fonts`, Bitstream Vera licence),
 //! compiled in. Glyphs are rasterised at the exact pixel size they are drawn
 //! at and placed on whole pixels, so text is crisp at every output size; the
-//! atlas keeps each (glyph, size) once, packed in shelves.
+//! atlas keeps each (glyph, size) once, packed in shelves. When it fills up
+//! it starts over empty (a new [`GlyphAtlas::generation`]), twice its side
+//! if one scene's glyphs alone did not fit (large text at a high dpi).
 
 use std::collections::HashMap;
 
@@ -12,8 +14,8 @@ use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont};
 use bytemuck::{Pod, Zeroable};
 
 const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-/// Side of the square atlas texture, px.
-pub const ATLAS_SIZE: u32 = 1024;
+/// Side of the square atlas texture at first, px.
+pub const ATLAS_SIDE: u32 = 1024;
 
 /// One glyph quad. Mirrors `Instance` in shaders/text.wgsl.
 #[repr(C)]
@@ -52,12 +54,13 @@ pub struct AtlasUpdate {
 pub struct GlyphAtlas {
     font: FontRef<'static>,
     cache: HashMap<(GlyphId, u32), Option<Cached>>,
+    side: u32,
     shelf_x: u32,
     shelf_y: u32,
     shelf_h: u32,
     pending: Vec<AtlasUpdate>,
-    /// Set when the atlas filled up and was cleared: every glyph must be
-    /// laid out again.
+    /// Bumped when the atlas filled up and was cleared: every glyph must
+    /// be laid out again.
     pub generation: u64,
 }
 
@@ -77,17 +80,40 @@ impl Default for GlyphAtlas {
 }
 
 impl GlyphAtlas {
-    /// An empty atlas with the built-in font.
+    /// An empty atlas of [`ATLAS_SIDE`] with the built-in font.
     pub fn new() -> GlyphAtlas {
+        GlyphAtlas::with_side(ATLAS_SIDE)
+    }
+
+    /// An empty atlas `side` px square.
+    pub fn with_side(side: u32) -> GlyphAtlas {
         GlyphAtlas {
             font: FontRef::try_from_slice(FONT).expect("the bundled DejaVu Sans is a valid font"),
             cache: HashMap::new(),
+            side,
             shelf_x: 1,
             shelf_y: 1,
             shelf_h: 0,
             pending: Vec::new(),
             generation: 0,
         }
+    }
+
+    /// Side of the square atlas texture, px.
+    pub fn side(&self) -> u32 {
+        self.side
+    }
+
+    /// Empties the atlas and makes it `side` px square: a new generation.
+    pub fn start_over(&mut self, side: u32) {
+        self.cache.clear();
+        // What was rasterised before belongs to the old texture.
+        self.pending.clear();
+        self.side = side;
+        self.shelf_x = 1;
+        self.shelf_y = 1;
+        self.shelf_h = 0;
+        self.generation += 1;
     }
 
     /// Width and height of `text` at `size_px`, px (height: ascent − descent).
@@ -135,7 +161,7 @@ impl GlyphAtlas {
             (font.ascent(), ids)
         };
         let baseline = (top_left_px[1] + ascent).round();
-        let inv = 1.0 / ATLAS_SIZE as f32;
+        let inv = 1.0 / self.side as f32;
         for (id, pen) in ids {
             let Some(g) = self.glyph(id, size_key, scale) else {
                 continue;
@@ -205,22 +231,16 @@ impl GlyphAtlas {
     /// generation bumps, so a frame in progress simply lays its text out
     /// again.
     fn allocate(&mut self, w: u32, h: u32) -> Option<[u32; 2]> {
-        if w + 2 > ATLAS_SIZE || h + 2 > ATLAS_SIZE {
+        if w + 2 > self.side || h + 2 > self.side {
             return None;
         }
-        if self.shelf_x + w + 1 > ATLAS_SIZE {
+        if self.shelf_x + w + 1 > self.side {
             self.shelf_y += self.shelf_h + 1;
             self.shelf_x = 1;
             self.shelf_h = 0;
         }
-        if self.shelf_y + h + 1 > ATLAS_SIZE {
-            self.cache.clear();
-            // What was rasterised before lives in the old atlas.
-            self.pending.clear();
-            self.shelf_x = 1;
-            self.shelf_y = 1;
-            self.shelf_h = 0;
-            self.generation += 1;
+        if self.shelf_y + h + 1 > self.side {
+            self.start_over(self.side);
         }
         let xy = [self.shelf_x, self.shelf_y];
         self.shelf_x += w + 1;
@@ -251,6 +271,39 @@ mod tests {
         // Cached: a second layout rasterises nothing new.
         atlas.layout("m1", 20.0, [0.0, 0.0], [1.0; 4], &mut out);
         assert!(atlas.take_updates().is_empty());
+    }
+
+    #[test]
+    fn a_full_atlas_starts_over_and_lays_out_again() {
+        let mut atlas = GlyphAtlas::with_side(64);
+        let mut out = Vec::new();
+        atlas.layout("ab", 20.0, [0.0, 0.0], [1.0; 4], &mut out);
+        assert_eq!(atlas.generation, 0);
+        atlas.layout(
+            "cdefghijklmnopqrstuvwxyzABCDEFGH",
+            20.0,
+            [0.0, 0.0],
+            [1.0; 4],
+            &mut out,
+        );
+        assert!(atlas.generation > 0, "30 glyphs of 20 px overfill 64²");
+        // After starting over, only glyphs placed since are pending, and
+        // the cache knows nothing of the first generation.
+        let updates = atlas.take_updates();
+        assert!(!updates.is_empty() && updates.len() < 30);
+        atlas.start_over(128);
+        assert_eq!(atlas.side(), 128);
+        out.clear();
+        atlas.layout("ab", 20.0, [0.0, 0.0], [1.0; 4], &mut out);
+        assert_eq!(atlas.take_updates().len(), 2, "rasterised again");
+        assert!(
+            out.iter()
+                .all(|g| g.uv.iter().all(|&v| (0.0..=1.0).contains(&v)))
+        );
+        assert!(
+            out.iter()
+                .all(|g| g.uv[2] * 128.0 - g.uv[0] * 128.0 == g.rect_px[2])
+        );
     }
 
     #[test]
