@@ -155,7 +155,9 @@ impl Renderer {
             if only_ours {
                 let side = 2 * atlas.glyphs.side();
                 if side > max_side {
-                    // Some glyphs are drawn wrong; no GPU holds more.
+                    // Some glyphs will be wrong: the device holds no
+                    // bigger texture (8192² holds 64 times what the first
+                    // 1024² does).
                     break;
                 }
                 atlas.glyphs.start_over(side);
