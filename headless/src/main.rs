@@ -6,8 +6,11 @@
 //! the user's input is one line on stderr and exit code 2, with nothing on
 //! stdout.
 
+mod calibrate;
 mod check_linear;
 mod exposure;
+mod figures;
+
 mod output;
 mod render;
 mod runtime_dir;
@@ -37,7 +40,8 @@ struct Cli {
 /// Where the parameters come from.
 #[derive(Debug, Args)]
 struct ParamSource {
-    /// A shipped parameter set: report (the reference arm) or undamped.
+    /// A shipped parameter set: report (the reference arm), undamped, or
+    /// iso10068-zh (the report arm calibrated to the ISO 10068 zh mean).
     #[arg(long, global = true, value_name = "NAME", conflicts_with = "params")]
     preset: Option<String>,
     /// A TOML parameter file (flat keys m1 … theta_eq, SI units; may start
@@ -134,6 +138,16 @@ enum Command {
         #[command(flatten)]
         format: Format,
     },
+    /// Every figure and table of the parameter set for a report, in one
+    /// directory: PNG, SVG and PDF figures, mode GIFs, CSV/Markdown/LaTeX
+    /// tables, index.md and the figures.json manifest.
+    #[command(allow_negative_numbers = true)]
+
+    /// Every figure and table of the parameter set for a report, in one
+    /// directory: PNG, SVG and PDF figures, mode GIFs, CSV/Markdown/LaTeX
+    /// tables, index.md and the figures.json manifest.
+    #[command(allow_negative_numbers = true)]
+    Figures(figures::FiguresArgs),
     /// Animate a mode or a simulated trajectory as a GIF, PNG frames, or a still.
     #[command(allow_negative_numbers = true)]
     Render(render::RenderArgs),
@@ -146,6 +160,15 @@ enum Command {
     /// mode by the mass-weighted MAC.
     #[command(allow_negative_numbers = true)]
     Sweep(sweep::SweepArgs),
+    /// The driving-point impedance against the ISO 10068 reference band, band
+    /// by band: inside or outside the limits, the fraction inside, the
+    /// r.m.s. misfit.
+    Iso10068(calibrate::IsoArgs),
+    /// Identify parameters from measured driving-point data or the ISO
+    /// 10068 mean: fitted values, standard errors, correlation,
+    /// identifiability, residuals.
+    #[command(allow_negative_numbers = true)]
+    Fit(calibrate::FitArgs),
     /// Release the nonlinear arm in one damped mode and compare its measured
     /// decay rate and frequency with the eigenvalue.
     #[command(allow_negative_numbers = true)]
@@ -186,6 +209,8 @@ fn main() -> ExitCode {
 fn draws(command: &Command) -> bool {
     match command {
         Command::Render(_) => true,
+        Command::Figures(args) => args.draws(),
+
         Command::Sweep(args) => args.draws(),
         _ => false,
     }
@@ -198,6 +223,16 @@ fn load_params(source: &ParamSource) -> Result<(Params, String)> {
         (Some(name), None) => (Params::preset(name)?, format!("preset `{name}`")),
         (None, None) => (Params::preset("report")?, "preset `report`".to_owned()),
     })
+}
+
+/// The parameter set's name in figure captions: the preset's name, or the
+/// file's path.
+fn set_name(source: &ParamSource) -> String {
+    match (&source.preset, &source.params) {
+        (_, Some(path)) => path.display().to_string(),
+        (Some(name), None) => name.clone(),
+        (None, None) => "report".to_owned(),
+    }
 }
 
 fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
@@ -251,6 +286,10 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             }
         }
         Command::Render(args) => render::run(args, params, &origin)?,
+        Command::Figures(args) => {
+            figures::run(args, params, (&set_name(&cli.source), &origin), out)?
+        }
+
         Command::Simulate {
             excitation,
             duration,
@@ -278,6 +317,8 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
         Command::Exposure(args) => exposure::run(args, &model, &origin, out)?,
         Command::Sweep(args) => sweep::run(args, &params, &origin, out)?,
         Command::CheckLinear(args) => check_linear::run(args, &model, &origin, out)?,
+        Command::Iso10068(args) => calibrate::run_iso(args, &model, &origin, out)?,
+        Command::Fit(args) => calibrate::run_fit(args, params, &origin, out)?,
     }
     Ok(())
 }

@@ -1,11 +1,20 @@
 //! From analyses to pictures: a pose ([`animate`]) becomes a scene of plain
 //! primitives in world units ([`scene`] for the linkage, [`plot`] for line
-//! plots), which a backend turns into pixels ([`render`], on the GPU) and
-//! files ([`export`]: PNG, GIF; [`movie`]: the frame loop of every export).
+//! plots; [`figure`] builds every figure of a report at its printed size,
+//! [`captions`] their captions, [`table`] the tables), which a backend turns
+//! into pixels ([`render`], on the GPU; [`export`]: PNG, GIF; [`movie`]: the
+//! frame loop of every raster export) or vectors ([`svg`], [`pdf`]; [`font`]:
+//! the text metrics every backend shares).
 
 pub mod animate;
+pub mod captions;
 pub mod export;
+pub mod figure;
+pub mod font;
 pub mod movie;
+pub mod pdf;
 pub mod plot;
 pub mod render;
 pub mod scene;
+pub mod svg;
+pub mod table;
