@@ -296,7 +296,6 @@ fn write_gif(dir: &Path, set: &Set, n: usize, names: (&str, &str), gpu: &Gpu) ->
         ViewOptions::default(),
         scale,
         GIF_SIZE,
-        false,
     )?;
     let file = format!("mode-{n}.gif");
     exporter.write_gif(

@@ -86,10 +86,6 @@ pub struct RenderArgs {
     /// No ghost of the undeformed configuration.
     #[arg(long)]
     no_ghost: bool,
-    /// Add 4x MSAA. The shapes carry their own analytic anti-aliasing, so
-    /// this changes edges little, and costs lavapipe about 5x the time.
-    #[arg(long)]
-    msaa: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -482,7 +478,6 @@ impl Job<'_> {
             self.view,
             self.scale,
             args.size,
-            false,
         )?;
         let bar = progress_bar(args.quiet || self.frames < 24, self.frames, "frames");
         bar.set_message("rendering");

@@ -335,18 +335,6 @@ impl Writer<'_> {
         }
     }
 
-    fn polygon(&mut self, points: &[Vec2], color: Rgba) {
-        if points.len() < 3 || alpha(color) <= 0.0 {
-            return;
-        }
-        let mut d = String::new();
-        for (i, p) in points.iter().enumerate() {
-            let [x, y] = self.map.pt(*p);
-            let _ = write!(d, "{}{} {}", if i == 0 { "M" } else { " " }, N(x), N(y));
-        }
-        let _ = writeln!(self.out, r#"<path d="{d}Z"{}/>"#, fill(color));
-    }
-
     fn text(&mut self, pos: Vec2, text: &str, size: f32, color: Rgba, anchor: [f32; 2]) {
         let size = f64::from(size) * self.map.ky;
         if text.is_empty() || !positive(size) || alpha(color) <= 0.0 {
@@ -441,7 +429,6 @@ pub fn to_svg(scene: &Scene, size_mm: [f64; 2]) -> String {
                         *stroke,
                         *stroke_width,
                     ),
-                    Primitive::Polygon { points, color } => w.polygon(points, *color),
                     Primitive::Segment { .. } | Primitive::Text { .. } => {}
                 }
             }
