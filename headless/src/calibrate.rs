@@ -298,6 +298,29 @@ fn fit_json(r: &FitReport) -> FitJson {
     }
 }
 
+/// The correlation matrix of the estimates, "–" where undefined.
+fn write_correlation(out: &mut Vec<u8>, r: &FitReport) -> Result<()> {
+    writeln!(out, "\ncorrelation of the estimates:")?;
+    write!(out, "{:<9}", "")?;
+    for f in &r.free {
+        write!(out, " {:>7}", f.key.name())?;
+    }
+    writeln!(out)?;
+    for (i, f) in r.free.iter().enumerate() {
+        write!(out, "{:<9}", f.key.name())?;
+        for k in 0..r.free.len() {
+            let c = r.correlation[(i, k)];
+            if c.is_finite() {
+                write!(out, " {c:>7.3}")?;
+            } else {
+                write!(out, " {:>7}", "–")?;
+            }
+        }
+        writeln!(out)?;
+    }
+    Ok(())
+}
+
 fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> Result<()> {
     writeln!(
         out,
@@ -332,24 +355,7 @@ fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> R
             cell(f.upper, 11, Digits::Significant(3)),
         )?;
     }
-    writeln!(out, "\ncorrelation of the estimates:")?;
-    write!(out, "{:<9}", "")?;
-    for f in &r.free {
-        write!(out, " {:>7}", f.key.name())?;
-    }
-    writeln!(out)?;
-    for (i, f) in r.free.iter().enumerate() {
-        write!(out, "{:<9}", f.key.name())?;
-        for k in 0..r.free.len() {
-            let c = r.correlation[(i, k)];
-            if c.is_finite() {
-                write!(out, " {c:>7.3}")?;
-            } else {
-                write!(out, " {:>7}", "–")?;
-            }
-        }
-        writeln!(out)?;
-    }
+    write_correlation(out, r)?;
     writeln!(
         out,
         "\nr.m.s. misfit: ln|Z| {:.4} → {:.4}, phase {:.2}° → {:.2}°",

@@ -225,6 +225,43 @@ fn load_params(source: &ParamSource) -> Result<(Params, String)> {
     })
 }
 
+/// What `frf --power-per` and `--amplitude-m` ask the damper power per.
+fn power_spec(per: PowerPer, amplitude_m: Option<f64>) -> Result<output::PowerSpec> {
+    Ok(match (per, amplitude_m) {
+        (PowerPer::Displacement, a) => {
+            let a = a.unwrap_or(0.001);
+            if !(a.is_finite() && a > 0.0) {
+                bail!("--amplitude-m {a}: must be a finite number > 0 (m)");
+            }
+            output::PowerSpec::for_displacement(a)
+        }
+        (_, Some(_)) => bail!(
+            "--amplitude-m sets the displacement of --power-per displacement; with --power-per accel (the default) or velocity the power is per unit amplitude"
+        ),
+        (PowerPer::Accel, None) => output::PowerSpec::per_unit(PowerBasis::Acceleration),
+        (PowerPer::Velocity, None) => output::PowerSpec::per_unit(PowerBasis::Velocity),
+    })
+}
+
+/// `frf` at the frequencies `hz`, as a table, JSON or CSV.
+fn frf(
+    model: &Model,
+    hz: &[f64],
+    power: output::PowerSpec,
+    format: &Format,
+    origin: &str,
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let points = Harmonic::new(model).sweep(hz)?;
+    if format.json {
+        output::write_json(out, &output::FrfJson::new(&points, power))
+    } else if format.csv {
+        output::frf_csv(out, &points, power)
+    } else {
+        output::frf_table(out, origin, &points, power)
+    }
+}
+
 /// The parameter set's name in figure captions: the preset's name, or the
 /// file's path.
 fn set_name(source: &ParamSource) -> String {
@@ -257,33 +294,13 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             amplitude_m,
             format,
         } => {
-            let power = match (power_per, amplitude_m) {
-                (PowerPer::Displacement, a) => {
-                    let a = a.unwrap_or(0.001);
-                    if !(a.is_finite() && a > 0.0) {
-                        bail!("--amplitude-m {a}: must be a finite number > 0 (m)");
-                    }
-                    output::PowerSpec::for_displacement(a)
-                }
-                (_, Some(_)) => bail!(
-                    "--amplitude-m sets the displacement of --power-per displacement; with --power-per accel (the default) or velocity the power is per unit amplitude"
-                ),
-                (PowerPer::Accel, None) => output::PowerSpec::per_unit(PowerBasis::Acceleration),
-                (PowerPer::Velocity, None) => output::PowerSpec::per_unit(PowerBasis::Velocity),
-            };
+            let power = power_spec(power_per, amplitude_m)?;
             let hz = match hz {
                 Some(list) if list.is_empty() => bail!("--hz: give at least one frequency"),
                 Some(list) => list,
                 None => log_spaced(from_hz, to_hz, points).context("--from-hz/--to-hz/--points")?,
             };
-            let points = Harmonic::new(&model).sweep(&hz)?;
-            if format.json {
-                output::write_json(out, &output::FrfJson::new(&points, power))?;
-            } else if format.csv {
-                output::frf_csv(out, &points, power)?;
-            } else {
-                output::frf_table(out, &origin, &points, power)?;
-            }
+            frf(&model, &hz, power, &format, &origin, out)?;
         }
         Command::Render(args) => render::run(args, params, &origin)?,
         Command::Figures(args) => {

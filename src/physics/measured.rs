@@ -206,6 +206,25 @@ impl DrivingPointData {
     }
 }
 
+/// The complex value of a row's pair: polar (modulus > 0, degrees) or
+/// Cartesian (not zero); the error is the rule broken.
+fn value_of(layout: &Layout, a: f64, b: f64) -> Result<Complex64, String> {
+    if layout.polar {
+        if a <= 0.0 {
+            return Err(format!("{a}: the modulus must be > 0"));
+        }
+        return Ok(Complex64::from_polar(a, b.to_radians()));
+    }
+    let v = Complex64::new(a, b);
+    if v == Complex64::new(0.0, 0.0) {
+        return Err(format!(
+            "`{}` and `{}` are both 0: the value must not be zero",
+            layout.names[0], layout.names[1]
+        ));
+    }
+    Ok(v)
+}
+
 fn row(
     file: &str,
     line: u64,
@@ -253,24 +272,7 @@ fn row(
         ));
     }
     let (a, b) = (num(layout.a)?, num(layout.b)?);
-    let value = if layout.polar {
-        if a <= 0.0 {
-            return Err(cell_err(layout.a, format!("{a}: the modulus must be > 0")));
-        }
-        Complex64::from_polar(a, b.to_radians())
-    } else {
-        let v = Complex64::new(a, b);
-        if v == Complex64::new(0.0, 0.0) {
-            return Err(cell_err(
-                layout.a,
-                format!(
-                    "`{}` and `{}` are both 0: the value must not be zero",
-                    layout.names[0], layout.names[1]
-                ),
-            ));
-        }
-        v
-    };
+    let value = value_of(layout, a, b).map_err(|rule| cell_err(layout.a, rule))?;
     let impedance = match layout.quantity {
         Quantity::Impedance => value,
         // Z = iΩ M.
