@@ -249,7 +249,7 @@ pub fn damper_power(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> Strin
 /// `current`.
 pub fn sweep(set: &str, key: ParamKey, from: f64, to: f64, current: f64) -> String {
     format!(
-        "Natural frequencies as {} ({}) varies from {} to {} {}: undamped f (lines) and damped f_n = |λ|/2π (markers) of each mode, Hz, each curve following one mode by the mass-weighted MAC and numbered by its order at the first value; dashed: the set's own value {} = {} {}. {}",
+        "Natural frequencies as {} ({}) varies from {} to {} {}: undamped f (lines) and damped f_n = |λ|/2π (markers) of each mode, Hz, each curve following one mode by the mass-weighted MAC and numbered as the modes of the set's own value; dashed: the set's own value {} = {} {}. {}",
         key.name(),
         key.description(),
         short(from),

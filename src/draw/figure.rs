@@ -875,9 +875,11 @@ pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError>
     let current = base.get(key);
     let colour = |c: usize| SERIES_COLOURS[c % SERIES_COLOURS.len()];
     let mut series = Vec::new();
+    let numbers = numbers_at(sweep, current);
     for c in 0..sweep.undamped_curves() {
-        // A curve follows one mode: its number at the first value.
-        let label = format!("mode {}", c + 1);
+        // A curve follows one mode: its number at the set's own value, as
+        // in the set's modes table.
+        let label = format!("mode {}", numbers[c]);
         let pts = sweep.steps.iter().map(|s| [s.value, s.undamped(c).freq_hz]);
         series.push(line(&label, pts.collect(), colour(c)));
     }
@@ -928,6 +930,27 @@ pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError>
         ],
         ..Plot::default()
     })
+}
+
+/// The mode number of each undamped curve of `sweep` at the step nearest
+/// `value`: 1 + the curves below it in frequency there.
+fn numbers_at(sweep: &ModeSweep, value: f64) -> Vec<usize> {
+    let n = sweep.undamped_curves();
+    let Some(step) = sweep
+        .steps
+        .iter()
+        .min_by(|a, b| (a.value - value).abs().total_cmp(&(b.value - value).abs()))
+    else {
+        return (1..=n).collect();
+    };
+    let f: Vec<f64> = (0..n).map(|c| step.undamped(c).freq_hz).collect();
+    (0..n)
+        .map(|c| {
+            1 + (0..n)
+                .filter(|&d| f[d] < f[c] || (f[d] == f[c] && d < c))
+                .count()
+        })
+        .collect()
 }
 
 /// q(t) of a run: x0 and the moving ones of x1, x2, x3, y3 in mm, over
@@ -1295,5 +1318,44 @@ mod tests {
                 .expect("png");
             println!("{}: {}", path.display(), f.caption);
         }
+    }
+
+    #[test]
+    fn sweep_curves_are_numbered_as_the_sets_own_modes() {
+        // Along theta_eq the report arm's modes 3 and 4 cross: the curve
+        // that is mode 3 (105.47 Hz, the palm) at π/2 is mode 4 at 0.3 rad.
+        let p = Params::preset("report").expect("report");
+        let values = sweep_values(ParamKey::ThetaEq, 0.3, 2.8, 26, false).expect("values");
+        let sweep = sweep_modes(&p.values(), ParamKey::ThetaEq, &values).expect("sweep");
+        let plot = sweep_plot(&sweep, &p).expect("plot");
+        let step = sweep
+            .steps
+            .iter()
+            .min_by(|a, b| {
+                (a.value - p.theta_eq)
+                    .abs()
+                    .total_cmp(&(b.value - p.theta_eq).abs())
+            })
+            .expect("a step");
+        for (c, s) in plot.panels[0].series.iter().take(5).enumerate() {
+            let rank = 1
+                + (0..5)
+                    .filter(|&d| step.undamped(d).freq_hz < step.undamped(c).freq_hz)
+                    .count();
+            assert_eq!(s.label, format!("mode {rank}"));
+        }
+        let palm = (0..5)
+            .find(|&c| (step.undamped(c).freq_hz - 105.47).abs() < 0.5)
+            .expect("the palm mode");
+        assert_eq!(plot.panels[0].series[palm].label, "mode 3");
+        let first = &sweep.steps[0];
+        let below = (0..5)
+            .filter(|&d| first.undamped(d).freq_hz < first.undamped(palm).freq_hz)
+            .count();
+        assert_eq!(
+            below + 1,
+            4,
+            "mode 4 at 0.3 rad: the numbering is not the first step's"
+        );
     }
 }
