@@ -153,171 +153,209 @@ impl HandleMotion {
     }
 }
 
-impl Excitation {
-    /// Parses a spec; `duration_s` is the run's length (the chirp's default).
-    pub fn parse(spec: &str, duration_s: f64) -> Result<Excitation, ExcitationError> {
-        let err = |message: String| ExcitationError::Spec {
-            spec: spec.to_owned(),
-            message,
-        };
+/// A spec split into its kind and `key=value` pairs, every key known to
+/// the kind, none twice, the required ones present.
+struct Spec<'a> {
+    spec: &'a str,
+    kind: &'a str,
+    pairs: Vec<(&'a str, &'a str)>,
+}
+
+impl<'a> Spec<'a> {
+    fn split(spec: &'a str) -> Result<Spec<'a>, ExcitationError> {
         let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
-        let kind = kind.trim();
-        let (allowed, required): (&[&str], &[&str]) = match kind {
-            "sine" => (&["amp", "hz", "phase_deg"], &["amp", "hz"]),
-            "sines" => (&["amp", "hz", "phase_deg"], &["amp", "hz"]),
+        let mut s = Spec {
+            spec,
+            kind: kind.trim(),
+            pairs: Vec::new(),
+        };
+        let (allowed, required): (&[&str], &[&str]) = match s.kind {
+            "sine" | "sines" => (&["amp", "hz", "phase_deg"], &["amp", "hz"]),
             "chirp" => (&["amp", "from", "to", "duration"], &["amp", "from", "to"]),
             "step" => (&["amp", "rise", "at"], &["amp"]),
             "csv" => (&["path", "scale"], &["path"]),
             "free" => (&["mode", "amp"], &["mode", "amp"]),
             other => {
-                return Err(err(format!(
+                return Err(s.err(format!(
                     "unknown kind `{other}`; the kinds are sine, sines, chirp, step, csv, free (e.g. sine:amp=0.001,hz=50)"
                 )));
             }
         };
-        let mut pairs: Vec<(&str, &str)> = Vec::new();
         for item in rest.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let Some((key, value)) = item.split_once('=') else {
-                return Err(err(format!("`{item}` is not key=value")));
+                return Err(s.err(format!("`{item}` is not key=value")));
             };
             let (key, value) = (key.trim(), value.trim());
             if !allowed.contains(&key) {
-                return Err(err(format!(
-                    "unknown key `{key}` for {kind}; it takes {}",
+                return Err(s.err(format!(
+                    "unknown key `{key}` for {}; it takes {}",
+                    s.kind,
                     allowed.join(", ")
                 )));
             }
-            if pairs.iter().any(|(k, _)| *k == key) {
-                return Err(err(format!("key `{key}` given twice")));
+            if s.raw(key).is_some() {
+                return Err(s.err(format!("key `{key}` given twice")));
             }
-            pairs.push((key, value));
+            s.pairs.push((key, value));
         }
-        for key in required {
-            if !pairs.iter().any(|(k, _)| k == key) {
-                return Err(err(format!(
-                    "missing key `{key}`; {kind} takes {}",
-                    allowed.join(", ")
-                )));
-            }
+        if let Some(key) = required.iter().find(|k| s.raw(k).is_none()) {
+            return Err(s.err(format!(
+                "missing key `{key}`; {} takes {}",
+                s.kind,
+                allowed.join(", ")
+            )));
         }
-        let raw = |key: &str| pairs.iter().find(|(k, _)| *k == key).map(|(_, v)| *v);
-        let number = |key: &str, value: &str| -> Result<f64, ExcitationError> {
-            let x: f64 = value
-                .parse()
-                .map_err(|_| err(format!("`{key}` = `{value}` is not a number")))?;
-            if x.is_finite() {
-                Ok(x)
-            } else {
-                Err(err(format!("`{key}` = {value}: must be finite")))
-            }
-        };
-        // A number that must obey `ok`, described by `rule`.
-        let checked = |key: &str, default: Option<f64>, ok: fn(f64) -> bool, rule: &str| {
-            let x = match (raw(key), default) {
-                (Some(v), _) => number(key, v)?,
-                (None, Some(d)) => d,
-                (None, None) => unreachable!("required keys were checked above"),
-            };
-            if ok(x) {
-                Ok(x)
-            } else {
-                Err(err(format!("`{key}` = {x}: {rule}")))
-            }
-        };
-        let positive = |x: f64| x > 0.0;
-        let nonzero = |x: f64| x != 0.0;
-        let any = |_: f64| true;
+        Ok(s)
+    }
 
-        Ok(match kind {
-            "sine" => Excitation::Handle(HandleMotion::Tones(vec![Tone {
-                amp_m: checked("amp", None, positive, "must be > 0 (m)")?,
-                freq_hz: checked("hz", None, positive, "must be > 0 (Hz)")?,
-                phase_rad: checked("phase_deg", Some(0.0), any, "")?.to_radians(),
-            }])),
-            "sines" => {
-                let list = |key: &str| -> Result<Option<Vec<f64>>, ExcitationError> {
-                    raw(key)
-                        .map(|v| v.split('/').map(|x| number(key, x.trim())).collect())
-                        .transpose()
-                };
-                let amps = list("amp")?.unwrap_or_default();
-                let hz = list("hz")?.unwrap_or_default();
-                let phases = list("phase_deg")?.unwrap_or_else(|| vec![0.0; hz.len()]);
-                if amps.len() != hz.len() || phases.len() != hz.len() {
-                    return Err(err(format!(
-                        "`amp`, `hz` and `phase_deg` must list as many values each (got {}, {}, {}), e.g. sines:amp=0.001/0.0005,hz=50/120",
-                        amps.len(),
-                        hz.len(),
-                        phases.len()
-                    )));
-                }
-                if let Some(a) = amps.iter().find(|a| **a <= 0.0) {
-                    return Err(err(format!("`amp` = {a}: must be > 0 (m)")));
-                }
-                if let Some(f) = hz.iter().find(|f| **f <= 0.0) {
-                    return Err(err(format!("`hz` = {f}: must be > 0 (Hz)")));
-                }
-                let tones = (0..hz.len())
-                    .map(|i| Tone {
-                        amp_m: amps[i],
-                        freq_hz: hz[i],
-                        phase_rad: phases[i].to_radians(),
-                    })
-                    .collect();
-                Excitation::Handle(HandleMotion::Tones(tones))
-            }
-            "chirp" => {
-                let duration = if duration_s.is_finite() && duration_s > 0.0 {
-                    Some(duration_s)
-                } else {
-                    None
-                };
-                Excitation::Handle(HandleMotion::Chirp {
-                    amp_m: checked("amp", None, positive, "must be > 0 (m)")?,
-                    from_hz: checked("from", None, positive, "must be > 0 (Hz)")?,
-                    to_hz: checked("to", None, positive, "must be > 0 (Hz)")?,
-                    duration_s: match (raw("duration"), duration) {
-                        (None, None) => {
-                            return Err(err("missing key `duration` (s)".into()));
-                        }
-                        _ => checked("duration", duration, positive, "must be > 0 (s)")?,
-                    },
-                })
-            }
-            "step" => Excitation::Handle(HandleMotion::Step {
-                amp_m: checked("amp", None, nonzero, "must be non-zero (m)")?,
-                rise_s: checked("rise", Some(0.005), positive, "must be > 0 (s)")?,
-                start_s: checked("at", Some(0.0), |x| x >= 0.0, "must be >= 0 (s)")?,
-            }),
-            "csv" => {
-                let path = raw("path").unwrap_or_default();
-                if path.is_empty() {
-                    return Err(err("`path` is empty".into()));
-                }
-                let scale = checked("scale", Some(1.0), nonzero, "must be non-zero")?;
-                Excitation::Handle(HandleMotion::Recorded(Recording::from_csv(
-                    Path::new(path),
-                    scale,
-                )?))
-            }
-            "free" => {
-                let mode_text = raw("mode").unwrap_or_default();
-                let mode: usize = mode_text
-                    .parse()
-                    .ok()
-                    .filter(|m| (1..=crate::physics::model::DOF).contains(m))
-                    .ok_or_else(|| {
-                        err(format!(
-                            "`mode` = `{mode_text}`: must be a whole number from 1 to 5"
-                        ))
-                    })?;
-                Excitation::Free {
-                    mode,
-                    amp_m: checked("amp", None, positive, "must be > 0 (m)")?,
-                }
-            }
-            _ => unreachable!("kinds were matched above"),
+    fn err(&self, message: String) -> ExcitationError {
+        ExcitationError::Spec {
+            spec: self.spec.to_owned(),
+            message,
+        }
+    }
+
+    fn raw(&self, key: &str) -> Option<&'a str> {
+        self.pairs.iter().find(|(k, _)| *k == key).map(|(_, v)| *v)
+    }
+
+    fn number(&self, key: &str, value: &str) -> Result<f64, ExcitationError> {
+        let x: f64 = value
+            .parse()
+            .map_err(|_| self.err(format!("`{key}` = `{value}` is not a number")))?;
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(format!("`{key}` = {value}: must be finite")))
+        }
+    }
+
+    /// The number `key` (or `default` where absent) that must obey `ok`,
+    /// described by `rule`.
+    fn checked(
+        &self,
+        key: &str,
+        default: Option<f64>,
+        ok: fn(f64) -> bool,
+        rule: &str,
+    ) -> Result<f64, ExcitationError> {
+        let x = match (self.raw(key), default) {
+            (Some(v), _) => self.number(key, v)?,
+            (None, Some(d)) => d,
+            (None, None) => return Err(self.err(format!("missing key `{key}`"))),
+        };
+        if ok(x) {
+            Ok(x)
+        } else {
+            Err(self.err(format!("`{key}` = {x}: {rule}")))
+        }
+    }
+
+    /// The `/`-separated numbers of `key`, if given.
+    fn list(&self, key: &str) -> Result<Option<Vec<f64>>, ExcitationError> {
+        self.raw(key)
+            .map(|v| v.split('/').map(|x| self.number(key, x.trim())).collect())
+            .transpose()
+    }
+
+    fn sines(&self) -> Result<Excitation, ExcitationError> {
+        let amps = self.list("amp")?.unwrap_or_default();
+        let hz = self.list("hz")?.unwrap_or_default();
+        let phases = self
+            .list("phase_deg")?
+            .unwrap_or_else(|| vec![0.0; hz.len()]);
+        if amps.len() != hz.len() || phases.len() != hz.len() {
+            return Err(self.err(format!(
+                "`amp`, `hz` and `phase_deg` must list as many values each (got {}, {}, {}), e.g. sines:amp=0.001/0.0005,hz=50/120",
+                amps.len(),
+                hz.len(),
+                phases.len()
+            )));
+        }
+        if let Some(a) = amps.iter().find(|a| **a <= 0.0) {
+            return Err(self.err(format!("`amp` = {a}: must be > 0 (m)")));
+        }
+        if let Some(f) = hz.iter().find(|f| **f <= 0.0) {
+            return Err(self.err(format!("`hz` = {f}: must be > 0 (Hz)")));
+        }
+        let tones = (0..hz.len())
+            .map(|i| Tone {
+                amp_m: amps[i],
+                freq_hz: hz[i],
+                phase_rad: phases[i].to_radians(),
+            })
+            .collect();
+        Ok(Excitation::Handle(HandleMotion::Tones(tones)))
+    }
+
+    fn chirp(&self, duration_s: f64) -> Result<Excitation, ExcitationError> {
+        let duration = (duration_s.is_finite() && duration_s > 0.0).then_some(duration_s);
+        if self.raw("duration").is_none() && duration.is_none() {
+            return Err(self.err("missing key `duration` (s)".into()));
+        }
+        Ok(Excitation::Handle(HandleMotion::Chirp {
+            amp_m: self.checked("amp", None, POSITIVE, "must be > 0 (m)")?,
+            from_hz: self.checked("from", None, POSITIVE, "must be > 0 (Hz)")?,
+            to_hz: self.checked("to", None, POSITIVE, "must be > 0 (Hz)")?,
+            duration_s: self.checked("duration", duration, POSITIVE, "must be > 0 (s)")?,
+        }))
+    }
+
+    fn csv(&self) -> Result<Excitation, ExcitationError> {
+        let path = self.raw("path").unwrap_or_default();
+        if path.is_empty() {
+            return Err(self.err("`path` is empty".into()));
+        }
+        let scale = self.checked("scale", Some(1.0), NONZERO, "must be non-zero")?;
+        Ok(Excitation::Handle(HandleMotion::Recorded(
+            Recording::from_csv(Path::new(path), scale)?,
+        )))
+    }
+
+    fn free(&self) -> Result<Excitation, ExcitationError> {
+        let mode_text = self.raw("mode").unwrap_or_default();
+        let mode: usize = mode_text
+            .parse()
+            .ok()
+            .filter(|m| (1..=crate::physics::model::DOF).contains(m))
+            .ok_or_else(|| {
+                self.err(format!(
+                    "`mode` = `{mode_text}`: must be a whole number from 1 to 5"
+                ))
+            })?;
+        Ok(Excitation::Free {
+            mode,
+            amp_m: self.checked("amp", None, POSITIVE, "must be > 0 (m)")?,
         })
+    }
+}
+
+const POSITIVE: fn(f64) -> bool = |x| x > 0.0;
+const NONZERO: fn(f64) -> bool = |x| x != 0.0;
+
+impl Excitation {
+    /// Parses a spec; `duration_s` is the run's length (the chirp's default).
+    pub fn parse(spec: &str, duration_s: f64) -> Result<Excitation, ExcitationError> {
+        let s = Spec::split(spec)?;
+        match s.kind {
+            "sine" => Ok(Excitation::Handle(HandleMotion::Tones(vec![Tone {
+                amp_m: s.checked("amp", None, POSITIVE, "must be > 0 (m)")?,
+                freq_hz: s.checked("hz", None, POSITIVE, "must be > 0 (Hz)")?,
+                phase_rad: s
+                    .checked("phase_deg", Some(0.0), |_| true, "")?
+                    .to_radians(),
+            }]))),
+            "sines" => s.sines(),
+            "chirp" => s.chirp(duration_s),
+            "step" => Ok(Excitation::Handle(HandleMotion::Step {
+                amp_m: s.checked("amp", None, NONZERO, "must be non-zero (m)")?,
+                rise_s: s.checked("rise", Some(0.005), POSITIVE, "must be > 0 (s)")?,
+                start_s: s.checked("at", Some(0.0), |x| x >= 0.0, "must be >= 0 (s)")?,
+            })),
+            "csv" => s.csv(),
+            "free" => s.free(),
+            other => Err(s.err(format!("unknown kind `{other}`"))),
+        }
     }
 
     /// The handle's motion (at rest for free vibration).
