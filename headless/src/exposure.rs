@@ -109,12 +109,25 @@ const AXIS_NOTE: &str =
 /// Why the weighted acceleration at the elbow and shoulder is starred.
 const INFORMATIVE_NOTE: &str = "* informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at the elbow and shoulder a_hw is the hand weighting applied to arm motion, not an exposure";
 
+/// The readable report: the day, its verdict, the tools' sources, and
+/// what each tool's vibration does to the arm.
 fn report(
     out: &mut Vec<u8>,
     origin: &str,
     day: &DailyExposure,
     responses: &[(String, ArmResponse)],
 ) -> Result<()> {
+    write_day(out, day)?;
+    write_verdict(out, day)?;
+    write_sources(out, day)?;
+    for (label, r) in responses {
+        write_arm(out, origin, label, r)?;
+    }
+    Ok(())
+}
+
+/// The tasks' table and the day's sum.
+fn write_day(out: &mut Vec<u8>, day: &DailyExposure) -> Result<()> {
     let what: Vec<String> = day
         .tasks
         .iter()
@@ -158,6 +171,11 @@ fn report(
             cell(day.points, 7, Digits::Places(0))
         )?;
     }
+    Ok(())
+}
+
+/// The verdict and the informative VWF years.
+fn write_verdict(out: &mut Vec<u8>, day: &DailyExposure) -> Result<()> {
     writeln!(
         out,
         "\nVerdict (Directive 2002/44/EC): A(8) = {} m/s², {} points: {}",
@@ -172,6 +190,11 @@ fn report(
             number(years, usize::MAX, Digits::Places(1))
         )?;
     }
+    Ok(())
+}
+
+/// Where the tool presets' values come from.
+fn write_sources(out: &mut Vec<u8>, day: &DailyExposure) -> Result<()> {
     let sourced: Vec<&Task> = day.tasks.iter().filter(|t| t.source.is_some()).collect();
     if !sourced.is_empty() {
         writeln!(out, "\nSources:")?;
@@ -192,65 +215,69 @@ fn report(
             }
         }
     }
-    for (label, r) in responses {
-        let m = &r.motion;
-        writeln!(
-            out,
-            "\nArm of {origin} under {label}: one tone at {} Hz; |Wh| = {}, so the handle moves with {} m/s² r.m.s. unweighted, {} mm peak",
-            short_number(m.freq_hz),
-            sig(m.wh_magnitude, 4),
-            sig(m.accel_ms2, 4),
-            sig(m.amplitude_m * 1e3, 4)
-        )?;
-        writeln!(out, "{AXIS_NOTE}")?;
-        writeln!(
-            out,
-            "{:<10} {:>16} {:>14} {:>15}",
-            "point", "transmissibility", "a m/s2 rms", "a_hw m/s2 rms"
-        )?;
-        let row = |name: &str, t: f64, a: f64, a_hw: f64, mark: &str| {
-            format!(
-                "{name:<10} {} {} {}{mark}",
-                cell(t, 16, Digits::Places(4)),
-                cell(a, 14, Digits::Places(3)),
-                cell(a_hw, 15, Digits::Places(3))
-            )
-        };
-        let handle = row("handle", 1.0, m.accel_ms2, m.weighted_accel_ms2, "");
-        writeln!(out, "{handle}")?;
-        for ((name, p), informative) in ARM_POINTS.iter().zip(&r.points).zip(WEIGHTED_INFORMATIVE) {
-            let mark = if informative { "*" } else { "" };
-            let line = row(
-                name,
-                p.transmissibility,
-                p.accel_ms2,
-                p.weighted_accel_ms2,
-                mark,
-            );
-            writeln!(out, "{line}")?;
-        }
-        writeln!(out, "{INFORMATIVE_NOTE}")?;
-        writeln!(
-            out,
-            "Absorbed power 1/2 |V|^2 Re Z = {} W (Z = {} N s/m at {:.1}°); per damper:",
-            sig(r.absorbed_power_w, 6),
-            sig(r.impedance.norm(), 4),
-            r.impedance.arg().to_degrees()
-        )?;
-        let total = r.damper_power_sum_w();
-        // A damper that does not work (c5 at theta_eq = pi/2) shows
-        // rounding noise, far below 1e-12 of the total: print it as zero.
-        let parts: Vec<String> = DAMPER_NAMES
-            .iter()
-            .zip(r.damper_power_w)
-            .map(|(name, w)| {
-                let w = if w < 1e-12 * total { 0.0 } else { w };
-                format!("{name} {} W ({:.1} %)", sig(w, 4), 100.0 * w / total)
-            })
-            .collect();
-        writeln!(out, "  {}", parts.join(", "))?;
-        writeln!(out, "  sum over the dampers {} W", sig(total, 6))?;
+    Ok(())
+}
+
+/// What one tool's vibration does to the arm: transmissibility, weighted
+/// acceleration at each point, power per damper.
+fn write_arm(out: &mut Vec<u8>, origin: &str, label: &str, r: &ArmResponse) -> Result<()> {
+    let m = &r.motion;
+    writeln!(
+        out,
+        "\nArm of {origin} under {label}: one tone at {} Hz; |Wh| = {}, so the handle moves with {} m/s² r.m.s. unweighted, {} mm peak",
+        short_number(m.freq_hz),
+        sig(m.wh_magnitude, 4),
+        sig(m.accel_ms2, 4),
+        sig(m.amplitude_m * 1e3, 4)
+    )?;
+    writeln!(out, "{AXIS_NOTE}")?;
+    writeln!(
+        out,
+        "{:<10} {:>16} {:>14} {:>15}",
+        "point", "transmissibility", "a m/s2 rms", "a_hw m/s2 rms"
+    )?;
+    let row = |name: &str, t: f64, a: f64, a_hw: f64, mark: &str| {
+        format!(
+            "{name:<10} {} {} {}{mark}",
+            cell(t, 16, Digits::Places(4)),
+            cell(a, 14, Digits::Places(3)),
+            cell(a_hw, 15, Digits::Places(3))
+        )
+    };
+    let handle = row("handle", 1.0, m.accel_ms2, m.weighted_accel_ms2, "");
+    writeln!(out, "{handle}")?;
+    for ((name, p), informative) in ARM_POINTS.iter().zip(&r.points).zip(WEIGHTED_INFORMATIVE) {
+        let mark = if informative { "*" } else { "" };
+        let line = row(
+            name,
+            p.transmissibility,
+            p.accel_ms2,
+            p.weighted_accel_ms2,
+            mark,
+        );
+        writeln!(out, "{line}")?;
     }
+    writeln!(out, "{INFORMATIVE_NOTE}")?;
+    writeln!(
+        out,
+        "Absorbed power 1/2 |V|^2 Re Z = {} W (Z = {} N s/m at {:.1}°); per damper:",
+        sig(r.absorbed_power_w, 6),
+        sig(r.impedance.norm(), 4),
+        r.impedance.arg().to_degrees()
+    )?;
+    let total = r.damper_power_sum_w();
+    // A damper that does not work (c5 at theta_eq = pi/2) shows
+    // rounding noise, far below 1e-12 of the total: print it as zero.
+    let parts: Vec<String> = DAMPER_NAMES
+        .iter()
+        .zip(r.damper_power_w)
+        .map(|(name, w)| {
+            let w = if w < 1e-12 * total { 0.0 } else { w };
+            format!("{name} {} W ({:.1} %)", sig(w, 4), 100.0 * w / total)
+        })
+        .collect();
+    writeln!(out, "  {}", parts.join(", "))?;
+    writeln!(out, "  sum over the dampers {} W", sig(total, 6))?;
     Ok(())
 }
 
