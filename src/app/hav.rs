@@ -6,10 +6,24 @@ use handarm::hav::exposure::{ACTION_VALUE_MS2, LIMIT_VALUE_MS2, Verdict, WEIGHTE
 use handarm::hav::tools::tool_names;
 use handarm::physics::model::Model;
 
-use super::analyses::{ExposureInputs, evaluate};
+use super::analyses::{ExposureInputs, ExposureView, evaluate};
 
 /// The exposure tab.
 pub fn show_exposure(ui: &mut egui::Ui, inputs: &mut ExposureInputs, model: &Model) {
+    exposure_inputs(ui, inputs);
+    let view = match evaluate(inputs, model) {
+        Ok(v) => v,
+        Err(e) => {
+            ui.colored_label(egui::Color32::from_rgb(230, 90, 90), e);
+            return;
+        }
+    };
+    day(ui, &view);
+    arm(ui, &view);
+}
+
+/// The tool, its value and frequency, the hours.
+fn exposure_inputs(ui: &mut egui::Ui, inputs: &mut ExposureInputs) {
     ui.heading("Daily exposure");
     ui.horizontal(|ui| {
         ui.label("tool");
@@ -50,13 +64,10 @@ pub fn show_exposure(ui: &mut egui::Ui, inputs: &mut ExposureInputs, model: &Mod
                 .suffix(" h"),
         );
     });
-    let view = match evaluate(inputs, model) {
-        Ok(v) => v,
-        Err(e) => {
-            ui.colored_label(egui::Color32::from_rgb(230, 90, 90), e);
-            return;
-        }
-    };
+}
+
+/// The day's figures and verdict.
+fn day(ui: &mut egui::Ui, view: &ExposureView) {
     if let Some(tool) = &view.tool {
         ui.small(format!(
             "{}: a_hv {} m/s² at {} Hz",
@@ -92,6 +103,10 @@ pub fn show_exposure(ui: &mut egui::Ui, inputs: &mut ExposureInputs, model: &Mod
             "ISO 5349-1 Annex C (informative): {years:.1} years to 10 % vibration white finger"
         ));
     }
+}
+
+/// What the tool's vibration does to the arm.
+fn arm(ui: &mut egui::Ui, view: &ExposureView) {
     ui.separator();
     let m = &view.arm.motion;
     ui.label(format!(

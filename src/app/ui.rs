@@ -9,7 +9,9 @@
 use egui::{Color32, RichText};
 
 use super::plots;
-use super::state::{AppState, ExcitationKind, Extras, Level, PlotTab, Source, param_range};
+use super::state::{
+    AppState, ExcitationKind, Extras, Level, PlotTab, SimInputs, Source, param_range,
+};
 use handarm::draw::animate::ModeMotion;
 use handarm::physics::model::coord;
 use handarm::physics::params::ParamKey;
@@ -482,55 +484,9 @@ fn trajectory(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
                 ui.selectable_value(&mut s.kind, k, k.label());
             }
         });
-    let num = |ui: &mut egui::Ui,
-               label: &str,
-               v: &mut f64,
-               range: std::ops::RangeInclusive<f64>,
-               unit: &str| {
-        ui.horizontal(|ui| {
-            ui.label(label);
-            let speed = 0.01 * v.abs().max(1.0);
-            ui.add(
-                egui::DragValue::new(v)
-                    .range(range)
-                    .speed(speed)
-                    .suffix(format!(" {unit}")),
-            );
-        });
-    };
-    match s.kind {
-        ExcitationKind::Sine => {
-            num(ui, "amplitude", &mut s.amp_mm, 0.0..=50.0, "mm");
-            num(ui, "frequency", &mut s.hz, 0.1..=2000.0, "Hz");
-        }
-        ExcitationKind::Chirp => {
-            num(ui, "amplitude", &mut s.amp_mm, 0.0..=50.0, "mm");
-            num(ui, "from", &mut s.from_hz, 0.1..=2000.0, "Hz");
-            num(ui, "to", &mut s.to_hz, 0.1..=2000.0, "Hz");
-        }
-        ExcitationKind::Step => {
-            num(ui, "amplitude", &mut s.amp_mm, 0.0..=50.0, "mm");
-            num(ui, "rise", &mut s.rise_ms, 0.1..=1000.0, "ms");
-        }
-        ExcitationKind::Csv => {
-            ui.horizontal(|ui| {
-                ui.label("file");
-                ui.add(
-                    egui::TextEdit::singleline(&mut s.csv_path).hint_text("time_s,displacement_m"),
-                );
-            });
-            num(ui, "scale", &mut s.csv_scale, -1e6..=1e6, "");
-        }
-        ExcitationKind::Free => {
-            ui.horizontal(|ui| {
-                ui.label("mode");
-                ui.add(egui::DragValue::new(&mut s.free_mode).range(1..=5));
-            });
-            num(ui, "peak", &mut s.amp_mm, 0.0..=50.0, "mm");
-        }
-    }
-    num(ui, "duration", &mut s.duration_s, 0.001..=60.0, "s");
-    num(ui, "samples", &mut s.sample_hz, 10.0..=100000.0, "per s");
+    excitation_inputs(ui, s);
+    number(ui, "duration", &mut s.duration_s, 0.001..=60.0, "s");
+    number(ui, "samples", &mut s.sample_hz, 10.0..=100000.0, "per s");
     ui.checkbox(&mut s.linear, "linearised equations");
     ui.monospace(state.excitation_spec());
     ui.horizontal(|ui| {
@@ -547,42 +503,103 @@ fn trajectory(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
             ui.add(egui::ProgressBar::new(job.progress() as f32).show_percentage());
         }
     });
-    if let Some(run) = &state.run {
-        let duration = run.trajectory.t.last().copied().unwrap_or(0.0);
-        let len = run.trajectory.t.len();
-        let imbalance = (0..len)
-            .map(|i| run.trajectory.energy.imbalance(i).abs())
-            .fold(0.0, f64::max);
-        ui.label(format!(
-            "{}: {} samples in {:.0} ms, {} steps; energy balance error ≤ {:.2e} J",
-            run.spec,
-            len,
-            run.wall_s * 1e3,
-            run.trajectory.stats.steps,
-            imbalance
-        ));
-        ui.horizontal(|ui| {
-            if ui
-                .selectable_label(state.source == Source::Trajectory, "show trajectory")
-                .clicked()
-            {
-                state.source = Source::Trajectory;
-                out.changed = true;
-            }
-            ui.label("timeline");
-            let mut t = state.anim.t_s.clamp(0.0, duration);
-            let r = ui.add(
-                egui::Slider::new(&mut t, 0.0..=duration.max(1e-9))
-                    .custom_formatter(|v, _| format!("{:.4} s", v)),
-            );
-            if r.changed() {
-                state.anim.t_s = t;
-                state.anim.playing = false;
-                state.source = Source::Trajectory;
-                out.changed = true;
-            }
-        });
+    run_summary(ui, state, out);
+}
+
+/// The inputs of the chosen excitation kind.
+fn excitation_inputs(ui: &mut egui::Ui, s: &mut SimInputs) {
+    match s.kind {
+        ExcitationKind::Sine => {
+            number(ui, "amplitude", &mut s.amp_mm, 0.0..=50.0, "mm");
+            number(ui, "frequency", &mut s.hz, 0.1..=2000.0, "Hz");
+        }
+        ExcitationKind::Chirp => {
+            number(ui, "amplitude", &mut s.amp_mm, 0.0..=50.0, "mm");
+            number(ui, "from", &mut s.from_hz, 0.1..=2000.0, "Hz");
+            number(ui, "to", &mut s.to_hz, 0.1..=2000.0, "Hz");
+        }
+        ExcitationKind::Step => {
+            number(ui, "amplitude", &mut s.amp_mm, 0.0..=50.0, "mm");
+            number(ui, "rise", &mut s.rise_ms, 0.1..=1000.0, "ms");
+        }
+        ExcitationKind::Csv => {
+            ui.horizontal(|ui| {
+                ui.label("file");
+                ui.add(
+                    egui::TextEdit::singleline(&mut s.csv_path).hint_text("time_s,displacement_m"),
+                );
+            });
+            number(ui, "scale", &mut s.csv_scale, -1e6..=1e6, "");
+        }
+        ExcitationKind::Free => {
+            ui.horizontal(|ui| {
+                ui.label("mode");
+                ui.add(egui::DragValue::new(&mut s.free_mode).range(1..=5));
+            });
+            number(ui, "peak", &mut s.amp_mm, 0.0..=50.0, "mm");
+        }
     }
+}
+
+/// The last run: its figures and the timeline.
+fn run_summary(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
+    let Some(run) = &state.run else {
+        return;
+    };
+    let duration = run.trajectory.t.last().copied().unwrap_or(0.0);
+    let len = run.trajectory.t.len();
+    let imbalance = (0..len)
+        .map(|i| run.trajectory.energy.imbalance(i).abs())
+        .fold(0.0, f64::max);
+    ui.label(format!(
+        "{}: {} samples in {:.0} ms, {} steps; energy balance error ≤ {:.2e} J",
+        run.spec,
+        len,
+        run.wall_s * 1e3,
+        run.trajectory.stats.steps,
+        imbalance
+    ));
+    ui.horizontal(|ui| {
+        if ui
+            .selectable_label(state.source == Source::Trajectory, "show trajectory")
+            .clicked()
+        {
+            state.source = Source::Trajectory;
+            out.changed = true;
+        }
+        ui.label("timeline");
+        let mut t = state.anim.t_s.clamp(0.0, duration);
+        let r = ui.add(
+            egui::Slider::new(&mut t, 0.0..=duration.max(1e-9))
+                .custom_formatter(|v, _| format!("{:.4} s", v)),
+        );
+        if r.changed() {
+            state.anim.t_s = t;
+            state.anim.playing = false;
+            state.source = Source::Trajectory;
+            out.changed = true;
+        }
+    });
+}
+
+/// A labelled drag value with a unit.
+fn number(
+    ui: &mut egui::Ui,
+    label: &str,
+    v: &mut f64,
+    range: std::ops::RangeInclusive<f64>,
+    unit: &str,
+) {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        let speed = 0.01 * v.abs().max(1.0);
+        ui.add(
+            egui::DragValue::new(v)
+                .range(range)
+                .speed(speed)
+                .suffix(format!(" {unit}")),
+        );
+    });
 }
 
 fn view(ui: &mut egui::Ui, state: &mut AppState, texture: egui::TextureId, out: &mut UiActions) {
