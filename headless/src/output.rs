@@ -214,6 +214,13 @@ pub fn modes_table(
         "handarm modes of {origin} (upper arm at theta_eq = {:.2} deg)\n",
         params.theta_eq.to_degrees()
     )?;
+    undamped_table(out, modes)?;
+    damped_table(out, modes)?;
+    damped_shapes(out, modes)?;
+    mac_table(out, lin, modes)
+}
+
+fn undamped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
     writeln!(
         out,
         "Undamped modes: det(K - w^2 M) = 0; shapes mass-normalised (phi^T M phi = 1)"
@@ -242,6 +249,10 @@ pub fn modes_table(
     }
     writeln!(out, "{:>38}(x in m, theta3 in rad, per sqrt(kg))\n", "")?;
 
+    Ok(())
+}
+
+fn damped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
     writeln!(
         out,
         "Damped modes: det(l^2 M + l C + K) = 0, l = sigma +- i w_d; w_n = |l| (natural frequency of the damped mode); zeta = -sigma/|l|"
@@ -267,6 +278,10 @@ pub fn modes_table(
             cell(d.omega_n_rad_s / TAU, 10, Digits::Places(3)),
         )?;
     }
+    Ok(())
+}
+
+fn damped_shapes(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
     writeln!(
         out,
         "\nDamped shapes, magnitude and phase in degrees (unit 2-norm, largest component real):"
@@ -298,6 +313,10 @@ pub fn modes_table(
             .collect();
         writeln!(out, "{:>4}  {}", r + 1, cells.join(" "))?;
     }
+    Ok(())
+}
+
+fn mac_table(out: &mut Vec<u8>, lin: &Linear, modes: &Modes) -> Result<()> {
     let mac = modes.mac(&lin.m);
     writeln!(
         out,
