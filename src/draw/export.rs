@@ -268,19 +268,21 @@ pub fn write_png(path: &Path, rgba: &[u8], size: [u32; 2]) -> Result<(), ExportE
     guard.commit()
 }
 
-/// The palette index no drawn colour maps to: pixels of a frame that did
-/// not change since the previous frame are written as this index, which GIF
-/// shows as "keep what is there" and LZW packs into almost nothing.
-pub const TRANSPARENT: u8 = 255;
-
 /// The GIF's global palette and the quantisation table into it.
 #[derive(Debug, Clone)]
 pub struct GifPalette {
-    /// 256 RGB triples.
+    /// RGB triples, a power of two of them: the drawing colours, then the
+    /// transparent index, then unused entries.
     pub rgb: Vec<u8>,
-    /// How many of them are drawing colours (the rest are unused, the last
-    /// is [`TRANSPARENT`]).
+    /// How many of them are drawing colours.
     used: usize,
+    /// The index no drawn colour maps to (the first after the drawing
+    /// colours): pixels of a frame that did not change since the previous
+    /// frame are written as this index, which GIF shows as "keep what is
+    /// there" and LZW packs into almost nothing. Being the smallest free
+    /// index keeps every index below 128, so LZW codes start at 8 bits,
+    /// not 9.
+    pub transparent: u8,
     /// Palette index per 6-bit RGB cell, filled on first use.
     lut: Vec<u16>,
 }
@@ -291,7 +293,7 @@ impl GifPalette {
         let bg = palette.background;
         let mut colours: Vec<[u8; 3]> = Vec::with_capacity(256);
         let mut add = |c: [u8; 3]| {
-            if colours.len() < TRANSPARENT as usize && !colours.contains(&c) {
+            if colours.len() < 255 && !colours.contains(&c) {
                 colours.push(c);
             }
         };
@@ -307,12 +309,15 @@ impl GifPalette {
             add([g * 17; 3]);
         }
         let used = colours.len();
-        while colours.len() < 256 {
+        // The transparent index, then up to a power of two (at least 4).
+        let size = (used + 1).next_power_of_two().max(4);
+        while colours.len() < size {
             colours.push([0, 0, 0]);
         }
         GifPalette {
             rgb: colours.into_iter().flatten().collect(),
             used,
+            transparent: used as u8,
             lut: vec![UNFILLED; 1 << 18],
         }
     }
@@ -450,6 +455,7 @@ impl GifWriter {
             Some(prev) => changed_rect(prev, &indices, w, h).unwrap_or((0, 0, 1, 1)),
         };
         let (rw, rh) = (x1 - x0, y1 - y0);
+        let transparent = self.palette.transparent;
         let mut sub = Vec::with_capacity((rw * rh) as usize);
         for y in y0..y1 {
             let row = (y * w) as usize;
@@ -459,13 +465,13 @@ impl GifWriter {
                     indices[span.clone()]
                         .iter()
                         .zip(&prev[span])
-                        .map(|(&now, &before)| if now == before { TRANSPARENT } else { now }),
+                        .map(|(&now, &before)| if now == before { transparent } else { now }),
                 ),
                 None => sub.extend_from_slice(&indices[span]),
             }
         }
-        let transparent = self.previous.is_some().then_some(TRANSPARENT);
-        let mut frame = gif::Frame::from_indexed_pixels(rw as u16, rh as u16, sub, transparent);
+        let key = self.previous.is_some().then_some(transparent);
+        let mut frame = gif::Frame::from_indexed_pixels(rw as u16, rh as u16, sub, key);
         frame.left = x0 as u16;
         frame.top = y0 as u16;
         frame.delay = gif_delay_cs(self.fps, self.frames);
@@ -559,7 +565,12 @@ mod tests {
     #[test]
     fn palette_maps_its_own_colours_to_themselves() {
         let mut p = GifPalette::new(&PALETTE);
-        assert_eq!(p.rgb.len(), 768);
+        // About a hundred drawing colours and the transparent index: 128
+        // entries, so every index fits 7 bits and LZW codes start at 8.
+        assert!((64..128).contains(&p.used), "{}", p.used);
+        assert_eq!(p.rgb.len(), 3 * 128);
+        assert_eq!(p.transparent as usize, p.used);
+        assert!(p.transparent < 128);
         for c in PALETTE.colours() {
             let (r, g, b) = (to_u8(c[0]), to_u8(c[1]), to_u8(c[2]));
             let i = p.index(r, g, b) as usize;
