@@ -8,7 +8,7 @@ use super::state::{AppState, ExcitationKind, Extras, PlotTab};
 use super::ui::{Chrome, RightTab};
 use super::window::Options;
 use handarm::draw::animate::ModeMotion;
-use handarm::physics::params::Params;
+use handarm::physics::params::{ParamKey, Params};
 
 /// The desktop explorer of the hand-arm vibration model.
 #[derive(Debug, Parser)]
@@ -19,7 +19,7 @@ use handarm::physics::params::Params;
     after_help = "Keys: 1-5 select a mode, space plays or pauses; the wheel zooms the view, dragging pans."
 )]
 pub struct Args {
-    /// Start from a preset: report or undamped (default report).
+    /// Start from a preset: report, undamped or iso10068-zh (default report).
     #[arg(long, value_name = "NAME", conflicts_with = "params")]
     preset: Option<String>,
     /// Start from a TOML parameter file.
@@ -61,6 +61,15 @@ pub struct Args {
     /// Log frame times to stderr (also HANDARM_FRAME_TIMES=1).
     #[arg(long)]
     frame_times: bool,
+    /// Move this parameter through ±20 % of its value every frame, one
+    /// cycle per 60 frames, as a slider drag does (a scripted session for
+    /// frame-time measurements; the parameter file's keys).
+    #[arg(long, value_name = "KEY", value_parser = param_key)]
+    drag: Option<ParamKey>,
+}
+
+fn param_key(name: &str) -> Result<ParamKey, String> {
+    ParamKey::from_name(name).ok_or_else(|| format!("`{name}` is not a parameter key"))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -192,6 +201,7 @@ impl Args {
             frame_times: self.frame_times
                 || std::env::var_os("HANDARM_FRAME_TIMES").is_some_and(|v| v != "0"),
             simulate: self.simulate.is_some(),
+            drag: self.drag.map(|key| (key, state.params().get(key))),
         };
         Ok((state, chrome, opts))
     }

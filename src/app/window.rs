@@ -49,6 +49,7 @@ use handarm::draw::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{self, Frame, Layout, Scene};
 use handarm::draw::{pdf, svg};
+use handarm::physics::params::ParamKey;
 
 /// How the app is started.
 #[derive(Debug, Clone)]
@@ -63,6 +64,8 @@ pub struct Options {
     pub frame_times: bool,
     /// Start a simulation of the trajectory inputs at once.
     pub simulate: bool,
+    /// A parameter moved every frame around its starting value (`--drag`).
+    pub drag: Option<(ParamKey, f64)>,
 }
 
 /// Runs the app until its window closes. The error is for the terminal:
@@ -637,6 +640,10 @@ impl App {
         self.last_frame = Some(start);
         // A long pause (the loop slept) must not jump the animation.
         let dt = interval.map_or(0.0, |d| d.as_secs_f64().min(0.1));
+        if let Some((key, base)) = self.opts.drag {
+            let phase = std::f64::consts::TAU * self.frames as f64 / 60.0;
+            self.state.set_value(key, base * (1.0 + 0.2 * phase.sin()));
+        }
         let mut moving = self.state.poll_job();
         moving |= self.state.poll_fit();
         moving |= self.state.advance(dt);
@@ -700,6 +707,7 @@ impl App {
         moving |= self.state.anim.playing
             || self.state.job.is_some()
             || self.state.fit_job.is_some()
+            || self.opts.drag.is_some()
             || self.gif.is_some()
             || actions.changed
             || self.opts.screenshot.is_some();
