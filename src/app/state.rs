@@ -84,7 +84,7 @@ pub struct Solution {
     pub undamped_track: Vec<usize>,
     /// The same for `modes.damped`.
     pub damped_track: Vec<usize>,
-    /// The harmonic response on [`Solution::plot_hz`].
+    /// The harmonic response on the plots' frequencies ([`plot_hz`]).
     pub response: Vec<Point>,
     /// Wall time the solve took, s.
     pub solve_s: f64,
