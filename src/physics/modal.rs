@@ -66,6 +66,8 @@ use crate::physics::model::{DOF, Linear};
 use crate::physics::params::Params;
 use crate::physics::tridiagonal::CHAIN;
 
+mod fast;
+
 /// One undamped normal mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UndampedMode {
@@ -324,12 +326,20 @@ impl Chain {
         (pick(&self.m), pick(&self.c), pick(&self.k))
     }
 
-    /// `p'(z)/p(z)` for `p = det(z²M + zC + K)`, by the continuant of the
-    /// leading principal minors, `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`,
-    /// and its derivative. Minors are never divided by (a vanishing
-    /// sub-chain minor costs nothing), and the recurrence, homogeneous in
-    /// (P, P'), is rescaled by powers of two so no minor overflows.
+    /// `p'(z)/p(z)` for `p = det(z²M + zC + K)`, from [`Chain::continuant`];
+    /// `None` where z is an exact root.
     fn log_derivative(&self, z: Cdd) -> Option<Cdd> {
+        let (p, pp, _) = self.continuant(z);
+        (p.re.hi() != 0.0 || p.im.hi() != 0.0).then(|| cdiv(pp, p))
+    }
+
+    /// `p(z)` and `p'(z)` for `p = det(z²M + zC + K)`, both times
+    /// `2^shift`, by the continuant of the leading principal minors,
+    /// `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`, and its derivative. Minors
+    /// are never divided by (a vanishing sub-chain minor costs nothing), and
+    /// the recurrence, homogeneous in (P, P'), is rescaled by powers of two
+    /// so no minor overflows.
+    fn continuant(&self, z: Cdd) -> (Cdd, Cdd, i32) {
         let two = dd(2.0);
         let poly = |i: usize, diag: bool| -> (Cdd, Cdd) {
             let (m, c, k) = self.entries(i, diag);
@@ -339,6 +349,7 @@ impl Chain {
         // (P_{k−2}, P'_{k−2}) and (P_{k−1}, P'_{k−1}), starting from P_{−1} = 1.
         let mut before = (Cdd::new(dd(1.0), dd(0.0)), zero);
         let mut current = poly(0, true);
+        let mut shift = 0;
         for i in 1..5 {
             let (a, ap) = poly(i, true);
             let (b, bp) = poly(i - 1, false);
@@ -355,15 +366,15 @@ impl Chain {
                 .map(|x| x.hi().abs())
                 .fold(0.0, f64::max);
             if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let f = dd(2f64.powi(-size.log2().round() as i32));
+                let e = -size.log2().round() as i32;
+                shift += e;
+                let f = dd(2f64.powi(e));
                 for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
                     *v = Cdd::new(v.re * f, v.im * f);
                 }
             }
         }
-        let (p, pp) = current;
-        // `None` where z is an exact root.
-        (p.re.hi() != 0.0 || p.im.hi() != 0.0).then(|| cdiv(pp, p))
+        (current.0, current.1, shift)
     }
 
     /// The coefficients of `det(λ²M + λC + K)`, lowest power first, by the
@@ -696,7 +707,10 @@ pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
     let chain = Chain::of(p);
     let free = FreeParts::of(p);
     let rigid = free.springs.len();
-    let sigmas = undamped_eigenvalues(&chain, rigid)?;
+    let sigmas = match fast::undamped_eigenvalues(&chain, lin, rigid) {
+        Some(sigmas) => sigmas,
+        None => undamped_eigenvalues(&chain, rigid)?,
+    };
 
     let mut shapes: Vec<Vector5<f64>> = Vec::with_capacity(DOF);
     for v in &free.springs {
@@ -991,7 +1005,10 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
     // The multiplicity of λ = 0: one per null vector of K, one more per
     // null vector of C within it (there λ²M alone is left).
     let zeros = free.springs.len() + free.both.len();
-    let roots = damped_roots(&chain, zeros)?;
+    let roots = match fast::damped_roots(&chain, zeros) {
+        Some(roots) => roots,
+        None => damped_roots(&chain, zeros)?,
+    };
 
     // C is positive semidefinite, so no root lies right of the imaginary
     // axis, and without any damper every root lies on it: a real part that
