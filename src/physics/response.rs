@@ -17,7 +17,7 @@ use nalgebra::Vector5;
 use num_complex::Complex64;
 
 use crate::physics::model::{Linear, Model};
-use crate::physics::tridiagonal::Tridiagonal;
+use crate::physics::tridiagonal::ChainMatrices;
 
 /// Why a frequency response could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -144,6 +144,9 @@ impl PowerBasis {
 #[derive(Debug, Clone, Copy)]
 pub struct Harmonic {
     lin: Linear,
+    /// M, C and K in chain order: the part of the dynamic stiffness that
+    /// does not depend on the frequency.
+    chain: ChainMatrices,
     /// Upper-arm length, m.
     l: f64,
     sin_eq: f64,
@@ -232,8 +235,10 @@ impl Harmonic {
     /// The calculator of `model`, linearised about its reference configuration.
     pub fn new(model: &Model) -> Harmonic {
         let p = model.params();
+        let lin = model.linearise();
         Harmonic {
-            lin: model.linearise(),
+            lin,
+            chain: ChainMatrices::new(&lin.m, &lin.c, &lin.k),
             l: p.l,
             sin_eq: p.theta_eq.sin(),
             cos_eq: p.theta_eq.cos(),
@@ -249,7 +254,7 @@ impl Harmonic {
         }
         let w = TAU * hz;
         let lin = &self.lin;
-        let dynamic = Tridiagonal::pencil(&lin.m, &lin.c, &lin.k, Complex64::new(0.0, w));
+        let dynamic = self.chain.dynamic(w);
         let drive = Complex64::new(lin.k1, w * lin.c1);
         let h = dynamic
             .solve_first(drive)

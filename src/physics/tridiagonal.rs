@@ -18,6 +18,45 @@ use crate::physics::model::coord;
 /// Coordinate index (into q) of each position of the chain order.
 pub const CHAIN: [usize; 5] = [coord::X1, coord::X2, coord::X3, coord::THETA3, coord::Y3];
 
+/// M, C and K in chain order, real: diagonals and subdiagonals. What a
+/// frequency sweep reads at every point, gathered once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainMatrices {
+    m: ([f64; 5], [f64; 4]),
+    c: ([f64; 5], [f64; 4]),
+    k: ([f64; 5], [f64; 4]),
+}
+
+impl ChainMatrices {
+    /// The tridiagonal parts of `m`, `c` and `k` (q order) in chain order.
+    pub fn new(m: &Matrix5<f64>, c: &Matrix5<f64>, k: &Matrix5<f64>) -> ChainMatrices {
+        let parts = |a: &Matrix5<f64>| {
+            (
+                std::array::from_fn(|i| a[(CHAIN[i], CHAIN[i])]),
+                std::array::from_fn(|i| a[(CHAIN[i + 1], CHAIN[i])]),
+            )
+        };
+        ChainMatrices {
+            m: parts(m),
+            c: parts(c),
+            k: parts(k),
+        }
+    }
+
+    /// The dynamic stiffness `K − Ω²M + iΩC`: the pencil at s = iΩ, formed
+    /// in real arithmetic (the same values as [`Tridiagonal::pencil`]).
+    #[inline]
+    pub fn dynamic(&self, omega_rad_s: f64) -> Tridiagonal {
+        let w = omega_rad_s;
+        let w2 = w * w;
+        let at = |m: f64, c: f64, k: f64| Complex64::new(k - w2 * m, w * c);
+        Tridiagonal {
+            off: std::array::from_fn(|i| at(self.m.1[i], self.c.1[i], self.k.1[i])),
+            diag: std::array::from_fn(|i| at(self.m.0[i], self.c.0[i], self.k.0[i])),
+        }
+    }
+}
+
 /// A complex tridiagonal 5x5 matrix in chain order.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tridiagonal {
