@@ -1,6 +1,6 @@
 //! Benchmarks of the physics hot paths: modal analysis, a 2000-point
-//! frequency sweep, one second of nonlinear simulation, and a 4-parameter
-//! fit to 40 points.
+//! frequency sweep, a 100-step parameter sweep of the modes, one second of
+//! nonlinear simulation, and a 4-parameter fit to 40 points.
 
 use std::hint::black_box;
 
@@ -9,6 +9,7 @@ use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitOptions, FreeParam, Target, fit};
 use handarm::physics::response::{Harmonic, log_spaced};
 use handarm::physics::simulate::{SimOptions, simulate};
+use handarm::physics::sweep::{sweep_modes, sweep_values};
 use handarm::{Model, Modes, ParamKey, Params};
 
 fn report() -> Model {
@@ -28,6 +29,19 @@ fn frf(c: &mut Criterion) {
     c.bench_function("frf/2000 points 1-1000 Hz", |b| {
         b.iter(|| Harmonic::new(black_box(&model)).sweep(black_box(&hz)))
     });
+}
+
+/// The modes of the report arm at 100 values of k1 (log-spaced, 1e4 to
+/// 1e6 N/m), tracked: what a sweep figure or table costs.
+fn parameter_sweep(c: &mut Criterion) {
+    let base = Params::preset("report").expect("report preset").values();
+    let values = sweep_values(ParamKey::K1, 1e4, 1e6, 100, true).expect("range");
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(20);
+    group.bench_function("modes at 100 values of k1", |b| {
+        b.iter(|| sweep_modes(black_box(&base), ParamKey::K1, black_box(&values)))
+    });
+    group.finish();
 }
 
 fn simulation(c: &mut Criterion) {
@@ -86,5 +100,12 @@ fn identification(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, modal, frf, simulation, identification);
+criterion_group!(
+    benches,
+    modal,
+    frf,
+    parameter_sweep,
+    simulation,
+    identification
+);
 criterion_main!(benches);

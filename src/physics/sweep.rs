@@ -23,6 +23,7 @@
 
 use nalgebra::{DMatrix, Matrix5, Vector5};
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 use crate::physics::modal::{DampedMode, ModalError, Modes, UndampedMode};
 pub use crate::physics::modal::{mass_mac, mass_mac_real};
@@ -242,8 +243,11 @@ pub fn sweep_modes(
 ) -> Result<ModeSweep, SweepError> {
     let params = sweep_params(base, key, values)?;
     let count = params.len();
-    let solved: Vec<(Matrix5<f64>, Modes)> = params
-        .iter()
+    // The steps solve independently, so in parallel; each is the same
+    // computation as serially, and the results are collected in step order
+    // (the first failing step is the error), so the sweep is identical.
+    let solved: Vec<Result<(Matrix5<f64>, Modes), SweepError>> = params
+        .par_iter()
         .enumerate()
         .map(|(i, p)| {
             let lin = Model::new(*p).linearise();
@@ -256,7 +260,8 @@ pub fn sweep_modes(
             })?;
             Ok((lin.m, modes))
         })
-        .collect::<Result<_, SweepError>>()?;
+        .collect();
+    let solved: Vec<(Matrix5<f64>, Modes)> = solved.into_iter().collect::<Result<_, _>>()?;
     let undamped_curves = solved.first().map_or(0, |(_, m)| m.undamped.len());
     let damped_curves = solved
         .iter()
