@@ -55,6 +55,20 @@
 //!   The shapes are null vectors of the pencil at each λ by inverse
 //!   iteration (an SVD null space for repeated λ).
 //!
+//! - **The fast path** ([`fast`]) comes first and the above is its
+//!   fallback: the eigenvalues are *found* in f64 (a symmetric eigensolver
+//!   for σ, Aberth in complex f64 for λ) and *proven* in double-double: each
+//!   σ, after Newton steps on det(K − σM), by two Sturm counts bracketing
+//!   it to the bisection's own relative width 2e-17; each λ by a disc
+//!   `n|q/q'|` around it, evaluated with a bound on its rounding, that holds
+//!   at least one root, the n discs pairwise disjoint (so exactly one each)
+//!   and at most 1e-12 of |λ| wide. Where any proof fails (a double root, an
+//!   ill-conditioned root of an extreme arm, an f64 iteration that does not
+//!   settle) that analysis runs the double-double solver instead, so the
+//!   guarantees are the same on both paths and the fast one is an exact
+//!   shortcut, 3–4 times cheaper for the report arm; the shapes are
+//!   computed the same way on both.
+//!
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
 use nalgebra::{DMatrix, Matrix5, Vector5};

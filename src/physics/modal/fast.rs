@@ -17,27 +17,25 @@
 //!   shorter.
 //! - **Damped.** f64 roots of `q(λ) = det(λ²M + λC + K)/λ^r` (r rigid-body
 //!   zeros) by the Ehrlich–Aberth iteration in complex f64, then, at each
-//!   root z, `q'/q` in complex double-double. For any z the disc
-//!   `|w − z| ≤ n/|q'(z)/q(z)|` holds a root of q (n its degree): were
+//!   root z, q and q' in complex double-double. For any z the disc
+//!   `|w − z| ≤ n|q(z)/q'(z)|` holds a root of q (n its degree): were
 //!   every root r_k farther, `|q'/q| = |Σ 1/(z − r_k)|` would be less than
-//!   `|q'/q|`. Where the n discs are pairwise disjoint each holds exactly
-//!   one root (there are n in all), so every root is simple and proven to
-//!   its disc. A disc that meets the real axis, and whose mirror image
-//!   meets no other disc, holds a real root (the root's conjugate is a
-//!   root in the mirror disc, so in this one). A root is returned after one
-//!   Newton step in double-double from z, which stays inside the disc
-//!   (it moves by `1/|q'/q|`, a n-th of the radius) and in practice lands
-//!   at f64's rounding of the root.
+//!   `|q'/q|`. The radius is computed from |q| plus and |q'| less a bound
+//!   on their rounding ([`ROUNDING`] times a running bound on the
+//!   magnitudes of the continuant's terms), so it holds for the exact q.
+//!   The root is returned after a Newton step in double-double, with its
+//!   disc grown by the step; where that is wider than [`DISC_REL`] of |λ|
+//!   the disc is computed again around the Newton point. Where the n discs
+//!   are pairwise disjoint each holds exactly one root (there are n in
+//!   all), so every root is simple and proven to its disc. A disc that
+//!   meets the real axis, and whose mirror image meets no other disc, holds
+//!   a real root (the root's conjugate is a root in the mirror disc, so in
+//!   this one), and is returned with Im λ = 0.
 //!
-//! The double-double evaluation of `q'/q` is trusted only where the
-//! computed q and q' stand well above the evaluation's rounding: a running
-//! bound on the magnitudes of the continuant's terms (in f64) must be below
-//! [`TRUST`] times each, so the computed `q'/q` is within about 1e-9 of
-//! itself and the radius is inflated by [`RADIUS_MARGIN`] for it. Repeated
-//! roots (critical damping, equal frequencies), roots closer than their
-//! discs, ill-conditioned roots of extreme arms and an f64 iteration that
-//! does not settle all fail the proof, and the double-double solvers run
-//! instead.
+//! Repeated roots (critical damping, equal frequencies), roots closer than
+//! their discs, ill-conditioned roots of extreme arms and an f64 iteration
+//! that does not settle all fail the proof, and the double-double solvers
+//! run instead.
 
 use nalgebra::{Cholesky, Matrix5};
 use num_complex::Complex64;
@@ -154,7 +152,7 @@ fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<
         let point = to_c64(point);
         // Rounding to f64 moves the point by at most 1.2e-16 of itself.
         let rho = rho + 2.3e-16 * point.norm();
-        if !(rho <= DISC_REL * point.norm()) {
+        if rho.is_nan() || rho > DISC_REL * point.norm() {
             return None;
         }
         centre.push(point);
@@ -201,7 +199,7 @@ fn disc(chain: &Chain, zeros: usize, n: usize, z: Cdd) -> Option<(Cdd, f64)> {
         (pp, 0.0)
     };
     let below = cnorm(dq) - ep - lost;
-    if !(below > 0.0) {
+    if below.is_nan() || below <= 0.0 {
         return None;
     }
     let rho = RADIUS_MARGIN * n as f64 * (cnorm(p) + e) / below;
