@@ -249,7 +249,7 @@ fn ddiv(a: Dd, b: Dd) -> Dd {
 fn cdiv(a: Cdd, b: Cdd) -> Cdd {
     let big = b.re.hi().abs().max(b.im.hi().abs());
     let f = if big > 0.0 && big.is_finite() {
-        2f64.powi(-(big.log2().round() as i32))
+        inverse_binade(big)
     } else {
         1.0
     };
@@ -258,6 +258,14 @@ fn cdiv(a: Cdd, b: Cdd) -> Cdd {
     let re = a.re * br + a.im * bi;
     let im = a.im * br - a.re * bi;
     Cdd::new(ddiv(re, d) * f, ddiv(im, d) * f)
+}
+
+/// 2^−e for the binary exponent e of `x` (finite, > 0), built from its
+/// bits: a power of two near 1/x, to scale by exactly, without the
+/// logarithm and power a division would otherwise cost.
+fn inverse_binade(x: f64) -> f64 {
+    let e = (((x.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1022, 1022);
+    f64::from_bits(((1023 - e) as u64) << 52)
 }
 
 /// M, C and K in chain order, assembled in double-double from the element
@@ -530,6 +538,79 @@ fn chain_null_vector(
     Some(out)
 }
 
+/// [`chain_solve`] for the real pencil `K − σM` of the undamped modes, in
+/// real double-double (a quarter of the complex work); `None` where a
+/// pivot is exactly zero.
+fn real_chain_solve(diag: [Dd; 5], off: [Dd; 4], mut x: [Dd; 5]) -> Option<[Dd; 5]> {
+    let zero = dd(0.0);
+    let (mut d, mut du, mut dl) = (diag, off, off);
+    let mut du2 = [zero; 3];
+    for k in 0..4 {
+        if dl[k].hi() == 0.0 {
+            if d[k].hi() == 0.0 {
+                return None;
+            }
+        } else if d[k].hi().abs() >= dl[k].hi().abs() {
+            let mult = ddiv(dl[k], d[k]);
+            d[k + 1] -= mult * du[k];
+            let xk = x[k];
+            x[k + 1] -= mult * xk;
+        } else {
+            let mult = ddiv(d[k], dl[k]);
+            d[k] = dl[k];
+            let temp = d[k + 1];
+            d[k + 1] = du[k] - mult * temp;
+            if k < 3 {
+                du2[k] = du[k + 1];
+                du[k + 1] = -(mult * du2[k]);
+            }
+            du[k] = temp;
+            x.swap(k, k + 1);
+            let xk = x[k];
+            x[k + 1] -= mult * xk;
+        }
+        dl[k] = zero;
+    }
+    if d[4].hi() == 0.0 {
+        return None;
+    }
+    x[4] = ddiv(x[4], d[4]);
+    x[3] = ddiv(x[3] - du[3] * x[4], d[3]);
+    for k in (0..3).rev() {
+        x[k] = ddiv(x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2], d[k]);
+    }
+    Some(x)
+}
+
+/// [`chain_null_vector`] for the undamped pencil `K − σM`, in real
+/// double-double: three solves from `start`, in q order.
+fn real_null_vector(chain: &Chain, sigma: Dd, start: &[f64; 5]) -> Option<Vector5<f64>> {
+    let diag: [Dd; 5] = std::array::from_fn(|i| chain.k.0[i] - sigma * chain.m.0[i]);
+    let off: [Dd; 4] = std::array::from_fn(|i| chain.k.1[i] - sigma * chain.m.1[i]);
+    let mut v: [Dd; 5] = start.map(dd);
+    for _ in 0..3 {
+        let x = real_chain_solve(diag, off, v).or_else(|| {
+            // σ exactly an eigenvalue in double-double: step off it.
+            let mut shifted = diag;
+            for d in &mut shifted {
+                *d += dd(1e-28 * d.hi().abs());
+            }
+            real_chain_solve(shifted, off, v)
+        })?;
+        let big = x.iter().map(|w| w.hi().abs()).fold(0.0, f64::max);
+        if !(big.is_finite() && big > 0.0) {
+            return None;
+        }
+        let f = inverse_binade(big);
+        v = x.map(|w| w * f);
+    }
+    let mut out = Vector5::zeros();
+    for i in 0..5 {
+        out[CHAIN[i]] = v[i].hi() + v[i].lo();
+    }
+    Some(out)
+}
+
 /// An orthonormal basis of the pencil's null space at a cluster of `size`
 /// (numerically) equal eigenvalues z, at most `size` vectors: inverse
 /// iteration from independent start vectors lands each in the cluster's
@@ -757,13 +838,14 @@ pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
         }
         near.retain(|(s, _)| (sigma - s).abs() <= NEAR_REL * sigma);
         let against: Vec<Vector5<f64>> = near.iter().map(|(_, v)| *v).collect();
-        let z = Cdd::new(dd(0.0), dd(omega));
+        // The shift ω² of the f64 ω, exact in double-double.
+        let shift = dd(omega) * dd(omega);
         let mut found = None;
         for start in START_VECTORS.iter().skip(cluster) {
-            let Some(x) = chain_null_vector(&chain, z, false, start) else {
+            let Some(x) = real_null_vector(&chain, shift, start) else {
                 continue;
             };
-            if let Some(v) = m_orthonormal(&lin.m, x.map(|w| w.re), &against) {
+            if let Some(v) = m_orthonormal(&lin.m, x, &against) {
                 found = Some(v);
                 break;
             }
@@ -1231,6 +1313,26 @@ mod tests {
                 d.lambda,
                 res.norm()
             );
+        }
+    }
+
+    #[test]
+    fn inverse_binade_is_the_power_of_two_below_one_over_x() {
+        for x in [
+            1.0,
+            1.5,
+            3.0,
+            1e-300,
+            7e250,
+            f64::MIN_POSITIVE / 8.0,
+            f64::MAX,
+        ] {
+            let f = inverse_binade(x);
+            assert_eq!(f.to_bits() & ((1 << 52) - 1), 0, "{x}: a power of two");
+            // x·f in [1, 2); below 4 for f64::MAX (the exponent clamped so
+            // that f stays normal), unchecked for a subnormal x.
+            let y = x * f;
+            assert!((1.0..4.0).contains(&y) || x < f64::MIN_POSITIVE, "{x}: {y}");
         }
     }
 
