@@ -407,6 +407,23 @@ mod tests {
         Params::preset("report").expect("report").values()
     }
 
+    #[test]
+    fn the_parallel_sweep_equals_serial_solves() {
+        // Each step's modes must be exactly (bit for bit) what a serial
+        // Modes::of gives, whatever thread solved it, run after run.
+        let base = report();
+        let values = sweep_values(ParamKey::K1, 1e4, 1e6, 40, true).expect("range");
+        let sweep = sweep_modes(&base, ParamKey::K1, &values).expect("solves");
+        for (step, &value) in sweep.steps.iter().zip(&values) {
+            let mut v = base;
+            v.set(ParamKey::K1, value);
+            let lin = Model::new(Params::new(v).expect("valid")).linearise();
+            assert_eq!(step.modes, Modes::of(&lin).expect("solves"), "k1 = {value}");
+        }
+        let again = sweep_modes(&base, ParamKey::K1, &values).expect("solves");
+        assert_eq!(sweep, again);
+    }
+
     /// All permutations of 0..n, for checking the assignment against brute
     /// force.
     fn permutations(n: usize) -> Vec<Vec<usize>> {
