@@ -66,7 +66,7 @@
 //!   ill-conditioned root of an extreme arm, an f64 iteration that does not
 //!   settle) that analysis runs the double-double solver instead, so the
 //!   guarantees are the same on both paths and the fast one is an exact
-//!   shortcut, 3–4 times cheaper for the report arm; the shapes are
+//!   shortcut, five times cheaper for the report arm; the shapes are
 //!   computed the same way on both.
 //!
 //! Every iteration has a bound; hitting it is a [`ModalError`].
