@@ -55,6 +55,20 @@
 //!   The shapes are null vectors of the pencil at each λ by inverse
 //!   iteration (an SVD null space for repeated λ).
 //!
+//! - **The fast path** ([`fast`]) comes first and the above is its
+//!   fallback: the eigenvalues are *found* in f64 (a symmetric eigensolver
+//!   for σ, Aberth in complex f64 for λ) and *proven* in double-double: each
+//!   σ, after Newton steps on det(K − σM), by two Sturm counts bracketing
+//!   it to the bisection's own relative width 2e-17; each λ by a disc
+//!   `n|q/q'|` around it, evaluated with a bound on its rounding, that holds
+//!   at least one root, the n discs pairwise disjoint (so exactly one each)
+//!   and at most 1e-12 of |λ| wide. Where any proof fails (a double root, an
+//!   ill-conditioned root of an extreme arm, an f64 iteration that does not
+//!   settle) that analysis runs the double-double solver instead, so the
+//!   guarantees are the same on both paths and the fast one is an exact
+//!   shortcut, five times cheaper for the report arm; the shapes are
+//!   computed the same way on both.
+//!
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
 use nalgebra::{DMatrix, Matrix5, Vector5};
@@ -65,6 +79,8 @@ use twofloat::TwoFloat;
 use crate::physics::model::{DOF, Linear};
 use crate::physics::params::Params;
 use crate::physics::tridiagonal::CHAIN;
+
+mod fast;
 
 /// One undamped normal mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -233,7 +249,7 @@ fn ddiv(a: Dd, b: Dd) -> Dd {
 fn cdiv(a: Cdd, b: Cdd) -> Cdd {
     let big = b.re.hi().abs().max(b.im.hi().abs());
     let f = if big > 0.0 && big.is_finite() {
-        2f64.powi(-(big.log2().round() as i32))
+        inverse_binade(big)
     } else {
         1.0
     };
@@ -242,6 +258,14 @@ fn cdiv(a: Cdd, b: Cdd) -> Cdd {
     let re = a.re * br + a.im * bi;
     let im = a.im * br - a.re * bi;
     Cdd::new(ddiv(re, d) * f, ddiv(im, d) * f)
+}
+
+/// 2^−e for the binary exponent e of `x` (finite, > 0), built from its
+/// bits: a power of two near 1/x, to scale by exactly, without the
+/// logarithm and power a division would otherwise cost.
+fn inverse_binade(x: f64) -> f64 {
+    let e = (((x.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1022, 1022);
+    f64::from_bits(((1023 - e) as u64) << 52)
 }
 
 /// M, C and K in chain order, assembled in double-double from the element
@@ -324,12 +348,20 @@ impl Chain {
         (pick(&self.m), pick(&self.c), pick(&self.k))
     }
 
-    /// `p'(z)/p(z)` for `p = det(z²M + zC + K)`, by the continuant of the
-    /// leading principal minors, `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`,
-    /// and its derivative. Minors are never divided by (a vanishing
-    /// sub-chain minor costs nothing), and the recurrence, homogeneous in
-    /// (P, P'), is rescaled by powers of two so no minor overflows.
+    /// `p'(z)/p(z)` for `p = det(z²M + zC + K)`, from [`Chain::continuant`];
+    /// `None` where z is an exact root.
     fn log_derivative(&self, z: Cdd) -> Option<Cdd> {
+        let (p, pp, _) = self.continuant(z);
+        (p.re.hi() != 0.0 || p.im.hi() != 0.0).then(|| cdiv(pp, p))
+    }
+
+    /// `p(z)` and `p'(z)` for `p = det(z²M + zC + K)`, both times
+    /// `2^shift`, by the continuant of the leading principal minors,
+    /// `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`, and its derivative. Minors
+    /// are never divided by (a vanishing sub-chain minor costs nothing), and
+    /// the recurrence, homogeneous in (P, P'), is rescaled by powers of two
+    /// so no minor overflows.
+    fn continuant(&self, z: Cdd) -> (Cdd, Cdd, i32) {
         let two = dd(2.0);
         let poly = |i: usize, diag: bool| -> (Cdd, Cdd) {
             let (m, c, k) = self.entries(i, diag);
@@ -339,6 +371,7 @@ impl Chain {
         // (P_{k−2}, P'_{k−2}) and (P_{k−1}, P'_{k−1}), starting from P_{−1} = 1.
         let mut before = (Cdd::new(dd(1.0), dd(0.0)), zero);
         let mut current = poly(0, true);
+        let mut shift = 0;
         for i in 1..5 {
             let (a, ap) = poly(i, true);
             let (b, bp) = poly(i - 1, false);
@@ -355,15 +388,15 @@ impl Chain {
                 .map(|x| x.hi().abs())
                 .fold(0.0, f64::max);
             if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let f = dd(2f64.powi(-size.log2().round() as i32));
+                let e = -size.log2().round() as i32;
+                shift += e;
+                let f = dd(2f64.powi(e));
                 for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
                     *v = Cdd::new(v.re * f, v.im * f);
                 }
             }
         }
-        let (p, pp) = current;
-        // `None` where z is an exact root.
-        (p.re.hi() != 0.0 || p.im.hi() != 0.0).then(|| cdiv(pp, p))
+        (current.0, current.1, shift)
     }
 
     /// The coefficients of `det(λ²M + λC + K)`, lowest power first, by the
@@ -501,6 +534,79 @@ fn chain_null_vector(
     let mut out = Vector5::zeros();
     for i in 0..5 {
         out[CHAIN[i]] = to_c64(v[i]);
+    }
+    Some(out)
+}
+
+/// [`chain_solve`] for the real pencil `K − σM` of the undamped modes, in
+/// real double-double (a quarter of the complex work); `None` where a
+/// pivot is exactly zero.
+fn real_chain_solve(diag: [Dd; 5], off: [Dd; 4], mut x: [Dd; 5]) -> Option<[Dd; 5]> {
+    let zero = dd(0.0);
+    let (mut d, mut du, mut dl) = (diag, off, off);
+    let mut du2 = [zero; 3];
+    for k in 0..4 {
+        if dl[k].hi() == 0.0 {
+            if d[k].hi() == 0.0 {
+                return None;
+            }
+        } else if d[k].hi().abs() >= dl[k].hi().abs() {
+            let mult = ddiv(dl[k], d[k]);
+            d[k + 1] -= mult * du[k];
+            let xk = x[k];
+            x[k + 1] -= mult * xk;
+        } else {
+            let mult = ddiv(d[k], dl[k]);
+            d[k] = dl[k];
+            let temp = d[k + 1];
+            d[k + 1] = du[k] - mult * temp;
+            if k < 3 {
+                du2[k] = du[k + 1];
+                du[k + 1] = -(mult * du2[k]);
+            }
+            du[k] = temp;
+            x.swap(k, k + 1);
+            let xk = x[k];
+            x[k + 1] -= mult * xk;
+        }
+        dl[k] = zero;
+    }
+    if d[4].hi() == 0.0 {
+        return None;
+    }
+    x[4] = ddiv(x[4], d[4]);
+    x[3] = ddiv(x[3] - du[3] * x[4], d[3]);
+    for k in (0..3).rev() {
+        x[k] = ddiv(x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2], d[k]);
+    }
+    Some(x)
+}
+
+/// [`chain_null_vector`] for the undamped pencil `K − σM`, in real
+/// double-double: three solves from `start`, in q order.
+fn real_null_vector(chain: &Chain, sigma: Dd, start: &[f64; 5]) -> Option<Vector5<f64>> {
+    let diag: [Dd; 5] = std::array::from_fn(|i| chain.k.0[i] - sigma * chain.m.0[i]);
+    let off: [Dd; 4] = std::array::from_fn(|i| chain.k.1[i] - sigma * chain.m.1[i]);
+    let mut v: [Dd; 5] = start.map(dd);
+    for _ in 0..3 {
+        let x = real_chain_solve(diag, off, v).or_else(|| {
+            // σ exactly an eigenvalue in double-double: step off it.
+            let mut shifted = diag;
+            for d in &mut shifted {
+                *d += dd(1e-28 * d.hi().abs());
+            }
+            real_chain_solve(shifted, off, v)
+        })?;
+        let big = x.iter().map(|w| w.hi().abs()).fold(0.0, f64::max);
+        if !(big.is_finite() && big > 0.0) {
+            return None;
+        }
+        let f = inverse_binade(big);
+        v = x.map(|w| w * f);
+    }
+    let mut out = Vector5::zeros();
+    for i in 0..5 {
+        out[CHAIN[i]] = v[i].hi() + v[i].lo();
     }
     Some(out)
 }
@@ -696,7 +802,10 @@ pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
     let chain = Chain::of(p);
     let free = FreeParts::of(p);
     let rigid = free.springs.len();
-    let sigmas = undamped_eigenvalues(&chain, rigid)?;
+    let sigmas = match fast::undamped_eigenvalues(&chain, lin, rigid) {
+        Some(sigmas) => sigmas,
+        None => undamped_eigenvalues(&chain, rigid)?,
+    };
 
     let mut shapes: Vec<Vector5<f64>> = Vec::with_capacity(DOF);
     for v in &free.springs {
@@ -729,13 +838,14 @@ pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
         }
         near.retain(|(s, _)| (sigma - s).abs() <= NEAR_REL * sigma);
         let against: Vec<Vector5<f64>> = near.iter().map(|(_, v)| *v).collect();
-        let z = Cdd::new(dd(0.0), dd(omega));
+        // The shift ω² of the f64 ω, exact in double-double.
+        let shift = dd(omega) * dd(omega);
         let mut found = None;
         for start in START_VECTORS.iter().skip(cluster) {
-            let Some(x) = chain_null_vector(&chain, z, false, start) else {
+            let Some(x) = real_null_vector(&chain, shift, start) else {
                 continue;
             };
-            if let Some(v) = m_orthonormal(&lin.m, x.map(|w| w.re), &against) {
+            if let Some(v) = m_orthonormal(&lin.m, x, &against) {
                 found = Some(v);
                 break;
             }
@@ -991,7 +1101,10 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
     // The multiplicity of λ = 0: one per null vector of K, one more per
     // null vector of C within it (there λ²M alone is left).
     let zeros = free.springs.len() + free.both.len();
-    let roots = damped_roots(&chain, zeros)?;
+    let roots = match fast::damped_roots(&chain, zeros) {
+        Some(roots) => roots,
+        None => damped_roots(&chain, zeros)?,
+    };
 
     // C is positive semidefinite, so no root lies right of the imaginary
     // axis, and without any damper every root lies on it: a real part that
@@ -1200,6 +1313,26 @@ mod tests {
                 d.lambda,
                 res.norm()
             );
+        }
+    }
+
+    #[test]
+    fn inverse_binade_is_the_power_of_two_below_one_over_x() {
+        for x in [
+            1.0,
+            1.5,
+            3.0,
+            1e-300,
+            7e250,
+            f64::MIN_POSITIVE / 8.0,
+            f64::MAX,
+        ] {
+            let f = inverse_binade(x);
+            assert_eq!(f.to_bits() & ((1 << 52) - 1), 0, "{x}: a power of two");
+            // x·f in [1, 2); below 4 for f64::MAX (the exponent clamped so
+            // that f stays normal), unchecked for a subnormal x.
+            let y = x * f;
+            assert!((1.0..4.0).contains(&y) || x < f64::MIN_POSITIVE, "{x}: {y}");
         }
     }
 

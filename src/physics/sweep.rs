@@ -23,6 +23,7 @@
 
 use nalgebra::{DMatrix, Matrix5, Vector5};
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 use crate::physics::modal::{DampedMode, ModalError, Modes, UndampedMode};
 pub use crate::physics::modal::{mass_mac, mass_mac_real};
@@ -242,8 +243,11 @@ pub fn sweep_modes(
 ) -> Result<ModeSweep, SweepError> {
     let params = sweep_params(base, key, values)?;
     let count = params.len();
-    let solved: Vec<(Matrix5<f64>, Modes)> = params
-        .iter()
+    // The steps solve independently, so in parallel; each is the same
+    // computation as serially, and the results are collected in step order
+    // (the first failing step is the error), so the sweep is identical.
+    let solved: Vec<Result<(Matrix5<f64>, Modes), SweepError>> = params
+        .par_iter()
         .enumerate()
         .map(|(i, p)| {
             let lin = Model::new(*p).linearise();
@@ -256,7 +260,8 @@ pub fn sweep_modes(
             })?;
             Ok((lin.m, modes))
         })
-        .collect::<Result<_, SweepError>>()?;
+        .collect();
+    let solved: Vec<(Matrix5<f64>, Modes)> = solved.into_iter().collect::<Result<_, _>>()?;
     let undamped_curves = solved.first().map_or(0, |(_, m)| m.undamped.len());
     let damped_curves = solved
         .iter()
@@ -400,6 +405,23 @@ mod tests {
 
     fn report() -> ParamValues {
         Params::preset("report").expect("report").values()
+    }
+
+    #[test]
+    fn the_parallel_sweep_equals_serial_solves() {
+        // Each step's modes must be exactly (bit for bit) what a serial
+        // Modes::of gives, whatever thread solved it, run after run.
+        let base = report();
+        let values = sweep_values(ParamKey::K1, 1e4, 1e6, 40, true).expect("range");
+        let sweep = sweep_modes(&base, ParamKey::K1, &values).expect("solves");
+        for (step, &value) in sweep.steps.iter().zip(&values) {
+            let mut v = base;
+            v.set(ParamKey::K1, value);
+            let lin = Model::new(Params::new(v).expect("valid")).linearise();
+            assert_eq!(step.modes, Modes::of(&lin).expect("solves"), "k1 = {value}");
+        }
+        let again = sweep_modes(&base, ParamKey::K1, &values).expect("solves");
+        assert_eq!(sweep, again);
     }
 
     /// All permutations of 0..n, for checking the assignment against brute
