@@ -40,9 +40,10 @@ pub struct Args {
     /// Start paused.
     #[arg(long)]
     pause: bool,
-    /// The plot tab.
-    #[arg(long, value_enum, default_value_t = TabArg::Bode)]
-    tab: TabArg,
+    /// The plot tab (kept when the --simulate run finishes; without it,
+    /// Bode, and a finished run shows its trajectory).
+    #[arg(long, value_enum)]
+    tab: Option<TabArg>,
     /// The right panel.
     #[arg(long, value_enum, default_value_t = PanelArg::Modes)]
     panel: PanelArg,
@@ -166,7 +167,8 @@ impl Args {
             ExtrasArg::Trail => Extras::Trail,
         };
         state.anim.playing = !self.pause;
-        state.plot = match self.tab {
+        state.keep_plot_tab = self.tab.is_some();
+        state.plot = match self.tab.unwrap_or(TabArg::Bode) {
             TabArg::Bode => PlotTab::Bode,
             TabArg::Impedance => PlotTab::Impedance,
             TabArg::Power => PlotTab::Power,

@@ -12,14 +12,17 @@
 //!   and the Fit tab.
 //! - [`view`]: the linkage view, the library's renderer drawing into a
 //!   texture egui shows.
-//! - [`window`]: the winit/wgpu event loop (and `--screenshot`).
+//! - [`window`]: the winit/wgpu event loop (and `--screenshot`);
+//!   [`canvas`]: the window's UI picture, repainted only where egui's
+//!   shapes changed.
 //! - [`cli`]: the command line of the binary.
 //!
-//! Imports run one way: `window` → `ui` → `plots`, `hav`, `fit_panel` →
+//! Imports run one way: `window` → `canvas`, `ui` → `plots`, `hav`, `fit_panel` →
 //! `state` → `analyses`, `calibration` → the library.
 
 pub mod analyses;
 pub mod calibration;
+pub mod canvas;
 pub mod cli;
 pub mod fit_panel;
 pub mod hav;

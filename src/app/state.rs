@@ -520,6 +520,9 @@ pub struct AppState {
     pub file_path: String,
     /// The plot tab shown.
     pub plot: PlotTab,
+    /// The next finished simulation leaves the plot tab as it is (the
+    /// command line chose one); otherwise it shows the trajectory.
+    pub keep_plot_tab: bool,
     /// What the damper power plot is per: a unit handle acceleration or
     /// velocity amplitude, or the displacement amplitude `power_amp_mm`.
     pub power_basis: PowerBasis,
@@ -577,6 +580,7 @@ impl AppState {
             job: None,
             file_path: "handarm.toml".to_string(),
             plot: PlotTab::Bode,
+            keep_plot_tab: false,
             power_basis: PowerBasis::default(),
             power_amp_mm: 1.0,
             messages: Vec::new(),
@@ -1177,9 +1181,10 @@ impl AppState {
                 });
                 self.source = Source::Trajectory;
                 self.anim.t_s = 0.0;
-                if self.plot != PlotTab::Energy {
+                if self.plot != PlotTab::Energy && !self.keep_plot_tab {
                     self.plot = PlotTab::Coordinates;
                 }
+                self.keep_plot_tab = false;
             }
             Err(e) => self.message(Level::Error, format!("{}: {e}", job.spec)),
         }

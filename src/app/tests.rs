@@ -156,6 +156,16 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
     assert_eq!(run.trajectory.t.len(), 51);
     assert!(run.peak_m > 0.0);
     assert_eq!(app.source, Source::Trajectory);
+    assert_eq!(app.plot, super::state::PlotTab::Coordinates);
+    // A tab the command line chose stays for its run, and only that one.
+    app.plot = super::state::PlotTab::Bode;
+    app.keep_plot_tab = true;
+    app.start_simulation();
+    app.wait_for_job();
+    assert_eq!(app.plot, super::state::PlotTab::Bode);
+    app.start_simulation();
+    app.wait_for_job();
+    assert_eq!(app.plot, super::state::PlotTab::Coordinates);
     // A bad spec is a message, not a panic.
     app.sim.kind = ExcitationKind::Csv;
     app.sim.csv_path = "/nonexistent/recording.csv".into();

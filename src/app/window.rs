@@ -41,10 +41,10 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
+use super::canvas::{Canvas, Capture, Redrawn, Repaint, Reuse, copy_whole, paint};
 use super::state::{AppState, Level, Source, panic_message};
 use super::ui::{self, Chrome, StillFormat};
 use super::view::LinkView;
-use handarm::draw::export::write_png;
 use handarm::draw::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{self, Frame, Layout, Scene};
@@ -114,26 +114,13 @@ struct Gfx {
     egui_state: egui_winit::State,
     egui_rend: egui_wgpu::Renderer,
     view: LinkView,
-    /// The last full UI frame, when the surface can be copied into.
-    ui_cache: Option<UiCache>,
-    /// Whether the surface takes copies (COPY_DST), which the cache needs.
+    /// The window's UI picture, when the surface can be copied into.
+    canvas: Option<Canvas>,
+    /// Whether the surface takes copies (COPY_DST), which the canvas needs.
     can_cache: bool,
-}
-
-/// The window's last fully painted UI and the egui shapes it came from.
-///
-/// While a mode plays and nobody touches the UI, egui's shapes stay the
-/// same from frame to frame: only the view's texture changes. Repainting
-/// the whole window is then wasted work (on a software rasteriser, most of
-/// the frame), so the cached picture is copied onto the surface and only
-/// the view's image is drawn again on top.
-struct UiCache {
-    texture: wgpu::Texture,
-    shapes: Vec<egui::epaint::ClippedShape>,
-    pixels_per_point: f32,
-    size: [u32; 2],
-    /// The tessellated view image, drawn over the copy.
-    view_jobs: Vec<egui::ClippedPrimitive>,
+    /// `HANDARM_WHOLE_REPAINTS`: repaint the whole canvas every frame (to
+    /// measure what the partial repaint saves).
+    whole_repaints: bool,
 }
 
 /// A GIF export on its own thread. The channel alone says how it ended:
@@ -343,8 +330,9 @@ impl Gfx {
             egui_state,
             egui_rend,
             view,
-            ui_cache: None,
+            canvas: None,
             can_cache,
+            whole_repaints: std::env::var_os("HANDARM_WHOLE_REPAINTS").is_some(),
         })
     }
 
@@ -374,28 +362,47 @@ impl Gfx {
         (output, actions)
     }
 
-    /// Tessellates egui's shapes, or reuses the cached UI when they are
-    /// what it drew last time (see [`UiCache`]); uploads textures and
-    /// buffers. The jobs are empty on a cache hit.
+    /// Tessellates what this frame repaints (the window's [`Canvas`] where
+    /// egui's shapes changed and the view, or everything where the surface
+    /// cannot take copies); uploads textures and buffers.
     fn prepare_ui(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         output: &mut egui::FullOutput,
+        view: Redrawn,
     ) -> PreparedUi {
         let ppp = output.pixels_per_point;
         let size_px = [self.config.width, self.config.height];
         let shapes = std::mem::take(&mut output.shapes);
-        let textures_changed =
-            !output.textures_delta.set.is_empty() || !output.textures_delta.free.is_empty();
-        let hit = self.can_cache
-            && !textures_changed
-            && self.ui_cache.as_ref().is_some_and(|c| {
-                c.size == size_px && c.pixels_per_point == ppp && c.shapes == shapes
-            });
-        let (jobs, fresh_shapes) = if hit {
-            (Vec::new(), None)
+        // A texture replaced whole can change the pixels of shapes that
+        // did not change; one added to (new glyphs) cannot.
+        let replaced = output.textures_delta.set.iter().any(|(id, d)| {
+            d.iter().any(|d| d.pos.is_none()) && self.egui_rend.texture(id).is_some()
+        });
+        let repaint = if self.can_cache {
+            let reuse = if replaced || self.whole_repaints {
+                Reuse::Nothing
+            } else {
+                Reuse::Unchanged {
+                    redrawn: Some(view),
+                }
+            };
+            let frame = (&self.egui_ctx, shapes, ppp);
+            Canvas::prepare(
+                &mut self.canvas,
+                &self.gpu,
+                self.config.format,
+                frame,
+                size_px,
+                reuse,
+            )
         } else {
-            (self.egui_ctx.tessellate(shapes.clone(), ppp), Some(shapes))
+            Repaint {
+                jobs: self.egui_ctx.tessellate(shapes, ppp),
+                whole: true,
+                pixels: u64::from(size_px[0]) * u64::from(size_px[1]),
+                rects: 1,
+            }
         };
         let t_tess = Instant::now();
         // Drained, not just read: egui debug-asserts that every delta is
@@ -410,21 +417,15 @@ impl Gfx {
             size_in_pixels: size_px,
             pixels_per_point: ppp,
         };
-        let draw_jobs: &[egui::ClippedPrimitive] = match (&self.ui_cache, hit) {
-            (Some(c), true) => &c.view_jobs,
-            _ => &jobs,
-        };
         let extra = self.egui_rend.update_buffers(
             &self.gpu.device,
             &self.gpu.queue,
             encoder,
-            draw_jobs,
+            &repaint.jobs,
             &screen,
         );
         PreparedUi {
-            jobs,
-            fresh_shapes,
-            hit,
+            repaint,
             screen,
             extra,
             t_tess,
@@ -446,25 +447,66 @@ impl Gfx {
         }
     }
 
-    /// Paints egui into the surface (through the cache when it can), and
-    /// into a capture texture too when `capture`; submits and presents.
+    /// Paints egui: into the canvas, copied onto the surface (and into a
+    /// capture texture too when `capture`), or straight into the surface
+    /// where it cannot take copies; submits and presents.
     fn paint_window(
         &mut self,
         mut encoder: wgpu::CommandEncoder,
         output: &mut egui::FullOutput,
-        view_rect: Option<egui::Rect>,
+        view: Redrawn,
         capture: bool,
     ) -> Painted {
-        let ui = self.prepare_ui(&mut encoder, output);
+        let ui = self.prepare_ui(&mut encoder, output, view);
         let t_upd = Instant::now();
         let size_px = ui.screen.size_in_pixels;
         let frame = self.acquire();
         let capture = capture.then(|| Capture::new(&self.gpu, self.config.format, size_px));
-        if let Some(frame) = &frame {
-            self.paint_surface(&mut encoder, &frame.texture, &ui, view_rect);
+        let jobs = &ui.repaint.jobs;
+        let over = !ui.repaint.whole;
+        match &self.canvas {
+            Some(canvas) if self.can_cache => {
+                paint(
+                    &mut encoder,
+                    &self.egui_rend,
+                    canvas.view(),
+                    jobs,
+                    &ui.screen,
+                    over,
+                );
+                if let Some(frame) = &frame {
+                    copy_whole(&mut encoder, canvas.texture(), &frame.texture, size_px);
+                }
+                if let Some(c) = &capture {
+                    copy_whole(&mut encoder, canvas.texture(), &c.texture, size_px);
+                }
+            }
+            _ => {
+                if let Some(frame) = &frame {
+                    let target = frame.texture.create_view(&Default::default());
+                    paint(
+                        &mut encoder,
+                        &self.egui_rend,
+                        &target,
+                        jobs,
+                        &ui.screen,
+                        false,
+                    );
+                }
+                if let Some(c) = &capture {
+                    paint(
+                        &mut encoder,
+                        &self.egui_rend,
+                        &c.view,
+                        jobs,
+                        &ui.screen,
+                        false,
+                    );
+                }
+            }
         }
         if let Some(c) = &capture {
-            self.paint_capture(&mut encoder, c, &ui);
+            c.copy(&mut encoder);
         }
         self.gpu.queue.submit(
             ui.extra
@@ -482,108 +524,17 @@ impl Gfx {
         Painted {
             capture,
             size_px,
-            hit: ui.hit,
+            repainted: (ui.repaint.pixels, ui.repaint.rects),
             t_tess: ui.t_tess,
             t_upd,
             t_submit,
         }
     }
-
-    /// Paints the window's surface: the cached UI with the view on top, or
-    /// the whole UI (refilling the cache when the view is on top).
-    fn paint_surface(
-        &mut self,
-        encoder: &mut wgpu::CommandEncoder,
-        surface: &wgpu::Texture,
-        ui: &PreparedUi,
-        view_rect: Option<egui::Rect>,
-    ) {
-        let size_px = ui.screen.size_in_pixels;
-        let target = surface.create_view(&wgpu::TextureViewDescriptor::default());
-        if let (Some(cache), true) = (&self.ui_cache, ui.hit) {
-            copy_whole(encoder, &cache.texture, surface, size_px);
-            paint(
-                encoder,
-                &self.egui_rend,
-                &target,
-                &cache.view_jobs,
-                &ui.screen,
-                true,
-            );
-            return;
-        }
-        let view_jobs =
-            view_rect.and_then(|rect| view_on_top(&ui.jobs, self.view.texture_id, rect));
-        match (&ui.fresh_shapes, view_jobs) {
-            (Some(shapes), Some(view_jobs)) if self.can_cache => {
-                let texture = match self.ui_cache.take() {
-                    Some(c) if c.size == size_px => c.texture,
-                    _ => cache_texture(&self.gpu, self.config.format, size_px),
-                };
-                let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-                paint(encoder, &self.egui_rend, &view, &ui.jobs, &ui.screen, false);
-                copy_whole(encoder, &texture, surface, size_px);
-                self.ui_cache = Some(UiCache {
-                    texture,
-                    shapes: shapes.clone(),
-                    pixels_per_point: ui.screen.pixels_per_point,
-                    size: size_px,
-                    view_jobs,
-                });
-            }
-            _ => {
-                self.ui_cache = None;
-                paint(
-                    encoder,
-                    &self.egui_rend,
-                    &target,
-                    &ui.jobs,
-                    &ui.screen,
-                    false,
-                );
-            }
-        }
-    }
-
-    /// Paints the same picture into the screenshot texture.
-    fn paint_capture(&self, encoder: &mut wgpu::CommandEncoder, c: &Capture, ui: &PreparedUi) {
-        match (&self.ui_cache, ui.hit) {
-            (Some(cache), true) => {
-                copy_whole(
-                    encoder,
-                    &cache.texture,
-                    &c.texture,
-                    ui.screen.size_in_pixels,
-                );
-                paint(
-                    encoder,
-                    &self.egui_rend,
-                    &c.view,
-                    &cache.view_jobs,
-                    &ui.screen,
-                    true,
-                );
-            }
-            _ => paint(
-                encoder,
-                &self.egui_rend,
-                &c.view,
-                &ui.jobs,
-                &ui.screen,
-                false,
-            ),
-        }
-        c.copy(encoder);
-    }
 }
 
 /// egui's output of one frame, ready to paint.
 struct PreparedUi {
-    /// Tessellated shapes (empty on a cache hit).
-    jobs: Vec<egui::ClippedPrimitive>,
-    /// The shapes `jobs` came from, to cache (none on a hit).
-    fresh_shapes: Option<Vec<egui::epaint::ClippedShape>>,
-    hit: bool,
+    repaint: Repaint,
     screen: egui_wgpu::ScreenDescriptor,
     extra: Vec<wgpu::CommandBuffer>,
     t_tess: Instant,
@@ -593,7 +544,8 @@ struct PreparedUi {
 struct Painted {
     capture: Option<Capture>,
     size_px: [u32; 2],
-    hit: bool,
+    /// Pixels and rectangles of the window repainted.
+    repainted: (u64, usize),
     t_tess: Instant,
     t_upd: Instant,
     t_submit: Instant,
@@ -603,15 +555,17 @@ impl Painted {
     /// `HANDARM_PROFILE`: the frame's phases, ms since its start.
     fn print_profile(&self, t_ui: Duration, t_view: Duration, start: Instant) {
         let ms = |t: Instant| (t - start).as_secs_f64() * 1e3;
+        let (pixels, rects) = self.repainted;
+        let screen = f64::from(self.size_px[0]) * f64::from(self.size_px[1]);
         eprintln!(
-            "ui {:.1} view {:.1} tess {:.1} upd {:.1} submit {:.1} present {:.1} ms{}",
+            "ui {:.1} view {:.1} tess {:.1} upd {:.1} submit {:.1} present {:.1} ms; repainted {:.1} % in {rects} rectangle(s)",
             t_ui.as_secs_f64() * 1e3,
             t_view.as_secs_f64() * 1e3,
             ms(self.t_tess),
             ms(self.t_upd),
             ms(self.t_submit),
             start.elapsed().as_secs_f64() * 1e3,
-            if self.hit { " (cached UI)" } else { "" }
+            100.0 * pixels as f64 / screen,
         );
     }
 }
@@ -689,7 +643,13 @@ impl App {
         let last = self.opts.screenshot.is_some()
             && self.state.job.is_none()
             && self.frames + 1 >= self.opts.frames;
-        let painted = gfx.paint_window(encoder, &mut output, actions.view_rect, last);
+        // The view's texture was drawn again; the scene's background is
+        // opaque unless it was made transparent.
+        let view = Redrawn {
+            texture: gfx.view.texture_id,
+            opaque: !self.state.anim.view.transparent,
+        };
+        let painted = gfx.paint_window(encoder, &mut output, view, last);
         if std::env::var_os("HANDARM_PROFILE").is_some() {
             painted.print_profile(t_ui, t_view, start);
         }
@@ -769,97 +729,6 @@ impl App {
     }
 }
 
-/// The tessellated view image, if nothing egui draws after it overlaps the
-/// view (a popup over the view would be painted over by a cached frame).
-fn view_on_top(
-    jobs: &[egui::ClippedPrimitive],
-    view_texture: egui::TextureId,
-    view_rect: egui::Rect,
-) -> Option<Vec<egui::ClippedPrimitive>> {
-    let is_view = |j: &egui::ClippedPrimitive| matches!(&j.primitive, egui::epaint::Primitive::Mesh(m) if m.texture_id == view_texture);
-    let last = jobs.iter().rposition(is_view)?;
-    if jobs[last + 1..]
-        .iter()
-        .any(|j| j.clip_rect.intersects(view_rect))
-    {
-        return None;
-    }
-    Some(jobs.iter().filter(|j| is_view(j)).cloned().collect())
-}
-
-fn cache_texture(
-    gpu: &Gpu,
-    format: wgpu::TextureFormat,
-    [width, height]: [u32; 2],
-) -> wgpu::Texture {
-    gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("handarm cached UI"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
-}
-
-fn copy_whole(
-    encoder: &mut wgpu::CommandEncoder,
-    from: &wgpu::Texture,
-    to: &wgpu::Texture,
-    [width, height]: [u32; 2],
-) {
-    encoder.copy_texture_to_texture(
-        from.as_image_copy(),
-        to.as_image_copy(),
-        wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-    );
-}
-
-/// Draws `jobs` into `target`: cleared first, or (`over`) on top of what it
-/// holds.
-fn paint(
-    encoder: &mut wgpu::CommandEncoder,
-    rend: &egui_wgpu::Renderer,
-    target: &wgpu::TextureView,
-    jobs: &[egui::ClippedPrimitive],
-    screen: &egui_wgpu::ScreenDescriptor,
-    over: bool,
-) {
-    let mut pass = encoder
-        .begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("handarm egui pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: if over {
-                        wgpu::LoadOp::Load
-                    } else {
-                        wgpu::LoadOp::Clear(wgpu::Color::BLACK)
-                    },
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        })
-        .forget_lifetime();
-    rend.render(&mut pass, jobs, screen);
-}
-
 /// The current view as a still file in `format`: the scene the view shows,
 /// at the view's size (a vector file as large as that at 96 px per inch),
 /// the path's extension set to the format's.
@@ -920,111 +789,6 @@ fn start_gif(state: &mut AppState, chrome: &Chrome, gpu: Arc<Gpu>) -> Option<Gif
             .map(|()| path.clone())
             .map_err(|e| format!("{}: {e}", path.display()))
     }))
-}
-
-/// The window painted once more into a texture that can be read back.
-struct Capture {
-    texture: wgpu::Texture,
-    view: wgpu::TextureView,
-    buffer: wgpu::Buffer,
-    size: [u32; 2],
-    padded_row: u32,
-    bgra: bool,
-}
-
-impl Capture {
-    fn new(gpu: &Gpu, format: wgpu::TextureFormat, size: [u32; 2]) -> Capture {
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("handarm screenshot"),
-            size: wgpu::Extent3d {
-                width: size[0],
-                height: size[1],
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::COPY_SRC
-                | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_row = (size[0] * 4).div_ceil(align) * align;
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("handarm screenshot readback"),
-            size: padded_row as u64 * size[1] as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        Capture {
-            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
-            texture,
-            buffer,
-            size,
-            padded_row,
-            bgra: matches!(
-                format,
-                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-            ),
-        }
-    }
-
-    fn copy(&self, encoder: &mut wgpu::CommandEncoder) {
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.size[1]),
-                },
-            },
-            wgpu::Extent3d {
-                width: self.size[0],
-                height: self.size[1],
-                depth_or_array_layers: 1,
-            },
-        );
-    }
-
-    fn save(&self, gpu: &Gpu, path: &std::path::Path) -> Result<(), String> {
-        let slice = self.buffer.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| e.to_string())?;
-        rx.recv()
-            .map_err(|e| e.to_string())?
-            .map_err(|e| e.to_string())?;
-        let mut pixels = Vec::with_capacity((self.size[0] * self.size[1] * 4) as usize);
-        {
-            let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
-            let row = (self.size[0] * 4) as usize;
-            for y in 0..self.size[1] as usize {
-                let start = y * self.padded_row as usize;
-                pixels.extend_from_slice(&data[start..start + row]);
-            }
-        }
-        self.buffer.unmap();
-        for px in pixels.chunks_exact_mut(4) {
-            if self.bgra {
-                px.swap(0, 2);
-            }
-            px[3] = 255;
-        }
-        write_png(path, &pixels, self.size).map_err(|e| e.to_string())
-    }
 }
 
 /// Frame times: the interval between frames (what sets the frame rate) and

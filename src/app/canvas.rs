@@ -1,0 +1,627 @@
+//! The window's UI picture, kept between frames and repainted only where
+//! egui's shapes changed.
+//!
+//! On a software rasteriser (lavapipe) painting egui's whole window is
+//! fill-bound: about 50 ns a pixel, 55–90 ms for 1280x800 on two cores,
+//! whatever the plots hold. While a mode or a trajectory plays, little of
+//! the window changes: the view's image, a time cursor in each plot, a
+//! readout. [`Canvas`] keeps the last picture in a texture, compares the
+//! frame's shapes with the last frame's, and repaints only the pixel
+//! rectangles where they differ (the old and the new place of each changed
+//! shape, and the view); the window then copies the picture onto its
+//! surface. A repainted rectangle is cleared and painted with every shape
+//! that reaches it, in egui's order, clipped to it, so its pixels are those
+//! a whole repaint gives (a GPU test compares them byte for byte).
+
+use egui::epaint::{ClippedPrimitive, ClippedShape, Shape};
+use egui::{Color32, Rect};
+
+use handarm::draw::export::write_png;
+use handarm::draw::render::Gpu;
+
+/// Pixels around a changed shape's bounds that are repainted with it: the
+/// tessellator's feathering reaches half a pixel beyond a shape's
+/// geometry, and its bounds are in points, rounded out here.
+const MARGIN_PX: f32 = 2.0;
+
+/// Above this share of the window, a partial repaint is no cheaper than a
+/// whole one (and draws many rectangles).
+const WHOLE_FRACTION: f64 = 0.6;
+
+/// More changed rectangles than this are painted as their union.
+const MAX_RECTS: usize = 64;
+
+/// The colour a whole repaint clears to (egui's panels cover it).
+const CLEAR: Color32 = Color32::BLACK;
+
+/// A rectangle of whole pixels, `[x0, x1) × [y0, y1)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PxRect {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl PxRect {
+    /// The pixels `rect` (points) touches, with [`MARGIN_PX`] around it,
+    /// within a window of `size`; `None` when that is empty.
+    pub fn covering(rect: Rect, ppp: f32, [w, h]: [u32; 2]) -> Option<PxRect> {
+        if !(rect.min.x <= rect.max.x && rect.min.y <= rect.max.y) {
+            return None;
+        }
+        let lo = |v: f32, max: u32| ((v * ppp - MARGIN_PX).floor().max(0.0) as u32).min(max);
+        let hi = |v: f32, max: u32| ((v * ppp + MARGIN_PX).ceil().max(0.0) as u32).min(max);
+        let r = PxRect {
+            x0: lo(rect.min.x, w),
+            y0: lo(rect.min.y, h),
+            x1: hi(rect.max.x, w),
+            y1: hi(rect.max.y, h),
+        };
+        (r.x0 < r.x1 && r.y0 < r.y1).then_some(r)
+    }
+
+    pub fn area(&self) -> u64 {
+        u64::from(self.x1 - self.x0) * u64::from(self.y1 - self.y0)
+    }
+
+    /// The part of `self` inside `o`, if any.
+    fn within(&self, o: &PxRect) -> Option<PxRect> {
+        let r = PxRect {
+            x0: self.x0.max(o.x0),
+            y0: self.y0.max(o.y0),
+            x1: self.x1.min(o.x1),
+            y1: self.y1.min(o.y1),
+        };
+        (r.x0 < r.x1 && r.y0 < r.y1).then_some(r)
+    }
+
+    fn union(&self, o: &PxRect) -> PxRect {
+        PxRect {
+            x0: self.x0.min(o.x0),
+            y0: self.y0.min(o.y0),
+            x1: self.x1.max(o.x1),
+            y1: self.y1.max(o.y1),
+        }
+    }
+
+    /// The rectangle in points (its edges land on these pixel edges again
+    /// when egui's renderer rounds a clip rectangle to its scissor).
+    fn points(&self, ppp: f32) -> Rect {
+        Rect::from_min_max(
+            egui::pos2(self.x0 as f32 / ppp, self.y0 as f32 / ppp),
+            egui::pos2(self.x1 as f32 / ppp, self.y1 as f32 / ppp),
+        )
+    }
+}
+
+/// Where a shape can paint: its visual bounds (moved where it is drawn)
+/// within its clip rectangle.
+pub fn bounds(s: &ClippedShape) -> Rect {
+    let drawn = s.transform_after_tessellation * s.shape.visual_bounding_rect();
+    drawn.intersect(s.clip_rect)
+}
+
+/// How far ahead [`damage`] looks for a shape again after an inserted or
+/// removed one.
+const LOOKAHEAD: usize = 16;
+
+/// The pixels where a frame of `new` shapes differs from one of `old`.
+///
+/// The two lists are matched in order, equal shape to equal shape (a shape
+/// inserted or removed is skipped over when the next one is found again
+/// within [`LOOKAHEAD`]); the bounds of every shape left unmatched, old or
+/// new, are damaged. Outside them, each pixel is covered by the same shapes
+/// in the same order in both frames, so it keeps its colour.
+pub fn damage(
+    old: (&[ClippedShape], &[Rect]),
+    new: (&[ClippedShape], &[Rect]),
+    ppp: f32,
+    size: [u32; 2],
+) -> Vec<PxRect> {
+    let (old_s, old_b) = old;
+    let (new_s, new_b) = new;
+    let mut rects = Vec::new();
+    let mut add = |bounds: &[Rect]| {
+        rects.extend(
+            bounds
+                .iter()
+                .filter_map(|&r| PxRect::covering(r, ppp, size)),
+        );
+    };
+    let (mut i, mut j) = (0, 0);
+    while i < old_s.len() && j < new_s.len() {
+        if old_s[i] == new_s[j] {
+            i += 1;
+            j += 1;
+            continue;
+        }
+        let ahead = |list: &[ClippedShape], from: usize, shape: &ClippedShape| {
+            (1..=LOOKAHEAD).find(|&d| list.get(from + d) == Some(shape))
+        };
+        if let Some(d) = ahead(old_s, i, &new_s[j]) {
+            add(&old_b[i..i + d]);
+            i += d;
+        } else if let Some(d) = ahead(new_s, j, &old_s[i]) {
+            add(&new_b[j..j + d]);
+            j += d;
+        } else {
+            add(&old_b[i..=i]);
+            add(&new_b[j..=j]);
+            i += 1;
+            j += 1;
+        }
+    }
+    add(&old_b[i..]);
+    add(&new_b[j..]);
+    rects
+}
+
+/// Fewer, larger rectangles: two merge when their union is not much larger
+/// than the pixels they stand for (overlapping ones usually do). Painting a
+/// pixel twice, or one that did not change, only costs time: merging never
+/// changes a pixel.
+pub fn merge(rects: Vec<PxRect>) -> Vec<PxRect> {
+    if rects.len() > MAX_RECTS {
+        let all = rects.iter().skip(1).fold(rects[0], |u, r| u.union(r));
+        return vec![all];
+    }
+    // Each rectangle with the pixels it stands for (its parts' areas), so
+    // that a chain of merges cannot grow a rectangle far past its parts.
+    let mut rects: Vec<(PxRect, u64)> = rects.into_iter().map(|r| (r, r.area())).collect();
+    // Each pass merges one pair or ends: at most `rects.len()` passes.
+    'pass: loop {
+        for i in 0..rects.len() {
+            for j in i + 1..rects.len() {
+                let u = rects[i].0.union(&rects[j].0);
+                let parts = rects[i].1 + rects[j].1;
+                if u.area() <= parts + parts / 4 + 256 {
+                    rects[i] = (u, parts.min(u.area()));
+                    rects.swap_remove(j);
+                    continue 'pass;
+                }
+            }
+        }
+        return rects.into_iter().map(|(r, _)| r).collect();
+    }
+}
+
+/// A rectangle to repaint and how: cleared and painted with every shape
+/// that reaches it, or, where an opaque image covers it, with that image
+/// (shape `from`) and what lies over it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Patch {
+    rect: PxRect,
+    from: usize,
+    clear: bool,
+}
+
+impl Patch {
+    fn whole(rect: PxRect) -> Patch {
+        Patch {
+            rect,
+            from: 0,
+            clear: true,
+        }
+    }
+}
+
+/// A texture whose content changed this frame (the view's).
+#[derive(Clone, Copy, Debug)]
+pub struct Redrawn {
+    pub texture: egui::TextureId,
+    /// Every texel opaque: where its image lies, nothing beneath shows.
+    pub opaque: bool,
+}
+
+/// The patches that repaint where `redrawn`'s images lie: each image's
+/// pixels (outer ring included), and, for an opaque one, its interior (at
+/// least a pixel inside its edges, within its clip rectangle) as one patch
+/// from the image up and the ring around it as whole patches.
+fn redrawn_patches(
+    shapes: &[ClippedShape],
+    redrawn: Redrawn,
+    ppp: f32,
+    size: [u32; 2],
+) -> Vec<Patch> {
+    let mut out = Vec::new();
+    for (k, s) in shapes.iter().enumerate() {
+        if s.shape.texture_id() != redrawn.texture {
+            continue;
+        }
+        let Some(d) = PxRect::covering(bounds(s), ppp, size) else {
+            continue;
+        };
+        let inner = opaque_interior(s, ppp).filter(|_| redrawn.opaque);
+        let Some(o) = inner.and_then(|o| o.within(&d)) else {
+            out.push(Patch::whole(d));
+            continue;
+        };
+        out.push(Patch {
+            rect: o,
+            from: k,
+            clear: false,
+        });
+        let ring = [
+            (d.x0, d.y0, d.x1, o.y0),
+            (d.x0, o.y1, d.x1, d.y1),
+            (d.x0, o.y0, o.x0, o.y1),
+            (o.x1, o.y0, d.x1, o.y1),
+        ];
+        for (x0, y0, x1, y1) in ring {
+            if x0 < x1 && y0 < y1 {
+                out.push(Patch::whole(PxRect { x0, y0, x1, y1 }));
+            }
+        }
+    }
+    out
+}
+
+/// The whole pixels an untransformed, unrounded, untinted textured
+/// rectangle covers alone: a pixel inside its edges (which the tessellator
+/// may snap by half a pixel and feathers by half a pixel), within its clip
+/// rectangle as the renderer's scissor rounds it.
+fn opaque_interior(s: &ClippedShape, ppp: f32) -> Option<PxRect> {
+    let Shape::Rect(r) = &s.shape else {
+        return None;
+    };
+    let plain = r.corner_radius == egui::CornerRadius::ZERO
+        && r.fill == Color32::WHITE
+        && r.stroke.is_empty()
+        && r.blur_width == 0.0
+        && r.angle == 0.0
+        && r.brush.is_some()
+        && s.transform_after_tessellation == egui::emath::TSTransform::IDENTITY;
+    if !plain {
+        return None;
+    }
+    let x0 = (r.rect.min.x * ppp + 1.0)
+        .ceil()
+        .max((s.clip_rect.min.x * ppp).ceil());
+    let y0 = (r.rect.min.y * ppp + 1.0)
+        .ceil()
+        .max((s.clip_rect.min.y * ppp).ceil());
+    let x1 = (r.rect.max.x * ppp - 1.0)
+        .floor()
+        .min((s.clip_rect.max.x * ppp).floor());
+    let y1 = (r.rect.max.y * ppp - 1.0)
+        .floor()
+        .min((s.clip_rect.max.y * ppp).floor());
+    (x0 >= 0.0 && y0 >= 0.0 && x0 < x1 && y0 < y1).then_some(PxRect {
+        x0: x0 as u32,
+        y0: y0 as u32,
+        x1: x1 as u32,
+        y1: y1 as u32,
+    })
+}
+
+/// What to paint for `shapes` inside `patches` only: per patch, a clear (if
+/// it asks for one) and every shape from its first that reaches it,
+/// clipped to it.
+fn clipped_to(
+    shapes: &[ClippedShape],
+    bounds: &[Rect],
+    patches: &[Patch],
+    ppp: f32,
+) -> Vec<ClippedShape> {
+    let mut out = Vec::new();
+    for p in patches {
+        let area = p.rect.points(ppp);
+        if p.clear {
+            out.push(ClippedShape::new(
+                area,
+                Shape::rect_filled(area.expand(MARGIN_PX / ppp), 0.0, CLEAR),
+            ));
+        }
+        for (s, b) in shapes.iter().zip(bounds).skip(p.from) {
+            let clip = s.clip_rect.intersect(area);
+            // Snapped to pixels and feathered, a shape paints up to a pixel
+            // beyond its bounds.
+            if b.expand(MARGIN_PX / ppp).intersects(area) && clip.is_positive() {
+                out.push(ClippedShape {
+                    clip_rect: clip,
+                    ..s.clone()
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The window's last UI picture and the shapes it shows.
+pub struct Canvas {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size: [u32; 2],
+    ppp: f32,
+    shapes: Vec<ClippedShape>,
+    bounds: Vec<Rect>,
+}
+
+/// One frame's repaint of the canvas.
+pub struct Repaint {
+    /// Tessellated shapes to paint into the canvas.
+    pub jobs: Vec<ClippedPrimitive>,
+    /// The canvas is cleared and painted whole (else painted over).
+    pub whole: bool,
+    /// Pixels repainted.
+    pub pixels: u64,
+    /// Rectangles repainted (1 when whole).
+    pub rects: usize,
+}
+
+/// How much of the last picture this frame may keep.
+pub enum Reuse {
+    /// Whatever did not change: compare the shapes and repaint where they
+    /// differ, and where `redrawn`'s images lie.
+    Unchanged { redrawn: Option<Redrawn> },
+    /// Nothing (a texture egui's shapes use was replaced).
+    Nothing,
+}
+
+impl Canvas {
+    /// A canvas of `size` px in `format`, holding nothing yet.
+    fn new(gpu: &Gpu, format: wgpu::TextureFormat, size: [u32; 2]) -> Canvas {
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("handarm UI canvas"),
+            size: wgpu::Extent3d {
+                width: size[0],
+                height: size[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        Canvas {
+            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            texture,
+            size,
+            ppp: 0.0,
+            shapes: Vec::new(),
+            bounds: Vec::new(),
+        }
+    }
+
+    /// Brings `canvas` (made or remade for `size`) up to this frame's
+    /// `shapes`: what to tessellate and paint, the shapes kept for the next
+    /// frame's comparison.
+    pub fn prepare(
+        canvas: &mut Option<Canvas>,
+        gpu: &Gpu,
+        format: wgpu::TextureFormat,
+        (ctx, shapes, ppp): (&egui::Context, Vec<ClippedShape>, f32),
+        size: [u32; 2],
+        reuse: Reuse,
+    ) -> Repaint {
+        let bounds: Vec<Rect> = shapes.iter().map(bounds).collect();
+        let c = match canvas.take() {
+            Some(c) if c.size == size => c,
+            _ => Canvas::new(gpu, format, size),
+        };
+        let c = canvas.insert(c);
+        let screen = u64::from(size[0]) * u64::from(size[1]);
+        let patches = match reuse {
+            Reuse::Unchanged { redrawn } if c.ppp == ppp => {
+                let changed = damage((&c.shapes, &c.bounds), (&shapes, &bounds), ppp, size);
+                let mut over = Vec::new();
+                let mut whole = changed;
+                for p in redrawn.map_or_else(Vec::new, |r| redrawn_patches(&shapes, r, ppp, size)) {
+                    if p.clear {
+                        whole.push(p.rect);
+                    } else {
+                        over.push(p);
+                    }
+                }
+                over.extend(merge(whole).into_iter().map(Patch::whole));
+                let pixels: u64 = over.iter().map(|p| p.rect.area()).sum();
+                (pixels as f64 <= WHOLE_FRACTION * screen as f64).then_some((over, pixels))
+            }
+            _ => None,
+        };
+        let repaint = match patches {
+            Some((patches, pixels)) => Repaint {
+                jobs: ctx.tessellate(clipped_to(&shapes, &bounds, &patches, ppp), ppp),
+                whole: false,
+                pixels,
+                rects: patches.len(),
+            },
+            None => Repaint {
+                jobs: ctx.tessellate(shapes.clone(), ppp),
+                whole: true,
+                pixels: screen,
+                rects: 1,
+            },
+        };
+        c.shapes = shapes;
+        c.bounds = bounds;
+        c.ppp = ppp;
+        repaint
+    }
+
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
+
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
+    }
+}
+
+/// Draws `jobs` into `target`: cleared first, or (`over`) on top of what it
+/// holds.
+pub fn paint(
+    encoder: &mut wgpu::CommandEncoder,
+    rend: &egui_wgpu::Renderer,
+    target: &wgpu::TextureView,
+    jobs: &[ClippedPrimitive],
+    screen: &egui_wgpu::ScreenDescriptor,
+    over: bool,
+) {
+    let clear = wgpu::Color {
+        r: f64::from(CLEAR.r()) / 255.0,
+        g: f64::from(CLEAR.g()) / 255.0,
+        b: f64::from(CLEAR.b()) / 255.0,
+        a: 1.0,
+    };
+    let mut pass = encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("handarm egui pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: if over {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(clear)
+                    },
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+        .forget_lifetime();
+    rend.render(&mut pass, jobs, screen);
+}
+
+/// Copies the whole of `from` onto `to` (same size and format).
+pub fn copy_whole(
+    encoder: &mut wgpu::CommandEncoder,
+    from: &wgpu::Texture,
+    to: &wgpu::Texture,
+    [width, height]: [u32; 2],
+) {
+    encoder.copy_texture_to_texture(
+        from.as_image_copy(),
+        to.as_image_copy(),
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+    );
+}
+
+/// The window painted once more into a texture that can be read back.
+pub struct Capture {
+    pub texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+    buffer: wgpu::Buffer,
+    size: [u32; 2],
+    padded_row: u32,
+    bgra: bool,
+}
+
+impl Capture {
+    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, size: [u32; 2]) -> Capture {
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("handarm screenshot"),
+            size: wgpu::Extent3d {
+                width: size[0],
+                height: size[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row = (size[0] * 4).div_ceil(align) * align;
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("handarm screenshot readback"),
+            size: padded_row as u64 * size[1] as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Capture {
+            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            texture,
+            buffer,
+            size,
+            padded_row,
+            bgra: matches!(
+                format,
+                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+            ),
+        }
+    }
+
+    pub fn copy(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.size[1]),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.size[0],
+                height: self.size[1],
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+
+    /// The copied pixels, RGBA with opaque alpha (after [`Capture::copy`] was
+    /// submitted).
+    pub fn read(&self, gpu: &Gpu) -> Result<Vec<u8>, String> {
+        let slice = self.buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| e.to_string())?;
+        rx.recv()
+            .map_err(|e| e.to_string())?
+            .map_err(|e| e.to_string())?;
+        let mut pixels = Vec::with_capacity((self.size[0] * self.size[1] * 4) as usize);
+        {
+            let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
+            let row = (self.size[0] * 4) as usize;
+            for y in 0..self.size[1] as usize {
+                let start = y * self.padded_row as usize;
+                pixels.extend_from_slice(&data[start..start + row]);
+            }
+        }
+        self.buffer.unmap();
+        for px in pixels.chunks_exact_mut(4) {
+            if self.bgra {
+                px.swap(0, 2);
+            }
+            px[3] = 255;
+        }
+        Ok(pixels)
+    }
+
+    /// Writes the copied pixels as a PNG.
+    pub fn save(&self, gpu: &Gpu, path: &std::path::Path) -> Result<(), String> {
+        write_png(path, &self.read(gpu)?, self.size).map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+#[path = "canvas_tests.rs"]
+mod tests;
