@@ -28,8 +28,13 @@ const MARGIN_PX: f32 = 2.0;
 /// whole one (and draws many rectangles).
 const WHOLE_FRACTION: f64 = 0.6;
 
-/// More changed rectangles than this are painted as their union.
-const MAX_RECTS: usize = 64;
+/// More changed rectangles than this are gathered on a grid of
+/// [`TILE_PX`] tiles instead of merged pairwise (which takes a time
+/// cubic in their number).
+const MAX_RECTS: usize = 48;
+
+/// The side of a tile of [`on_tiles`], px.
+const TILE_PX: u32 = 16;
 
 /// The colour a whole repaint clears to (egui's panels cover it).
 const CLEAR: Color32 = Color32::BLACK;
@@ -163,8 +168,7 @@ pub fn damage(
 /// changes a pixel.
 pub fn merge(rects: Vec<PxRect>) -> Vec<PxRect> {
     if rects.len() > MAX_RECTS {
-        let all = rects.iter().skip(1).fold(rects[0], |u, r| u.union(r));
-        return vec![all];
+        return on_tiles(&rects);
     }
     // Each rectangle with the pixels it stands for (its parts' areas), so
     // that a chain of merges cannot grow a rectangle far past its parts.
@@ -186,24 +190,68 @@ pub fn merge(rects: Vec<PxRect>) -> Vec<PxRect> {
     }
 }
 
-/// A rectangle to repaint and how: cleared and painted with every shape
-/// that reaches it, or, where an opaque image covers it, with that image
-/// (shape `from`) and what lies over it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Patch {
-    rect: PxRect,
-    from: usize,
-    clear: bool,
-}
-
-impl Patch {
-    fn whole(rect: PxRect) -> Patch {
-        Patch {
-            rect,
-            from: 0,
-            clear: true,
+/// The tiles of a [`TILE_PX`] grid that `rects` touch, as disjoint
+/// rectangles: runs of touched tiles along each row of tiles, a run
+/// extended down while the next row has the same one; cut to the
+/// rectangles' bounding box. Time and output are bounded by the number of
+/// tiles the rectangles span.
+fn on_tiles(rects: &[PxRect]) -> Vec<PxRect> {
+    let Some(&first) = rects.first() else {
+        return Vec::new();
+    };
+    let all = rects.iter().fold(first, |u, r| u.union(r));
+    let (tx0, ty0) = (all.x0 / TILE_PX, all.y0 / TILE_PX);
+    let cols = (all.x1.div_ceil(TILE_PX) - tx0) as usize;
+    let rows = (all.y1.div_ceil(TILE_PX) - ty0) as usize;
+    let span = |lo: u32, hi: u32, t0: u32| {
+        (lo / TILE_PX - t0) as usize..(hi.div_ceil(TILE_PX) - t0) as usize
+    };
+    let mut touched = vec![false; cols * rows];
+    for r in rects {
+        for ty in span(r.y0, r.y1, ty0) {
+            touched[ty * cols..(ty + 1) * cols][span(r.x0, r.x1, tx0)].fill(true);
         }
     }
+    let mut out: Vec<PxRect> = Vec::new();
+    // The runs (first column, end column) of the row above, each with the
+    // rectangle it belongs to.
+    let mut above: Vec<(usize, usize, usize)> = Vec::new();
+    for ty in 0..rows {
+        let row = &touched[ty * cols..(ty + 1) * cols];
+        let y = (ty0 + ty as u32) * TILE_PX;
+        let mut here = Vec::new();
+        let mut c = 0;
+        while c < cols {
+            if !row[c] {
+                c += 1;
+                continue;
+            }
+            let start = c;
+            while c < cols && row[c] {
+                c += 1;
+            }
+            let k = match above.iter().find(|&&(a, b, _)| (a, b) == (start, c)) {
+                Some(&(_, _, k)) => k,
+                None => {
+                    out.push(PxRect {
+                        x0: (tx0 + start as u32) * TILE_PX,
+                        y0: y,
+                        x1: (tx0 + c as u32) * TILE_PX,
+                        y1: y,
+                    });
+                    out.len() - 1
+                }
+            };
+            out[k].y1 = y + TILE_PX;
+            here.push((start, c, k));
+        }
+        above = here;
+    }
+    // Every run holds a pixel of some rectangle, so none is emptied.
+    for r in &mut out {
+        *r = r.within(&all).unwrap_or(*r);
+    }
+    out
 }
 
 /// A texture whose content changed this frame (the view's).
@@ -214,34 +262,30 @@ pub struct Redrawn {
     pub opaque: bool,
 }
 
-/// The patches that repaint where `redrawn`'s images lie: each image's
-/// pixels (outer ring included), and, for an opaque one, its interior (at
-/// least a pixel inside its edges, within its clip rectangle) as one patch
-/// from the image up and the ring around it as whole patches.
-fn redrawn_patches(
+/// Where `redrawn`'s images lie, in two lists: the interiors of opaque
+/// images (a pixel inside their edges, within their clip rectangles), to
+/// be repainted apart; and the rest (rings around those interiors, other
+/// images whole), to be merged with the damage.
+fn redrawn_rects(
     shapes: &[ClippedShape],
     redrawn: Redrawn,
     ppp: f32,
     size: [u32; 2],
-) -> Vec<Patch> {
-    let mut out = Vec::new();
-    for (k, s) in shapes.iter().enumerate() {
-        if s.shape.texture_id() != redrawn.texture {
-            continue;
-        }
+) -> (Vec<PxRect>, Vec<PxRect>) {
+    let (mut interiors, mut rest) = (Vec::new(), Vec::new());
+    let opaque = redrawn.opaque.then_some(redrawn.texture);
+    for s in shapes
+        .iter()
+        .filter(|s| s.shape.texture_id() == redrawn.texture)
+    {
         let Some(d) = PxRect::covering(bounds(s), ppp, size) else {
             continue;
         };
-        let inner = opaque_interior(s, ppp).filter(|_| redrawn.opaque);
-        let Some(o) = inner.and_then(|o| o.within(&d)) else {
-            out.push(Patch::whole(d));
+        let Some(o) = opaque_interior(s, ppp, opaque).and_then(|o| o.within(&d)) else {
+            rest.push(d);
             continue;
         };
-        out.push(Patch {
-            rect: o,
-            from: k,
-            clear: false,
-        });
+        interiors.push(o);
         let ring = [
             (d.x0, d.y0, d.x1, o.y0),
             (d.x0, o.y1, d.x1, d.y1),
@@ -250,41 +294,51 @@ fn redrawn_patches(
         ];
         for (x0, y0, x1, y1) in ring {
             if x0 < x1 && y0 < y1 {
-                out.push(Patch::whole(PxRect { x0, y0, x1, y1 }));
+                rest.push(PxRect { x0, y0, x1, y1 });
             }
         }
     }
-    out
+    (interiors, rest)
 }
 
-/// The whole pixels an untransformed, unrounded, untinted textured
-/// rectangle covers alone: a pixel inside its edges (which the tessellator
-/// may snap by half a pixel and feathers by half a pixel), within its clip
-/// rectangle as the renderer's scissor rounds it.
-fn opaque_interior(s: &ClippedShape, ppp: f32) -> Option<PxRect> {
+/// The whole pixels an opaque rectangle alone decides: a plain filled
+/// rectangle (opaque colour, or an opaque texture untinted), unrotated,
+/// unblurred, untransformed; a pixel inside its edges (which the
+/// tessellator may snap by half a pixel and feathers by half a pixel), its
+/// stroke and its corner radius; within its clip rectangle as the
+/// renderer's scissor rounds it.
+fn opaque_interior(
+    s: &ClippedShape,
+    ppp: f32,
+    opaque_texture: Option<egui::TextureId>,
+) -> Option<PxRect> {
     let Shape::Rect(r) = &s.shape else {
         return None;
     };
-    let plain = r.corner_radius == egui::CornerRadius::ZERO
-        && r.fill == Color32::WHITE
-        && r.stroke.is_empty()
+    let fill_opaque = match &r.brush {
+        None => r.fill.a() == 255,
+        Some(b) => Some(b.fill_texture_id) == opaque_texture && r.fill == Color32::WHITE,
+    };
+    let plain = fill_opaque
         && r.blur_width == 0.0
         && r.angle == 0.0
-        && r.brush.is_some()
         && s.transform_after_tessellation == egui::emath::TSTransform::IDENTITY;
     if !plain {
         return None;
     }
-    let x0 = (r.rect.min.x * ppp + 1.0)
+    let c = r.corner_radius;
+    let radius = c.nw.max(c.ne).max(c.sw).max(c.se);
+    let inset = 1.0 + (f32::from(radius) + r.stroke.width) * ppp;
+    let x0 = (r.rect.min.x * ppp + inset)
         .ceil()
         .max((s.clip_rect.min.x * ppp).ceil());
-    let y0 = (r.rect.min.y * ppp + 1.0)
+    let y0 = (r.rect.min.y * ppp + inset)
         .ceil()
         .max((s.clip_rect.min.y * ppp).ceil());
-    let x1 = (r.rect.max.x * ppp - 1.0)
+    let x1 = (r.rect.max.x * ppp - inset)
         .floor()
         .min((s.clip_rect.max.x * ppp).floor());
-    let y1 = (r.rect.max.y * ppp - 1.0)
+    let y1 = (r.rect.max.y * ppp - inset)
         .floor()
         .min((s.clip_rect.max.y * ppp).floor());
     (x0 >= 0.0 && y0 >= 0.0 && x0 < x1 && y0 < y1).then_some(PxRect {
@@ -295,25 +349,32 @@ fn opaque_interior(s: &ClippedShape, ppp: f32) -> Option<PxRect> {
     })
 }
 
-/// What to paint for `shapes` inside `patches` only: per patch, a clear (if
-/// it asks for one) and every shape from its first that reaches it,
-/// clipped to it.
+/// What to paint for `shapes` inside `rects` only. Per rectangle: from the
+/// last shape that alone decides all its pixels (an opaque rectangle over
+/// it, see [`opaque_interior`]), or else from a clear, every shape that
+/// reaches it, clipped to it.
 fn clipped_to(
     shapes: &[ClippedShape],
     bounds: &[Rect],
-    patches: &[Patch],
+    rects: &[PxRect],
     ppp: f32,
+    opaque_texture: Option<egui::TextureId>,
 ) -> Vec<ClippedShape> {
     let mut out = Vec::new();
-    for p in patches {
-        let area = p.rect.points(ppp);
-        if p.clear {
+    for r in rects {
+        let area = r.points(ppp);
+        let covers = |s: &ClippedShape| {
+            opaque_interior(s, ppp, opaque_texture).is_some_and(|o| o.within(r) == Some(*r))
+        };
+        let from = shapes.iter().rposition(covers);
+        if from.is_none() {
             out.push(ClippedShape::new(
                 area,
                 Shape::rect_filled(area.expand(MARGIN_PX / ppp), 0.0, CLEAR),
             ));
         }
-        for (s, b) in shapes.iter().zip(bounds).skip(p.from) {
+        let from = from.unwrap_or(0);
+        for (s, b) in shapes.iter().zip(bounds).skip(from) {
             let clip = s.clip_rect.intersect(area);
             // Snapped to pixels and feathered, a shape paints up to a pixel
             // beyond its bounds.
@@ -404,30 +465,30 @@ impl Canvas {
         };
         let c = canvas.insert(c);
         let screen = u64::from(size[0]) * u64::from(size[1]);
-        let patches = match reuse {
+        let opaque = match &reuse {
+            Reuse::Unchanged {
+                redrawn: Some(r), ..
+            } if r.opaque => Some(r.texture),
+            _ => None,
+        };
+        let rects = match reuse {
             Reuse::Unchanged { redrawn } if c.ppp == ppp => {
-                let changed = damage((&c.shapes, &c.bounds), (&shapes, &bounds), ppp, size);
-                let mut over = Vec::new();
-                let mut whole = changed;
-                for p in redrawn.map_or_else(Vec::new, |r| redrawn_patches(&shapes, r, ppp, size)) {
-                    if p.clear {
-                        whole.push(p.rect);
-                    } else {
-                        over.push(p);
-                    }
-                }
-                over.extend(merge(whole).into_iter().map(Patch::whole));
-                let pixels: u64 = over.iter().map(|p| p.rect.area()).sum();
-                (pixels as f64 <= WHOLE_FRACTION * screen as f64).then_some((over, pixels))
+                let mut changed = damage((&c.shapes, &c.bounds), (&shapes, &bounds), ppp, size);
+                let (mut apart, rest) =
+                    redrawn.map_or_else(Default::default, |r| redrawn_rects(&shapes, r, ppp, size));
+                changed.extend(rest);
+                apart.extend(merge(changed));
+                let pixels: u64 = apart.iter().map(PxRect::area).sum();
+                (pixels as f64 <= WHOLE_FRACTION * screen as f64).then_some((apart, pixels))
             }
             _ => None,
         };
-        let repaint = match patches {
-            Some((patches, pixels)) => Repaint {
-                jobs: ctx.tessellate(clipped_to(&shapes, &bounds, &patches, ppp), ppp),
+        let repaint = match rects {
+            Some((rects, pixels)) => Repaint {
+                jobs: ctx.tessellate(clipped_to(&shapes, &bounds, &rects, ppp, opaque), ppp),
                 whole: false,
                 pixels,
-                rects: patches.len(),
+                rects: rects.len(),
             },
             None => Repaint {
                 jobs: ctx.tessellate(shapes.clone(), ppp),

@@ -75,6 +75,30 @@ fn merging_joins_neighbours_but_does_not_snowball() {
     let merged = merge(rects);
     assert_eq!(merged.len(), 2, "{merged:?}");
     assert!(merged.contains(&r(0, 0, 100, 100)));
+    // Many rectangles go on a grid of tiles: disjoint, covering them all,
+    // within their bounding box, and not their bounding box.
+    let many: Vec<PxRect> = (0..100)
+        .map(|k| r(7 * k % 300, 40 * (k % 3), 7 * k % 300 + 5, 40 * (k % 3) + 9))
+        .collect();
+    let tiled = merge(many.clone());
+    assert!(tiled.len() > 1 && tiled.len() < 20, "{tiled:?}");
+    for (i, a) in tiled.iter().enumerate() {
+        assert!(a.x1 <= 300 && a.y1 <= 89, "{a:?}");
+        assert!(
+            tiled[i + 1..].iter().all(|b| a.within(b).is_none()),
+            "{tiled:?}"
+        );
+    }
+    for m in &many {
+        let covered: u64 = tiled
+            .iter()
+            .filter_map(|t| m.within(t))
+            .map(|p| p.area())
+            .sum();
+        assert_eq!(covered, m.area(), "{m:?} not covered by {tiled:?}");
+    }
+    let area: u64 = tiled.iter().map(PxRect::area).sum();
+    assert!(area < 300 * 89 * 3 / 4, "{area}");
     // Overlapping ones merge.
     assert_eq!(
         merge(vec![r(0, 0, 10, 10), r(5, 5, 15, 15)]),
@@ -406,24 +430,20 @@ fn a_repaint_that_missed_the_old_cursor_would_be_seen() {
     }
     let b = run(&p.ctx, id, 0.6, PLAIN, 1.0);
     let (whole, _) = p.paint(&mut None, &b, Reuse::Nothing);
-    // Only the view's patches: what `prepare` would do if `damage` found
+    // Only the view's rectangles: what `prepare` would do if `damage` found
     // nothing.
     let c = canvas.as_mut().expect("canvas");
     let shapes = b.shapes.clone();
     let bounds: Vec<Rect> = shapes.iter().map(bounds).collect();
-    let patches = redrawn_patches(
-        &shapes,
-        Redrawn {
-            texture: id,
-            opaque: true,
-        },
-        1.0,
-        [480, 320],
-    );
-    assert!(!patches.is_empty());
-    let jobs = p
-        .ctx
-        .tessellate(clipped_to(&shapes, &bounds, &patches, 1.0), 1.0);
+    let view = Redrawn {
+        texture: id,
+        opaque: true,
+    };
+    let (mut rects, rest) = redrawn_rects(&shapes, view, 1.0, [480, 320]);
+    rects.extend(rest);
+    assert!(!rects.is_empty());
+    let jobs = clipped_to(&shapes, &bounds, &rects, 1.0, Some(id));
+    let jobs = p.ctx.tessellate(jobs, 1.0);
     c.shapes = shapes;
     c.bounds = bounds;
     let screen = egui_wgpu::ScreenDescriptor {
