@@ -6,15 +6,14 @@
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
-use std::thread::JoinHandle;
+use std::sync::{Arc, Mutex};
 
 use handarm::hav::iso10068::Axis;
 use handarm::physics::fit::{FitOptions, FitReport, FreeParam, Progress, Target, fit};
 use handarm::physics::measured::DrivingPointData;
 use handarm::{ParamKey, Params};
 
-use super::state::panic_message;
+use super::worker::Worker;
 
 /// What the fit matches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -131,16 +130,14 @@ impl FitInputs {
     }
 }
 
-/// A fit running on its own thread: progress, cancel, and a channel that
-/// alone says how it ended (a result, or a failure if the worker panicked).
+/// A fit running on its own [`Worker`] thread, with progress and cancel.
 #[derive(Debug)]
 pub struct FitJob {
     /// What it fits, for messages.
     pub what: String,
     progress: Arc<Mutex<Option<Progress>>>,
     cancel: Arc<AtomicBool>,
-    rx: mpsc::Receiver<Result<FitReport, String>>,
-    worker: Option<JoinHandle<()>>,
+    worker: Worker<Result<FitReport, String>>,
 }
 
 impl FitJob {
@@ -154,29 +151,25 @@ impl FitJob {
     ) -> FitJob {
         let progress = Arc::new(Mutex::new(None));
         let cancel = Arc::new(AtomicBool::new(false));
-        let (tx, rx) = mpsc::channel();
         let (p, c) = (progress.clone(), cancel.clone());
-        let worker = std::thread::spawn(move || {
+        let worker = Worker::spawn(move || {
             let opts = FitOptions {
                 starts: starts.max(1),
                 ..FitOptions::default()
             };
-            let result = fit(&start, &target, &free, &opts, |now| {
+            fit(&start, &target, &free, &opts, |now| {
                 if let Ok(mut slot) = p.lock() {
                     *slot = Some(*now);
                 }
                 !c.load(Ordering::Relaxed)
             })
-            .map_err(|e| e.to_string());
-            // The receiver is gone only if the job was dropped.
-            let _ = tx.send(result);
+            .map_err(|e| e.to_string())
         });
         FitJob {
             what,
             progress,
             cancel,
-            rx,
-            worker: Some(worker),
+            worker,
         }
     }
 
@@ -199,18 +192,7 @@ impl FitJob {
 
     /// The outcome, once there is one.
     pub fn poll(&mut self) -> Option<Result<FitReport, String>> {
-        match self.rx.try_recv() {
-            Ok(result) => Some(result),
-            Err(mpsc::TryRecvError::Empty) => None,
-            Err(mpsc::TryRecvError::Disconnected) => {
-                let why = match self.worker.take().map(JoinHandle::join) {
-                    Some(Err(payload)) => format!(": {}", panic_message(payload)),
-                    _ => String::new(),
-                };
-                Some(Err(format!(
-                    "the fit failed: the worker thread panicked{why}"
-                )))
-            }
-        }
+        let outcome = self.worker.poll()?;
+        Some(outcome.unwrap_or_else(|why| Err(format!("the fit failed: {why}"))))
     }
 }

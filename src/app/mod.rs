@@ -15,10 +15,11 @@
 //! - [`window`]: the winit/wgpu event loop (and `--screenshot`);
 //!   [`canvas`]: the window's UI picture, repainted only where egui's
 //!   shapes changed.
-//! - [`cli`]: the command line of the binary.
+//! - [`cli`]: the command line of the binary; [`worker`]: a computation
+//!   on its own thread, polled once a frame (simulations, fits, GIFs).
 //!
 //! Imports run one way: `window` → `canvas`, `ui` → `plots`, `hav`, `fit_panel` →
-//! `state` → `analyses`, `calibration` → the library.
+//! `state` → `analyses`, `calibration` → `worker` → the library.
 
 pub mod analyses;
 pub mod calibration;
@@ -31,6 +32,7 @@ pub mod state;
 pub mod ui;
 pub mod view;
 pub mod window;
+pub mod worker;
 
 #[cfg(test)]
 mod tests;

@@ -19,14 +19,14 @@
 //! passed; everything else takes the animation time as a value.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, mpsc};
-use std::thread::JoinHandle;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, Vector5};
 
 use super::calibration::{FitInputs, FitJob};
+use super::worker::Worker;
 use num_complex::Complex64;
 
 use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
@@ -349,9 +349,8 @@ pub struct SimRun {
     pub wall_s: f64,
 }
 
-/// A simulation running on its own thread. Its channel says how it ended:
-/// the simulation's result, or, when the worker dropped the sender without
-/// sending (it panicked), a failure.
+/// A simulation running on its own [`Worker`] thread, with progress and
+/// cancel.
 #[derive(Debug)]
 pub struct SimJob {
     /// The spec.
@@ -360,17 +359,8 @@ pub struct SimJob {
     linear: bool,
     progress: Arc<AtomicU64>,
     cancel: Arc<AtomicBool>,
-    rx: mpsc::Receiver<Result<Trajectory, SimError>>,
-    worker: Option<JoinHandle<()>>,
+    worker: Worker<Result<Trajectory, SimError>>,
     started: Instant,
-}
-
-/// How a job's worker thread ended.
-enum Outcome {
-    /// It sent the simulation's result.
-    Done(Result<Trajectory, SimError>),
-    /// It panicked, with this message.
-    Panicked(String),
 }
 
 impl SimJob {
@@ -385,15 +375,12 @@ impl SimJob {
     ) -> SimJob {
         let progress = Arc::new(AtomicU64::new(0f64.to_bits()));
         let cancel = Arc::new(AtomicBool::new(false));
-        let (tx, rx) = mpsc::channel();
         let (p, c) = (progress.clone(), cancel.clone());
-        let worker = std::thread::spawn(move || {
-            let result = work(&mut |f| {
+        let worker = Worker::spawn(move || {
+            work(&mut |f| {
                 p.store(f.to_bits(), Ordering::Relaxed);
                 !c.load(Ordering::Relaxed)
-            });
-            // The receiver is gone only if the job was dropped: nobody waits.
-            let _ = tx.send(result);
+            })
         });
         SimJob {
             spec,
@@ -401,26 +388,8 @@ impl SimJob {
             linear,
             progress,
             cancel,
-            rx,
-            worker: Some(worker),
+            worker,
             started: Instant::now(),
-        }
-    }
-
-    /// The outcome, once there is one.
-    fn outcome(&mut self) -> Option<Outcome> {
-        match self.rx.try_recv() {
-            Ok(result) => Some(Outcome::Done(result)),
-            Err(mpsc::TryRecvError::Empty) => None,
-            Err(mpsc::TryRecvError::Disconnected) => {
-                // The sender is dropped while the thread unwinds: join it
-                // for the panic's message.
-                let why = match self.worker.take().map(JoinHandle::join) {
-                    Some(Err(payload)) => panic_message(payload),
-                    _ => "no result".to_owned(),
-                };
-                Some(Outcome::Panicked(why))
-            }
         }
     }
 
@@ -1137,21 +1106,18 @@ impl AppState {
         let Some(job) = &mut self.job else {
             return false;
         };
-        let Some(outcome) = job.outcome() else {
+        let Some(outcome) = job.worker.poll() else {
             return false;
         };
         let Some(job) = self.job.take() else {
             return false;
         };
         let result = match outcome {
-            Outcome::Done(result) => result,
-            Outcome::Panicked(why) => {
+            Ok(result) => result,
+            Err(why) => {
                 self.message(
                     Level::Error,
-                    format!(
-                        "the simulation of {} failed unexpectedly: the worker thread panicked: {why}",
-                        job.spec
-                    ),
+                    format!("the simulation of {} failed unexpectedly: {why}", job.spec),
                 );
                 return true;
             }
@@ -1209,18 +1175,6 @@ impl AppState {
     /// The load/save path as a path.
     pub fn file_path(&self) -> PathBuf {
         PathBuf::from(self.file_path.trim())
-    }
-}
-
-/// The message of a panic's payload (what `panic!` was given, when it was
-/// text).
-pub fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
-    match payload.downcast::<String>() {
-        Ok(s) => *s,
-        Err(payload) => match payload.downcast::<&'static str>() {
-            Ok(s) => (*s).to_owned(),
-            Err(_) => "a panic without a message".to_owned(),
-        },
     }
 }
 

@@ -16,7 +16,10 @@
 //!    device);
 //! 4. the linkage view is rendered into its texture at the size egui laid
 //!    it out at, in physical pixels (HiDPI), then egui paints the window
-//!    into the surface texture, which is presented (vsync: `AutoVsync`).
+//!    into its [`Canvas`], where its shapes changed and where the view
+//!    lies, and the canvas is copied into the surface texture, which is
+//!    presented (vsync: `AutoVsync`). A surface that takes no copies is
+//!    painted whole each frame instead.
 //!
 //! No busy loop: a frame asks for the next one only while something moves
 //! (playing, a simulation or export running) or egui wants a repaint
@@ -28,12 +31,13 @@
 //! one a second time into a texture it reads back, writes it as a PNG and
 //! exits. `--frame-times` (or `HANDARM_FRAME_TIMES=1`) logs frame times;
 //! `HANDARM_PROFILE=1` splits each frame into its phases (UI, view, paint,
-//! and the wait for the GPU at present).
+//! and the wait for the GPU at present) and says how much was repainted;
+//! `HANDARM_WHOLE_REPAINTS=1` repaints the whole canvas every frame (to
+//! measure what the partial repaint saves).
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, mpsc};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use winit::application::ApplicationHandler;
@@ -42,9 +46,10 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use super::canvas::{Canvas, Capture, Redrawn, Repaint, Reuse, copy_whole, paint};
-use super::state::{AppState, Level, Source, panic_message};
+use super::state::{AppState, Level, Source};
 use super::ui::{self, Chrome, StillFormat};
 use super::view::LinkView;
+use super::worker::Worker;
 use handarm::draw::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{self, Frame, Layout, Scene};
@@ -123,14 +128,11 @@ struct Gfx {
     whole_repaints: bool,
 }
 
-/// A GIF export on its own thread. The channel alone says how it ended:
-/// a result, or, when the worker dropped the sender without sending (it
-/// panicked), a failure; so a dead worker can never leave the app polling.
+/// A GIF export on its own [`Worker`] thread, counting frames.
 struct GifJob {
     done: Arc<AtomicUsize>,
     total: usize,
-    result: mpsc::Receiver<Result<PathBuf, String>>,
-    worker: Option<JoinHandle<()>>,
+    worker: Worker<Result<PathBuf, String>>,
 }
 
 impl GifJob {
@@ -140,37 +142,18 @@ impl GifJob {
         work: impl FnOnce(&AtomicUsize) -> Result<PathBuf, String> + Send + 'static,
     ) -> GifJob {
         let done = Arc::new(AtomicUsize::new(0));
-        let (tx, rx) = mpsc::channel();
         let counter = done.clone();
-        let worker = std::thread::spawn(move || {
-            // The receiver is gone only if the app dropped the job.
-            let _ = tx.send(work(&counter));
-        });
         GifJob {
             done,
             total,
-            result: rx,
-            worker: Some(worker),
+            worker: Worker::spawn(move || work(&counter)),
         }
     }
 
     /// The outcome, once there is one; `None` while the export runs.
     fn poll(&mut self) -> Option<Result<PathBuf, String>> {
-        match self.result.try_recv() {
-            Ok(result) => Some(result),
-            Err(mpsc::TryRecvError::Empty) => None,
-            Err(mpsc::TryRecvError::Disconnected) => {
-                // The sender is dropped while the thread unwinds: join it
-                // for the panic's message.
-                let why = match self.worker.take().map(JoinHandle::join) {
-                    Some(Err(payload)) => format!(": {}", panic_message(payload)),
-                    _ => String::new(),
-                };
-                Some(Err(format!(
-                    "the GIF export failed: the worker thread panicked{why}"
-                )))
-            }
-        }
+        let outcome = self.worker.poll()?;
+        Some(outcome.unwrap_or_else(|why| Err(format!("the GIF export failed: {why}"))))
     }
 }
 
