@@ -13,7 +13,6 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::DMatrix;
 use num_complex::Complex64;
 
 use crate::draw::animate::{AnimationError, ModeAnimation, ModeMotion, UNIT_PEAK_M};
@@ -23,6 +22,7 @@ use crate::draw::plot::{
 };
 use crate::draw::render::MAX_SIDE;
 use crate::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Rgba, Scene, ViewOptions};
+use crate::draw::table::damped_twins;
 use crate::hav::iso10068::{Axis, Band, compare, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::modal::{DampedMode, Modes, UndampedMode};
@@ -30,7 +30,7 @@ use crate::physics::model::{ELEMENT_NAMES, Model};
 use crate::physics::params::{Params, ParamsError};
 use crate::physics::response::{Harmonic, Point, PowerBasis, ResponseError, log_spaced};
 use crate::physics::simulate::Trajectory;
-use crate::physics::sweep::{ModeSweep, SweepError, best_assignment};
+use crate::physics::sweep::{ModeSweep, SweepError};
 
 /// The frequency band of every response figure, Hz.
 pub const BAND_HZ: [f64; 2] = [1.0, 1000.0];
@@ -254,13 +254,7 @@ pub fn mode_pair<'a>(
             mode: n,
             count: modes.undamped.len(),
         })?;
-    let mac: DMatrix<f64> = modes.mac(&model.linearise().m);
-    let pairing = if mac.nrows() <= 20 && mac.ncols() <= 20 {
-        best_assignment(&mac)
-    } else {
-        Vec::new()
-    };
-    let d = pairing
+    let d = damped_twins(&model.linearise(), modes)
         .get(n - 1)
         .copied()
         .flatten()
@@ -677,42 +671,39 @@ fn frequency_figures(
         None => None,
     };
     let data = reference.data.map(|(name, _)| name);
-    let caption = captions::impedance_with(set, BAND_HZ, &numbers, band, data);
-    let plot = impedance_plot_with(pts, res, reference);
-    out.push(figure(
-        FigureKind::Impedance,
-        "impedance".into(),
-        caption,
-        &plot,
-        stacked,
-    ));
-    let caption = captions::apparent_mass(set, BAND_HZ, &numbers);
-    let plot = apparent_mass_plot(pts, res);
-    out.push(figure(
-        FigureKind::ApparentMass,
-        "apparent-mass".into(),
-        caption,
-        &plot,
-        stacked,
-    ));
-    let caption = captions::transmissibility(set, BAND_HZ, &numbers);
-    let plot = transmissibility_plot(pts, res);
-    out.push(figure(
-        FigureKind::Transmissibility,
-        "transmissibility".into(),
-        caption,
-        &plot,
-        *size,
-    ));
-    let caption = captions::damper_power(set, BAND_HZ, &numbers);
-    let plot = damper_power_plot(pts, PowerBasis::Acceleration, None, res);
-    out.push(figure(
-        FigureKind::DamperPower,
-        "damper-power".into(),
-        caption,
-        &plot,
-        *size,
-    ));
+    let rest = [
+        (
+            FigureKind::Impedance,
+            "impedance",
+            captions::impedance_with(set, BAND_HZ, &numbers, band, data),
+            impedance_plot_with(pts, res, reference),
+            stacked,
+        ),
+        (
+            FigureKind::ApparentMass,
+            "apparent-mass",
+            captions::apparent_mass(set, BAND_HZ, &numbers),
+            apparent_mass_plot(pts, res),
+            stacked,
+        ),
+        (
+            FigureKind::Transmissibility,
+            "transmissibility",
+            captions::transmissibility(set, BAND_HZ, &numbers),
+            transmissibility_plot(pts, res),
+            *size,
+        ),
+        (
+            FigureKind::DamperPower,
+            "damper-power",
+            captions::damper_power(set, BAND_HZ, &numbers),
+            damper_power_plot(pts, PowerBasis::Acceleration, None, res),
+            *size,
+        ),
+    ];
+    for (kind, stem, caption, plot, size) in rest {
+        out.push(figure(kind, stem.into(), caption, &plot, size));
+    }
     Ok(out)
 }
 
