@@ -640,7 +640,8 @@ impl App {
         if self.state.job.is_none() || self.opts.screenshot.is_none() {
             self.frames += 1;
         }
-        self.log.record(interval, work, self.opts.frame_times);
+        self.log
+            .record(interval, work, &painted, self.opts.frame_times);
 
         if let Some(c) = painted.capture {
             self.save_screenshot(&c, painted.size_px);
@@ -775,17 +776,28 @@ fn start_gif(state: &mut AppState, chrome: &Chrome, gpu: Arc<Gpu>) -> Option<Gif
 }
 
 /// Frame times: the interval between frames (what sets the frame rate) and
-/// the work inside one (UI, solve, scene, render, present).
+/// the work inside one (UI, solve, scene, render, present); and the share
+/// of the window each frame repainted.
 #[derive(Debug, Default)]
 struct FrameLog {
     intervals_ms: Vec<f64>,
     work_ms: Vec<f64>,
+    repainted_percent: Vec<f64>,
 }
 
 impl FrameLog {
-    fn record(&mut self, interval: Option<Duration>, work: Duration, print: bool) {
+    fn record(
+        &mut self,
+        interval: Option<Duration>,
+        work: Duration,
+        painted: &Painted,
+        print: bool,
+    ) {
         let work_ms = work.as_secs_f64() * 1e3;
         self.work_ms.push(work_ms);
+        let screen = f64::from(painted.size_px[0]) * f64::from(painted.size_px[1]);
+        self.repainted_percent
+            .push(100.0 * painted.repainted.0 as f64 / screen.max(1.0));
         if let Some(i) = interval {
             let i_ms = i.as_secs_f64() * 1e3;
             self.intervals_ms.push(i_ms);
@@ -829,6 +841,12 @@ impl FrameLog {
             stats(&self.intervals_ms)
         );
         eprintln!("handarm frame times: work {}", stats(&self.work_ms));
+        let shown = self.repainted_percent.iter().skip(5);
+        let n = shown.len().max(1) as f64;
+        eprintln!(
+            "handarm frame times: repainted {:.1} % of the window on average",
+            shown.sum::<f64>() / n
+        );
     }
 }
 
