@@ -224,62 +224,11 @@ impl ApplicationHandler for App {
 }
 
 impl Gfx {
-    fn new(event_loop: &ActiveEventLoop, [w, h]: [u32; 2]) -> Result<Gfx, String> {
-        let attrs = Window::default_attributes()
-            .with_title("handarm: hand-arm vibration explorer")
-            .with_inner_size(winit::dpi::PhysicalSize::new(w, h));
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .map_err(|e| format!("cannot create the window: {e}"))?,
-        );
-        let backends =
-            wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY | wgpu::Backends::GL);
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
-            backends,
-            ..wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
-                event_loop.owned_display_handle(),
-            ))
-        });
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(|e| format!("cannot draw into the window: {e}"))?;
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: Some(&surface),
-            ..Default::default()
-        }))
-        .map_err(|e| {
-            format!("no GPU adapter can draw into the window ({e}); install a Vulkan driver, e.g. on Debian/Ubuntu Mesa's software renderer: apt-get install mesa-vulkan-drivers")
-        })?;
+    fn new(event_loop: &ActiveEventLoop, size: [u32; 2]) -> Result<Gfx, String> {
+        let (window, surface, adapter) = open_window(event_loop, size)?;
         let gpu = Arc::new(Gpu::from_adapter(&adapter).map_err(|e| e.to_string())?);
-        let caps = surface.get_capabilities(&adapter);
-        let format = egui_wgpu::preferred_framebuffer_format(&caps.formats)
-            .ok()
-            .or_else(|| caps.formats.first().copied())
-            .ok_or("the window's surface offers no colour format")?;
-        let size = window.inner_size();
-        let can_cache = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
-        let config = wgpu::SurfaceConfiguration {
-            usage: if can_cache {
-                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
-            } else {
-                wgpu::TextureUsages::RENDER_ATTACHMENT
-            },
-            format,
-            color_space: wgpu::SurfaceColorSpace::Auto,
-            width: size.width.max(1),
-            height: size.height.max(1),
-            present_mode: wgpu::PresentMode::AutoVsync,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps
-                .alpha_modes
-                .first()
-                .copied()
-                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![],
-        };
+        let (config, can_cache) = surface_config(&surface, &adapter, window.inner_size())?;
+        let format = config.format;
         surface.configure(&gpu.device, &config);
         gpu.device.on_uncaptured_error(Arc::new(|e: wgpu::Error| {
             eprintln!("handarm: GPU error: {e}")
@@ -513,6 +462,77 @@ impl Gfx {
             t_submit,
         }
     }
+}
+
+/// The window, a wgpu surface on it, and an adapter that can present to it.
+fn open_window(
+    event_loop: &ActiveEventLoop,
+    [w, h]: [u32; 2],
+) -> Result<(Arc<Window>, wgpu::Surface<'static>, wgpu::Adapter), String> {
+    let attrs = Window::default_attributes()
+        .with_title("handarm: hand-arm vibration explorer")
+        .with_inner_size(winit::dpi::PhysicalSize::new(w, h));
+    let window = Arc::new(
+        event_loop
+            .create_window(attrs)
+            .map_err(|e| format!("cannot create the window: {e}"))?,
+    );
+    let backends =
+        wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY | wgpu::Backends::GL);
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends,
+        ..wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
+            event_loop.owned_display_handle(),
+        ))
+    });
+    let surface = instance
+        .create_surface(window.clone())
+        .map_err(|e| format!("cannot draw into the window: {e}"))?;
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        force_fallback_adapter: false,
+        compatible_surface: Some(&surface),
+        ..Default::default()
+    }))
+    .map_err(|e| {
+        format!("no GPU adapter can draw into the window ({e}); install a Vulkan driver, e.g. on Debian/Ubuntu Mesa's software renderer: apt-get install mesa-vulkan-drivers")
+    })?;
+    Ok((window, surface, adapter))
+}
+
+/// The surface's configuration for `size` (egui's preferred format, vsync),
+/// and whether it takes copies (which the [`Canvas`] needs).
+fn surface_config(
+    surface: &wgpu::Surface<'static>,
+    adapter: &wgpu::Adapter,
+    size: winit::dpi::PhysicalSize<u32>,
+) -> Result<(wgpu::SurfaceConfiguration, bool), String> {
+    let caps = surface.get_capabilities(adapter);
+    let format = egui_wgpu::preferred_framebuffer_format(&caps.formats)
+        .ok()
+        .or_else(|| caps.formats.first().copied())
+        .ok_or("the window's surface offers no colour format")?;
+    let can_cache = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
+    let config = wgpu::SurfaceConfiguration {
+        usage: if can_cache {
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
+        } else {
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+        },
+        format,
+        color_space: wgpu::SurfaceColorSpace::Auto,
+        width: size.width.max(1),
+        height: size.height.max(1),
+        present_mode: wgpu::PresentMode::AutoVsync,
+        desired_maximum_frame_latency: 2,
+        alpha_mode: caps
+            .alpha_modes
+            .first()
+            .copied()
+            .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+        view_formats: vec![],
+    };
+    Ok((config, can_cache))
 }
 
 /// egui's output of one frame, ready to paint.
