@@ -323,24 +323,49 @@ fn modes(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
         }
     });
     ui.label(RichText::new("Click a row or press 1–5; numbers follow each mode by its shape (mass MAC) as parameters change.").small());
+    let clicked = modes_table(ui, state);
+    if let Some(n) = clicked {
+        state.select_mode(n);
+        out.changed = true;
+    }
+    if let Some(u) = state
+        .solution
+        .undamped_track
+        .get(state.selected)
+        .map(|&i| state.solution.modes.undamped[i])
+    {
+        ui.label(RichText::new("Undamped shape (m, rad per √kg):").small());
+        ui.horizontal_wrapped(|ui| {
+            for c in 0..5 {
+                ui.monospace(format!("{} {:+.4}", coord::NAMES[c], u.shape[c]));
+            }
+        });
+    }
+}
+
+/// The modes table's headings and their hover texts.
+const MODE_COLUMNS: [(&str, &str); 7] = [
+    ("#", "mode track"),
+    ("ω rad/s", "undamped mode: det(K − ω²M) = 0"),
+    ("f Hz", "undamped mode: ω/2π"),
+    (
+        "ω_n rad/s",
+        "damped mode: ω_n = |λ|, the natural frequency of the damped mode (not the undamped ω)",
+    ),
+    ("f_n Hz", "damped mode: |λ|/2π"),
+    ("ζ", "damped mode: −σ/|λ|"),
+    ("", ""),
+];
+
+/// The modes table, one row per mode track; the row clicked, if any.
+fn modes_table(ui: &mut egui::Ui, state: &AppState) -> Option<usize> {
     let s = &state.solution;
     let mut clicked = None;
     egui::Grid::new("modes table")
         .striped(true)
-        .num_columns(7)
+        .num_columns(MODE_COLUMNS.len())
         .show(ui, |ui| {
-            for (h, tip) in [
-                ("#", "mode track"),
-                ("ω rad/s", "undamped mode: det(K − ω²M) = 0"),
-                ("f Hz", "undamped mode: ω/2π"),
-                (
-                    "ω_n rad/s",
-                    "damped mode: ω_n = |λ|, the natural frequency of the damped mode (not the undamped ω)",
-                ),
-                ("f_n Hz", "damped mode: |λ|/2π"),
-                ("ζ", "damped mode: −σ/|λ|"),
-                ("", ""),
-            ] {
+            for (h, tip) in MODE_COLUMNS {
                 let label = ui.strong(h);
                 if !tip.is_empty() {
                     label.on_hover_text(tip);
@@ -377,7 +402,7 @@ fn modes(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
                         ui.label(if d.overdamped { "overdamped" } else { "" });
                     }
                     None => {
-                        for _ in 0..3 {
+                        for _ in 0..4 {
                             ui.label("");
                         }
                     }
@@ -385,23 +410,7 @@ fn modes(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
                 ui.end_row();
             }
         });
-    if let Some(n) = clicked {
-        state.select_mode(n);
-        out.changed = true;
-    }
-    if let Some(u) = state
-        .solution
-        .undamped_track
-        .get(state.selected)
-        .map(|&i| state.solution.modes.undamped[i])
-    {
-        ui.label(RichText::new("Undamped shape (m, rad per √kg):").small());
-        ui.horizontal_wrapped(|ui| {
-            for c in 0..5 {
-                ui.monospace(format!("{} {:+.4}", coord::NAMES[c], u.shape[c]));
-            }
-        });
-    }
+    clicked
 }
 
 fn animation(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
