@@ -24,6 +24,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 
+use crate::draw::lzw::LzwEncoder;
 use crate::draw::render::colour::{blend_over, to_u8};
 use crate::draw::scene::{PALETTE, Palette};
 
@@ -368,11 +369,10 @@ const UNFILLED: u16 = u16::MAX;
 pub struct GifWriter {
     path: PathBuf,
     size: [u32; 2],
-    fps: f64,
-    palette: GifPalette,
-    previous: Option<Vec<u8>>,
     frames: usize,
-    sender: Option<mpsc::SyncSender<gif::Frame<'static>>>,
+    sender: Option<mpsc::SyncSender<Vec<u8>>>,
+    /// Pixel buffers the worker is done with, to copy the next frames into.
+    spare: mpsc::Receiver<Vec<u8>>,
     worker: Option<JoinHandle<Result<AtomicFile, ExportError>>>,
 }
 
@@ -413,10 +413,12 @@ impl GifWriter {
         let mut encoder =
             gif::Encoder::new(BufWriter::new(file), w, h, &palette.rgb).map_err(gif_err)?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(gif_err)?;
-        // Two frames in flight: the worker encodes one while the caller
-        // renders the next, and memory stays bounded.
-        let (sender, receiver) = mpsc::sync_channel::<gif::Frame<'static>>(2);
+        // Two frames in flight: the worker turns one into GIF while the
+        // caller renders the next, and memory stays bounded.
+        let (sender, receiver) = mpsc::sync_channel::<Vec<u8>>(2);
+        let (give_back, spare) = mpsc::sync_channel::<Vec<u8>>(4);
         let worker_path = path.to_path_buf();
+        let mut frames = FrameCoder::new(palette, size, fps);
         let worker = std::thread::Builder::new()
             .name("gif encoder".into())
             .spawn(move || -> Result<AtomicFile, ExportError> {
@@ -424,8 +426,13 @@ impl GifWriter {
                     path: worker_path.display().to_string(),
                     message: e.to_string(),
                 };
-                for frame in receiver {
-                    encoder.write_frame(&frame).map_err(gif_err)?;
+                for rgba in receiver {
+                    let (frame, done) = frames.code(rgba);
+                    encoder
+                        .write_lzw_pre_encoded_frame(&frame)
+                        .map_err(gif_err)?;
+                    // The caller may have stopped taking buffers back.
+                    let _ = give_back.try_send(done);
                 }
                 let mut writer = encoder.into_inner().map_err(gif_err)?;
                 writer.flush().map_err(|e| io_error(&worker_path, e))?;
@@ -435,61 +442,51 @@ impl GifWriter {
         Ok(GifWriter {
             path: path.to_path_buf(),
             size,
-            fps,
-            palette,
-            previous: None,
             frames: 0,
             sender: Some(sender),
+            spare,
             worker: Some(worker),
         })
     }
 
     /// Adds a frame of RGBA8 pixels (the writer's size).
     pub fn push(&mut self, rgba: &[u8]) -> Result<(), ExportError> {
+        let mut buffer = self.spare.try_recv().unwrap_or_default();
+        buffer.clear();
+        buffer.extend_from_slice(rgba);
+        self.push_vec(buffer).map(drop)
+    }
+
+    /// Adds a frame of RGBA8 pixels (the writer's size), taking the
+    /// buffer; returns a free buffer (one the writer is done with, or an
+    /// empty one) to render the next frame into, so frames pass to the
+    /// worker without a copy.
+    pub fn push_vec(&mut self, rgba: Vec<u8>) -> Result<Vec<u8>, ExportError> {
         let [w, h] = self.size;
-        let mut indices = Vec::with_capacity((w * h) as usize);
-        self.palette.quantise(rgba, &mut indices);
-        // Only the rectangle that changed since the previous frame.
-        let (x0, y0, x1, y1) = match &self.previous {
-            None => (0, 0, w, h),
-            Some(prev) => changed_rect(prev, &indices, w, h).unwrap_or((0, 0, 1, 1)),
-        };
-        let (rw, rh) = (x1 - x0, y1 - y0);
-        let transparent = self.palette.transparent;
-        let mut sub = Vec::with_capacity((rw * rh) as usize);
-        for y in y0..y1 {
-            let row = (y * w) as usize;
-            let span = row + x0 as usize..row + x1 as usize;
-            match &self.previous {
-                Some(prev) => sub.extend(
-                    indices[span.clone()]
-                        .iter()
-                        .zip(&prev[span])
-                        .map(|(&now, &before)| if now == before { transparent } else { now }),
+        let expected = w as usize * h as usize * 4;
+        if rgba.len() != expected {
+            return Err(io_error(
+                &self.path,
+                format!(
+                    "frame {} has {} bytes; a {w}x{h} RGBA8 frame has {expected}",
+                    self.frames,
+                    rgba.len()
                 ),
-                None => sub.extend_from_slice(&indices[span]),
-            }
+            ));
         }
-        let key = self.previous.is_some().then_some(transparent);
-        let mut frame = gif::Frame::from_indexed_pixels(rw as u16, rh as u16, sub, key);
-        frame.left = x0 as u16;
-        frame.top = y0 as u16;
-        frame.delay = gif_delay_cs(self.fps, self.frames);
-        frame.dispose = gif::DisposalMethod::Keep;
-        self.previous = Some(indices);
-        self.frames += 1;
         let sender = self
             .sender
             .as_ref()
             .ok_or_else(|| io_error(&self.path, "the writer is finished"))?;
-        if sender.send(frame).is_err() {
+        if sender.send(rgba).is_err() {
             // The worker stopped: its error is the one to report.
             return Err(self
                 .join()
                 .err()
                 .unwrap_or_else(|| io_error(&self.path, "the encoder stopped")));
         }
-        Ok(())
+        self.frames += 1;
+        Ok(self.spare.try_recv().unwrap_or_default())
     }
 
     /// Frames pushed so far.
@@ -523,39 +520,199 @@ impl Drop for GifWriter {
     }
 }
 
-/// The bounding rectangle (x0, y0, x1, y1), exclusive ends, of the pixels
-/// that differ; `None` if none do.
-fn changed_rect(a: &[u8], b: &[u8], w: u32, h: u32) -> Option<(u32, u32, u32, u32)> {
-    let w_us = w as usize;
-    let rows = |y: u32| {
-        let s = y as usize * w_us;
-        (&a[s..s + w_us], &b[s..s + w_us])
-    };
-    let y0 = (0..h).find(|&y| {
-        let (ra, rb) = rows(y);
-        ra != rb
-    })?;
-    let y1 = (y0..h)
-        .rev()
-        .find(|&y| {
-            let (ra, rb) = rows(y);
-            ra != rb
-        })
-        .map_or(y0 + 1, |y| y + 1);
-    let (mut x0, mut x1) = (w, 0);
-    for y in y0..y1 {
-        let (ra, rb) = rows(y);
-        if let Some(first) = ra.iter().zip(rb).position(|(p, q)| p != q) {
-            x0 = x0.min(first as u32);
-            let last = ra
-                .iter()
-                .zip(rb)
-                .rposition(|(p, q)| p != q)
-                .unwrap_or(first);
-            x1 = x1.max(last as u32 + 1);
+/// Turns RGBA frames into GIF frames: quantised, cut to what changed since
+/// the previous frame, LZW-compressed (the worker thread's job).
+struct FrameCoder {
+    palette: GifPalette,
+    size: [u32; 2],
+    fps: f64,
+    frames: usize,
+    /// The previous frame's pixels and palette indices (what the GIF shows
+    /// after it); empty before the first frame.
+    previous: Vec<u8>,
+    indices: Vec<u8>,
+    lzw: LzwEncoder,
+    /// Scratch: the changed rectangle's indices, and each row's span of
+    /// changed pixels.
+    sub: Vec<u8>,
+    spans: Vec<Option<(u32, u32)>>,
+}
+
+impl FrameCoder {
+    fn new(palette: GifPalette, size: [u32; 2], fps: f64) -> FrameCoder {
+        // The table's size is a power of two: its log is the code size.
+        let min_code_size = (palette.rgb.len() / 3).trailing_zeros().max(2) as u8;
+        FrameCoder {
+            palette,
+            size,
+            fps,
+            frames: 0,
+            previous: Vec::new(),
+            indices: Vec::new(),
+            lzw: LzwEncoder::new(min_code_size),
+            sub: Vec::new(),
+            spans: Vec::new(),
         }
     }
-    Some((x0, y0, x1.max(x0 + 1), y1))
+
+    /// Frame `rgba` as GIF, and the buffer it came in (now free).
+    fn code(&mut self, rgba: Vec<u8>) -> (gif::Frame<'static>, Vec<u8>) {
+        let [w, h] = self.size;
+        let transparent = self.palette.transparent;
+        self.sub.clear();
+        let first = self.previous.is_empty();
+        let (x0, y0, x1, y1) = if first {
+            self.palette.quantise(&rgba, &mut self.indices);
+            self.sub.extend_from_slice(&self.indices);
+            (0, 0, w, h)
+        } else {
+            self.changed(&rgba)
+        };
+        let mut data = Vec::new();
+        let key = (!first).then_some(transparent);
+        self.lzw.encode(&self.sub, key, &mut data);
+        let frame = gif::Frame {
+            left: x0 as u16,
+            top: y0 as u16,
+            width: (x1 - x0) as u16,
+            height: (y1 - y0) as u16,
+            buffer: data.into(),
+            transparent: key,
+            delay: gif_delay_cs(self.fps, self.frames),
+            dispose: gif::DisposalMethod::Keep,
+            ..gif::Frame::default()
+        };
+        self.frames += 1;
+        (frame, std::mem::replace(&mut self.previous, rgba))
+    }
+
+    /// Fills `sub` with the rectangle of indices that changed since the
+    /// previous frame, unchanged pixels in it transparent (a 1×1
+    /// transparent frame if none did), and returns the rectangle. Only the
+    /// pixels whose colour changed are quantised.
+    fn changed(&mut self, rgba: &[u8]) -> (u32, u32, u32, u32) {
+        let [w, _] = self.size;
+        let transparent = self.palette.transparent;
+        row_spans(&self.previous, rgba, 4, self.size, &mut self.spans);
+        let Some((x0, y0, x1, y1)) = bounds(&self.spans) else {
+            self.sub.push(transparent);
+            return (0, 0, 1, 1);
+        };
+        let full = (x1 - x0) as usize;
+        self.sub.resize(full * (y1 - y0) as usize, transparent);
+        // Colours that changed may still fall on the same index: the
+        // rectangle of changed indices is found as the pixels are coded.
+        let (mut ix0, mut iy0, mut ix1, mut iy1) = (x1, y1, x0, y0);
+        let pixel = |c: &[u8]| u32::from_ne_bytes([c[0], c[1], c[2], c[3]]);
+        for y in y0..y1 {
+            let Some((a, b)) = self.spans[y as usize] else {
+                continue;
+            };
+            let span = (y * w + a) as usize..(y * w + b) as usize;
+            let now = rgba[4 * span.start..4 * span.end].chunks_exact(4);
+            let before = self.previous[4 * span.start..4 * span.end].chunks_exact(4);
+            let shown = &mut self.indices[span];
+            let out = (y - y0) as usize * full + (a - x0) as usize;
+            let out = &mut self.sub[out..out + (b - a) as usize];
+            for (x, (((now, before), shown), out)) in (a..).zip(now.zip(before).zip(shown).zip(out))
+            {
+                if pixel(now) != pixel(before) {
+                    let q = self.palette.index(now[0], now[1], now[2]);
+                    if q != *shown {
+                        *shown = q;
+                        *out = q;
+                        (ix0, iy0) = (ix0.min(x), iy0.min(y));
+                        (ix1, iy1) = (ix1.max(x + 1), iy1.max(y + 1));
+                    }
+                }
+            }
+        }
+        if ix0 >= ix1 {
+            self.sub.clear();
+            self.sub.push(transparent);
+            return (0, 0, 1, 1);
+        }
+        if (ix0, iy0, ix1, iy1) != (x0, y0, x1, y1) {
+            // Crop to the changed indices, in place (rows move forward).
+            let cut = (ix1 - ix0) as usize;
+            let mut to = 0;
+            for y in iy0..iy1 {
+                let from = (y - y0) as usize * full + (ix0 - x0) as usize;
+                self.sub.copy_within(from..from + cut, to);
+                to += cut;
+            }
+            self.sub.truncate(to);
+        }
+        (ix0, iy0, ix1, iy1)
+    }
+}
+
+/// For each row, the span of pixels [first, last + 1) that differ between
+/// `a` and `b` (`bpp` bytes a pixel, rows of `size[0]`), or `None`.
+fn row_spans(a: &[u8], b: &[u8], bpp: usize, size: [u32; 2], spans: &mut Vec<Option<(u32, u32)>>) {
+    let stride = size[0] as usize * bpp;
+    spans.clear();
+    spans.extend(
+        a.chunks_exact(stride)
+            .zip(b.chunks_exact(stride))
+            .take(size[1] as usize)
+            .map(|(ra, rb)| {
+                let first = first_difference(ra, rb)?;
+                let last = last_difference(ra, rb).unwrap_or(first);
+                Some(((first / bpp) as u32, (last / bpp) as u32 + 1))
+            }),
+    );
+}
+
+/// The rectangle (x0, y0, x1, y1), exclusive ends, that holds every span.
+fn bounds(spans: &[Option<(u32, u32)>]) -> Option<(u32, u32, u32, u32)> {
+    let y0 = spans.iter().position(Option::is_some)?;
+    let y1 = spans.iter().rposition(Option::is_some).map_or(y0, |y| y) + 1;
+    let (x0, x1) = spans[y0..y1]
+        .iter()
+        .flatten()
+        .fold((u32::MAX, 0), |(x0, x1), &(a, b)| (x0.min(a), x1.max(b)));
+    Some((x0, y0 as u32, x1, y1 as u32))
+}
+
+/// The bounding rectangle (x0, y0, x1, y1), exclusive ends, of the pixels
+/// (`bpp` bytes each, rows of `size[0]`) that differ between `a` and `b`;
+/// `None` if none do.
+#[cfg(test)]
+fn changed_rect(a: &[u8], b: &[u8], bpp: usize, size: [u32; 2]) -> Option<(u32, u32, u32, u32)> {
+    let mut spans = Vec::new();
+    row_spans(a, b, bpp, size, &mut spans);
+    bounds(&spans)
+}
+
+/// 16 bytes as one number, to compare them in one step.
+#[inline]
+fn wide(c: &[u8]) -> u128 {
+    u128::from_ne_bytes(c.try_into().expect("chunks of 16 bytes"))
+}
+
+/// The first byte where `a` and `b` (of one length) differ.
+fn first_difference(a: &[u8], b: &[u8]) -> Option<usize> {
+    let chunks = a.chunks_exact(16).zip(b.chunks_exact(16));
+    let start = chunks
+        .map(|(p, q)| wide(p) == wide(q))
+        .position(|same| !same)
+        .map_or(a.len() / 16 * 16, |k| 16 * k);
+    a[start..]
+        .iter()
+        .zip(&b[start..])
+        .position(|(p, q)| p != q)
+        .map(|i| start + i)
+}
+
+/// The last byte where `a` and `b` (of one length) differ.
+fn last_difference(a: &[u8], b: &[u8]) -> Option<usize> {
+    let chunks = a.rchunks_exact(16).zip(b.rchunks_exact(16));
+    let end = chunks
+        .map(|(p, q)| wide(p) == wide(q))
+        .position(|same| !same)
+        .map_or(a.len() % 16, |k| a.len() - 16 * k);
+    a[..end].iter().zip(&b[..end]).rposition(|(p, q)| p != q)
 }
 
 #[cfg(test)]
@@ -639,8 +796,33 @@ mod tests {
         let mut b = a.clone();
         b[3 * 20 + 5] = 1;
         b[6 * 20 + 12] = 1;
-        assert_eq!(changed_rect(&a, &b, 20, 10), Some((5, 3, 13, 7)));
-        assert_eq!(changed_rect(&a, &a, 20, 10), None);
+        assert_eq!(changed_rect(&a, &b, 1, [20, 10]), Some((5, 3, 13, 7)));
+        assert_eq!(changed_rect(&a, &a, 1, [20, 10]), None);
+        // Four bytes a pixel: a change in any byte marks that pixel.
+        let a = vec![9u8; 4 * 7 * 5];
+        let mut b = a.clone();
+        b[4 * (2 * 7 + 6) + 3] = 0;
+        assert_eq!(changed_rect(&a, &b, 4, [7, 5]), Some((6, 2, 7, 3)));
+    }
+
+    #[test]
+    fn differences_are_found_at_every_offset() {
+        // The search compares 16 bytes at a time from either end: every
+        // position in and around a chunk, and the tails, are found.
+        for len in [0, 1, 15, 16, 17, 31, 32, 33, 47, 64, 70] {
+            let a = vec![7u8; len];
+            assert_eq!(first_difference(&a, &a), None);
+            assert_eq!(last_difference(&a, &a), None);
+            for first in 0..len {
+                for last in first..len {
+                    let mut b = a.clone();
+                    b[first] = 8;
+                    b[last] = 9;
+                    assert_eq!(first_difference(&a, &b), Some(first), "{len} {first}");
+                    assert_eq!(last_difference(&a, &b), Some(last), "{len} {last}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -133,7 +133,10 @@ impl<'a> Exporter<'a> {
         let mut gif = GifWriter::create(path, self.size(), fps)?;
         for k in 0..count {
             let (pose, caption) = frame_of(k);
-            gif.push(self.frame(pose, &[], &caption)?)?;
+            self.frame(pose, &[], &caption)?;
+            // The pixels go to the writer's thread; a free buffer comes back.
+            let free = gif.push_vec(std::mem::take(&mut self.pixels))?;
+            self.pixels = free;
             on_frame();
         }
         gif.finish()?;
