@@ -7,15 +7,18 @@
 //! the GIF has one fixed global palette: every palette colour blended over
 //! the background in 8 steps of alpha (what anti-aliased edges and faint
 //! overlays produce), blended in linear light as the renderer blends, plus
-//! a grey ramp. Pixels are quantised through a
-//! 64×64×64 lookup table filled as cells are first met, so each distinct
-//! colour is searched for once per export, not per frame. Each frame
-//! stores only the rectangle that changed since the previous one, with the
-//! unchanged pixels inside it transparent (kept from before), and LZW
-//! encoding runs on its own thread while the next frame renders; frames
-//! stream to disk, so memory stays bounded however long the export. GIF
-//! delays are whole centiseconds, so frame delays alternate
-//! ([`gif_delay_cs`]) to keep the average rate exact (24 fps: 4 and 5 cs).
+//! a grey ramp. Pixels are quantised through a 64×64×64 lookup table
+//! filled as cells are first met, so each distinct colour is searched for
+//! once per export, not per frame. Each frame stores only the rectangle
+//! that changed since the previous one, with the unchanged pixels inside
+//! it transparent (kept from before); only the pixels whose colour changed
+//! are quantised at all. Differencing, quantisation and LZW compression
+//! ([`crate::draw::lzw`], which crosses the transparent runs in steps of
+//! whole dictionary strings) run on a worker thread while the next frame
+//! renders; frames stream to disk, so memory stays bounded however long
+//! the export. GIF delays are whole centiseconds, so frame delays
+//! alternate ([`gif_delay_cs`]) to keep the average rate exact (24 fps: 4
+//! and 5 cs).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
