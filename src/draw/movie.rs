@@ -3,10 +3,13 @@
 //! stays fixed over an export (device, target, parameters, view, display
 //! scale; the pipelines are the device's shared ones); each frame is a pose and its caption, turned into pixels
 //! by the scene step and the renderer, then streamed to a GIF or a PNG.
+//! Animations keep two frames in flight, in two targets: the GPU draws
+//! frame k + 1 while frame k is read back and written.
 
 use std::path::Path;
 
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
+use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
 use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
 use crate::physics::params::Params;
@@ -40,6 +43,9 @@ pub fn write_scene_png(
 pub struct Exporter<'a> {
     gpu: &'a Gpu,
     target: Offscreen,
+    /// A second target for animations, made on first use: one frame is
+    /// drawn into it while the other's pixels are read and written.
+    second: Option<Offscreen>,
     params: Params,
     layout: Layout,
     view: ViewOptions,
@@ -71,6 +77,7 @@ impl<'a> Exporter<'a> {
         Ok(Exporter {
             gpu,
             target,
+            second: None,
             params,
             layout,
             view,
@@ -91,8 +98,14 @@ impl<'a> Exporter<'a> {
         overlays: &[Overlay],
         caption: &[String],
     ) -> Result<&[u8], RenderError> {
+        let scene = self.scene(pose, overlays, caption);
+        self.target.render(self.gpu, &scene, &mut self.pixels)?;
+        Ok(&self.pixels)
+    }
+
+    fn scene(&self, pose: Pose, overlays: &[Overlay], caption: &[String]) -> scene::Scene {
         let [w, h] = self.target.size();
-        let scene = scene::build(&Frame {
+        scene::build(&Frame {
             params: &self.params,
             layout: &self.layout,
             pose,
@@ -101,9 +114,38 @@ impl<'a> Exporter<'a> {
             caption,
             view: &self.view,
             aspect: w as f64 / h as f64,
-        });
-        self.target.render(self.gpu, &scene, &mut self.pixels)?;
-        Ok(&self.pixels)
+        })
+    }
+
+    /// Renders `count` frames (`frame_of(k)`: frame k's pose and caption)
+    /// and hands each one's pixels to `each`, in order. Two frames are in
+    /// flight: frame k + 1 is drawn on the GPU while frame k's pixels are
+    /// read back and written. `each` may swap the buffer for another.
+    fn frames(
+        &mut self,
+        count: usize,
+        mut frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
+        mut each: impl FnMut(usize, &mut Vec<u8>) -> Result<(), MovieError>,
+    ) -> Result<(), MovieError> {
+        if self.second.is_none() && count > 1 {
+            self.second = Some(Offscreen::new(self.gpu, self.size())?);
+        }
+        let targets = [&self.target, self.second.as_ref().unwrap_or(&self.target)];
+        let mut pixels = std::mem::take(&mut self.pixels);
+        let mut pending: Option<SubmittedFrame> = None;
+        for k in 0..=count {
+            let next = (k < count).then(|| {
+                let (pose, caption) = frame_of(k);
+                targets[k % 2].submit(self.gpu, &self.scene(pose, &[], &caption))
+            });
+            if let Some(frame) = pending.take() {
+                targets[(k - 1) % 2].read_frame(self.gpu, frame, &mut pixels)?;
+                each(k - 1, &mut pixels)?;
+            }
+            pending = next;
+        }
+        self.pixels = pixels;
+        Ok(())
     }
 
     /// Writes one still PNG.
@@ -127,18 +169,16 @@ impl<'a> Exporter<'a> {
         path: &Path,
         count: usize,
         fps: f64,
-        mut frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
+        frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let mut gif = GifWriter::create(path, self.size(), fps)?;
-        for k in 0..count {
-            let (pose, caption) = frame_of(k);
-            self.frame(pose, &[], &caption)?;
+        self.frames(count, frame_of, |_, pixels| {
             // The pixels go to the writer's thread; a free buffer comes back.
-            let free = gif.push_vec(std::mem::take(&mut self.pixels))?;
-            self.pixels = free;
+            *pixels = gif.push_vec(std::mem::take(pixels))?;
             on_frame();
-        }
+            Ok(())
+        })?;
         gif.finish()?;
         Ok(())
     }
@@ -153,15 +193,16 @@ impl<'a> Exporter<'a> {
         &mut self,
         dir: &Path,
         count: usize,
-        mut frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
+        frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let out = AtomicDir::create(dir, is_frame_name)?;
-        for k in 0..count {
-            let (pose, caption) = frame_of(k);
-            self.write_png(&out.path().join(frame_name(k)), pose, &[], &caption)?;
+        let size = self.size();
+        self.frames(count, frame_of, |k, pixels| {
+            write_png(&out.path().join(frame_name(k)), pixels, size)?;
             on_frame();
-        }
+            Ok(())
+        })?;
         out.commit()?;
         Ok(())
     }

@@ -152,6 +152,16 @@ impl Offscreen {
         scene: &Scene,
         pixels: &mut Vec<u8>,
     ) -> Result<(), RenderError> {
+        let frame = self.submit(gpu, scene);
+        self.read_frame(gpu, frame, pixels)
+    }
+
+    /// Prepares `scene`, and submits its drawing and read-back without
+    /// waiting for them: the GPU works while the caller does something
+    /// else (prepares the next frame for another target, say). Read the
+    /// pixels with [`Offscreen::read_frame`] before submitting to this
+    /// target again.
+    pub fn submit(&self, gpu: &Gpu, scene: &Scene) -> SubmittedFrame {
         let prepared = gpu.renderer().prepare(gpu, scene, self.size());
         let mut encoder = gpu
             .device
@@ -159,8 +169,20 @@ impl Offscreen {
                 label: Some("handarm offscreen frame"),
             });
         self.encode(gpu, &mut encoder, &prepared);
-        gpu.queue.submit(std::iter::once(encoder.finish()));
-        self.read(gpu, &prepared, pixels)
+        let index = gpu.queue.submit(std::iter::once(encoder.finish()));
+        SubmittedFrame { prepared, index }
+    }
+
+    /// Waits for `frame` (this target's last [`Offscreen::submit`]) and
+    /// reads its pixels as [`Offscreen::render`] returns them. Later
+    /// submissions (to other targets) are not waited for.
+    pub fn read_frame(
+        &self,
+        gpu: &Gpu,
+        frame: SubmittedFrame,
+        pixels: &mut Vec<u8>,
+    ) -> Result<(), RenderError> {
+        self.read_after(gpu, &frame.prepared, Some(frame.index), pixels)
     }
 
     /// Records drawing `prepared` (of this target's size) and copying the
@@ -195,6 +217,18 @@ impl Offscreen {
         prepared: &PreparedScene,
         pixels: &mut Vec<u8>,
     ) -> Result<(), RenderError> {
+        self.read_after(gpu, prepared, None, pixels)
+    }
+
+    /// [`Offscreen::read`], waiting for submission `index` only (`None`:
+    /// for the latest).
+    fn read_after(
+        &self,
+        gpu: &Gpu,
+        prepared: &PreparedScene,
+        index: Option<wgpu::SubmissionIndex>,
+        pixels: &mut Vec<u8>,
+    ) -> Result<(), RenderError> {
         let slice = self.readback.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -202,7 +236,10 @@ impl Offscreen {
         });
         let failed = |e: &dyn std::fmt::Display| RenderError::Readback(e.to_string());
         gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait {
+                submission_index: index,
+                timeout: None,
+            })
             .map_err(|e| failed(&e))?;
         rx.recv().map_err(|e| failed(&e))?.map_err(|e| failed(&e))?;
         {
@@ -221,6 +258,20 @@ impl Offscreen {
             unpremultiply(pixels);
         }
         Ok(())
+    }
+}
+
+/// A frame submitted to an [`Offscreen`] target and not read yet.
+pub struct SubmittedFrame {
+    prepared: PreparedScene,
+    index: wgpu::SubmissionIndex,
+}
+
+impl std::fmt::Debug for SubmittedFrame {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SubmittedFrame")
+            .field("size", &self.prepared.size_px())
+            .finish()
     }
 }
 
