@@ -408,36 +408,72 @@ fn gif_ramps_hold_the_renderers_blends() {
     let Some(s) = setup() else { return };
     let gif = GifPalette::new(&PALETTE);
     let target = Offscreen::new(&s.gpu, [8, 8]).expect("target");
-    for colour in PALETTE.colours().into_iter().skip(1) {
-        for alpha in [0.25, 0.5, 0.75] {
-            // The whole target covered by the colour at `alpha`.
-            let view = Rect {
-                min: glam::Vec2::ZERO,
-                max: glam::Vec2::ONE,
-            };
-            let scene = Scene {
-                view,
-                background: Some(PALETTE.background),
-                primitives: vec![Primitive::RoundedBox {
+    let view = Rect {
+        min: glam::Vec2::ZERO,
+        max: glam::Vec2::ONE,
+    };
+    // The whole target covered by each of `fills` in turn.
+    let render = |fills: &[[f32; 4]]| {
+        let scene = Scene {
+            view,
+            background: Some(PALETTE.background),
+            primitives: fills
+                .iter()
+                .map(|&fill| Primitive::RoundedBox {
                     center: glam::Vec2::splat(0.5),
                     half: glam::Vec2::ONE,
                     angle: 0.0,
                     corner: 0.0,
-                    fill: [colour[0], colour[1], colour[2], alpha],
+                    fill,
                     stroke: [0.0; 4],
                     stroke_width: 0.0,
-                }],
-            };
-            let mut pixels = Vec::new();
-            target.render(&s.gpu, &scene, &mut pixels).expect("render");
-            let drawn = &pixels[4 * 27..4 * 27 + 3];
-            let found = gif
-                .rgb
-                .chunks_exact(3)
-                .any(|c| c.iter().zip(drawn).all(|(x, y)| x.abs_diff(*y) <= 1));
+                })
+                .collect(),
+        };
+        let mut pixels = Vec::new();
+        target.render(&s.gpu, &scene, &mut pixels).expect("render");
+        [pixels[4 * 27], pixels[4 * 27 + 1], pixels[4 * 27 + 2]]
+    };
+    // How far a drawn colour is from the nearest palette colour (the
+    // largest channel difference).
+    let distance = |drawn: [u8; 3]| {
+        gif.rgb
+            .chunks_exact(3)
+            .map(|c| (0..3).map(|k| c[k].abs_diff(drawn[k])).max().unwrap_or(0))
+            .min()
+            .unwrap_or(u8::MAX)
+    };
+    let with_alpha = |c: [f32; 4], alpha: f32| [c[0], c[1], c[2], alpha];
+    let mut between = 0;
+    for colour in PALETTE.colours().into_iter().skip(1) {
+        // The palette's own steps (quarters of alpha) are in it, to the
+        // rounding of one level.
+        for alpha in [0.25, 0.5, 0.75, 1.0] {
+            let drawn = render(&[with_alpha(colour, alpha)]);
             assert!(
-                found,
+                distance(drawn) <= 1,
                 "{colour:?} at alpha {alpha} renders as {drawn:?}, which the GIF palette lacks"
+            );
+        }
+        // Coverage between the steps falls between two palette colours:
+        // an edge pixel is at most half a step of alpha (1/8) off, which
+        // gamma makes largest next to full cover. Measured on lavapipe:
+        // at most 36 levels, the spring's blue at 7/8 (red channel 104,
+        // between 140 at 3/4 and 31 at 1). With the former 8 steps the same
+        // arithmetic gives 26 (blue at 15/16: 78, between 104 and 31).
+        for eighth in [1, 3, 5, 7] {
+            let drawn = render(&[with_alpha(colour, eighth as f32 / 8.0)]);
+            between = between.max(distance(drawn));
+        }
+    }
+    assert!(between <= 40, "between the steps: {between} levels off");
+    // The ink outline's edge over the fills it encloses is in it too.
+    for fill in PALETTE.outlined() {
+        for alpha in [0.25, 0.5, 0.75] {
+            let drawn = render(&[fill, with_alpha(PALETTE.ink, alpha)]);
+            assert!(
+                distance(drawn) <= 1,
+                "ink at alpha {alpha} over {fill:?} renders as {drawn:?}, which the GIF palette lacks"
             );
         }
     }

@@ -5,14 +5,17 @@
 //!
 //! **GIF.** The drawing uses a known palette ([`crate::draw::scene::PALETTE`]), so
 //! the GIF has one fixed global palette: every palette colour blended over
-//! the background in 8 steps of alpha (what anti-aliased edges and faint
-//! overlays produce), blended in linear light as the renderer blends, plus
-//! a grey ramp. Pixels are quantised through a 64×64×64 lookup table
-//! filled as cells are first met, so each distinct colour is searched for
-//! once per export, not per frame. Each frame stores only the rectangle
-//! that changed since the previous one, with the unchanged pixels inside
-//! it transparent (kept from before); only the pixels whose colour changed
-//! are quantised at all. Differencing, quantisation and LZW compression
+//! the background in 4 steps of alpha (what anti-aliased edges and faint
+//! overlays produce), the ink outline over the fills it encloses in the
+//! same steps, blended in linear light as the renderer blends, and a grey
+//! ramp: 63 colours and the transparent index, so codes start at 7 bits.
+//! An edge pixel is at most half a step of coverage off. Pixels are
+//! quantised through a 64×64×64 lookup table filled as cells are first
+//! met, so each distinct colour is searched for once per export, not per
+//! frame. Each frame stores only the rectangle that changed since the
+//! previous one, with the unchanged pixels inside it transparent (kept
+//! from before); only the pixels whose colour changed are quantised at
+//! all. Differencing, quantisation and LZW compression
 //! ([`crate::draw::lzw`], which crosses the transparent runs in steps of
 //! whole dictionary strings) run on a worker thread while the next frame
 //! renders; frames stream to disk, so memory stays bounded however long
@@ -272,6 +275,13 @@ pub fn write_png(path: &Path, rgba: &[u8], size: [u32; 2]) -> Result<(), ExportE
     guard.commit()
 }
 
+/// Steps of alpha from the background to each drawing colour in the GIF's
+/// palette.
+const RAMP_STEPS: usize = 4;
+
+/// Evenly spaced greys in the GIF's palette, black and white included.
+const GREYS: usize = 16;
+
 /// The GIF's global palette and the quantisation table into it.
 #[derive(Debug, Clone)]
 pub struct GifPalette {
@@ -305,12 +315,25 @@ impl GifPalette {
         // Blended as the renderer blends (linear light, then encoded), so a
         // half-covered edge pixel finds its own colour in the palette.
         for c in palette.colours().iter().skip(1) {
-            for step in 1..=8 {
-                add(blend_over(*c, step as f32 / 8.0, bg));
+            for step in 1..=RAMP_STEPS {
+                add(blend_over(*c, step as f32 / RAMP_STEPS as f32, bg));
             }
         }
-        for g in 0..16 {
-            add([g * 17; 3]);
+        // The outline's edge over the fills it encloses: without these an
+        // edge pixel of the arm, half ink and half orange, would find its
+        // nearest colour in an unrelated hue (a red dash along the arm).
+        for fill in palette.outlined() {
+            for step in 1..RAMP_STEPS {
+                let over = blend_over(fill, 1.0, bg).map(|b| f32::from(b) / 255.0);
+                add(blend_over(
+                    palette.ink,
+                    step as f32 / RAMP_STEPS as f32,
+                    [over[0], over[1], over[2], 1.0],
+                ));
+            }
+        }
+        for g in 0..GREYS {
+            add([(g * 255 / (GREYS - 1)) as u8; 3]);
         }
         let used = colours.len();
         // The transparent index, then up to a power of two (at least 4).
@@ -725,12 +748,12 @@ mod tests {
     #[test]
     fn palette_maps_its_own_colours_to_themselves() {
         let mut p = GifPalette::new(&PALETTE);
-        // About a hundred drawing colours and the transparent index: 128
-        // entries, so every index fits 7 bits and LZW codes start at 8.
-        assert!((64..128).contains(&p.used), "{}", p.used);
-        assert_eq!(p.rgb.len(), 3 * 128);
+        // 63 drawing colours and the transparent index: 64 entries, so
+        // every index fits 6 bits and LZW codes start at 7. One colour
+        // more would double the table and widen every code by a bit.
+        assert_eq!(p.used, 63);
+        assert_eq!(p.rgb.len(), 3 * 64);
         assert_eq!(p.transparent as usize, p.used);
-        assert!(p.transparent < 128);
         for c in PALETTE.colours() {
             let (r, g, b) = (to_u8(c[0]), to_u8(c[1]), to_u8(c[2]));
             let i = p.index(r, g, b) as usize;
@@ -748,9 +771,23 @@ mod tests {
         let p = GifPalette::new(&PALETTE);
         let has = |c: [u8; 3]| p.rgb.chunks_exact(3).any(|x| x == c);
         for c in PALETTE.colours() {
-            for step in 1..=8 {
-                let blend = blend_over(c, step as f32 / 8.0, PALETTE.background);
-                assert!(has(blend), "{c:?} at {step}/8: {blend:?} missing");
+            for step in 1..=RAMP_STEPS {
+                let blend = blend_over(c, step as f32 / RAMP_STEPS as f32, PALETTE.background);
+                assert!(
+                    has(blend),
+                    "{c:?} at {step}/{RAMP_STEPS}: {blend:?} missing"
+                );
+            }
+        }
+        for fill in PALETTE.outlined() {
+            let under = blend_over(fill, 1.0, PALETTE.background).map(|b| f32::from(b) / 255.0);
+            for step in 1..RAMP_STEPS {
+                let alpha = step as f32 / RAMP_STEPS as f32;
+                let blend = blend_over(PALETTE.ink, alpha, [under[0], under[1], under[2], 1.0]);
+                assert!(
+                    has(blend),
+                    "ink at {alpha} over {fill:?}: {blend:?} missing"
+                );
             }
         }
         // The ink (34, 34, 34) half over white, worked by hand: linear

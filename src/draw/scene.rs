@@ -89,6 +89,11 @@ impl Palette {
             self.text,
         ]
     }
+
+    /// The fills drawn with an `ink` outline around them.
+    pub fn outlined(&self) -> [Rgba; 3] {
+        [self.mass, self.arm, self.handle]
+    }
 }
 
 /// An axis-aligned rectangle in world coordinates.
