@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use common::{run, user_error};
+use common::{Bounds, check_gif_against_pngs, run, user_error};
 use serde_json::Value;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -225,6 +225,33 @@ fn the_full_set_draws_pngs_and_gifs() {
     // 85 mm at 100 px/in is 335 px wide.
     let png = image::open(dir.join("mode-1.png")).expect("png").to_rgba8();
     assert_eq!(png.width(), 335);
+    // The mode GIFs match the PNGs of the same frames (`render` draws the
+    // same 48 frames at 640x480). Measured: mean up to 0.21, 99.9th
+    // percentile up to 31.
+    for n in ["1", "5"] {
+        let frames = dir.parent().expect("parent").join(format!("frames-{n}"));
+        let out = run(&[
+            "--preset",
+            "undamped",
+            "render",
+            "--mode",
+            n,
+            "--frames",
+            "48",
+            "--size",
+            "640x480",
+            "--png-dir",
+            frames.to_str().expect("path"),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let gif = dir.join(format!("mode-{n}.gif"));
+        let errors = check_gif_against_pngs(&gif, &frames, Bounds::FULL_SIZE);
+        assert_eq!(errors.len(), 48);
+    }
     std::fs::remove_dir_all(dir.parent().expect("parent")).ok();
 }
 

@@ -8,7 +8,11 @@ use std::process::Command;
 
 mod common;
 
-use common::run;
+use common::{
+    Bounds, FrameError, check_gif_against_pngs, decode_gif, frame_error, png_frames, run, worst,
+};
+use handarm::draw::export::GifPalette;
+use handarm::draw::scene::{PALETTE, Palette};
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("handarm-render-{}-{name}", std::process::id()));
@@ -51,32 +55,91 @@ fn ok(args: &[&str]) {
     assert!(out.stdout.is_empty());
 }
 
-/// Decodes a GIF into full RGBA frames (composited: transparent pixels of
-/// a frame keep what the previous frames left), with each frame's delay.
-fn decode_gif(path: &Path) -> (u16, u16, bool, Vec<(u16, Vec<u8>)>) {
-    let mut options = gif::DecodeOptions::new();
-    options.set_color_output(gif::ColorOutput::RGBA);
-    let mut decoder = options
-        .read_info(std::fs::File::open(path).expect("open"))
-        .expect("a GIF");
-    let (w, h) = (decoder.width(), decoder.height());
-    let looping = decoder.repeat() == gif::Repeat::Infinite;
-    let mut canvas = vec![0u8; w as usize * h as usize * 4];
-    let mut frames = Vec::new();
-    while let Some(frame) = decoder.read_next_frame().expect("frame") {
-        for y in 0..frame.height as usize {
-            for x in 0..frame.width as usize {
-                let src = (y * frame.width as usize + x) * 4;
-                if frame.buffer[src + 3] == 0 {
-                    continue;
-                }
-                let dst = ((y + frame.top as usize) * w as usize + x + frame.left as usize) * 4;
-                canvas[dst..dst + 4].copy_from_slice(&frame.buffer[src..src + 4]);
-            }
-        }
-        frames.push((frame.delay, canvas.clone()));
+/// Renders `args` (a `render` command without its output) as a GIF and
+/// as PNG frames into `dir`, and checks every GIF frame against its PNG.
+fn gif_and_pngs(args: &[&str], dir: &Path, bounds: Bounds) -> GifCheck {
+    let gif = dir.join("check.gif");
+    let pngs = dir.join("check-frames");
+    for out in [
+        ["--out", gif.to_str().expect("path")],
+        ["--png-dir", pngs.to_str().expect("path")],
+    ] {
+        ok(&[&["render"], args, &out, &["--quiet"]].concat());
     }
-    (w, h, looping, frames)
+    let errors = check_gif_against_pngs(&gif, &pngs, bounds);
+    let (_, _, _, frames) = decode_gif(&gif);
+    GifCheck {
+        frames: frames.into_iter().map(|(_, rgba)| rgba).collect(),
+        pngs: png_frames(&pngs, errors.len()),
+        errors,
+        bytes: std::fs::metadata(&gif).expect("gif").len(),
+    }
+}
+
+/// What [`gif_and_pngs`] found.
+struct GifCheck {
+    frames: Vec<Vec<u8>>,
+    pngs: Vec<Vec<u8>>,
+    errors: Vec<FrameError>,
+    bytes: u64,
+}
+
+#[test]
+fn gif_frames_match_the_pngs_of_the_same_frames() {
+    if !have_gpu("match") {
+        return;
+    }
+    let dir = temp_dir("match");
+    // The default size and the report's mode 1, as `render --mode 1
+    // --out x.gif` writes it, 24 frames of the loop. Measured: mean 0.12
+    // to 0.17 levels, 99.9th percentile 24 to 28, largest 60.
+    let check = gif_and_pngs(&["--mode", "1", "--frames", "24"], &dir, Bounds::FULL_SIZE);
+    assert_eq!(check.errors.len(), 24);
+    let (mean, p999) = worst(&check.errors);
+    eprintln!(
+        "mode 1, 24 frames 800x600: {} bytes; worst mean {mean:.3}, 99.9th percentile {p999}",
+        check.bytes
+    );
+    // The bounds reject a wrong GIF. Each frame against the next frame's
+    // PNG (a frame dropped or repeated): measured mean 0.69 to 1.97,
+    // 99.9th percentile 153 to 221.
+    for k in 0..24 {
+        let e = frame_error(&check.frames[k], &check.pngs[(k + 1) % 24]);
+        assert!(
+            !Bounds::FULL_SIZE.hold(e),
+            "frame {k} passes for frame {}: {e:?}",
+            k + 1
+        );
+    }
+    // And frames quantised with a palette that lacks the arm's colours
+    // (its edges and fill fall on the nearest other colour): measured
+    // mean 0.45 to 0.49, 99.9th percentile 47.
+    let mut lacking = GifPalette::new(&Palette {
+        arm: PALETTE.ink,
+        ..PALETTE
+    });
+    let mut indices = Vec::new();
+    for png in &check.pngs {
+        lacking.quantise(png, &mut indices);
+        let shown: Vec<u8> = indices
+            .iter()
+            .flat_map(|&i| {
+                let i = usize::from(i);
+                [
+                    lacking.rgb[3 * i],
+                    lacking.rgb[3 * i + 1],
+                    lacking.rgb[3 * i + 2],
+                    255,
+                ]
+            })
+            .collect();
+        let e = frame_error(&shown, png);
+        assert!(
+            !Bounds::FULL_SIZE.hold(e),
+            "a palette without the arm passes: {e:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -85,21 +148,26 @@ fn gif_loops_with_the_right_frames_and_delays() {
         return;
     }
     let dir = temp_dir("gif");
-    let path = dir.join("mode1.gif");
-    ok(&[
-        "render",
-        "--mode",
-        "1",
-        "--frames",
-        "8",
-        "--fps",
-        "24",
-        "--size",
-        "240x180",
-        "--out",
-        path.to_str().expect("path"),
-        "--quiet",
-    ]);
+    let path = dir.join("check.gif");
+    // The frames match the PNGs of the same frames. Measured: mean up to
+    // 0.42 levels, 99.9th percentile up to 46 (a small picture: more of
+    // it is edges). Against the next frame's PNG: mean 2.3 to 3.8,
+    // 99.9th percentile 215 to 216.
+    let check = gif_and_pngs(
+        &[
+            "--mode", "1", "--frames", "8", "--fps", "24", "--size", "240x180",
+        ],
+        &dir,
+        Bounds::SMALL,
+    );
+    for k in 0..8 {
+        let e = frame_error(&check.frames[k], &check.pngs[(k + 1) % 8]);
+        assert!(
+            !Bounds::SMALL.hold(e),
+            "frame {k} passes for frame {}: {e:?}",
+            k + 1
+        );
+    }
     let (w, h, looping, frames) = decode_gif(&path);
     assert_eq!((w, h), (240, 180));
     assert!(looping, "loops forever");
@@ -129,22 +197,16 @@ fn damped_decay_and_trajectories_render() {
         return;
     }
     let dir = temp_dir("more");
-    let decay = dir.join("decay.gif");
-    ok(&[
-        "render",
-        "--mode",
-        "2",
-        "--damped",
-        "--decay",
-        "--frames",
-        "6",
-        "--size",
-        "160x120",
-        "--out",
-        decay.to_str().expect("path"),
-    ]);
-    let (_, _, _, frames) = decode_gif(&decay);
-    assert_eq!(frames.len(), 6);
+    // The decaying mode's GIF matches the PNGs of the same frames.
+    // Measured: mean up to 0.51, 99.9th percentile up to 50.
+    let check = gif_and_pngs(
+        &[
+            "--mode", "2", "--damped", "--decay", "--frames", "6", "--size", "160x120",
+        ],
+        &dir,
+        Bounds::SMALL,
+    );
+    assert_eq!(check.frames.len(), 6);
     let traj = dir.join("frames");
     ok(&[
         "render",

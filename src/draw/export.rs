@@ -953,6 +953,110 @@ mod tests {
         std::fs::remove_dir_all(&dir).ok();
     }
 
+    /// Decodes a GIF into its frames as shown (each frame's transparent
+    /// pixels keep what the previous frames left), RGB.
+    fn shown_frames(path: &Path) -> Vec<Vec<u8>> {
+        let mut options = gif::DecodeOptions::new();
+        options.set_color_output(gif::ColorOutput::RGBA);
+        let mut d = options
+            .read_info(File::open(path).expect("open"))
+            .expect("a GIF");
+        let w = usize::from(d.width());
+        let mut canvas = vec![0u8; w * usize::from(d.height()) * 3];
+        let mut frames = Vec::new();
+        while let Some(f) = d.read_next_frame().expect("a frame") {
+            let (fw, left, top) = (
+                usize::from(f.width),
+                usize::from(f.left),
+                usize::from(f.top),
+            );
+            for (i, px) in f.buffer.chunks_exact(4).enumerate() {
+                if px[3] != 0 {
+                    let at = 3 * ((top + i / fw) * w + left + i % fw);
+                    canvas[at..at + 3].copy_from_slice(&px[..3]);
+                }
+            }
+            frames.push(canvas.clone());
+        }
+        frames
+    }
+
+    #[test]
+    fn frames_decode_to_their_quantised_pixels() {
+        let dir = std::env::temp_dir().join(format!("handarm-gifframes-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let path = dir.join("x.gif");
+        let (w, h) = (37usize, 23usize);
+        let colours: Vec<[u8; 4]> = PALETTE
+            .colours()
+            .iter()
+            .map(|c| [to_u8(c[0]), to_u8(c[1]), to_u8(c[2]), 255])
+            .collect();
+        let paint = |frame: &mut Vec<u8>, x: usize, y: usize, c: [u8; 4]| {
+            frame[4 * (y * w + x)..4 * (y * w + x) + 4].copy_from_slice(&c);
+        };
+        let mut frames = Vec::new();
+        let mut f = vec![255u8; 4 * w * h];
+        for (x, y) in (3..9).flat_map(|x| (4..7).map(move |y| (x, y))) {
+            paint(&mut f, x, y, colours[1]);
+        }
+        frames.push(f.clone());
+        // Unchanged: a 1×1 transparent frame.
+        frames.push(f.clone());
+        // A colour changed within its quantisation cell: the index did not.
+        paint(&mut f, 5, 5, [33, 34, 34, 255]);
+        frames.push(f.clone());
+        // The block moved, and the last pixel of the last row changed:
+        // a rectangle reaching both ends.
+        for (x, y) in (3..9).flat_map(|x| (4..7).map(move |y| (x, y))) {
+            paint(&mut f, x, y, colours[0]);
+            paint(&mut f, x + 10, y + 3, colours[5]);
+        }
+        paint(&mut f, w - 1, h - 1, colours[2]);
+        frames.push(f.clone());
+        // Everything changed, into colours between the palette's.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for px in f.chunks_exact_mut(4) {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            px[..3].copy_from_slice(&x.to_le_bytes()[..3]);
+        }
+        frames.push(f);
+        let mut writer = GifWriter::create(&path, [w as u32, h as u32], 10.0).expect("create");
+        for frame in &frames {
+            writer.push(frame).expect("frame");
+        }
+        writer.finish().expect("finish");
+        let mut palette = GifPalette::new(&PALETTE);
+        let shown = shown_frames(&path);
+        assert_eq!(shown.len(), frames.len());
+        for (k, (frame, shown)) in frames.iter().zip(&shown).enumerate() {
+            let want: Vec<u8> = frame
+                .chunks_exact(4)
+                .flat_map(|p| {
+                    let i = usize::from(palette.index(p[0], p[1], p[2]));
+                    [
+                        palette.rgb[3 * i],
+                        palette.rgb[3 * i + 1],
+                        palette.rgb[3 * i + 2],
+                    ]
+                })
+                .collect();
+            assert!(*shown == want, "frame {k} is not its quantised pixels");
+        }
+        // A frame of the wrong size is refused, naming the sizes.
+        let mut writer = GifWriter::create(&path, [4, 4], 10.0).expect("create");
+        let e = writer.push(&[0u8; 60]).expect_err("60 bytes");
+        assert!(
+            e.to_string()
+                .contains("has 60 bytes; a 4x4 RGBA8 frame has 64"),
+            "{e}"
+        );
+        drop(writer);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
     #[test]
     fn unfinished_files_leave_nothing_behind() {
         let dir = std::env::temp_dir().join(format!("handarm-atomic-{}", std::process::id()));
