@@ -15,10 +15,9 @@
 //! frame. Each frame stores only the rectangle that changed since the
 //! previous one, with the unchanged pixels inside it transparent (kept
 //! from before); only the pixels whose colour changed are quantised at
-//! all. Differencing, quantisation and LZW compression
-//! ([`crate::draw::lzw`], which crosses the transparent runs in steps of
-//! whole dictionary strings) run on a worker thread while the next frame
-//! renders; frames stream to disk, so memory stays bounded however long
+//! all. Differencing, quantisation and LZW compression (the gif crate's,
+//! `Frame::make_lzw_pre_encoded`) run on a worker thread while the next
+//! frame renders; frames stream to disk, so memory stays bounded however long
 //! the export. GIF delays are whole centiseconds, so frame delays
 //! alternate ([`gif_delay_cs`]) to keep the average rate exact (24 fps: 4
 //! and 5 cs).
@@ -30,7 +29,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 
-use crate::draw::lzw::LzwEncoder;
 use crate::draw::render::colour::{blend_over, to_u8};
 use crate::draw::scene::{PALETTE, Palette};
 
@@ -557,7 +555,6 @@ struct FrameCoder {
     /// after it); empty before the first frame.
     previous: Vec<u8>,
     indices: Vec<u8>,
-    lzw: LzwEncoder,
     /// Scratch: the changed rectangle's indices, and each row's span of
     /// changed pixels.
     sub: Vec<u8>,
@@ -566,8 +563,6 @@ struct FrameCoder {
 
 impl FrameCoder {
     fn new(palette: GifPalette, size: [u32; 2], fps: f64) -> FrameCoder {
-        // The table's size is a power of two: its log is the code size.
-        let min_code_size = (palette.rgb.len() / 3).trailing_zeros().max(2) as u8;
         FrameCoder {
             palette,
             size,
@@ -575,7 +570,6 @@ impl FrameCoder {
             frames: 0,
             previous: Vec::new(),
             indices: Vec::new(),
-            lzw: LzwEncoder::new(min_code_size),
             sub: Vec::new(),
             spans: Vec::new(),
         }
@@ -594,20 +588,19 @@ impl FrameCoder {
         } else {
             self.changed(&rgba)
         };
-        let mut data = Vec::new();
         let key = (!first).then_some(transparent);
-        self.lzw.encode(&self.sub, key, &mut data);
-        let frame = gif::Frame {
+        let mut frame = gif::Frame {
             left: x0 as u16,
             top: y0 as u16,
             width: (x1 - x0) as u16,
             height: (y1 - y0) as u16,
-            buffer: data.into(),
+            buffer: std::borrow::Cow::Owned(self.sub.clone()),
             transparent: key,
             delay: gif_delay_cs(self.fps, self.frames),
             dispose: gif::DisposalMethod::Keep,
             ..gif::Frame::default()
         };
+        frame.make_lzw_pre_encoded();
         self.frames += 1;
         (frame, std::mem::replace(&mut self.previous, rgba))
     }

@@ -2,7 +2,7 @@
 //! primitives in world units ([`scene`] for the linkage, [`plot`] for line
 //! plots; [`figure`] builds every figure of a report at its printed size,
 //! [`captions`] their captions, [`table`] the tables), which a backend turns
-//! into pixels ([`render`], on the GPU; [`export`]: PNG, GIF, with [`lzw`] its compression; [`movie`]: the
+//! into pixels ([`render`], on the GPU; [`export`]: PNG, GIF; [`movie`]: the
 //! frame loop of every raster export) or vectors ([`svg`], [`pdf`]; [`font`]:
 //! the text metrics every backend shares).
 
@@ -11,7 +11,6 @@ pub mod captions;
 pub mod export;
 pub mod figure;
 pub mod font;
-pub mod lzw;
 pub mod movie;
 pub mod pdf;
 pub mod plot;
