@@ -437,12 +437,10 @@ impl Chain {
         out
     }
 
-    /// The pencil `z²M + zC + K` (with `damped`) or `K + z²M` (without:
-    /// z = iω gives K − ω²M) in chain order: diagonal and sub-diagonal.
-    fn pencil_at(&self, z: Cdd, damped: bool) -> ([Cdd; 5], [Cdd; 4]) {
+    /// The pencil `z²M + zC + K` in chain order: diagonal and sub-diagonal.
+    fn pencil_at(&self, z: Cdd) -> ([Cdd; 5], [Cdd; 4]) {
         let at = |i: usize, diag: bool| {
             let (m, c, k) = self.entries(i, diag);
-            let c = if damped { c } else { dd(0.0) };
             (z * m + c) * z + k
         };
         (
@@ -452,28 +450,81 @@ impl Chain {
     }
 }
 
+/// The arithmetic the chain's pivoted solve and inverse iteration run in:
+/// real or complex, double-double or f64. Pivoting and rescaling look at
+/// the leading (f64) parts only.
+trait Scalar:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::SubAssign
+{
+    /// Relative size of the nudge that steps a pencil off an exact
+    /// eigenvalue: a few units of the arithmetic's last place.
+    const NUDGE: f64;
+    fn real(x: f64) -> Self;
+    /// `self / rhs` to the arithmetic's accuracy.
+    fn quot(self, rhs: Self) -> Self;
+    /// `|re| + |im|` of the leading parts: 0 exactly where the value is 0.
+    fn size(self) -> f64;
+    /// The value times `f` (a power of two: exact).
+    fn scaled(self, f: f64) -> Self;
+}
+
+impl Scalar for Dd {
+    const NUDGE: f64 = 1e-28;
+    fn real(x: f64) -> Dd {
+        dd(x)
+    }
+    fn quot(self, rhs: Dd) -> Dd {
+        ddiv(self, rhs)
+    }
+    fn size(self) -> f64 {
+        self.hi().abs()
+    }
+    fn scaled(self, f: f64) -> Dd {
+        self * f
+    }
+}
+
+impl Scalar for Cdd {
+    const NUDGE: f64 = 1e-28;
+    fn real(x: f64) -> Cdd {
+        Cdd::new(dd(x), dd(0.0))
+    }
+    fn quot(self, rhs: Cdd) -> Cdd {
+        cdiv(self, rhs)
+    }
+    fn size(self) -> f64 {
+        self.re.hi().abs() + self.im.hi().abs()
+    }
+    fn scaled(self, f: f64) -> Cdd {
+        Cdd::new(self.re * f, self.im * f)
+    }
+}
+
 /// Solves the symmetric tridiagonal system (chain order) by Gaussian
 /// elimination with partial pivoting (LAPACK's zgtsv, as
-/// [`crate::physics::tridiagonal::Tridiagonal::solve`]) in complex double-double; `None` where a pivot
-/// is exactly zero.
-fn chain_solve(diag: [Cdd; 5], off: [Cdd; 4], mut x: [Cdd; 5]) -> Option<[Cdd; 5]> {
-    let zero = Cdd::new(dd(0.0), dd(0.0));
-    let is_zero = |z: Cdd| z.re.hi() == 0.0 && z.im.hi() == 0.0;
-    let l1 = |z: Cdd| z.re.hi().abs() + z.im.hi().abs();
+/// [`crate::physics::tridiagonal::Tridiagonal::solve`]); `None` where a
+/// pivot is exactly zero.
+fn chain_solve<T: Scalar>(diag: [T; 5], off: [T; 4], mut x: [T; 5]) -> Option<[T; 5]> {
+    let zero = T::real(0.0);
     let (mut d, mut du, mut dl) = (diag, off, off);
     let mut du2 = [zero; 3];
     for k in 0..4 {
-        if is_zero(dl[k]) {
-            if is_zero(d[k]) {
+        if dl[k].size() == 0.0 {
+            if d[k].size() == 0.0 {
                 return None;
             }
-        } else if l1(d[k]) >= l1(dl[k]) {
-            let mult = cdiv(dl[k], d[k]);
+        } else if d[k].size() >= dl[k].size() {
+            let mult = dl[k].quot(d[k]);
             d[k + 1] -= mult * du[k];
             let xk = x[k];
             x[k + 1] -= mult * xk;
         } else {
-            let mult = cdiv(d[k], dl[k]);
+            let mult = d[k].quot(dl[k]);
             d[k] = dl[k];
             let temp = d[k + 1];
             d[k + 1] = du[k] - mult * temp;
@@ -488,49 +539,49 @@ fn chain_solve(diag: [Cdd; 5], off: [Cdd; 4], mut x: [Cdd; 5]) -> Option<[Cdd; 5
         }
         dl[k] = zero;
     }
-    if is_zero(d[4]) {
+    if d[4].size() == 0.0 {
         return None;
     }
-    x[4] = cdiv(x[4], d[4]);
-    x[3] = cdiv(x[3] - du[3] * x[4], d[3]);
+    x[4] = x[4].quot(d[4]);
+    x[3] = (x[3] - du[3] * x[4]).quot(d[3]);
     for k in (0..3).rev() {
-        x[k] = cdiv(x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2], d[k]);
+        x[k] = (x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2]).quot(d[k]);
     }
     Some(x)
 }
 
-/// The null vector of the chain's pencil at z by inverse iteration in
-/// double-double (three solves from a generic start), in q order, unit
-/// largest component. Assembled and solved in double-double, the pencil
-/// keeps a soft spring's 1e-2 N/m beside a stiff one's 1e12, which an f64
-/// matrix rounds away: the shape of the soft mode would be lost.
-fn chain_null_vector(
-    chain: &Chain,
-    z: Cdd,
-    damped: bool,
-    start: &[f64; 5],
-) -> Option<Vector5<Complex64>> {
-    let (diag, off) = chain.pencil_at(z, damped);
-    let mut v: [Cdd; 5] = std::array::from_fn(|i| Cdd::new(dd(start[i]), dd(0.0)));
+/// The null vector of the tridiagonal pencil (diagonal, sub-diagonal; chain
+/// order) by inverse iteration: three solves from `start`, rescaled by
+/// powers of two, still in chain order.
+fn inverse_iteration<T: Scalar>(diag: [T; 5], off: [T; 4], start: &[f64; 5]) -> Option<[T; 5]> {
+    let mut v: [T; 5] = start.map(T::real);
     for _ in 0..3 {
         let x = chain_solve(diag, off, v).or_else(|| {
-            // z exactly an eigenvalue in double-double: step off it.
+            // Exactly an eigenvalue in this arithmetic: step off it.
             let mut shifted = diag;
             for d in &mut shifted {
-                *d += Cdd::new(dd(1e-28 * (d.re.hi().abs() + d.im.hi().abs())), dd(0.0));
+                *d = *d + T::real(T::NUDGE * d.size());
             }
             chain_solve(shifted, off, v)
         })?;
-        let big = x
-            .iter()
-            .map(|w| w.re.hi().abs().max(w.im.hi().abs()))
-            .fold(0.0, f64::max);
+        let big = x.iter().map(|w| w.size()).fold(0.0, f64::max);
         if !(big.is_finite() && big > 0.0) {
             return None;
         }
-        let f = 2f64.powi(-(big.log2().round() as i32));
-        v = x.map(|w| Cdd::new(w.re * f, w.im * f));
+        let f = inverse_binade(big);
+        v = x.map(|w| w.scaled(f));
     }
+    Some(v)
+}
+
+/// The null vector of the chain's pencil `z²M + zC + K` at z by inverse
+/// iteration in complex double-double, in q order. Assembled and solved in
+/// double-double, the pencil keeps a soft spring's 1e-2 N/m beside a stiff
+/// one's 1e12, which an f64 matrix rounds away: the shape of the soft mode
+/// would be lost.
+fn chain_null_vector(chain: &Chain, z: Cdd, start: &[f64; 5]) -> Option<Vector5<Complex64>> {
+    let (diag, off) = chain.pencil_at(z);
+    let v = inverse_iteration(diag, off, start)?;
     let mut out = Vector5::zeros();
     for i in 0..5 {
         out[CHAIN[i]] = to_c64(v[i]);
@@ -538,72 +589,12 @@ fn chain_null_vector(
     Some(out)
 }
 
-/// [`chain_solve`] for the real pencil `K − σM` of the undamped modes, in
-/// real double-double (a quarter of the complex work); `None` where a
-/// pivot is exactly zero.
-fn real_chain_solve(diag: [Dd; 5], off: [Dd; 4], mut x: [Dd; 5]) -> Option<[Dd; 5]> {
-    let zero = dd(0.0);
-    let (mut d, mut du, mut dl) = (diag, off, off);
-    let mut du2 = [zero; 3];
-    for k in 0..4 {
-        if dl[k].hi() == 0.0 {
-            if d[k].hi() == 0.0 {
-                return None;
-            }
-        } else if d[k].hi().abs() >= dl[k].hi().abs() {
-            let mult = ddiv(dl[k], d[k]);
-            d[k + 1] -= mult * du[k];
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
-        } else {
-            let mult = ddiv(d[k], dl[k]);
-            d[k] = dl[k];
-            let temp = d[k + 1];
-            d[k + 1] = du[k] - mult * temp;
-            if k < 3 {
-                du2[k] = du[k + 1];
-                du[k + 1] = -(mult * du2[k]);
-            }
-            du[k] = temp;
-            x.swap(k, k + 1);
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
-        }
-        dl[k] = zero;
-    }
-    if d[4].hi() == 0.0 {
-        return None;
-    }
-    x[4] = ddiv(x[4], d[4]);
-    x[3] = ddiv(x[3] - du[3] * x[4], d[3]);
-    for k in (0..3).rev() {
-        x[k] = ddiv(x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2], d[k]);
-    }
-    Some(x)
-}
-
 /// [`chain_null_vector`] for the undamped pencil `K − σM`, in real
-/// double-double: three solves from `start`, in q order.
+/// double-double (a quarter of the complex work).
 fn real_null_vector(chain: &Chain, sigma: Dd, start: &[f64; 5]) -> Option<Vector5<f64>> {
     let diag: [Dd; 5] = std::array::from_fn(|i| chain.k.0[i] - sigma * chain.m.0[i]);
     let off: [Dd; 4] = std::array::from_fn(|i| chain.k.1[i] - sigma * chain.m.1[i]);
-    let mut v: [Dd; 5] = start.map(dd);
-    for _ in 0..3 {
-        let x = real_chain_solve(diag, off, v).or_else(|| {
-            // σ exactly an eigenvalue in double-double: step off it.
-            let mut shifted = diag;
-            for d in &mut shifted {
-                *d += dd(1e-28 * d.hi().abs());
-            }
-            real_chain_solve(shifted, off, v)
-        })?;
-        let big = x.iter().map(|w| w.hi().abs()).fold(0.0, f64::max);
-        if !(big.is_finite() && big > 0.0) {
-            return None;
-        }
-        let f = inverse_binade(big);
-        v = x.map(|w| w * f);
-    }
+    let v = inverse_iteration(diag, off, start)?;
     let mut out = Vector5::zeros();
     for i in 0..5 {
         out[CHAIN[i]] = v[i].hi() + v[i].lo();
@@ -622,7 +613,7 @@ fn cluster_vectors(chain: &Chain, z: Cdd, size: usize) -> Vec<Vector5<Complex64>
         if basis.len() == size {
             break;
         }
-        let Some(x) = chain_null_vector(chain, z, true, start) else {
+        let Some(x) = chain_null_vector(chain, z, start) else {
             continue;
         };
         let mut w = x / Complex64::new(x.norm(), 0.0);
