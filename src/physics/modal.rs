@@ -264,8 +264,12 @@ fn cdiv(a: Cdd, b: Cdd) -> Cdd {
 /// bits: a power of two near 1/x, to scale by exactly, without the
 /// logarithm and power a division would otherwise cost.
 fn inverse_binade(x: f64) -> f64 {
-    let e = (((x.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1022, 1022);
-    f64::from_bits(((1023 - e) as u64) << 52)
+    f64::from_bits(((1023 - binade(x)) as u64) << 52)
+}
+
+/// The binary exponent of `x` (finite, > 0), clamped to ±1022.
+fn binade(x: f64) -> i32 {
+    (((x.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1022, 1022)
 }
 
 /// M, C and K in chain order, assembled in double-double from the element
@@ -356,47 +360,13 @@ impl Chain {
     }
 
     /// `p(z)` and `p'(z)` for `p = det(z²M + zC + K)`, both times
-    /// `2^shift`, by the continuant of the leading principal minors,
-    /// `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`, and its derivative. Minors
-    /// are never divided by (a vanishing sub-chain minor costs nothing), and
-    /// the recurrence, homogeneous in (P, P'), is rescaled by powers of two
-    /// so no minor overflows.
+    /// `2^shift`, by the [`continuant`] in complex double-double.
     fn continuant(&self, z: Cdd) -> (Cdd, Cdd, i32) {
         let two = dd(2.0);
-        let poly = |i: usize, diag: bool| -> (Cdd, Cdd) {
+        continuant(|i, diag| {
             let (m, c, k) = self.entries(i, diag);
             ((z * m + c) * z + k, z * (m * two) + c)
-        };
-        let zero = Cdd::new(dd(0.0), dd(0.0));
-        // (P_{k−2}, P'_{k−2}) and (P_{k−1}, P'_{k−1}), starting from P_{−1} = 1.
-        let mut before = (Cdd::new(dd(1.0), dd(0.0)), zero);
-        let mut current = poly(0, true);
-        let mut shift = 0;
-        for i in 1..5 {
-            let (a, ap) = poly(i, true);
-            let (b, bp) = poly(i - 1, false);
-            let b2 = b * b;
-            let next = (
-                a * current.0 - b2 * before.0,
-                ap * current.0 + a * current.1 - b * bp * before.0 * two - b2 * before.1,
-            );
-            before = current;
-            current = next;
-            // Rescale all four by the same power of two (exact).
-            let size = [current.0.re, current.0.im, current.1.re, current.1.im]
-                .iter()
-                .map(|x| x.hi().abs())
-                .fold(0.0, f64::max);
-            if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let e = -size.log2().round() as i32;
-                shift += e;
-                let f = dd(2f64.powi(e));
-                for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
-                    *v = Cdd::new(v.re * f, v.im * f);
-                }
-            }
-        }
-        (current.0, current.1, shift)
+        })
     }
 
     /// The coefficients of `det(λ²M + λC + K)`, lowest power first, by the
@@ -503,6 +473,87 @@ impl Scalar for Cdd {
     fn scaled(self, f: f64) -> Cdd {
         Cdd::new(self.re * f, self.im * f)
     }
+}
+
+impl Scalar for f64 {
+    const NUDGE: f64 = 1e-15;
+    fn real(x: f64) -> f64 {
+        x
+    }
+    fn quot(self, rhs: f64) -> f64 {
+        self / rhs
+    }
+    fn size(self) -> f64 {
+        self.abs()
+    }
+    fn scaled(self, f: f64) -> f64 {
+        self * f
+    }
+}
+
+impl Scalar for Complex64 {
+    const NUDGE: f64 = 1e-15;
+    fn real(x: f64) -> Complex64 {
+        Complex64::new(x, 0.0)
+    }
+    /// The divisor first scaled by a power of two, so that |rhs|² neither
+    /// overflows nor underflows.
+    fn quot(self, rhs: Complex64) -> Complex64 {
+        let big = rhs.re.abs().max(rhs.im.abs());
+        let f = if big > 0.0 && big.is_finite() {
+            inverse_binade(big)
+        } else {
+            1.0
+        };
+        let (br, bi) = (rhs.re * f, rhs.im * f);
+        let r = f / (br * br + bi * bi);
+        Complex64::new(
+            (self.re * br + self.im * bi) * r,
+            (self.im * br - self.re * bi) * r,
+        )
+    }
+    fn size(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    fn scaled(self, f: f64) -> Complex64 {
+        self * f
+    }
+}
+
+/// The continuant of a symmetric tridiagonal matrix whose entries are
+/// functions of one variable: its determinant and the derivative, both
+/// times `2^shift`. `entry(i, diag)` gives diagonal entry i (or
+/// sub-diagonal entry i) and its derivative. The leading principal minors
+/// follow `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`; minors are never divided
+/// by (a vanishing sub-chain minor costs nothing), and the recurrence,
+/// homogeneous in (P, P'), is rescaled by powers of two so no minor
+/// overflows or underflows.
+fn continuant<T: Scalar>(entry: impl Fn(usize, bool) -> (T, T)) -> (T, T, i32) {
+    // (P_{k−2}, P'_{k−2}) and (P_{k−1}, P'_{k−1}), starting from P_{−1} = 1.
+    let mut before = (T::real(1.0), T::real(0.0));
+    let mut current = entry(0, true);
+    let mut shift = 0;
+    for i in 1..5 {
+        let (a, ap) = entry(i, true);
+        let (b, bp) = entry(i - 1, false);
+        let b2 = b * b;
+        let next = (
+            a * current.0 - b2 * before.0,
+            ap * current.0 + a * current.1 - (b * bp * before.0).scaled(2.0) - b2 * before.1,
+        );
+        before = current;
+        current = next;
+        // Rescale all four by the same power of two (exact).
+        let size = current.0.size().max(current.1.size());
+        if size > 1e100 || (size < 1e-100 && size > 0.0) {
+            let e = binade(size);
+            shift -= e;
+            let f = inverse_binade(size);
+            before = (before.0.scaled(f), before.1.scaled(f));
+            current = (current.0.scaled(f), current.1.scaled(f));
+        }
+    }
+    (current.0, current.1, shift)
 }
 
 /// Solves the symmetric tridiagonal system (chain order) by Gaussian

@@ -40,7 +40,9 @@
 use nalgebra::{Cholesky, Matrix5};
 use num_complex::Complex64;
 
-use super::{BISECTION_REL, Cdd, Chain, Dd, cdiv, cnorm, dd, ddiv, newton_polygon_start, to_c64};
+use super::{
+    BISECTION_REL, Cdd, Chain, Dd, cdiv, cnorm, continuant, dd, ddiv, newton_polygon_start, to_c64,
+};
 use crate::physics::model::{DOF, Linear};
 
 /// Newton steps on `det(K − σM)` from the f64 estimate: quadratic from
@@ -272,66 +274,24 @@ impl Chain64 {
 
     /// `p'(z)/p(z)`, as [`Chain::log_derivative`] in f64.
     fn log_derivative(&self, z: Complex64) -> Option<Complex64> {
-        let poly = |(m, c, k): (f64, f64, f64)| ((z * m + c) * z + k, z * (2.0 * m) + c);
-        let diag = |i: usize| (self.m.0[i], self.c.0[i], self.k.0[i]);
-        let off = |i: usize| (self.m.1[i], self.c.1[i], self.k.1[i]);
-        let mut before = (Complex64::new(1.0, 0.0), Complex64::new(0.0, 0.0));
-        let mut current = poly(diag(0));
-        for i in 1..5 {
-            let (a, ap) = poly(diag(i));
-            let (b, bp) = poly(off(i - 1));
-            let b2 = b * b;
-            let next = (
-                a * current.0 - b2 * before.0,
-                ap * current.0 + a * current.1 - b * bp * before.0 * 2.0 - b2 * before.1,
-            );
-            before = current;
-            current = next;
-            let size = current.0.norm().max(current.1.norm());
-            if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let f = 2f64.powi(-size.log2().round() as i32);
-                for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
-                    *v *= f;
-                }
-            }
-        }
-        let (p, pp) = current;
+        let (p, pp, _) = continuant(|i, diag| {
+            let pick = |(d, o): &([f64; 5], [f64; 4])| if diag { d[i] } else { o[i] };
+            let (m, c, k) = (pick(&self.m), pick(&self.c), pick(&self.k));
+            ((z * m + c) * z + k, z * (2.0 * m) + c)
+        });
         let ld = pp / p;
         (ld.re.is_finite() && ld.im.is_finite() && ld != Complex64::new(0.0, 0.0)).then_some(ld)
     }
 }
 
 impl Chain {
-    /// The Newton step `f/f'` for `f(σ) = det(K − σM)`, by the continuant
-    /// of the leading principal minors and its derivative in
-    /// double-double, rescaled by powers of two; `None` where f' = 0.
+    /// The Newton step `f/f'` for `f(σ) = det(K − σM)`, by the
+    /// [`continuant`] in double-double; `None` where f' = 0.
     fn det_newton_step(&self, sigma: Dd) -> Option<Dd> {
-        let two = dd(2.0);
-        let entry = |i: usize, diag: bool| {
+        let (f, fp, _) = continuant(|i, diag| {
             let (m, _, k) = self.entries(i, diag);
             (k - sigma * m, -m)
-        };
-        let mut before = (dd(1.0), dd(0.0));
-        let mut current = entry(0, true);
-        for i in 1..5 {
-            let (a, ap) = entry(i, true);
-            let (b, bp) = entry(i - 1, false);
-            let b2 = b * b;
-            let next = (
-                a * current.0 - b2 * before.0,
-                ap * current.0 + a * current.1 - b * bp * before.0 * two - b2 * before.1,
-            );
-            before = current;
-            current = next;
-            let size = current.0.hi().abs().max(current.1.hi().abs());
-            if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let f = dd(2f64.powi(-size.log2().round() as i32));
-                for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
-                    *v *= f;
-                }
-            }
-        }
-        let (f, fp) = current;
+        });
         if fp.hi() == 0.0 || !fp.hi().is_finite() {
             return None;
         }
