@@ -556,65 +556,99 @@ fn continuant<T: Scalar>(entry: impl Fn(usize, bool) -> (T, T)) -> (T, T, i32) {
     (current.0, current.1, shift)
 }
 
-/// Solves the symmetric tridiagonal system (chain order) by Gaussian
-/// elimination with partial pivoting (LAPACK's zgtsv, as
-/// [`crate::physics::tridiagonal::Tridiagonal::solve`]); `None` where a
-/// pivot is exactly zero.
-fn chain_solve<T: Scalar>(diag: [T; 5], off: [T; 4], mut x: [T; 5]) -> Option<[T; 5]> {
-    let zero = T::real(0.0);
-    let (mut d, mut du, mut dl) = (diag, off, off);
-    let mut du2 = [zero; 3];
-    for k in 0..4 {
-        if dl[k].size() == 0.0 {
-            if d[k].size() == 0.0 {
-                return None;
+/// The pivoted LU factors of a symmetric tridiagonal matrix in chain
+/// order, by Gaussian elimination with partial pivoting (LAPACK's zgttrf,
+/// as [`crate::physics::tridiagonal::Tridiagonal::solve`]): factored once
+/// and solved with at every step of an inverse iteration, the divisions
+/// done once as reciprocals of the pivots.
+struct ChainLu<T> {
+    /// The multiplier of each elimination step (0 where there was nothing
+    /// to eliminate), and whether its rows were interchanged first.
+    mult: [T; 4],
+    swap: [bool; 4],
+    /// The reciprocals of U's diagonal, its first and second
+    /// superdiagonals.
+    inv_d: [T; 5],
+    du: [T; 4],
+    du2: [T; 3],
+}
+
+impl<T: Scalar> ChainLu<T> {
+    /// The factors of the matrix of diagonal `diag` and sub-diagonal `off`;
+    /// `None` where a pivot is exactly zero.
+    fn new(diag: [T; 5], off: [T; 4]) -> Option<ChainLu<T>> {
+        let zero = T::real(0.0);
+        let (mut d, mut du, dl) = (diag, off, off);
+        let mut du2 = [zero; 3];
+        let mut mult = [zero; 4];
+        let mut swap = [false; 4];
+        for k in 0..4 {
+            if dl[k].size() == 0.0 {
+                if d[k].size() == 0.0 {
+                    return None;
+                }
+            } else if d[k].size() >= dl[k].size() {
+                mult[k] = dl[k].quot(d[k]);
+                d[k + 1] -= mult[k] * du[k];
+            } else {
+                mult[k] = d[k].quot(dl[k]);
+                swap[k] = true;
+                d[k] = dl[k];
+                let temp = d[k + 1];
+                d[k + 1] = du[k] - mult[k] * temp;
+                if k < 3 {
+                    du2[k] = du[k + 1];
+                    du[k + 1] = -(mult[k] * du2[k]);
+                }
+                du[k] = temp;
             }
-        } else if d[k].size() >= dl[k].size() {
-            let mult = dl[k].quot(d[k]);
-            d[k + 1] -= mult * du[k];
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
-        } else {
-            let mult = d[k].quot(dl[k]);
-            d[k] = dl[k];
-            let temp = d[k + 1];
-            d[k + 1] = du[k] - mult * temp;
-            if k < 3 {
-                du2[k] = du[k + 1];
-                du[k + 1] = -(mult * du2[k]);
-            }
-            du[k] = temp;
-            x.swap(k, k + 1);
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
         }
-        dl[k] = zero;
+        if d[4].size() == 0.0 {
+            return None;
+        }
+        let one = T::real(1.0);
+        Some(ChainLu {
+            mult,
+            swap,
+            inv_d: d.map(|p| one.quot(p)),
+            du,
+            du2,
+        })
     }
-    if d[4].size() == 0.0 {
-        return None;
+
+    /// The solution of `A x = b`, chain order.
+    fn solve(&self, mut x: [T; 5]) -> [T; 5] {
+        for k in 0..4 {
+            if self.swap[k] {
+                x.swap(k, k + 1);
+            }
+            let xk = x[k];
+            x[k + 1] -= self.mult[k] * xk;
+        }
+        x[4] = x[4] * self.inv_d[4];
+        x[3] = (x[3] - self.du[3] * x[4]) * self.inv_d[3];
+        for k in (0..3).rev() {
+            x[k] = (x[k] - self.du[k] * x[k + 1] - self.du2[k] * x[k + 2]) * self.inv_d[k];
+        }
+        x
     }
-    x[4] = x[4].quot(d[4]);
-    x[3] = (x[3] - du[3] * x[4]).quot(d[3]);
-    for k in (0..3).rev() {
-        x[k] = (x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2]).quot(d[k]);
-    }
-    Some(x)
 }
 
 /// The null vector of the tridiagonal pencil (diagonal, sub-diagonal; chain
 /// order) by inverse iteration: three solves from `start`, rescaled by
 /// powers of two, still in chain order.
 fn inverse_iteration<T: Scalar>(diag: [T; 5], off: [T; 4], start: &[f64; 5]) -> Option<[T; 5]> {
+    let lu = ChainLu::new(diag, off).or_else(|| {
+        // Exactly an eigenvalue in this arithmetic: step off it.
+        let mut shifted = diag;
+        for d in &mut shifted {
+            *d = *d + T::real(T::NUDGE * d.size());
+        }
+        ChainLu::new(shifted, off)
+    })?;
     let mut v: [T; 5] = start.map(T::real);
     for _ in 0..3 {
-        let x = chain_solve(diag, off, v).or_else(|| {
-            // Exactly an eigenvalue in this arithmetic: step off it.
-            let mut shifted = diag;
-            for d in &mut shifted {
-                *d = *d + T::real(T::NUDGE * d.size());
-            }
-            chain_solve(shifted, off, v)
-        })?;
+        let x = lu.solve(v);
         let big = x.iter().map(|w| w.size()).fold(0.0, f64::max);
         if !(big.is_finite() && big > 0.0) {
             return None;
