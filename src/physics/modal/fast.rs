@@ -17,7 +17,9 @@
 //!   shorter.
 //! - **Damped.** f64 roots of `q(λ) = det(λ²M + λC + K)/λ^r` (r rigid-body
 //!   zeros) by the Ehrlich–Aberth iteration in complex f64, then, at each
-//!   root z, q and q' in complex double-double. For any z the disc
+//!   root z on or above the real axis, q and q' in complex double-double
+//!   (q is real: the roots below are the mirror images, and so are their
+//!   discs). For any z the disc
 //!   `|w − z| ≤ n|q(z)/q'(z)|` holds a root of q (n its degree): were
 //!   every root r_k farther, `|q'/q| = |Σ 1/(z − r_k)|` would be less than
 //!   `|q'/q|`. The radius is computed from |q| plus and |q'| less a bound
@@ -64,6 +66,11 @@ const ROUNDING: f64 = 1e-28;
 /// Factor on the disc radius for the f64 rounding of the magnitudes and
 /// of the quotient it is computed from (about 1e-15 of it).
 const RADIUS_MARGIN: f64 = 1.0 + 1e-9;
+
+/// Relative size of Im z under which an approximation counts as near the
+/// real axis, to be proven by itself rather than as a mirror image (any
+/// value keeps the proof sound: it only decides which discs are evaluated).
+const MIRROR_REL: f64 = 1e-10;
 
 /// Bound on the f64 Aberth sweeps: simple roots settle in 5–15; what takes
 /// longer is left to the double-double iteration.
@@ -134,11 +141,28 @@ pub(super) fn damped_roots(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>
 
 /// The approximations `approx` of the nonzero damped roots proven (and
 /// refined by one Newton step), or `None`.
+///
+/// q is real, so a disc proven to hold a root holds, mirrored in the real
+/// axis, the conjugate root: only the approximations above the real axis
+/// and those near it are evaluated, and those below take the mirror images
+/// of those above (as many, or the proof fails).
 fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<Complex64>> {
     let n = approx.len();
+    let near_real = |z: &Complex64| z.im.abs() <= MIRROR_REL * z.norm();
+    let upper = approx
+        .iter()
+        .filter(|z| z.im > 0.0 && !near_real(z))
+        .count();
+    let lower = approx
+        .iter()
+        .filter(|z| z.im < 0.0 && !near_real(z))
+        .count();
+    if upper != lower {
+        return None;
+    }
     let mut centre = Vec::with_capacity(n);
     let mut radius = Vec::with_capacity(n);
-    for &z in approx {
+    for &z in approx.iter().filter(|z| z.im >= 0.0 || near_real(z)) {
         let z = Cdd::new(dd(z.re), dd(z.im));
         let (step, rho) = disc(chain, zeros, n, z)?;
         let next = z - step;
@@ -159,6 +183,15 @@ fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<
         }
         centre.push(point);
         radius.push(rho);
+    }
+    for k in 0..centre.len() {
+        if centre[k].im > 0.0 && !near_real(&centre[k]) {
+            centre.push(centre[k].conj());
+            radius.push(radius[k]);
+        }
+    }
+    if centre.len() != n {
+        return None;
     }
     let mut refined = centre.clone();
     let apart = |a: Complex64, ra: f64, b: Complex64, rb: f64| (a - b).norm() > ra + rb;
@@ -413,13 +446,16 @@ mod tests {
         assert_eq!(prove_sigmas(&chain, &twice, 0), None);
         let roots = super::super::damped_roots(&chain, 0).expect("aberth");
         assert!(prove_roots(&chain, 0, &roots).is_some());
-        // One root off by 1e-6 of itself: its disc is 1e-5 wide.
+        // One root off by 1e-6 of itself: its disc is 1e-5 wide. (One
+        // above the real axis: one below is not evaluated but mirrored.)
         let mut off = roots.clone();
-        off[3] *= 1.0 + 1e-6;
+        let above = (0..off.len()).find(|&k| off[k].im > 0.0).expect("a pair");
+        off[above] *= 1.0 + 1e-6;
         assert_eq!(prove_roots(&chain, 0, &off), None);
         // Two approximations of one root: the discs overlap.
         let mut same = roots;
-        same[4] = same[5];
+        let ups: Vec<usize> = (0..same.len()).filter(|&k| same[k].im > 0.0).collect();
+        same[ups[0]] = same[ups[1]];
         assert_eq!(prove_roots(&chain, 0, &same), None);
     }
 
