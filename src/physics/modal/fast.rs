@@ -52,6 +52,11 @@ use crate::physics::model::{DOF, Linear};
 /// spare.
 const NEWTON_STEPS: usize = 3;
 
+/// A Newton step below this, relative, leaves an error near its square
+/// times σ/gap: below the bracket's 1e-17 for eigenvalues more than 1e-4
+/// apart, so the proof is tried at once (most often after one step).
+const NEWTON_SMALL: f64 = 1e-12;
+
 /// The largest relative disc radius a damped root is accepted with. The
 /// double-double Aberth iteration accepts corrections that stall below
 /// 1e-6; a root of the fast path is proven to this.
@@ -108,7 +113,8 @@ fn prove_sigmas(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
             return None;
         }
         let mut sigma = dd(guess);
-        for _ in 0..NEWTON_STEPS {
+        let mut proven = None;
+        for n in 1..=NEWTON_STEPS {
             let step = chain.det_newton_step(sigma)?;
             let next = sigma - step;
             // A step that leaves (σ/2, 2σ) has not found this eigenvalue.
@@ -116,13 +122,18 @@ fn prove_sigmas(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
                 return None;
             }
             sigma = next;
+            // After a step below NEWTON_SMALL the next would be far below
+            // the bracket: try the proof now, and step on where it fails.
+            if n == NEWTON_STEPS || step.hi().abs() <= NEWTON_SMALL * sigma.hi() {
+                let below = sigma * (one - h);
+                let above = sigma * (one + h);
+                if chain.count_below(below) <= j && chain.count_below(above) > j {
+                    proven = Some(((below + above) * 0.5).hi());
+                    break;
+                }
+            }
         }
-        let below = sigma * (one - h);
-        let above = sigma * (one + h);
-        if chain.count_below(below) > j || chain.count_below(above) <= j {
-            return None;
-        }
-        out.push(((below + above) * 0.5).hi());
+        out.push(proven?);
     }
     Some(out)
 }
