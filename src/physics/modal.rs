@@ -373,38 +373,35 @@ impl Chain {
     /// continuant of the leading principal minors (for the starting points
     /// only: their accuracy does not limit the roots').
     fn det_coefficients(&self) -> [f64; 11] {
-        let quad = |i: usize, diag: bool| -> [Dd; 3] {
-            let (m, c, k) = self.entries(i, diag);
-            [k, c, m]
-        };
-        let mul = |a: &[Dd], b: &[Dd]| -> Vec<Dd> {
-            let mut out = vec![dd(0.0); a.len() + b.len() - 1];
+        // Polynomials of degree ≤ 10, on the stack.
+        let mul = |a: &[Dd], b: &[Dd]| -> [Dd; 11] {
+            let mut out = [dd(0.0); 11];
             for (i, x) in a.iter().enumerate() {
-                for (j, y) in b.iter().enumerate() {
+                for (j, y) in b.iter().enumerate().take(11 - i) {
                     out[i + j] += *x * *y;
                 }
             }
             out
         };
-        let mut before: Vec<Dd> = vec![dd(1.0)];
-        let mut current: Vec<Dd> = quad(0, true).to_vec();
+        let quad = |i: usize, diag: bool| -> [Dd; 3] {
+            let (m, c, k) = self.entries(i, diag);
+            [k, c, m]
+        };
+        // P_{k−2} and P_{k−1}, of degrees 2k − 4 and 2k − 2.
+        let mut before = mul(&[dd(1.0)], &[dd(1.0)]);
+        let mut current = mul(&quad(0, true), &[dd(1.0)]);
         for i in 1..5 {
-            let a = quad(i, true);
             let b = quad(i - 1, false);
-            let mut next = mul(&a, &current);
             let b2 = mul(&b, &b);
-            let sub = mul(&b2, &before);
-            for (j, v) in sub.iter().enumerate() {
-                next[j] -= *v;
+            let mut next = mul(&quad(i, true), &current[..2 * i + 1]);
+            let sub = mul(&b2[..5], &before[..2 * i - 1]);
+            for (v, w) in next.iter_mut().zip(&sub) {
+                *v -= *w;
             }
             before = current;
             current = next;
         }
-        let mut out = [0.0; 11];
-        for (j, v) in current.iter().enumerate().take(11) {
-            out[j] = v.hi();
-        }
-        out
+        current.map(|v| v.hi())
     }
 
     /// The pencil `z²M + zC + K` in chain order: diagonal and sub-diagonal.
