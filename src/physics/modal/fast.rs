@@ -286,7 +286,10 @@ fn aberth_f64(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>> {
             z[i] = next;
             // Settled, or stalled at f64's noise (what is left of the
             // accuracy the proof decides).
-            let rel = w.norm() / next.norm();
+            // From the squared moduli (no hypot): the roots lie far inside
+            // the range where squares neither overflow nor underflow, and
+            // where one did not, the proof still decides.
+            let rel = (w.norm_sqr() / next.norm_sqr()).sqrt();
             if rel <= SETTLED_F64 || (rel < STALL_F64 && rel > 0.5 * last[i]) {
                 done[i] = true;
             }
