@@ -29,8 +29,9 @@
 //!   1e-32 of its terms, which bounds the error of every σ relative to
 //!   itself by about 1e-32 times the ratio of the largest to the smallest
 //!   eigenvalue: far below f64's resolution across the ranges. The shapes
-//!   follow by inverse iteration on `K − ω²M` at the accurate ω (one or two
-//!   solves; an M-orthonormal basis for repeated frequencies).
+//!   follow by inverse iteration on `K − ω²M` at the accurate ω (the pencil
+//!   factored once, three solves; an M-orthonormal basis for repeated
+//!   frequencies).
 //! - **Damped** eigenvalues are the roots of `p(λ) = det(λ²M + λC + K)`, a
 //!   real polynomial of degree 10 (less the rigid-body zeros, divided out
 //!   exactly). They are found all at once by the Ehrlich–Aberth iteration
@@ -62,12 +63,16 @@
 //!   it to the bisection's own relative width 2e-17; each λ by a disc
 //!   `n|q/q'|` around it, evaluated with a bound on its rounding, that holds
 //!   at least one root, the n discs pairwise disjoint (so exactly one each)
-//!   and at most 1e-12 of |λ| wide. Where any proof fails (a double root, an
+//!   and at most 1e-12 of |λ| wide (only those on and above the real axis
+//!   evaluated: p is real, the others are their mirror images). Where any proof fails (a double root, an
 //!   ill-conditioned root of an extreme arm, an f64 iteration that does not
 //!   settle) that analysis runs the double-double solver instead, so the
 //!   guarantees are the same on both paths and the fast one is an exact
-//!   shortcut, five times cheaper for the report arm; the shapes are
-//!   computed the same way on both.
+//!   shortcut, about eight times cheaper for the report arm; the shapes
+//!   are computed the same way on both (double-double inverse iteration:
+//!   an f64 shape has its backward error small but, for a stiff arm, not
+//!   its M-orthogonality, and a proof of the angle from the residual in
+//!   f64 is too coarse to pass even for the report arm).
 //!
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
