@@ -114,14 +114,18 @@ impl Tridiagonal {
             b[CHAIN[0]] = b0;
             return self.solve(&b);
         }
+        // The signed products of the off-diagonal do not wait for the
+        // minors: formed beside them, only the last two products wait for
+        // the division (the sweep is bound by this chain's latency).
+        let mut prefix = [Complex64::new(1.0, 0.0); 5];
+        for k in 0..4 {
+            prefix[k + 1] = -(prefix[k] * e[k]);
+        }
+        let terms: [Complex64; 5] = std::array::from_fn(|k| prefix[k] * p[k + 1]);
         let scale = b0 * inv(p[0]);
         let mut out = Vector5::zeros();
-        let mut coef = scale;
         for k in 0..5 {
-            out[CHAIN[k]] = coef * p[k + 1];
-            if k < 4 {
-                coef = -(coef * e[k]);
-            }
+            out[CHAIN[k]] = scale * terms[k];
         }
         out.iter()
             .all(|z| z.re.is_finite() && z.im.is_finite())
