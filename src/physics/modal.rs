@@ -422,8 +422,8 @@ impl Chain {
     }
 }
 
-/// The arithmetic the chain's pivoted solve and inverse iteration run in:
-/// real or complex, double-double or f64. Pivoting and rescaling look at
+/// The arithmetic the chain's continuant, pivoted solve and inverse
+/// iteration run in: real or complex double-double, complex f64. Pivoting and rescaling look at
 /// the leading (f64) parts only.
 trait Scalar:
     Copy
@@ -474,22 +474,6 @@ impl Scalar for Cdd {
     }
     fn scaled(self, f: f64) -> Cdd {
         Cdd::new(self.re * f, self.im * f)
-    }
-}
-
-impl Scalar for f64 {
-    const NUDGE: f64 = 1e-15;
-    fn real(x: f64) -> f64 {
-        x
-    }
-    fn quot(self, rhs: f64) -> f64 {
-        self / rhs
-    }
-    fn size(self) -> f64 {
-        self.abs()
-    }
-    fn scaled(self, f: f64) -> f64 {
-        self * f
     }
 }
 
