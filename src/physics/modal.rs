@@ -29,8 +29,9 @@
 //!   1e-32 of its terms, which bounds the error of every σ relative to
 //!   itself by about 1e-32 times the ratio of the largest to the smallest
 //!   eigenvalue: far below f64's resolution across the ranges. The shapes
-//!   follow by inverse iteration on `K − ω²M` at the accurate ω (one or two
-//!   solves; an M-orthonormal basis for repeated frequencies).
+//!   follow by inverse iteration on `K − ω²M` at the accurate ω (the pencil
+//!   factored once, three solves; an M-orthonormal basis for repeated
+//!   frequencies).
 //! - **Damped** eigenvalues are the roots of `p(λ) = det(λ²M + λC + K)`, a
 //!   real polynomial of degree 10 (less the rigid-body zeros, divided out
 //!   exactly). They are found all at once by the Ehrlich–Aberth iteration
@@ -62,12 +63,16 @@
 //!   it to the bisection's own relative width 2e-17; each λ by a disc
 //!   `n|q/q'|` around it, evaluated with a bound on its rounding, that holds
 //!   at least one root, the n discs pairwise disjoint (so exactly one each)
-//!   and at most 1e-12 of |λ| wide. Where any proof fails (a double root, an
+//!   and at most 1e-12 of |λ| wide (only those on and above the real axis
+//!   evaluated: p is real, the others are their mirror images). Where any proof fails (a double root, an
 //!   ill-conditioned root of an extreme arm, an f64 iteration that does not
 //!   settle) that analysis runs the double-double solver instead, so the
 //!   guarantees are the same on both paths and the fast one is an exact
-//!   shortcut, five times cheaper for the report arm; the shapes are
-//!   computed the same way on both.
+//!   shortcut, about eight times cheaper for the report arm; the shapes
+//!   are computed the same way on both (double-double inverse iteration:
+//!   an f64 shape has its backward error small but, for a stiff arm, not
+//!   its M-orthogonality, and a proof of the angle from the residual in
+//!   f64 is too coarse to pass even for the report arm).
 //!
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
@@ -264,8 +269,12 @@ fn cdiv(a: Cdd, b: Cdd) -> Cdd {
 /// bits: a power of two near 1/x, to scale by exactly, without the
 /// logarithm and power a division would otherwise cost.
 fn inverse_binade(x: f64) -> f64 {
-    let e = (((x.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1022, 1022);
-    f64::from_bits(((1023 - e) as u64) << 52)
+    f64::from_bits(((1023 - binade(x)) as u64) << 52)
+}
+
+/// The binary exponent of `x` (finite, > 0), clamped to ±1022.
+fn binade(x: f64) -> i32 {
+    (((x.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1022, 1022)
 }
 
 /// M, C and K in chain order, assembled in double-double from the element
@@ -356,93 +365,54 @@ impl Chain {
     }
 
     /// `p(z)` and `p'(z)` for `p = det(z²M + zC + K)`, both times
-    /// `2^shift`, by the continuant of the leading principal minors,
-    /// `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`, and its derivative. Minors
-    /// are never divided by (a vanishing sub-chain minor costs nothing), and
-    /// the recurrence, homogeneous in (P, P'), is rescaled by powers of two
-    /// so no minor overflows.
+    /// `2^shift`, by the [`continuant`] in complex double-double.
     fn continuant(&self, z: Cdd) -> (Cdd, Cdd, i32) {
         let two = dd(2.0);
-        let poly = |i: usize, diag: bool| -> (Cdd, Cdd) {
+        continuant(|i, diag| {
             let (m, c, k) = self.entries(i, diag);
             ((z * m + c) * z + k, z * (m * two) + c)
-        };
-        let zero = Cdd::new(dd(0.0), dd(0.0));
-        // (P_{k−2}, P'_{k−2}) and (P_{k−1}, P'_{k−1}), starting from P_{−1} = 1.
-        let mut before = (Cdd::new(dd(1.0), dd(0.0)), zero);
-        let mut current = poly(0, true);
-        let mut shift = 0;
-        for i in 1..5 {
-            let (a, ap) = poly(i, true);
-            let (b, bp) = poly(i - 1, false);
-            let b2 = b * b;
-            let next = (
-                a * current.0 - b2 * before.0,
-                ap * current.0 + a * current.1 - b * bp * before.0 * two - b2 * before.1,
-            );
-            before = current;
-            current = next;
-            // Rescale all four by the same power of two (exact).
-            let size = [current.0.re, current.0.im, current.1.re, current.1.im]
-                .iter()
-                .map(|x| x.hi().abs())
-                .fold(0.0, f64::max);
-            if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let e = -size.log2().round() as i32;
-                shift += e;
-                let f = dd(2f64.powi(e));
-                for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
-                    *v = Cdd::new(v.re * f, v.im * f);
-                }
-            }
-        }
-        (current.0, current.1, shift)
+        })
     }
 
     /// The coefficients of `det(λ²M + λC + K)`, lowest power first, by the
     /// continuant of the leading principal minors (for the starting points
     /// only: their accuracy does not limit the roots').
     fn det_coefficients(&self) -> [f64; 11] {
-        let quad = |i: usize, diag: bool| -> [Dd; 3] {
-            let (m, c, k) = self.entries(i, diag);
-            [k, c, m]
-        };
-        let mul = |a: &[Dd], b: &[Dd]| -> Vec<Dd> {
-            let mut out = vec![dd(0.0); a.len() + b.len() - 1];
+        // Polynomials of degree ≤ 10, on the stack.
+        let mul = |a: &[Dd], b: &[Dd]| -> [Dd; 11] {
+            let mut out = [dd(0.0); 11];
             for (i, x) in a.iter().enumerate() {
-                for (j, y) in b.iter().enumerate() {
+                for (j, y) in b.iter().enumerate().take(11 - i) {
                     out[i + j] += *x * *y;
                 }
             }
             out
         };
-        let mut before: Vec<Dd> = vec![dd(1.0)];
-        let mut current: Vec<Dd> = quad(0, true).to_vec();
+        let quad = |i: usize, diag: bool| -> [Dd; 3] {
+            let (m, c, k) = self.entries(i, diag);
+            [k, c, m]
+        };
+        // P_{k−2} and P_{k−1}, of degrees 2k − 4 and 2k − 2.
+        let mut before = mul(&[dd(1.0)], &[dd(1.0)]);
+        let mut current = mul(&quad(0, true), &[dd(1.0)]);
         for i in 1..5 {
-            let a = quad(i, true);
             let b = quad(i - 1, false);
-            let mut next = mul(&a, &current);
             let b2 = mul(&b, &b);
-            let sub = mul(&b2, &before);
-            for (j, v) in sub.iter().enumerate() {
-                next[j] -= *v;
+            let mut next = mul(&quad(i, true), &current[..2 * i + 1]);
+            let sub = mul(&b2[..5], &before[..2 * i - 1]);
+            for (v, w) in next.iter_mut().zip(&sub) {
+                *v -= *w;
             }
             before = current;
             current = next;
         }
-        let mut out = [0.0; 11];
-        for (j, v) in current.iter().enumerate().take(11) {
-            out[j] = v.hi();
-        }
-        out
+        current.map(|v| v.hi())
     }
 
-    /// The pencil `z²M + zC + K` (with `damped`) or `K + z²M` (without:
-    /// z = iω gives K − ω²M) in chain order: diagonal and sub-diagonal.
-    fn pencil_at(&self, z: Cdd, damped: bool) -> ([Cdd; 5], [Cdd; 4]) {
+    /// The pencil `z²M + zC + K` in chain order: diagonal and sub-diagonal.
+    fn pencil_at(&self, z: Cdd) -> ([Cdd; 5], [Cdd; 4]) {
         let at = |i: usize, diag: bool| {
             let (m, c, k) = self.entries(i, diag);
-            let c = if damped { c } else { dd(0.0) };
             (z * m + c) * z + k
         };
         (
@@ -452,85 +422,237 @@ impl Chain {
     }
 }
 
-/// Solves the symmetric tridiagonal system (chain order) by Gaussian
-/// elimination with partial pivoting (LAPACK's zgtsv, as
-/// [`crate::physics::tridiagonal::Tridiagonal::solve`]) in complex double-double; `None` where a pivot
-/// is exactly zero.
-fn chain_solve(diag: [Cdd; 5], off: [Cdd; 4], mut x: [Cdd; 5]) -> Option<[Cdd; 5]> {
-    let zero = Cdd::new(dd(0.0), dd(0.0));
-    let is_zero = |z: Cdd| z.re.hi() == 0.0 && z.im.hi() == 0.0;
-    let l1 = |z: Cdd| z.re.hi().abs() + z.im.hi().abs();
-    let (mut d, mut du, mut dl) = (diag, off, off);
-    let mut du2 = [zero; 3];
-    for k in 0..4 {
-        if is_zero(dl[k]) {
-            if is_zero(d[k]) {
-                return None;
-            }
-        } else if l1(d[k]) >= l1(dl[k]) {
-            let mult = cdiv(dl[k], d[k]);
-            d[k + 1] -= mult * du[k];
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
-        } else {
-            let mult = cdiv(d[k], dl[k]);
-            d[k] = dl[k];
-            let temp = d[k + 1];
-            d[k + 1] = du[k] - mult * temp;
-            if k < 3 {
-                du2[k] = du[k + 1];
-                du[k + 1] = -(mult * du2[k]);
-            }
-            du[k] = temp;
-            x.swap(k, k + 1);
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
-        }
-        dl[k] = zero;
-    }
-    if is_zero(d[4]) {
-        return None;
-    }
-    x[4] = cdiv(x[4], d[4]);
-    x[3] = cdiv(x[3] - du[3] * x[4], d[3]);
-    for k in (0..3).rev() {
-        x[k] = cdiv(x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2], d[k]);
-    }
-    Some(x)
+/// The arithmetic the chain's continuant, pivoted solve and inverse
+/// iteration run in: real or complex double-double, complex f64. Pivoting and rescaling look at
+/// the leading (f64) parts only.
+trait Scalar:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::SubAssign
+{
+    /// Relative size of the nudge that steps a pencil off an exact
+    /// eigenvalue: a few units of the arithmetic's last place.
+    const NUDGE: f64;
+    fn real(x: f64) -> Self;
+    /// `self / rhs` to the arithmetic's accuracy.
+    fn quot(self, rhs: Self) -> Self;
+    /// `|re| + |im|` of the leading parts: 0 exactly where the value is 0.
+    fn size(self) -> f64;
+    /// The value times `f` (a power of two: exact).
+    fn scaled(self, f: f64) -> Self;
 }
 
-/// The null vector of the chain's pencil at z by inverse iteration in
-/// double-double (three solves from a generic start), in q order, unit
-/// largest component. Assembled and solved in double-double, the pencil
-/// keeps a soft spring's 1e-2 N/m beside a stiff one's 1e12, which an f64
-/// matrix rounds away: the shape of the soft mode would be lost.
-fn chain_null_vector(
-    chain: &Chain,
-    z: Cdd,
-    damped: bool,
-    start: &[f64; 5],
-) -> Option<Vector5<Complex64>> {
-    let (diag, off) = chain.pencil_at(z, damped);
-    let mut v: [Cdd; 5] = std::array::from_fn(|i| Cdd::new(dd(start[i]), dd(0.0)));
-    for _ in 0..3 {
-        let x = chain_solve(diag, off, v).or_else(|| {
-            // z exactly an eigenvalue in double-double: step off it.
-            let mut shifted = diag;
-            for d in &mut shifted {
-                *d += Cdd::new(dd(1e-28 * (d.re.hi().abs() + d.im.hi().abs())), dd(0.0));
+impl Scalar for Dd {
+    const NUDGE: f64 = 1e-28;
+    fn real(x: f64) -> Dd {
+        dd(x)
+    }
+    fn quot(self, rhs: Dd) -> Dd {
+        ddiv(self, rhs)
+    }
+    fn size(self) -> f64 {
+        self.hi().abs()
+    }
+    fn scaled(self, f: f64) -> Dd {
+        self * f
+    }
+}
+
+impl Scalar for Cdd {
+    const NUDGE: f64 = 1e-28;
+    fn real(x: f64) -> Cdd {
+        Cdd::new(dd(x), dd(0.0))
+    }
+    fn quot(self, rhs: Cdd) -> Cdd {
+        cdiv(self, rhs)
+    }
+    fn size(self) -> f64 {
+        self.re.hi().abs() + self.im.hi().abs()
+    }
+    fn scaled(self, f: f64) -> Cdd {
+        Cdd::new(self.re * f, self.im * f)
+    }
+}
+
+impl Scalar for Complex64 {
+    const NUDGE: f64 = 1e-15;
+    fn real(x: f64) -> Complex64 {
+        Complex64::new(x, 0.0)
+    }
+    /// The divisor first scaled by a power of two, so that |rhs|² neither
+    /// overflows nor underflows.
+    fn quot(self, rhs: Complex64) -> Complex64 {
+        let big = rhs.re.abs().max(rhs.im.abs());
+        let f = if big > 0.0 && big.is_finite() {
+            inverse_binade(big)
+        } else {
+            1.0
+        };
+        let (br, bi) = (rhs.re * f, rhs.im * f);
+        let r = f / (br * br + bi * bi);
+        Complex64::new(
+            (self.re * br + self.im * bi) * r,
+            (self.im * br - self.re * bi) * r,
+        )
+    }
+    fn size(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    fn scaled(self, f: f64) -> Complex64 {
+        self * f
+    }
+}
+
+/// The continuant of a symmetric tridiagonal matrix whose entries are
+/// functions of one variable: its determinant and the derivative, both
+/// times `2^shift`. `entry(i, diag)` gives diagonal entry i (or
+/// sub-diagonal entry i) and its derivative. The leading principal minors
+/// follow `P_k = a_k P_{k−1} − b_{k−1}² P_{k−2}`; minors are never divided
+/// by (a vanishing sub-chain minor costs nothing), and the recurrence,
+/// homogeneous in (P, P'), is rescaled by powers of two so no minor
+/// overflows or underflows.
+fn continuant<T: Scalar>(entry: impl Fn(usize, bool) -> (T, T)) -> (T, T, i32) {
+    // (P_{k−2}, P'_{k−2}) and (P_{k−1}, P'_{k−1}), starting from P_{−1} = 1.
+    let mut before = (T::real(1.0), T::real(0.0));
+    let mut current = entry(0, true);
+    let mut shift = 0;
+    for i in 1..5 {
+        let (a, ap) = entry(i, true);
+        let (b, bp) = entry(i - 1, false);
+        let b2 = b * b;
+        let next = (
+            a * current.0 - b2 * before.0,
+            ap * current.0 + a * current.1 - (b * bp * before.0).scaled(2.0) - b2 * before.1,
+        );
+        before = current;
+        current = next;
+        // Rescale all four by the same power of two (exact).
+        let size = current.0.size().max(current.1.size());
+        if size > 1e100 || (size < 1e-100 && size > 0.0) {
+            let e = binade(size);
+            shift -= e;
+            let f = inverse_binade(size);
+            before = (before.0.scaled(f), before.1.scaled(f));
+            current = (current.0.scaled(f), current.1.scaled(f));
+        }
+    }
+    (current.0, current.1, shift)
+}
+
+/// The pivoted LU factors of a symmetric tridiagonal matrix in chain
+/// order, by Gaussian elimination with partial pivoting (LAPACK's zgttrf,
+/// as [`crate::physics::tridiagonal::Tridiagonal::solve`]): factored once
+/// and solved with at every step of an inverse iteration, the divisions
+/// done once as reciprocals of the pivots.
+struct ChainLu<T> {
+    /// The multiplier of each elimination step (0 where there was nothing
+    /// to eliminate), and whether its rows were interchanged first.
+    mult: [T; 4],
+    swap: [bool; 4],
+    /// The reciprocals of U's diagonal, its first and second
+    /// superdiagonals.
+    inv_d: [T; 5],
+    du: [T; 4],
+    du2: [T; 3],
+}
+
+impl<T: Scalar> ChainLu<T> {
+    /// The factors of the matrix of diagonal `diag` and sub-diagonal `off`;
+    /// `None` where a pivot is exactly zero.
+    fn new(diag: [T; 5], off: [T; 4]) -> Option<ChainLu<T>> {
+        let zero = T::real(0.0);
+        let (mut d, mut du, dl) = (diag, off, off);
+        let mut du2 = [zero; 3];
+        let mut mult = [zero; 4];
+        let mut swap = [false; 4];
+        for k in 0..4 {
+            if dl[k].size() == 0.0 {
+                if d[k].size() == 0.0 {
+                    return None;
+                }
+            } else if d[k].size() >= dl[k].size() {
+                mult[k] = dl[k].quot(d[k]);
+                d[k + 1] -= mult[k] * du[k];
+            } else {
+                mult[k] = d[k].quot(dl[k]);
+                swap[k] = true;
+                d[k] = dl[k];
+                let temp = d[k + 1];
+                d[k + 1] = du[k] - mult[k] * temp;
+                if k < 3 {
+                    du2[k] = du[k + 1];
+                    du[k + 1] = -(mult[k] * du2[k]);
+                }
+                du[k] = temp;
             }
-            chain_solve(shifted, off, v)
-        })?;
-        let big = x
-            .iter()
-            .map(|w| w.re.hi().abs().max(w.im.hi().abs()))
-            .fold(0.0, f64::max);
+        }
+        if d[4].size() == 0.0 {
+            return None;
+        }
+        let one = T::real(1.0);
+        Some(ChainLu {
+            mult,
+            swap,
+            inv_d: d.map(|p| one.quot(p)),
+            du,
+            du2,
+        })
+    }
+
+    /// The solution of `A x = b`, chain order.
+    fn solve(&self, mut x: [T; 5]) -> [T; 5] {
+        for k in 0..4 {
+            if self.swap[k] {
+                x.swap(k, k + 1);
+            }
+            let xk = x[k];
+            x[k + 1] -= self.mult[k] * xk;
+        }
+        x[4] = x[4] * self.inv_d[4];
+        x[3] = (x[3] - self.du[3] * x[4]) * self.inv_d[3];
+        for k in (0..3).rev() {
+            x[k] = (x[k] - self.du[k] * x[k + 1] - self.du2[k] * x[k + 2]) * self.inv_d[k];
+        }
+        x
+    }
+}
+
+/// The null vector of the tridiagonal pencil (diagonal, sub-diagonal; chain
+/// order) by inverse iteration: three solves from `start`, rescaled by
+/// powers of two, still in chain order.
+fn inverse_iteration<T: Scalar>(diag: [T; 5], off: [T; 4], start: &[f64; 5]) -> Option<[T; 5]> {
+    let lu = ChainLu::new(diag, off).or_else(|| {
+        // Exactly an eigenvalue in this arithmetic: step off it.
+        let mut shifted = diag;
+        for d in &mut shifted {
+            *d = *d + T::real(T::NUDGE * d.size());
+        }
+        ChainLu::new(shifted, off)
+    })?;
+    let mut v: [T; 5] = start.map(T::real);
+    for _ in 0..3 {
+        let x = lu.solve(v);
+        let big = x.iter().map(|w| w.size()).fold(0.0, f64::max);
         if !(big.is_finite() && big > 0.0) {
             return None;
         }
-        let f = 2f64.powi(-(big.log2().round() as i32));
-        v = x.map(|w| Cdd::new(w.re * f, w.im * f));
+        let f = inverse_binade(big);
+        v = x.map(|w| w.scaled(f));
     }
+    Some(v)
+}
+
+/// The null vector of the chain's pencil `z²M + zC + K` at z by inverse
+/// iteration in complex double-double, in q order. Assembled and solved in
+/// double-double, the pencil keeps a soft spring's 1e-2 N/m beside a stiff
+/// one's 1e12, which an f64 matrix rounds away: the shape of the soft mode
+/// would be lost.
+fn chain_null_vector(chain: &Chain, z: Cdd, start: &[f64; 5]) -> Option<Vector5<Complex64>> {
+    let (diag, off) = chain.pencil_at(z);
+    let v = inverse_iteration(diag, off, start)?;
     let mut out = Vector5::zeros();
     for i in 0..5 {
         out[CHAIN[i]] = to_c64(v[i]);
@@ -538,72 +660,12 @@ fn chain_null_vector(
     Some(out)
 }
 
-/// [`chain_solve`] for the real pencil `K − σM` of the undamped modes, in
-/// real double-double (a quarter of the complex work); `None` where a
-/// pivot is exactly zero.
-fn real_chain_solve(diag: [Dd; 5], off: [Dd; 4], mut x: [Dd; 5]) -> Option<[Dd; 5]> {
-    let zero = dd(0.0);
-    let (mut d, mut du, mut dl) = (diag, off, off);
-    let mut du2 = [zero; 3];
-    for k in 0..4 {
-        if dl[k].hi() == 0.0 {
-            if d[k].hi() == 0.0 {
-                return None;
-            }
-        } else if d[k].hi().abs() >= dl[k].hi().abs() {
-            let mult = ddiv(dl[k], d[k]);
-            d[k + 1] -= mult * du[k];
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
-        } else {
-            let mult = ddiv(d[k], dl[k]);
-            d[k] = dl[k];
-            let temp = d[k + 1];
-            d[k + 1] = du[k] - mult * temp;
-            if k < 3 {
-                du2[k] = du[k + 1];
-                du[k + 1] = -(mult * du2[k]);
-            }
-            du[k] = temp;
-            x.swap(k, k + 1);
-            let xk = x[k];
-            x[k + 1] -= mult * xk;
-        }
-        dl[k] = zero;
-    }
-    if d[4].hi() == 0.0 {
-        return None;
-    }
-    x[4] = ddiv(x[4], d[4]);
-    x[3] = ddiv(x[3] - du[3] * x[4], d[3]);
-    for k in (0..3).rev() {
-        x[k] = ddiv(x[k] - du[k] * x[k + 1] - du2[k] * x[k + 2], d[k]);
-    }
-    Some(x)
-}
-
 /// [`chain_null_vector`] for the undamped pencil `K − σM`, in real
-/// double-double: three solves from `start`, in q order.
+/// double-double (a quarter of the complex work).
 fn real_null_vector(chain: &Chain, sigma: Dd, start: &[f64; 5]) -> Option<Vector5<f64>> {
     let diag: [Dd; 5] = std::array::from_fn(|i| chain.k.0[i] - sigma * chain.m.0[i]);
     let off: [Dd; 4] = std::array::from_fn(|i| chain.k.1[i] - sigma * chain.m.1[i]);
-    let mut v: [Dd; 5] = start.map(dd);
-    for _ in 0..3 {
-        let x = real_chain_solve(diag, off, v).or_else(|| {
-            // σ exactly an eigenvalue in double-double: step off it.
-            let mut shifted = diag;
-            for d in &mut shifted {
-                *d += dd(1e-28 * d.hi().abs());
-            }
-            real_chain_solve(shifted, off, v)
-        })?;
-        let big = x.iter().map(|w| w.hi().abs()).fold(0.0, f64::max);
-        if !(big.is_finite() && big > 0.0) {
-            return None;
-        }
-        let f = inverse_binade(big);
-        v = x.map(|w| w * f);
-    }
+    let v = inverse_iteration(diag, off, start)?;
     let mut out = Vector5::zeros();
     for i in 0..5 {
         out[CHAIN[i]] = v[i].hi() + v[i].lo();
@@ -622,7 +684,7 @@ fn cluster_vectors(chain: &Chain, z: Cdd, size: usize) -> Vec<Vector5<Complex64>
         if basis.len() == size {
             break;
         }
-        let Some(x) = chain_null_vector(chain, z, true, start) else {
+        let Some(x) = chain_null_vector(chain, z, start) else {
             continue;
         };
         let mut w = x / Complex64::new(x.norm(), 0.0);

@@ -17,7 +17,9 @@
 //!   shorter.
 //! - **Damped.** f64 roots of `q(λ) = det(λ²M + λC + K)/λ^r` (r rigid-body
 //!   zeros) by the Ehrlich–Aberth iteration in complex f64, then, at each
-//!   root z, q and q' in complex double-double. For any z the disc
+//!   root z on or above the real axis, q and q' in complex double-double
+//!   (q is real: the roots below are the mirror images, and so are their
+//!   discs). For any z the disc
 //!   `|w − z| ≤ n|q(z)/q'(z)|` holds a root of q (n its degree): were
 //!   every root r_k farther, `|q'/q| = |Σ 1/(z − r_k)|` would be less than
 //!   `|q'/q|`. The radius is computed from |q| plus and |q'| less a bound
@@ -40,13 +42,20 @@
 use nalgebra::{Cholesky, Matrix5};
 use num_complex::Complex64;
 
-use super::{BISECTION_REL, Cdd, Chain, Dd, cdiv, cnorm, dd, ddiv, newton_polygon_start, to_c64};
+use super::{
+    BISECTION_REL, Cdd, Chain, Dd, cdiv, cnorm, continuant, dd, ddiv, newton_polygon_start, to_c64,
+};
 use crate::physics::model::{DOF, Linear};
 
 /// Newton steps on `det(K − σM)` from the f64 estimate: quadratic from
 /// about 1e-14, so two reach double-double's resolution; the third is
 /// spare.
 const NEWTON_STEPS: usize = 3;
+
+/// A Newton step below this, relative, leaves an error near its square
+/// times σ/gap: below the bracket's 1e-17 for eigenvalues more than 1e-4
+/// apart, so the proof is tried at once (most often after one step).
+const NEWTON_SMALL: f64 = 1e-12;
 
 /// The largest relative disc radius a damped root is accepted with. The
 /// double-double Aberth iteration accepts corrections that stall below
@@ -62,6 +71,11 @@ const ROUNDING: f64 = 1e-28;
 /// Factor on the disc radius for the f64 rounding of the magnitudes and
 /// of the quotient it is computed from (about 1e-15 of it).
 const RADIUS_MARGIN: f64 = 1.0 + 1e-9;
+
+/// Relative size of Im z under which an approximation counts as near the
+/// real axis, to be proven by itself rather than as a mirror image (any
+/// value keeps the proof sound: it only decides which discs are evaluated).
+const MIRROR_REL: f64 = 1e-10;
 
 /// Bound on the f64 Aberth sweeps: simple roots settle in 5–15; what takes
 /// longer is left to the double-double iteration.
@@ -99,7 +113,8 @@ fn prove_sigmas(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
             return None;
         }
         let mut sigma = dd(guess);
-        for _ in 0..NEWTON_STEPS {
+        let mut proven = None;
+        for n in 1..=NEWTON_STEPS {
             let step = chain.det_newton_step(sigma)?;
             let next = sigma - step;
             // A step that leaves (σ/2, 2σ) has not found this eigenvalue.
@@ -107,13 +122,18 @@ fn prove_sigmas(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
                 return None;
             }
             sigma = next;
+            // After a step below NEWTON_SMALL the next would be far below
+            // the bracket: try the proof now, and step on where it fails.
+            if n == NEWTON_STEPS || step.hi().abs() <= NEWTON_SMALL * sigma.hi() {
+                let below = sigma * (one - h);
+                let above = sigma * (one + h);
+                if chain.count_below(below) <= j && chain.count_below(above) > j {
+                    proven = Some(((below + above) * 0.5).hi());
+                    break;
+                }
+            }
         }
-        let below = sigma * (one - h);
-        let above = sigma * (one + h);
-        if chain.count_below(below) > j || chain.count_below(above) <= j {
-            return None;
-        }
-        out.push(((below + above) * 0.5).hi());
+        out.push(proven?);
     }
     Some(out)
 }
@@ -132,11 +152,28 @@ pub(super) fn damped_roots(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>
 
 /// The approximations `approx` of the nonzero damped roots proven (and
 /// refined by one Newton step), or `None`.
+///
+/// q is real, so a disc proven to hold a root holds, mirrored in the real
+/// axis, the conjugate root: only the approximations above the real axis
+/// and those near it are evaluated, and those below take the mirror images
+/// of those above (as many, or the proof fails).
 fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<Complex64>> {
     let n = approx.len();
+    let near_real = |z: &Complex64| z.im.abs() <= MIRROR_REL * z.norm();
+    let upper = approx
+        .iter()
+        .filter(|z| z.im > 0.0 && !near_real(z))
+        .count();
+    let lower = approx
+        .iter()
+        .filter(|z| z.im < 0.0 && !near_real(z))
+        .count();
+    if upper != lower {
+        return None;
+    }
     let mut centre = Vec::with_capacity(n);
     let mut radius = Vec::with_capacity(n);
-    for &z in approx {
+    for &z in approx.iter().filter(|z| z.im >= 0.0 || near_real(z)) {
         let z = Cdd::new(dd(z.re), dd(z.im));
         let (step, rho) = disc(chain, zeros, n, z)?;
         let next = z - step;
@@ -157,6 +194,15 @@ fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<
         }
         centre.push(point);
         radius.push(rho);
+    }
+    for k in 0..centre.len() {
+        if centre[k].im > 0.0 && !near_real(&centre[k]) {
+            centre.push(centre[k].conj());
+            radius.push(radius[k]);
+        }
+    }
+    if centre.len() != n {
+        return None;
     }
     let mut refined = centre.clone();
     let apart = |a: Complex64, ra: f64, b: Complex64, rb: f64| (a - b).norm() > ra + rb;
@@ -240,7 +286,10 @@ fn aberth_f64(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>> {
             z[i] = next;
             // Settled, or stalled at f64's noise (what is left of the
             // accuracy the proof decides).
-            let rel = w.norm() / next.norm();
+            // From the squared moduli (no hypot): the roots lie far inside
+            // the range where squares neither overflow nor underflow, and
+            // where one did not, the proof still decides.
+            let rel = (w.norm_sqr() / next.norm_sqr()).sqrt();
             if rel <= SETTLED_F64 || (rel < STALL_F64 && rel > 0.5 * last[i]) {
                 done[i] = true;
             }
@@ -272,66 +321,24 @@ impl Chain64 {
 
     /// `p'(z)/p(z)`, as [`Chain::log_derivative`] in f64.
     fn log_derivative(&self, z: Complex64) -> Option<Complex64> {
-        let poly = |(m, c, k): (f64, f64, f64)| ((z * m + c) * z + k, z * (2.0 * m) + c);
-        let diag = |i: usize| (self.m.0[i], self.c.0[i], self.k.0[i]);
-        let off = |i: usize| (self.m.1[i], self.c.1[i], self.k.1[i]);
-        let mut before = (Complex64::new(1.0, 0.0), Complex64::new(0.0, 0.0));
-        let mut current = poly(diag(0));
-        for i in 1..5 {
-            let (a, ap) = poly(diag(i));
-            let (b, bp) = poly(off(i - 1));
-            let b2 = b * b;
-            let next = (
-                a * current.0 - b2 * before.0,
-                ap * current.0 + a * current.1 - b * bp * before.0 * 2.0 - b2 * before.1,
-            );
-            before = current;
-            current = next;
-            let size = current.0.norm().max(current.1.norm());
-            if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let f = 2f64.powi(-size.log2().round() as i32);
-                for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
-                    *v *= f;
-                }
-            }
-        }
-        let (p, pp) = current;
+        let (p, pp, _) = continuant(|i, diag| {
+            let pick = |(d, o): &([f64; 5], [f64; 4])| if diag { d[i] } else { o[i] };
+            let (m, c, k) = (pick(&self.m), pick(&self.c), pick(&self.k));
+            ((z * m + c) * z + k, z * (2.0 * m) + c)
+        });
         let ld = pp / p;
         (ld.re.is_finite() && ld.im.is_finite() && ld != Complex64::new(0.0, 0.0)).then_some(ld)
     }
 }
 
 impl Chain {
-    /// The Newton step `f/f'` for `f(σ) = det(K − σM)`, by the continuant
-    /// of the leading principal minors and its derivative in
-    /// double-double, rescaled by powers of two; `None` where f' = 0.
+    /// The Newton step `f/f'` for `f(σ) = det(K − σM)`, by the
+    /// [`continuant`] in double-double; `None` where f' = 0.
     fn det_newton_step(&self, sigma: Dd) -> Option<Dd> {
-        let two = dd(2.0);
-        let entry = |i: usize, diag: bool| {
+        let (f, fp, _) = continuant(|i, diag| {
             let (m, _, k) = self.entries(i, diag);
             (k - sigma * m, -m)
-        };
-        let mut before = (dd(1.0), dd(0.0));
-        let mut current = entry(0, true);
-        for i in 1..5 {
-            let (a, ap) = entry(i, true);
-            let (b, bp) = entry(i - 1, false);
-            let b2 = b * b;
-            let next = (
-                a * current.0 - b2 * before.0,
-                ap * current.0 + a * current.1 - b * bp * before.0 * two - b2 * before.1,
-            );
-            before = current;
-            current = next;
-            let size = current.0.hi().abs().max(current.1.hi().abs());
-            if size > 1e100 || (size < 1e-100 && size > 0.0) {
-                let f = dd(2f64.powi(-size.log2().round() as i32));
-                for v in [&mut before.0, &mut before.1, &mut current.0, &mut current.1] {
-                    *v *= f;
-                }
-            }
-        }
-        let (f, fp) = current;
+        });
         if fp.hi() == 0.0 || !fp.hi().is_finite() {
             return None;
         }
@@ -453,13 +460,16 @@ mod tests {
         assert_eq!(prove_sigmas(&chain, &twice, 0), None);
         let roots = super::super::damped_roots(&chain, 0).expect("aberth");
         assert!(prove_roots(&chain, 0, &roots).is_some());
-        // One root off by 1e-6 of itself: its disc is 1e-5 wide.
+        // One root off by 1e-6 of itself: its disc is 1e-5 wide. (One
+        // above the real axis: one below is not evaluated but mirrored.)
         let mut off = roots.clone();
-        off[3] *= 1.0 + 1e-6;
+        let above = (0..off.len()).find(|&k| off[k].im > 0.0).expect("a pair");
+        off[above] *= 1.0 + 1e-6;
         assert_eq!(prove_roots(&chain, 0, &off), None);
         // Two approximations of one root: the discs overlap.
         let mut same = roots;
-        same[4] = same[5];
+        let ups: Vec<usize> = (0..same.len()).filter(|&k| same[k].im > 0.0).collect();
+        same[ups[0]] = same[ups[1]];
         assert_eq!(prove_roots(&chain, 0, &same), None);
     }
 
