@@ -264,7 +264,8 @@ impl Gfx {
             view,
             canvas: None,
             can_cache,
-            whole_repaints: std::env::var("HANDARM_WHOLE_REPAINTS").is_ok_and(|v| !v.is_empty() && v != "0"),
+            whole_repaints: std::env::var("HANDARM_WHOLE_REPAINTS")
+                .is_ok_and(|v| !v.is_empty() && v != "0"),
         })
     }
 
