@@ -2,7 +2,7 @@
 //! egui's shapes changed.
 //!
 //! On a software rasteriser (lavapipe) painting egui's whole window is
-//! fill-bound: about 50 ns a pixel, 55–90 ms for 1280x800 on two cores,
+//! fill-bound: 50–70 ns a pixel, 60–120 ms for 1280x800 on two cores,
 //! whatever the plots hold. While a mode or a trajectory plays, little of
 //! the window changes: the view's image, a time cursor in each plot, a
 //! readout. [`Canvas`] keeps the last picture in a texture, compares the
@@ -163,7 +163,8 @@ pub fn damage(
 }
 
 /// Fewer, larger rectangles: two merge when their union is not much larger
-/// than the pixels they stand for (overlapping ones usually do). Painting a
+/// than the pixels they stand for (overlapping ones usually do); more than
+/// [`MAX_RECTS`] gather on tiles ([`on_tiles`]). Painting a
 /// pixel twice, or one that did not change, only costs time: merging never
 /// changes a pixel.
 pub fn merge(rects: Vec<PxRect>) -> Vec<PxRect> {
