@@ -259,21 +259,23 @@ struct Painter {
 
 impl Painter {
     /// Paints `output` into `canvas` as the window does, returns its
-    /// pixels and what was repainted.
+    /// pixels and what was repainted. Its texture deltas are applied (and
+    /// drained, as egui asks) the first time it is painted.
     fn paint(
         &mut self,
         canvas: &mut Option<Canvas>,
-        output: &egui::FullOutput,
+        output: &mut egui::FullOutput,
         reuse: Reuse,
     ) -> (Vec<u8>, Repaint) {
         let ppp = output.pixels_per_point;
         let size = [480, 320];
-        for (id, deltas) in &output.textures_delta.set {
+        for (id, deltas) in std::mem::take(&mut output.textures_delta.set) {
             for d in deltas {
                 self.rend
-                    .update_texture(&self.gpu.device, &self.gpu.queue, *id, d);
+                    .update_texture(&self.gpu.device, &self.gpu.queue, id, &d);
             }
         }
+        output.textures_delta.clear();
         let frame = (&self.ctx, output.shapes.clone(), ppp);
         let repaint = Canvas::prepare(canvas, &self.gpu, FORMAT, frame, size, reuse);
         let screen = egui_wgpu::ScreenDescriptor {
@@ -344,12 +346,12 @@ fn a_partial_repaint_gives_the_pixels_of_a_whole_one() {
         // Frames to settle egui's layout (first-frame sizing passes).
         let mut canvas = None;
         for _ in 0..3 {
-            let out = run(&p.ctx, id, 0.2, PLAIN, ppp);
+            let mut out = run(&p.ctx, id, 0.2, PLAIN, ppp);
             p.image.fill(&p.gpu, 0.2);
-            p.paint(&mut canvas, &out, Reuse::Unchanged { redrawn });
+            p.paint(&mut canvas, &mut out, Reuse::Unchanged { redrawn });
         }
-        let a = run(&p.ctx, id, 0.2, PLAIN, ppp);
-        let (before, _) = p.paint(&mut canvas, &a, Reuse::Unchanged { redrawn });
+        let mut a = run(&p.ctx, id, 0.2, PLAIN, ppp);
+        let (before, _) = p.paint(&mut canvas, &mut a, Reuse::Unchanged { redrawn });
         let button = More {
             button: true,
             window: false,
@@ -373,10 +375,10 @@ fn a_partial_repaint_gives_the_pixels_of_a_whole_one() {
         ];
         let mut before = before;
         for (t, more, partial_expected) in frames {
-            let b = run(&p.ctx, id, t, more, ppp);
+            let mut b = run(&p.ctx, id, t, more, ppp);
             p.image.fill(&p.gpu, t as f32);
-            let (partial, repaint) = p.paint(&mut canvas, &b, Reuse::Unchanged { redrawn });
-            let (whole, w) = p.paint(&mut None, &b, Reuse::Unchanged { redrawn });
+            let (partial, repaint) = p.paint(&mut canvas, &mut b, Reuse::Unchanged { redrawn });
+            let (whole, w) = p.paint(&mut None, &mut b, Reuse::Unchanged { redrawn });
             assert!(w.whole);
             if partial_expected {
                 // The view, and a tenth of the window for the rest.
@@ -425,11 +427,11 @@ fn a_repaint_that_missed_the_old_cursor_would_be_seen() {
     let id = p.image.id;
     let mut canvas = None;
     for _ in 0..4 {
-        let out = run(&p.ctx, id, 0.2, PLAIN, 1.0);
-        p.paint(&mut canvas, &out, Reuse::Nothing);
+        let mut out = run(&p.ctx, id, 0.2, PLAIN, 1.0);
+        p.paint(&mut canvas, &mut out, Reuse::Nothing);
     }
-    let b = run(&p.ctx, id, 0.6, PLAIN, 1.0);
-    let (whole, _) = p.paint(&mut None, &b, Reuse::Nothing);
+    let mut b = run(&p.ctx, id, 0.6, PLAIN, 1.0);
+    let (whole, _) = p.paint(&mut None, &mut b, Reuse::Nothing);
     // Only the view's rectangles: what `prepare` would do if `damage` found
     // nothing.
     let c = canvas.as_mut().expect("canvas");
