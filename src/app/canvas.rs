@@ -424,20 +424,8 @@ pub enum Reuse {
 impl Canvas {
     /// A canvas of `size` px in `format`, holding nothing yet.
     fn new(gpu: &Gpu, format: wgpu::TextureFormat, size: [u32; 2]) -> Canvas {
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("handarm UI canvas"),
-            size: wgpu::Extent3d {
-                width: size[0],
-                height: size[1],
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        let texture = target_texture(gpu, "handarm UI canvas", format, size, usage);
         Canvas {
             view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
             texture,
@@ -554,6 +542,30 @@ pub fn paint(
     rend.render(&mut pass, jobs, screen);
 }
 
+/// A 2D texture of `size` px to paint into.
+fn target_texture(
+    gpu: &Gpu,
+    label: &str,
+    format: wgpu::TextureFormat,
+    [width, height]: [u32; 2],
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
 /// Copies the whole of `from` onto `to` (same size and format).
 pub fn copy_whole(
     encoder: &mut wgpu::CommandEncoder,
@@ -584,22 +596,10 @@ pub struct Capture {
 
 impl Capture {
     pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, size: [u32; 2]) -> Capture {
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("handarm screenshot"),
-            size: wgpu::Extent3d {
-                width: size[0],
-                height: size[1],
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::COPY_SRC
-                | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::COPY_DST;
+        let texture = target_texture(gpu, "handarm screenshot", format, size, usage);
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let padded_row = (size[0] * 4).div_ceil(align) * align;
         let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {

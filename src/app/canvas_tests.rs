@@ -258,6 +258,21 @@ struct Painter {
 }
 
 impl Painter {
+    /// A painter on a headless device, with its view texture; `None`
+    /// (skipped) where no adapter exists outside CI.
+    fn new() -> Option<Painter> {
+        let gpu = gpu()?;
+        let mut rend =
+            egui_wgpu::Renderer::new(&gpu.device, FORMAT, egui_wgpu::RendererOptions::default());
+        let image = Image::new(&gpu, &mut rend);
+        Some(Painter {
+            gpu,
+            ctx: egui::Context::default(),
+            rend,
+            image,
+        })
+    }
+
     /// Paints `output` into `canvas` as the window does, returns its
     /// pixels and what was repainted. Its texture deltas are applied (and
     /// drained, as egui asks) the first time it is painted.
@@ -278,6 +293,21 @@ impl Painter {
         output.textures_delta.clear();
         let frame = (&self.ctx, output.shapes.clone(), ppp);
         let repaint = Canvas::prepare(canvas, &self.gpu, FORMAT, frame, size, reuse);
+        let c = canvas.as_ref().expect("a canvas");
+        let pixels = self.draw(c, &repaint.jobs, ppp, !repaint.whole);
+        (pixels, repaint)
+    }
+
+    /// Paints `jobs` into `canvas` (over what it holds, if `over`) and
+    /// returns the canvas's pixels.
+    fn draw(
+        &mut self,
+        canvas: &Canvas,
+        jobs: &[ClippedPrimitive],
+        ppp: f32,
+        over: bool,
+    ) -> Vec<u8> {
+        let size = [480, 320];
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: size,
             pixels_per_point: ppp,
@@ -287,25 +317,17 @@ impl Painter {
             &self.gpu.device,
             &self.gpu.queue,
             &mut encoder,
-            &repaint.jobs,
+            jobs,
             &screen,
         );
-        let c = canvas.as_ref().expect("a canvas");
-        paint(
-            &mut encoder,
-            &self.rend,
-            c.view(),
-            &repaint.jobs,
-            &screen,
-            !repaint.whole,
-        );
+        paint(&mut encoder, &self.rend, canvas.view(), jobs, &screen, over);
         let capture = Capture::new(&self.gpu, FORMAT, size);
-        copy_whole(&mut encoder, c.texture(), &capture.texture, size);
+        copy_whole(&mut encoder, canvas.texture(), &capture.texture, size);
         capture.copy(&mut encoder);
         self.gpu
             .queue
             .submit(extra.into_iter().chain([encoder.finish()]));
-        (capture.read(&self.gpu).expect("read back"), repaint)
+        capture.read(&self.gpu).expect("read back")
     }
 }
 
@@ -327,16 +349,7 @@ fn differing(a: &[u8], b: &[u8]) -> usize {
 
 #[test]
 fn a_partial_repaint_gives_the_pixels_of_a_whole_one() {
-    let Some(gpu) = gpu() else { return };
-    let mut rend =
-        egui_wgpu::Renderer::new(&gpu.device, FORMAT, egui_wgpu::RendererOptions::default());
-    let image = Image::new(&gpu, &mut rend);
-    let mut p = Painter {
-        gpu,
-        ctx: egui::Context::default(),
-        rend,
-        image,
-    };
+    let Some(mut p) = Painter::new() else { return };
     let id = p.image.id;
     let redrawn = Some(Redrawn {
         texture: id,
@@ -414,16 +427,7 @@ fn a_partial_repaint_gives_the_pixels_of_a_whole_one() {
 fn a_repaint_that_missed_the_old_cursor_would_be_seen() {
     // The comparison above can fail: repainting only the view (leaving
     // out the shapes' damage) leaves the old cursor and readout behind.
-    let Some(gpu) = gpu() else { return };
-    let mut rend =
-        egui_wgpu::Renderer::new(&gpu.device, FORMAT, egui_wgpu::RendererOptions::default());
-    let image = Image::new(&gpu, &mut rend);
-    let mut p = Painter {
-        gpu,
-        ctx: egui::Context::default(),
-        rend,
-        image,
-    };
+    let Some(mut p) = Painter::new() else { return };
     let id = p.image.id;
     let mut canvas = None;
     for _ in 0..4 {
@@ -434,7 +438,7 @@ fn a_repaint_that_missed_the_old_cursor_would_be_seen() {
     let (whole, _) = p.paint(&mut None, &mut b, Reuse::Nothing);
     // Only the view's rectangles: what `prepare` would do if `damage` found
     // nothing.
-    let c = canvas.as_mut().expect("canvas");
+    let c = canvas.as_ref().expect("canvas");
     let shapes = b.shapes.clone();
     let bounds: Vec<Rect> = shapes.iter().map(bounds).collect();
     let view = Redrawn {
@@ -446,24 +450,7 @@ fn a_repaint_that_missed_the_old_cursor_would_be_seen() {
     assert!(!rects.is_empty());
     let jobs = clipped_to(&shapes, &bounds, &rects, 1.0, Some(id));
     let jobs = p.ctx.tessellate(jobs, 1.0);
-    c.shapes = shapes;
-    c.bounds = bounds;
-    let screen = egui_wgpu::ScreenDescriptor {
-        size_in_pixels: [480, 320],
-        pixels_per_point: 1.0,
-    };
-    let mut encoder = p.gpu.device.create_command_encoder(&Default::default());
-    let extra = p
-        .rend
-        .update_buffers(&p.gpu.device, &p.gpu.queue, &mut encoder, &jobs, &screen);
-    paint(&mut encoder, &p.rend, c.view(), &jobs, &screen, true);
-    let capture = Capture::new(&p.gpu, FORMAT, [480, 320]);
-    copy_whole(&mut encoder, c.texture(), &capture.texture, [480, 320]);
-    capture.copy(&mut encoder);
-    p.gpu
-        .queue
-        .submit(extra.into_iter().chain([encoder.finish()]));
-    let stale = capture.read(&p.gpu).expect("read back");
+    let stale = p.draw(c, &jobs, 1.0, true);
     let n = differing(&stale, &whole);
     assert!(n > 100, "only {n} pixels differ");
 }
