@@ -20,35 +20,11 @@ use crate::physics::response::{Harmonic, ResponseError};
 /// The table, as shipped.
 const TABLE: &str = include_str!("../../assets/iso10068/impedance.csv");
 
-/// A basicentric direction of ISO 5349-1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Axis {
-    /// Across the palm (along the knuckles' normal).
-    Xh,
-    /// Along the handle.
-    Yh,
-    /// Along the forearm (the model's x in the standard posture).
-    Zh,
-}
+/// A basicentric direction of ISO 5349-1 (defined with the model file,
+/// which names the axis a model's handle moves along).
+pub use crate::physics::network::Axis;
 
 impl Axis {
-    /// Every axis.
-    pub const ALL: [Axis; 3] = [Axis::Xh, Axis::Yh, Axis::Zh];
-
-    /// `xh`, `yh` or `zh`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Axis::Xh => "xh",
-            Axis::Yh => "yh",
-            Axis::Zh => "zh",
-        }
-    }
-
-    /// The axis named `name` (`xh`, `yh`, `zh`).
-    pub fn from_name(name: &str) -> Option<Axis> {
-        Axis::ALL.into_iter().find(|a| a.name() == name)
-    }
-
     fn column(self) -> usize {
         match self {
             Axis::Xh => 0,

@@ -8,6 +8,7 @@ pub mod linearity;
 pub mod measured;
 pub mod modal;
 pub mod model;
+pub mod network;
 pub mod params;
 pub mod response;
 pub mod simulate;

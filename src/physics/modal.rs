@@ -86,16 +86,20 @@ use crate::physics::params::Params;
 use crate::physics::tridiagonal::CHAIN;
 
 mod fast;
+mod tree;
 
-/// One undamped normal mode.
+pub use tree::{NetModes, net_mass_mac, network_modes};
+
+/// One undamped normal mode; `S` is the shape's vector (five coordinates
+/// for the seed arm, any number for a network).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UndampedMode {
+pub struct UndampedMode<S = Vector5<f64>> {
     /// Natural frequency, rad/s (0 for a rigid-body mode).
     pub omega_rad_s: f64,
     /// Natural frequency, Hz.
     pub freq_hz: f64,
     /// Mass-normalised shape (φᵀMφ = 1), largest component positive.
-    pub shape: Vector5<f64>,
+    pub shape: S,
     /// True where ω = 0: a part of the chain that no spring ties to the
     /// handle or the body moves this way without deforming a spring.
     pub rigid_body: bool,
@@ -104,7 +108,7 @@ pub struct UndampedMode {
 /// One damped mode: a complex-conjugate pair (given once, ω_d > 0), one
 /// real eigenvalue of an overdamped motion, or a rigid-body root λ = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DampedMode {
+pub struct DampedMode<S = Vector5<Complex64>> {
     /// The eigenvalue λ = σ + iω_d, 1/s.
     pub lambda: Complex64,
     /// Natural frequency of the damped mode |λ|, rad/s.
@@ -117,10 +121,10 @@ pub struct DampedMode {
     /// [`UndampedMode::rigid_body`]).
     pub rigid_body: bool,
     /// Shape with unit 2-norm, its largest component real and positive.
-    pub shape: Vector5<Complex64>,
+    pub shape: S,
 }
 
-impl DampedMode {
+impl<S> DampedMode<S> {
     /// Damped frequency ω_d = Im λ, rad/s (0 for a real eigenvalue).
     pub fn omega_d_rad_s(&self) -> f64 {
         self.lambda.im
@@ -133,14 +137,15 @@ impl DampedMode {
     }
 }
 
-/// Undamped and damped modes of one linearised model.
+/// Undamped and damped modes of one linearised model; `R` and `C` are the
+/// real and complex shape vectors.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Modes {
-    /// The five undamped modes, ascending in ω.
-    pub undamped: Vec<UndampedMode>,
+pub struct Modes<R = Vector5<f64>, C = Vector5<Complex64>> {
+    /// The undamped modes (one per coordinate), ascending in ω.
+    pub undamped: Vec<UndampedMode<R>>,
     /// The damped modes, ascending in |λ|: one per complex pair, one per
     /// real eigenvalue.
-    pub damped: Vec<DampedMode>,
+    pub damped: Vec<DampedMode<C>>,
 }
 
 /// Why a modal analysis failed: an iteration reached its bound. Inside the
@@ -775,26 +780,39 @@ const BISECTION_REL: f64 = 2e-17;
 /// The positive eigenvalues σ = ω² of (K, M), ascending, `5 − rigid` of
 /// them, each to about 1e-17 of itself.
 fn undamped_eigenvalues(chain: &Chain, rigid: usize) -> Result<Vec<f64>, ModalError> {
-    // Evaluated points (σ, count below σ), to bracket each eigenvalue.
-    let mut seen: Vec<(Dd, usize)> = Vec::new();
-    let eval = |sigma: Dd, seen: &mut Vec<(Dd, usize)>| -> usize {
-        let n = chain.count_below(sigma);
-        seen.push((sigma, n));
-        n
-    };
     // A first guess of the top: the largest diagonal ratio.
     let guess = (0..5)
         .map(|i| chain.k.0[i].hi() / chain.m.0[i].hi())
         .fold(1.0, f64::max);
+    bisect_eigenvalues(|sigma| chain.count_below(sigma), DOF, guess, rigid)
+}
+
+/// The positive eigenvalues σ = ω² of a pencil of `dof` coordinates whose
+/// Sturm count (eigenvalues below σ) is `count_below`, ascending,
+/// `dof − rigid` of them, each to about 1e-17 of itself, by bisection from
+/// `guess` (an estimate of the largest).
+fn bisect_eigenvalues(
+    count_below: impl Fn(Dd) -> usize,
+    dof: usize,
+    guess: f64,
+    rigid: usize,
+) -> Result<Vec<f64>, ModalError> {
+    // Evaluated points (σ, count below σ), to bracket each eigenvalue.
+    let mut seen: Vec<(Dd, usize)> = Vec::new();
+    let eval = |sigma: Dd, seen: &mut Vec<(Dd, usize)>| -> usize {
+        let n = count_below(sigma);
+        seen.push((sigma, n));
+        n
+    };
     let mut hi = dd(guess);
     let mut steps = 0;
-    while eval(hi, &mut seen) < DOF {
+    while eval(hi, &mut seen) < dof {
         hi *= dd(1e3);
         steps += 1;
         if steps > BRACKET_STEPS || !hi.hi().is_finite() {
             return Err(ModalError::Bracket {
-                found: chain.count_below(hi),
-                expected: DOF,
+                found: count_below(hi),
+                expected: dof,
                 sigma: hi.hi(),
             });
         }
@@ -806,14 +824,14 @@ fn undamped_eigenvalues(chain: &Chain, rigid: usize) -> Result<Vec<f64>, ModalEr
         steps += 1;
         if steps > BRACKET_STEPS || lo.hi() < 1e-290 {
             return Err(ModalError::Bracket {
-                found: DOF - chain.count_below(lo),
-                expected: DOF - rigid,
+                found: dof - count_below(lo),
+                expected: dof - rigid,
                 sigma: lo.hi(),
             });
         }
     }
-    let mut out = Vec::with_capacity(DOF - rigid);
-    for j in rigid..DOF {
+    let mut out = Vec::with_capacity(dof - rigid);
+    for j in rigid..dof {
         // The j-th eigenvalue (0-based) is the smallest σ with count > j.
         let mut a = seen
             .iter()
@@ -831,7 +849,7 @@ fn undamped_eigenvalues(chain: &Chain, rigid: usize) -> Result<Vec<f64>, ModalEr
             if steps > BISECTION_STEPS {
                 return Err(ModalError::Bracket {
                     found: j,
-                    expected: DOF,
+                    expected: dof,
                     sigma: b.hi(),
                 });
             }
@@ -1025,12 +1043,28 @@ const REAL_REL: f64 = 1e-12;
 /// The nonzero roots of `det(λ²M + λC + K)`, `10 − zeros` of them, by the
 /// Ehrlich–Aberth iteration in complex double-double.
 fn damped_roots(chain: &Chain, zeros: usize) -> Result<Vec<Complex64>, ModalError> {
-    let n = 2 * DOF - zeros;
+    aberth_roots(
+        |z| chain.log_derivative(z),
+        &chain.det_coefficients(),
+        zeros,
+    )
+}
+
+/// The nonzero roots of a real polynomial whose coefficients (lowest power
+/// first, for the starting points) are `coeffs` and whose logarithmic
+/// derivative is `log_derivative`, with a root of multiplicity `zeros` at
+/// 0, by the Ehrlich–Aberth iteration in complex double-double.
+fn aberth_roots(
+    log_derivative: impl Fn(Cdd) -> Option<Cdd>,
+    coeffs: &[f64],
+    zeros: usize,
+) -> Result<Vec<Complex64>, ModalError> {
+    let degree = coeffs.len() - 1;
+    let n = degree - zeros;
     if n == 0 {
         return Ok(Vec::new());
     }
-    let coeffs = chain.det_coefficients();
-    let start = newton_polygon_start(&coeffs[zeros..=2 * DOF]);
+    let start = newton_polygon_start(&coeffs[zeros..=degree]);
     let mut z: Vec<Cdd> = start.iter().map(|w| Cdd::new(dd(w.re), dd(w.im))).collect();
     let mut done = vec![false; n];
     let mut last = vec![f64::INFINITY; n];
@@ -1044,7 +1078,7 @@ fn damped_roots(chain: &Chain, zeros: usize) -> Result<Vec<Complex64>, ModalErro
                 continue;
             }
             let zi = z[i];
-            let Some(mut ld) = chain.log_derivative(zi) else {
+            let Some(mut ld) = log_derivative(zi) else {
                 done[i] = true;
                 continue;
             };
@@ -1168,40 +1202,8 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
         None => damped_roots(&chain, zeros)?,
     };
 
-    // C is positive semidefinite, so no root lies right of the imaginary
-    // axis, and without any damper every root lies on it: a real part that
-    // the iteration's noise put on the wrong side is moved back.
     let undamped = [p.c1, p.c2, p.c3, p.c4, p.c5, p.ct3] == [0.0; 6];
-    let roots = roots.into_iter().map(|z| {
-        let re = if undamped { 0.0 } else { z.re.min(0.0) };
-        Complex64::new(re, z.im)
-    });
-
-    // Real roots, and one of each conjugate pair.
-    let mut upper = Vec::new();
-    let mut lower = 0;
-    let mut lambdas = Vec::new();
-    for z in roots {
-        if z.im.abs() <= REAL_REL * z.norm() {
-            lambdas.push(Complex64::new(z.re, 0.0));
-        } else if z.im > 0.0 {
-            upper.push(z);
-        } else {
-            lower += 1;
-        }
-    }
-    if upper.len() != lower {
-        return Err(ModalError::Pairing {
-            upper: upper.len(),
-            lower,
-        });
-    }
-    lambdas.extend(upper);
-    lambdas.sort_by(|a, b| {
-        a.norm_sqr()
-            .total_cmp(&b.norm_sqr())
-            .then(a.re.total_cmp(&b.re))
-    });
+    let lambdas = distinct_roots(roots, undamped)?;
 
     let mut modes = Vec::with_capacity(2 * DOF);
     // λ = 0: one entry per part no spring holds, and a second (a double
@@ -1248,6 +1250,46 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
             .then(a.lambda.re.total_cmp(&b.lambda.re))
     });
     Ok(modes)
+}
+
+/// The damped eigenvalues of the roots of `det(λ²M + λC + K)`: each real
+/// root and one of each conjugate pair (Im λ > 0), ascending in |λ|.
+/// `undamped` where the model has no damper.
+fn distinct_roots(roots: Vec<Complex64>, undamped: bool) -> Result<Vec<Complex64>, ModalError> {
+    // C is positive semidefinite, so no root lies right of the imaginary
+    // axis, and without any damper every root lies on it: a real part that
+    // the iteration's noise put on the wrong side is moved back.
+    let roots = roots.into_iter().map(|z| {
+        let re = if undamped { 0.0 } else { z.re.min(0.0) };
+        Complex64::new(re, z.im)
+    });
+
+    // Real roots, and one of each conjugate pair.
+    let mut upper = Vec::new();
+    let mut lower = 0;
+    let mut lambdas = Vec::new();
+    for z in roots {
+        if z.im.abs() <= REAL_REL * z.norm() {
+            lambdas.push(Complex64::new(z.re, 0.0));
+        } else if z.im > 0.0 {
+            upper.push(z);
+        } else {
+            lower += 1;
+        }
+    }
+    if upper.len() != lower {
+        return Err(ModalError::Pairing {
+            upper: upper.len(),
+            lower,
+        });
+    }
+    lambdas.extend(upper);
+    lambdas.sort_by(|a, b| {
+        a.norm_sqr()
+            .total_cmp(&b.norm_sqr())
+            .then(a.re.total_cmp(&b.re))
+    });
+    Ok(lambdas)
 }
 
 fn pencil(lin: &Linear, lambda: Complex64) -> Matrix5<Complex64> {

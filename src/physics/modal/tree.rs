@@ -1,0 +1,868 @@
+//! Modal analysis of any network ([`crate::physics::network`]) with the
+//! seed's guarantees: every eigenvalue accurate relative to itself,
+//! rigid-body modes from the structure, every iteration bounded.
+//!
+//! A network's free coordinates form a forest (the model's rules refuse
+//! loops): two coordinates are coupled in M, C or K only where an element
+//! joins their nodes or a link couples its own coordinates. Eliminated
+//! leaves first (a post-order of each tree), the pencil's LDLᵀ has no
+//! fill-in, exactly as the seed's tridiagonal chain (a path) has none, so
+//! the seed's methods carry over unchanged:
+//!
+//! - M, C and K are assembled in double-double from the element values;
+//! - undamped: Sturm-count bisection, the count the negative pivots of
+//!   `K − σM` eliminated leaves first, each pivot `d_v = a_v − Σ b_c²/d_c`
+//!   over v's children c;
+//! - damped: Ehrlich–Aberth on `det(λ²M + λC + K)`, the determinant and
+//!   its derivative by the tree's continuant (for each subtree, its
+//!   determinant P and the product Q of its children's; no division,
+//!   rescaled by powers of two), started on the Newton polygon's circles;
+//! - rigid-body modes from the springs' structure, one per part of the
+//!   forest that no spring ties to the handle or the body;
+//! - shapes by inverse iteration in double-double (dense LU with partial
+//!   pivoting, which on a chain is the seed's pivoted chain solve), an SVD
+//!   null space where it fails.
+//!
+//! The seed's f64 fast path is not used here: networks are solved by the
+//! double-double solvers directly.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::{Complex, Complex64};
+
+use super::{
+    CLUSTER_REL, Cdd, DampedMode, Dd, ModalError, Modes, NEAR_REL, NOISE_REL, NULL_REL, Scalar,
+    UndampedMode, aberth_roots, binade, bisect_eigenvalues, cdiv, dd, ddiv, distinct_roots,
+    dominant, inverse_binade, to_c64,
+};
+use crate::physics::network::linear::NetLinear;
+
+/// The modes of a network: shapes over its coordinates
+/// ([`NetLinear::coordinates`]).
+pub type NetModes = Modes<DVector<f64>, DVector<Complex64>>;
+
+/// Both analyses of a linearised network.
+pub fn network_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
+    let tree = Tree::of(lin);
+    let free = free_parts(lin);
+    Ok(Modes {
+        undamped: undamped(lin, &tree, &free)?,
+        damped: damped(lin, &tree, &free)?,
+    })
+}
+
+/// The mass-weighted MAC of two complex shapes of a network,
+/// |aᴴMb|² / ((aᴴMa)(bᴴMb)).
+pub fn net_mass_mac(m: &DMatrix<f64>, a: &DVector<Complex64>, b: &DVector<Complex64>) -> f64 {
+    let mc = m.map(|x| Complex64::new(x, 0.0));
+    let ab = a.dotc(&(&mc * b)).norm_sqr();
+    let aa = a.dotc(&(&mc * a)).re;
+    let bb = b.dotc(&(&mc * b)).re;
+    if aa > 0.0 && bb > 0.0 {
+        (ab / (aa * bb)).min(1.0)
+    } else {
+        0.0
+    }
+}
+
+impl NetModes {
+    /// The mass-weighted MAC matrix, rows undamped modes, columns damped.
+    pub fn net_mac(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
+        DMatrix::from_fn(self.undamped.len(), self.damped.len(), |i, j| {
+            let u = self.undamped[i].shape.map(|x| Complex64::new(x, 0.0));
+            net_mass_mac(m, &u, &self.damped[j].shape)
+        })
+    }
+}
+
+/// A stretch in double-double: stiffness, damping, coordinates and gains.
+type DdStretch = (f64, f64, Vec<(usize, Dd)>);
+
+/// M, C and K in double-double, dense (coordinate order) and as a forest:
+/// positions in elimination order (children before parents), each
+/// position's diagonal entries and the entries that couple it to its
+/// parent.
+struct Tree {
+    n: usize,
+    /// Position → coordinate.
+    order: Vec<usize>,
+    /// Position → its children's positions.
+    children: Vec<Vec<usize>>,
+    /// Positions of the roots.
+    roots: Vec<usize>,
+    /// Dense M, C, K (row-major, coordinate order).
+    dense: [Vec<Dd>; 3],
+}
+
+impl Tree {
+    fn of(lin: &NetLinear) -> Tree {
+        let n = lin.dof();
+        let mut dense = [
+            vec![dd(0.0); n * n],
+            vec![dd(0.0); n * n],
+            vec![dd(0.0); n * n],
+        ];
+        let mut adjacent = vec![vec![false; n]; n];
+        for (i, b) in lin.network.bodies().iter().enumerate() {
+            dense[0][i * n + i] = dd(b.mass);
+        }
+        let nb = lin.network.bodies().len();
+        for (i, l) in lin.network.links().iter().enumerate() {
+            let v = &l.values;
+            let (x, y, t) = (nb + 3 * i, nb + 3 * i + 1, nb + 3 * i + 2);
+            let (s, c) = v.rest_angle.sin_cos();
+            // The seed's link block (`Chain::of`), in double-double.
+            let a = dd(v.mass) * dd(v.com);
+            let m = &mut dense[0];
+            m[x * n + x] = dd(v.mass);
+            m[y * n + y] = dd(v.mass);
+            m[t * n + t] = a * dd(v.com) + dd(v.inertia);
+            m[x * n + t] = -(a * dd(s));
+            m[t * n + x] = m[x * n + t];
+            m[y * n + t] = a * dd(c);
+            m[t * n + y] = m[y * n + t];
+            for (p, q) in [(x, t), (y, t)] {
+                adjacent[p][q] = true;
+                adjacent[q][p] = true;
+            }
+        }
+        // Σ k g gᵀ over the stretches (`NetLinear::stretches`), the gains
+        // in double-double: ±1 for an element, the link's ∓L sin θ̃ and
+        // L cos θ̃ as exact products.
+        let mut stretches: Vec<DdStretch> = Vec::new();
+        for (e, st) in lin.network.elements().iter().zip(&lin.stretches) {
+            debug_assert_eq!(e.name, st.name);
+            let terms = st.terms.iter().map(|&(j, g)| (j, dd(g))).collect();
+            stretches.push((st.k, st.c, terms));
+        }
+        for (i, l) in lin.network.links().iter().enumerate() {
+            let v = &l.values;
+            let (x, y, t) = (nb + 3 * i, nb + 3 * i + 1, nb + 3 * i + 2);
+            let (s, c) = v.rest_angle.sin_cos();
+            let lever_x = -(dd(v.length) * dd(s));
+            let lever_y = dd(v.length) * dd(c);
+            stretches.push((v.kx, v.cx, vec![(x, dd(1.0)), (t, lever_x)]));
+            stretches.push((v.ky, v.cy, vec![(y, dd(1.0)), (t, lever_y)]));
+            stretches.push((v.kt, v.ct, vec![(t, dd(1.0))]));
+        }
+        for (k, c, terms) in &stretches {
+            for &(i, gi) in terms {
+                for &(j, gj) in terms {
+                    let g = gi * gj;
+                    dense[1][i * n + j] += dd(*c) * g;
+                    dense[2][i * n + j] += dd(*k) * g;
+                    if i != j {
+                        adjacent[i][j] = true;
+                    }
+                }
+            }
+        }
+        // Post-order of each tree of the forest, rooted at its first
+        // coordinate.
+        let mut order = Vec::with_capacity(n);
+        let mut parent_coord = vec![usize::MAX; n];
+        let mut visited = vec![false; n];
+        let mut root_coords = Vec::new();
+        for start in 0..n {
+            if visited[start] {
+                continue;
+            }
+            root_coords.push(start);
+            visited[start] = true;
+            // (coordinate, next neighbour to look at)
+            let mut stack = vec![(start, 0usize)];
+            while let Some(&mut (v, ref mut next)) = stack.last_mut() {
+                if let Some(w) = (*next..n).find(|&w| adjacent[v][w] && !visited[w]) {
+                    *next = w + 1;
+                    visited[w] = true;
+                    parent_coord[w] = v;
+                    stack.push((w, 0));
+                } else {
+                    order.push(v);
+                    stack.pop();
+                }
+            }
+        }
+        let mut position = vec![0; n];
+        for (p, &v) in order.iter().enumerate() {
+            position[v] = p;
+        }
+        let mut children = vec![Vec::new(); n];
+        for (p, &v) in order.iter().enumerate() {
+            if parent_coord[v] != usize::MAX {
+                children[position[parent_coord[v]]].push(p);
+            }
+        }
+        let roots = root_coords.iter().map(|&r| position[r]).collect();
+        Tree {
+            n,
+            order,
+            children,
+            roots,
+            dense,
+        }
+    }
+
+    /// Entry (i, j) of M, C, K by positions.
+    fn entries(&self, i: usize, j: usize) -> (Dd, Dd, Dd) {
+        let at = self.order[i] * self.n + self.order[j];
+        (self.dense[0][at], self.dense[1][at], self.dense[2][at])
+    }
+
+    /// The number of eigenvalues of (K, M) below σ: the negative pivots of
+    /// K − σM eliminated leaves first (as the seed's `count_below`).
+    fn count_below(&self, sigma: Dd) -> usize {
+        let mut count = 0;
+        let mut d = vec![dd(1.0); self.n];
+        for v in 0..self.n {
+            let (m, _, k) = self.entries(v, v);
+            let mut a = k - sigma * m;
+            let mut scale = k.hi().abs() + (sigma * m).hi().abs();
+            for &c in &self.children[v] {
+                let (mo, _, ko) = self.entries(c, v);
+                let b = ko - sigma * mo;
+                scale += b.hi().abs();
+                a -= ddiv(b * b, d[c]);
+            }
+            if a.hi() == 0.0 || !a.hi().is_finite() {
+                a = dd(-1e-30 * scale.max(1e-250));
+            }
+            if a.hi() < 0.0 {
+                count += 1;
+            }
+            d[v] = a;
+        }
+        count
+    }
+
+    /// `p(z)`, `p'(z)` (both times `2^shift`) for p = det(z²M + zC + K).
+    fn continuant(&self, z: Cdd) -> (Cdd, Cdd, i32) {
+        let two = dd(2.0);
+        let entry = |i: usize, j: usize| {
+            let (m, c, k) = self.entries(i, j);
+            Dual {
+                v: (z * m + c) * z + k,
+                d: z * (m * two) + c,
+            }
+        };
+        let (p, shift) = tree_det(self, entry);
+        (p.v, p.d, shift)
+    }
+
+    fn log_derivative(&self, z: Cdd) -> Option<Cdd> {
+        let (p, pp, _) = self.continuant(z);
+        (p.re.hi() != 0.0 || p.im.hi() != 0.0).then(|| cdiv(pp, p))
+    }
+
+    /// The coefficients of det(λ²M + λC + K), lowest power first.
+    fn det_coefficients(&self) -> Vec<f64> {
+        let entry = |i: usize, j: usize| {
+            let (m, c, k) = self.entries(i, j);
+            Poly(vec![k, c, m])
+        };
+        let (p, _) = tree_det(self, entry);
+        let mut out: Vec<f64> = p.0.iter().map(|v| v.hi()).collect();
+        out.resize(2 * self.n + 1, 0.0);
+        out
+    }
+
+    /// The dense pencil z²M + zC + K in position order.
+    fn pencil_at<T: Scalar>(&self, at: impl Fn(Dd, Dd, Dd) -> T) -> Vec<T> {
+        let n = self.n;
+        let mut out = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                let (m, c, k) = self.entries(i, j);
+                out.push(at(m, c, k));
+            }
+        }
+        out
+    }
+}
+
+/// What the tree's continuant runs over: a value with its derivative, or a
+/// polynomial.
+trait Ring: Clone {
+    fn one() -> Self;
+    fn times(&self, o: &Self) -> Self;
+    fn minus(&self, o: &Self) -> Self;
+    /// Rescale both by one power of two, returning the exponent removed.
+    fn rescale(_a: &mut Self, _b: &mut Self) -> i32 {
+        0
+    }
+}
+
+/// A value and its derivative.
+#[derive(Clone, Copy)]
+struct Dual<T> {
+    v: T,
+    d: T,
+}
+
+impl<T: Scalar> Ring for Dual<T> {
+    fn one() -> Self {
+        Dual {
+            v: T::real(1.0),
+            d: T::real(0.0),
+        }
+    }
+    fn times(&self, o: &Self) -> Self {
+        Dual {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+        }
+    }
+    fn minus(&self, o: &Self) -> Self {
+        Dual {
+            v: self.v - o.v,
+            d: self.d - o.d,
+        }
+    }
+    fn rescale(a: &mut Self, b: &mut Self) -> i32 {
+        let size = a.v.size().max(a.d.size()).max(b.v.size()).max(b.d.size());
+        if size > 1e20 || (size < 1e-20 && size > 0.0) {
+            let f = inverse_binade(size);
+            for x in [&mut a.v, &mut a.d, &mut b.v, &mut b.d] {
+                *x = x.scaled(f);
+            }
+            binade(size)
+        } else {
+            0
+        }
+    }
+}
+
+/// A polynomial in double-double, lowest power first.
+#[derive(Clone)]
+struct Poly(Vec<Dd>);
+
+impl Ring for Poly {
+    fn one() -> Self {
+        Poly(vec![dd(1.0)])
+    }
+    fn times(&self, o: &Self) -> Self {
+        let mut out = vec![dd(0.0); self.0.len() + o.0.len() - 1];
+        for (i, x) in self.0.iter().enumerate() {
+            for (j, y) in o.0.iter().enumerate() {
+                out[i + j] += *x * *y;
+            }
+        }
+        Poly(out)
+    }
+    fn minus(&self, o: &Self) -> Self {
+        let n = self.0.len().max(o.0.len());
+        let at = |p: &Poly, i: usize| p.0.get(i).copied().unwrap_or(dd(0.0));
+        Poly((0..n).map(|i| at(self, i) - at(o, i)).collect())
+    }
+}
+
+/// The determinant of a forest-structured symmetric matrix whose entry
+/// (i, j) by positions is `entry(i, j)`, times `2^shift`: for each
+/// subtree rooted at v, `Q_v = Π P_c` over v's children and
+/// `P_v = a_v Q_v − Σ_c b_c² Q_c Π_{c'≠c} P_{c'}`, with no division; each
+/// subtree's pair rescaled by a power of two (the shifts add up, since
+/// every term of P_v carries the shifts of all of v's children).
+fn tree_det<R: Ring>(tree: &Tree, entry: impl Fn(usize, usize) -> R) -> (R, i32) {
+    let n = tree.n;
+    let mut p: Vec<Option<R>> = vec![None; n];
+    let mut q: Vec<Option<R>> = vec![None; n];
+    let mut shift = vec![0i32; n];
+    let taken = |x: &Option<R>| x.clone().unwrap_or_else(R::one);
+    for v in 0..n {
+        let kids = &tree.children[v];
+        let mut qv = R::one();
+        let mut s = 0;
+        for &c in kids {
+            qv = qv.times(&taken(&p[c]));
+            s += shift[c];
+        }
+        let mut pv = entry(v, v).times(&qv);
+        for (ci, &c) in kids.iter().enumerate() {
+            let b = entry(c, v);
+            let mut term = b.times(&b).times(&taken(&q[c]));
+            for (cj, &other) in kids.iter().enumerate() {
+                if cj != ci {
+                    term = term.times(&taken(&p[other]));
+                }
+            }
+            pv = pv.minus(&term);
+        }
+        s -= R::rescale(&mut pv, &mut qv);
+        p[v] = Some(pv);
+        q[v] = Some(qv);
+        shift[v] = s;
+    }
+    let mut det = R::one();
+    let mut total = 0;
+    for &r in &tree.roots {
+        det = det.times(&taken(&p[r]));
+        total += shift[r];
+        let mut copy = det.clone();
+        total -= R::rescale(&mut det, &mut copy);
+    }
+    (det, total)
+}
+
+/// Dense LU with partial pivoting (by the leading parts' size), the
+/// reciprocals of the pivots kept.
+struct DenseLu<T> {
+    n: usize,
+    a: Vec<T>,
+    perm: Vec<usize>,
+    inv_d: Vec<T>,
+}
+
+impl<T: Scalar> DenseLu<T> {
+    fn new(mut a: Vec<T>, n: usize) -> Option<DenseLu<T>> {
+        let mut perm: Vec<usize> = (0..n).collect();
+        let one = T::real(1.0);
+        let mut inv_d = Vec::with_capacity(n);
+        for k in 0..n {
+            let p = (k..n).max_by(|&i, &j| a[i * n + k].size().total_cmp(&a[j * n + k].size()))?;
+            if a[p * n + k].size() == 0.0 {
+                return None;
+            }
+            if p != k {
+                for j in 0..n {
+                    a.swap(k * n + j, p * n + j);
+                }
+                perm.swap(k, p);
+            }
+            let inv = one.quot(a[k * n + k]);
+            inv_d.push(inv);
+            for i in k + 1..n {
+                let f = a[i * n + k] * inv;
+                a[i * n + k] = f;
+                for j in k + 1..n {
+                    let u = a[k * n + j];
+                    a[i * n + j] -= f * u;
+                }
+            }
+        }
+        Some(DenseLu { n, a, perm, inv_d })
+    }
+
+    fn solve(&self, b: &[T]) -> Vec<T> {
+        let n = self.n;
+        let mut x: Vec<T> = self.perm.iter().map(|&i| b[i]).collect();
+        for i in 0..n {
+            for j in 0..i {
+                let xj = x[j];
+                x[i] -= self.a[i * n + j] * xj;
+            }
+        }
+        for i in (0..n).rev() {
+            for j in i + 1..n {
+                let xj = x[j];
+                x[i] -= self.a[i * n + j] * xj;
+            }
+            x[i] = x[i] * self.inv_d[i];
+        }
+        x
+    }
+}
+
+/// The null vector of a dense pencil (position order) by inverse
+/// iteration: three solves from `start`, rescaled by powers of two.
+fn inverse_iteration<T: Scalar>(a: Vec<T>, n: usize, start: &[f64]) -> Option<Vec<T>> {
+    let lu = DenseLu::new(a.clone(), n).or_else(|| {
+        // Exactly an eigenvalue in this arithmetic: step off it.
+        let mut shifted = a;
+        for i in 0..n {
+            let d = shifted[i * n + i];
+            shifted[i * n + i] = d + T::real(T::NUDGE * d.size());
+        }
+        DenseLu::new(shifted, n)
+    })?;
+    let mut v: Vec<T> = start.iter().map(|&x| T::real(x)).collect();
+    for _ in 0..3 {
+        let x = lu.solve(&v);
+        let big = x.iter().map(|w| w.size()).fold(0.0, f64::max);
+        if !(big.is_finite() && big > 0.0) {
+            return None;
+        }
+        let f = inverse_binade(big);
+        v = x.into_iter().map(|w| w.scaled(f)).collect();
+    }
+    Some(v)
+}
+
+/// Start vectors for inverse iteration over `n` coordinates: generic (no
+/// simple ratios, so orthogonal to no mode of a model built from round
+/// values) and independent.
+fn start_vector(n: usize, which: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let x = (i as f64 + 1.0) * (0.7548776662466927 + which as f64 * 0.5698402909980532);
+            0.3 + (x - x.floor()) + 0.1 * which as f64
+        })
+        .map(|x| if x > 1.0 { 1.3 - x } else { x })
+        .collect()
+}
+
+/// The tree's null vector at z, in coordinate order.
+fn complex_null_vector(tree: &Tree, z: Cdd, start: &[f64]) -> Option<DVector<Complex64>> {
+    let a = tree.pencil_at(|m, c, k| (z * m + c) * z + k);
+    let v = inverse_iteration(a, tree.n, start)?;
+    let mut out = DVector::from_element(tree.n, Complex64::new(0.0, 0.0));
+    for (p, w) in v.into_iter().enumerate() {
+        out[tree.order[p]] = to_c64(w);
+    }
+    Some(out)
+}
+
+fn real_null_vector(tree: &Tree, sigma: Dd, start: &[f64]) -> Option<DVector<f64>> {
+    let a = tree.pencil_at(|m, _, k| k - sigma * m);
+    let v = inverse_iteration(a, tree.n, start)?;
+    let mut out = DVector::zeros(tree.n);
+    for (p, w) in v.into_iter().enumerate() {
+        out[tree.order[p]] = w.hi() + w.lo();
+    }
+    Some(out)
+}
+
+/// The parts of the forest no spring (or no spring and no damper) holds.
+struct Free {
+    springs: Vec<DVector<f64>>,
+    both: Vec<DVector<f64>>,
+}
+
+/// The null vectors of the stretches of the present elements: one per part
+/// of the coordinates that the present elements link to one another but
+/// to neither the handle nor the body (a stretch of one coordinate, or one
+/// with the handle's motion in it, grounds it).
+fn free_parts(lin: &NetLinear) -> Free {
+    let parts = |present: &dyn Fn(f64, f64) -> bool| {
+        let n = lin.dof();
+        let mut links: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+        let mut grounded = vec![false; n];
+        for s in lin.stretches.iter().filter(|s| present(s.k, s.c)) {
+            match (s.terms.as_slice(), s.handle != 0.0) {
+                ([(i, _)], _) | ([(i, _), ..], true) => grounded[*i] = true,
+                ([(i, gi), (j, gj)], false) => {
+                    // A unit motion of i moves j by −g_i/g_j.
+                    links[*i].push((*j, -gi / gj));
+                    links[*j].push((*i, -gj / gi));
+                }
+                _ => {}
+            }
+        }
+        let mut seen = vec![false; n];
+        let mut out = Vec::new();
+        for start in 0..n {
+            if seen[start] {
+                continue;
+            }
+            let mut v = DVector::zeros(n);
+            v[start] = 1.0;
+            seen[start] = true;
+            let mut stack = vec![start];
+            let mut held = grounded[start];
+            while let Some(i) = stack.pop() {
+                for &(j, g) in &links[i] {
+                    if !seen[j] {
+                        seen[j] = true;
+                        v[j] = v[i] * g;
+                        held |= grounded[j];
+                        stack.push(j);
+                    }
+                }
+            }
+            if !held {
+                out.push(v);
+            }
+        }
+        out
+    };
+    Free {
+        springs: parts(&|k, _| k > 0.0),
+        both: parts(&|k, c| k > 0.0 || c > 0.0),
+    }
+}
+
+fn project_out(m: &DMatrix<f64>, mut v: DVector<f64>, basis: &[DVector<f64>]) -> DVector<f64> {
+    for b in basis {
+        let c = b.dot(&(m * &v));
+        v -= b * c;
+    }
+    v
+}
+
+fn m_orthonormal(
+    m: &DMatrix<f64>,
+    v: DVector<f64>,
+    basis: &[DVector<f64>],
+) -> Option<DVector<f64>> {
+    let before = v.dot(&(m * &v)).sqrt();
+    let w = project_out(m, project_out(m, v, basis), basis);
+    let n2 = w.dot(&(m * &w));
+    if !(n2.is_finite() && n2 > 0.0) || n2.sqrt() < 1e-6 * before {
+        return None;
+    }
+    Some(w / n2.sqrt())
+}
+
+fn sign_fixed(mut shape: DVector<f64>) -> DVector<f64> {
+    let k = dominant(shape.iter().map(|x| x.abs()));
+    let noise = NOISE_REL * shape[k].abs();
+    shape
+        .iter_mut()
+        .filter(|x| x.abs() < noise)
+        .for_each(|x| *x = 0.0);
+    if shape[k] < 0.0 {
+        shape = -shape;
+    }
+    shape
+}
+
+fn phase_fixed(v: DVector<Complex64>) -> DVector<Complex64> {
+    let norm = v.norm();
+    if norm == 0.0 {
+        return v;
+    }
+    let v = v / Complex64::new(norm, 0.0);
+    let k = dominant(v.iter().map(|z| z.norm_sqr()));
+    let phase = v[k] / v[k].norm();
+    let noise = NOISE_REL * v[k].norm();
+    let clean = |x: f64| if x.abs() < noise { 0.0 } else { x };
+    let mut out = v.map(|z| {
+        let z = z / phase;
+        Complex64::new(clean(z.re), clean(z.im))
+    });
+    out[k] = Complex64::new(out[k].norm(), 0.0);
+    out
+}
+
+fn undamped(
+    lin: &NetLinear,
+    tree: &Tree,
+    free: &Free,
+) -> Result<Vec<UndampedMode<DVector<f64>>>, ModalError> {
+    let n = lin.dof();
+    let rigid = free.springs.len();
+    let guess = (0..n)
+        .map(|i| {
+            let (m, _, k) = tree.entries(i, i);
+            k.hi() / m.hi()
+        })
+        .fold(1.0, f64::max);
+    let sigmas = bisect_eigenvalues(|s| tree.count_below(s), n, guess, rigid)?;
+    let mut shapes: Vec<DVector<f64>> = Vec::with_capacity(n);
+    for v in &free.springs {
+        shapes.push(
+            m_orthonormal(&lin.m, v.clone(), &shapes).ok_or(ModalError::Shape {
+                lambda: Complex64::new(0.0, 0.0),
+            })?,
+        );
+    }
+    let mut modes: Vec<UndampedMode<DVector<f64>>> = shapes
+        .into_iter()
+        .map(|v| UndampedMode {
+            omega_rad_s: 0.0,
+            freq_hz: 0.0,
+            shape: sign_fixed(v),
+            rigid_body: true,
+        })
+        .collect();
+    // As the seed's `undamped_modes`: shapes M-orthogonalised against
+    // those of near frequencies only.
+    let mut cluster = 0;
+    let mut near: Vec<(f64, DVector<f64>)> = Vec::new();
+    for (j, &sigma) in sigmas.iter().enumerate() {
+        let omega = sigma.sqrt();
+        let repeated = j > 0 && (sigma - sigmas[j - 1]).abs() <= CLUSTER_REL * sigma;
+        if !repeated {
+            cluster = 0;
+        }
+        near.retain(|(s, _)| (sigma - s).abs() <= NEAR_REL * sigma);
+        let against: Vec<DVector<f64>> = near.iter().map(|(_, v)| v.clone()).collect();
+        let shift = dd(omega) * dd(omega);
+        let found = (cluster..cluster + n + 1).find_map(|w| {
+            real_null_vector(tree, shift, &start_vector(n, w))
+                .and_then(|x| m_orthonormal(&lin.m, x, &against))
+        });
+        let shape = found.ok_or(ModalError::Shape {
+            lambda: Complex64::new(0.0, omega),
+        })?;
+        cluster += 1;
+        near.push((sigma, shape.clone()));
+        modes.push(UndampedMode {
+            omega_rad_s: omega,
+            freq_hz: omega / std::f64::consts::TAU,
+            shape: sign_fixed(shape),
+            rigid_body: false,
+        });
+    }
+    Ok(modes)
+}
+
+fn damped(
+    lin: &NetLinear,
+    tree: &Tree,
+    free: &Free,
+) -> Result<Vec<DampedMode<DVector<Complex64>>>, ModalError> {
+    let n = lin.dof();
+    let zeros = free.springs.len() + free.both.len();
+    let roots = aberth_roots(|z| tree.log_derivative(z), &tree.det_coefficients(), zeros)?;
+    let undamped = lin.stretches.iter().all(|s| s.c == 0.0);
+    let lambdas = distinct_roots(roots, undamped)?;
+    let mut modes = Vec::with_capacity(2 * n);
+    for v in free.springs.iter().chain(&free.both) {
+        modes.push(DampedMode {
+            lambda: Complex64::new(0.0, 0.0),
+            omega_n_rad_s: 0.0,
+            zeta: None,
+            overdamped: false,
+            rigid_body: true,
+            shape: phase_fixed(v.map(|x| Complex64::new(x, 0.0))),
+        });
+    }
+    let mut i = 0;
+    while i < lambdas.len() {
+        let near = |a: Complex64, b: Complex64| (a - b).norm() <= CLUSTER_REL * a.norm();
+        let mut j = i + 1;
+        while j < lambdas.len() && near(lambdas[i], lambdas[j]) {
+            j += 1;
+        }
+        let size = j - i;
+        let centre = lambdas[i..j].iter().sum::<Complex64>() / size as f64;
+        let z = Complex::new(dd(centre.re), dd(centre.im));
+        let mut vectors = cluster_vectors(tree, z, size);
+        if vectors.is_empty() {
+            vectors = null_vectors(lin, centre, size);
+        }
+        if vectors.is_empty() {
+            return Err(ModalError::Shape { lambda: centre });
+        }
+        for k in 0..size {
+            let v = vectors[k.min(vectors.len() - 1)].clone();
+            let lambda = lambdas[i + k];
+            let overdamped = lambda.im == 0.0;
+            let omega_n = lambda.norm();
+            modes.push(DampedMode {
+                lambda,
+                omega_n_rad_s: omega_n,
+                zeta: (!overdamped).then(|| -lambda.re / omega_n),
+                overdamped,
+                rigid_body: false,
+                shape: phase_fixed(v),
+            });
+        }
+        i = j;
+    }
+    modes.sort_by(|a, b| {
+        a.omega_n_rad_s
+            .total_cmp(&b.omega_n_rad_s)
+            .then(a.lambda.re.total_cmp(&b.lambda.re))
+    });
+    Ok(modes)
+}
+
+fn cluster_vectors(tree: &Tree, z: Cdd, size: usize) -> Vec<DVector<Complex64>> {
+    let n = tree.n;
+    let mut basis: Vec<DVector<Complex64>> = Vec::with_capacity(size);
+    for which in 0..n + 1 {
+        if basis.len() == size {
+            break;
+        }
+        let Some(x) = complex_null_vector(tree, z, &start_vector(n, which)) else {
+            continue;
+        };
+        let mut w = &x / Complex64::new(x.norm(), 0.0);
+        for _ in 0..2 {
+            for b in &basis {
+                w -= b * b.dotc(&w);
+            }
+        }
+        let norm = w.norm();
+        if norm > 1e-6 && norm.is_finite() {
+            basis.push(w / Complex64::new(norm, 0.0));
+        }
+    }
+    basis
+}
+
+fn null_vectors(lin: &NetLinear, lambda: Complex64, count: usize) -> Vec<DVector<Complex64>> {
+    let n = lin.dof();
+    let cast = |m: &DMatrix<f64>| m.map(|x| Complex64::new(x, 0.0));
+    let p = cast(&lin.m) * (lambda * lambda) + cast(&lin.c) * lambda + cast(&lin.k);
+    let svd = p.svd(false, true);
+    let Some(v_t) = svd.v_t else {
+        return Vec::new();
+    };
+    let sv = &svd.singular_values;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| sv[a].total_cmp(&sv[b]));
+    let tol = NULL_REL * sv.max();
+    let dim = order.iter().filter(|&&k| sv[k] <= tol).count();
+    order
+        .into_iter()
+        .take(dim.clamp(1, count.clamp(1, n)))
+        .map(|k| v_t.row(k).adjoint())
+        .filter(|v: &DVector<Complex64>| v.iter().all(|z| z.re.is_finite() && z.im.is_finite()))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::modal::Modes as SeedModes;
+    use crate::physics::model::Model;
+    use crate::physics::network::Network;
+    use crate::physics::params::Params;
+
+    #[test]
+    fn the_seed_arm_as_a_network_has_the_seeds_modes() {
+        for preset in ["report", "undamped", "iso10068-zh"] {
+            let p = Params::preset(preset).expect("preset");
+            let seed = SeedModes::of(&Model::new(p).linearise()).expect("seed solves");
+            let lin = NetLinear::new(&Network::seed(&p, None));
+            let net = network_modes(&lin).expect("network solves");
+            assert_eq!(net.undamped.len(), 5);
+            for (a, b) in seed.undamped.iter().zip(&net.undamped) {
+                let rel = (a.omega_rad_s - b.omega_rad_s).abs() / a.omega_rad_s;
+                assert!(
+                    rel < 1e-14,
+                    "{preset}: ω {} vs {}",
+                    a.omega_rad_s,
+                    b.omega_rad_s
+                );
+                for i in 0..5 {
+                    assert!((a.shape[i] - b.shape[i]).abs() < 1e-10, "{preset}: shape");
+                }
+            }
+            assert_eq!(seed.damped.len(), net.damped.len());
+            for (a, b) in seed.damped.iter().zip(&net.damped) {
+                let rel = (a.lambda - b.lambda).norm() / a.lambda.norm();
+                assert!(rel < 1e-14, "{preset}: λ {} vs {}", a.lambda, b.lambda);
+                for i in 0..5 {
+                    assert!(
+                        (a.shape[i] - b.shape[i]).norm() < 1e-9,
+                        "{preset}: damped shape"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_tree_determinant_is_the_dense_determinant() {
+        let p = Params::preset("report").expect("preset");
+        let lin = NetLinear::new(&Network::seed(&p, None));
+        let tree = Tree::of(&lin);
+        let z = Complex64::new(-40.0, 300.0);
+        let (v, _, shift) = tree.continuant(Complex::new(dd(z.re), dd(z.im)));
+        let cast = |m: &DMatrix<f64>| m.map(|x| Complex64::new(x, 0.0));
+        let dense = (cast(&lin.m) * (z * z) + cast(&lin.c) * z + cast(&lin.k)).determinant();
+        let tree_det = to_c64(v) * 2f64.powi(-shift);
+        assert!(
+            (tree_det - dense).norm() < 1e-9 * dense.norm(),
+            "{tree_det} vs {dense}"
+        );
+        let coeffs = tree.det_coefficients();
+        let from_coeffs = coeffs
+            .iter()
+            .rev()
+            .fold(Complex64::new(0.0, 0.0), |acc, c| acc * z + c);
+        assert!((from_coeffs - dense).norm() < 1e-9 * dense.norm());
+    }
+}
