@@ -1,16 +1,16 @@
 //! `handarm-headless`: the hand-arm model's analyses on the command line.
 //!
-//! Every subcommand reads one parameter set (`--preset NAME` or
-//! `--params FILE`, default preset `report`), runs one analysis of the
-//! library, and writes a readable table, JSON or CSV to stdout. Any error in
-//! the user's input is one line on stderr and exit code 2, with nothing on
-//! stdout.
+//! Every subcommand reads one model (`--preset NAME`, `--model NAME|FILE`
+//! or the seed arm's `--params FILE`, default preset `report`; `--set
+//! KEY=VALUE` overrides a value), runs one analysis of the library, and
+//! writes a readable table, JSON or CSV to stdout. Any error in the user's
+//! input is one line on stderr and exit code 2, with nothing on stdout.
 
 mod calibrate;
 mod check_linear;
 mod exposure;
 mod figures;
-
+mod network;
 mod output;
 mod render;
 mod runtime_dir;
@@ -23,6 +23,8 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use handarm::physics::excitation::Excitation;
+use handarm::physics::network::Network;
+use handarm::physics::network::builtin::{self, Preset};
 use handarm::physics::response::{Harmonic, PowerBasis, log_spaced};
 use handarm::physics::simulate::{SimOptions, simulate};
 use handarm::{Model, Modes, Params};
@@ -37,17 +39,27 @@ struct Cli {
     command: Command,
 }
 
-/// Where the parameters come from.
+/// Where the model comes from.
 #[derive(Debug, Args)]
 struct ParamSource {
-    /// A shipped parameter set: report (the reference arm), undamped, or
-    /// iso10068-zh (the report arm calibrated to the ISO 10068 zh mean).
-    #[arg(long, global = true, value_name = "NAME", conflicts_with = "params")]
+    /// A built-in preset (`models` lists them): report (the reference
+    /// arm), undamped, iso10068-zh, iso10068-c2-xh, -yh, -zh (ISO 10068
+    /// Annex C model 2), report-fingers.
+    #[arg(long, global = true, value_name = "NAME", conflicts_with_all = ["params", "model"])]
     preset: Option<String>,
-    /// A TOML parameter file (flat keys m1 … theta_eq, SI units; may start
-    /// with `preset = "report"` and override keys).
-    #[arg(long, global = true, value_name = "FILE")]
+    /// A seed-arm parameter file (flat keys m1 … theta_eq, SI units; may
+    /// start with `preset = "report"` and override keys).
+    #[arg(long, global = true, value_name = "FILE", conflicts_with = "model")]
     params: Option<PathBuf>,
+    /// A model file (TOML: bodies, elements, rigid masses, a link; see
+    /// docs/models.md), or a built-in model or preset by name.
+    #[arg(long, global = true, value_name = "NAME|FILE")]
+    model: Option<String>,
+    /// Override one value, KEY=VALUE (repeatable): keys as `model show`
+    /// writes them (BODY.mass, ELEMENT.k, ELEMENT.c, RIGID.mass, LINK.kt,
+    /// …), or on the seed arm its flat names m1 … theta_eq.
+    #[arg(long = "set", global = true, value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 /// Output format of a table-producing command.
@@ -75,6 +87,17 @@ enum PowerPer {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The built-in models and their presets.
+    Models {
+        /// Write JSON instead of the list.
+        #[arg(long)]
+        json: bool,
+    },
+    /// One model as a model file that `--model FILE` reads back.
+    Model {
+        #[command(subcommand)]
+        action: ModelAction,
+    },
     /// Undamped and damped modes: frequencies, damping ratios, shapes, MAC.
     #[command(allow_negative_numbers = true)]
     Modes {
@@ -142,11 +165,6 @@ enum Command {
     /// directory: PNG, SVG and PDF figures, mode GIFs, CSV/Markdown/LaTeX
     /// tables, index.md and the figures.json manifest.
     #[command(allow_negative_numbers = true)]
-
-    /// Every figure and table of the parameter set for a report, in one
-    /// directory: PNG, SVG and PDF figures, mode GIFs, CSV/Markdown/LaTeX
-    /// tables, index.md and the figures.json manifest.
-    #[command(allow_negative_numbers = true)]
     Figures(figures::FiguresArgs),
     /// Animate a mode or a simulated trajectory as a GIF, PNG frames, or a still.
     #[command(allow_negative_numbers = true)]
@@ -173,6 +191,16 @@ enum Command {
     /// decay rate and frequency with the eigenvalue.
     #[command(allow_negative_numbers = true)]
     CheckLinear(check_linear::CheckLinearArgs),
+}
+
+#[derive(Debug, Subcommand)]
+enum ModelAction {
+    /// Print a built-in model or preset as a model file; without NAME, the
+    /// model that --preset, --model or --params and --set give.
+    Show {
+        /// A built-in model or preset.
+        name: Option<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -216,12 +244,82 @@ fn draws(command: &Command) -> bool {
     }
 }
 
-/// The parameters and a phrase naming where they came from.
-fn load_params(source: &ParamSource) -> Result<(Params, String)> {
-    Ok(match (&source.preset, &source.params) {
-        (_, Some(path)) => (Params::from_file(path)?, format!("file {}", path.display())),
-        (Some(name), None) => (Params::preset(name)?, format!("preset `{name}`")),
-        (None, None) => (Params::preset("report")?, "preset `report`".to_owned()),
+/// The model: the seed arm's parameters (solved by the seed's own
+/// solvers, to the seed's digits) or any other network.
+#[derive(Debug, Clone)]
+enum Loaded {
+    Seed(Params),
+    Network(Network),
+}
+
+impl Loaded {
+    fn of(preset: Preset) -> Loaded {
+        match preset {
+            Preset::Seed(p) => Loaded::Seed(p),
+            Preset::Network(n) => match n.as_seed() {
+                Some(p) => Loaded::Seed(p),
+                None => Loaded::Network(n),
+            },
+        }
+    }
+}
+
+/// The model and a phrase naming where it came from, `--set` applied.
+fn load_model(source: &ParamSource) -> Result<(Loaded, String)> {
+    let (loaded, origin) = match (&source.preset, &source.params, &source.model) {
+        (_, Some(path), _) => (
+            Loaded::Seed(Params::from_file(path)?),
+            format!("file {}", path.display()),
+        ),
+        (_, _, Some(model)) => {
+            let path = std::path::Path::new(model);
+            if path.is_file() || builtin::load(model).is_err() && model.ends_with(".toml") {
+                (
+                    Loaded::of(Preset::Network(Network::from_file(path)?)),
+                    format!("file {}", path.display()),
+                )
+            } else {
+                let preset = builtin::load(model)
+                    .map_err(|e| anyhow::anyhow!("--model {model}: no such file, and {e}"))?;
+                (Loaded::of(preset), format!("model `{model}`"))
+            }
+        }
+        (Some(name), None, None) => (
+            Loaded::of(builtin::load(name).map_err(|e| anyhow::anyhow!("--preset: {e}"))?),
+            format!("preset `{name}`"),
+        ),
+        (None, None, None) => (
+            Loaded::Seed(Params::preset("report")?),
+            "preset `report`".to_owned(),
+        ),
+    };
+    if source.set.is_empty() {
+        return Ok((loaded, origin));
+    }
+    let mut network = match &loaded {
+        Loaded::Seed(p) => Network::seed(p, None),
+        Loaded::Network(n) => n.clone(),
+    };
+    let mut said = Vec::new();
+    for setting in &source.set {
+        let Some((key, value)) = setting.split_once('=') else {
+            bail!("--set {setting}: write KEY=VALUE");
+        };
+        let (key, text) = (key.trim(), value.trim());
+        let value: f64 = text
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--set {setting}: `{text}` is not a number"))?;
+        network = network.with_setting(key, value, "--set")?;
+        said.push(format!("{key} = {text}"));
+    }
+    let origin = format!("{origin} with {}", said.join(", "));
+    Ok(match loaded {
+        // Still the seed arm: back to its own solvers.
+        Loaded::Seed(_) => match network.as_seed() {
+            Some(p) => (Loaded::Seed(p), origin),
+            None => (Loaded::Network(network), origin),
+        },
+        Loaded::Network(_) => (Loaded::Network(network), origin),
     })
 }
 
@@ -265,17 +363,44 @@ fn frf(
 /// The parameter set's name in figure captions: the preset's name, or the
 /// file's path.
 fn set_name(source: &ParamSource) -> String {
-    match (&source.preset, &source.params) {
-        (_, Some(path)) => path.display().to_string(),
-        (Some(name), None) => name.clone(),
-        (None, None) => "report".to_owned(),
+    let base = match (&source.preset, &source.params, &source.model) {
+        (_, Some(path), _) => path.display().to_string(),
+        (_, _, Some(model)) => model.clone(),
+        (Some(name), None, None) => name.clone(),
+        (None, None, None) => "report".to_owned(),
+    };
+    if source.set.is_empty() {
+        base
+    } else {
+        format!("{base} ({})", source.set.join(", "))
     }
 }
 
 fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
-    let (params, origin) = load_params(&cli.source)?;
+    if let Command::Models { json } = cli.command {
+        return network::models(out, json);
+    }
+    if let Command::Model {
+        action: ModelAction::Show { name: Some(name) },
+    } = &cli.command
+    {
+        return network::show(out, &builtin::show(name)?);
+    }
+    let (loaded, origin) = load_model(&cli.source)?;
+    let params = match loaded {
+        Loaded::Seed(p) => p,
+        Loaded::Network(n) => return run_network(cli.command, &n, &origin, out),
+    };
     let model = Model::new(params);
     match cli.command {
+        Command::Models { .. } => unreachable!("handled above"),
+        Command::Model { .. } => {
+            let text = format!(
+                "# The seed arm from {origin} as a model file; the flat keys m1 ... theta_eq\n# work on it as aliases.\n{}",
+                Network::seed(&params, None).to_toml()
+            );
+            network::show(out, &text)?;
+        }
         Command::Modes { json } => {
             let lin = model.linearise();
             let modes = Modes::of(&lin)?;
@@ -338,4 +463,58 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
         Command::Fit(args) => calibrate::run_fit(args, params, &origin, out)?,
     }
     Ok(())
+}
+
+/// The analyses of a model other than the seed arm.
+fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+    match command {
+        Command::Model { .. } => network::show(out, &n.to_toml()),
+        Command::Modes { json } => network::modes(out, origin, n, json),
+        Command::Frf {
+            from_hz,
+            to_hz,
+            points,
+            hz,
+            power_per,
+            amplitude_m,
+            format,
+        } => {
+            let power = power_spec(power_per, amplitude_m)?;
+            let hz = match hz {
+                Some(list) if list.is_empty() => bail!("--hz: give at least one frequency"),
+                Some(list) => list,
+                None => log_spaced(from_hz, to_hz, points).context("--from-hz/--to-hz/--points")?,
+            };
+            let format = if format.json {
+                network::FrfFormat::Json
+            } else if format.csv {
+                network::FrfFormat::Csv
+            } else {
+                network::FrfFormat::Table
+            };
+            network::frf(out, origin, n, &hz, power, format)
+        }
+        other => bail!(
+            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf and model show take every model",
+            command_name(&other)
+        ),
+    }
+}
+
+/// The subcommand's name as typed.
+fn command_name(command: &Command) -> &'static str {
+    match command {
+        Command::Models { .. } => "models",
+        Command::Model { .. } => "model",
+        Command::Modes { .. } => "modes",
+        Command::Frf { .. } => "frf",
+        Command::Simulate { .. } => "simulate",
+        Command::Figures(_) => "figures",
+        Command::Render(_) => "render",
+        Command::Exposure(_) => "exposure",
+        Command::Sweep(_) => "sweep",
+        Command::Iso10068(_) => "iso10068",
+        Command::Fit(_) => "fit",
+        Command::CheckLinear(_) => "check-linear",
+    }
 }

@@ -103,7 +103,7 @@ fn without_negative_zero(s: String) -> String {
 }
 
 /// Fixed-point text that prints a value rounding to zero as plain zero.
-fn fixed(x: f64, digits: usize) -> String {
+pub fn fixed(x: f64, digits: usize) -> String {
     without_negative_zero(format!("{x:.digits$}"))
 }
 
@@ -199,7 +199,7 @@ impl ModesJson {
 /// Shape components below this fraction of the shape's largest are shown
 /// as 0 in the tables: at θ̃ = π/2, cos θ̃ is 6e-17 in f64, not 0, and
 /// couples y3 by that much; the JSON keeps every value.
-const SHAPE_FLOOR: f64 = 1e-14;
+pub const SHAPE_FLOOR: f64 = 1e-14;
 
 /// The readable modes report.
 pub fn modes_table(
@@ -412,8 +412,21 @@ impl PowerSpec {
         }
     }
 
+    /// The power in each element of a network's point.
+    pub fn elements(&self, p: &handarm::physics::network::response::NetPoint) -> Vec<f64> {
+        match self.amplitude_m {
+            Some(a) => p.element_power_w(a),
+            None => p.element_power_per(self.basis),
+        }
+    }
+
+    /// `accel`, `velocity` or `displacement`, and the displacement amplitude.
+    pub fn basis(&self) -> (&'static str, Option<f64>) {
+        (self.basis.name(), self.amplitude_m)
+    }
+
     /// The unit of the figures, plain ASCII.
-    fn unit(&self) -> &'static str {
+    pub fn unit(&self) -> &'static str {
         match self.amplitude_m {
             Some(_) => "W",
             None => self.basis.unit(),
@@ -421,7 +434,7 @@ impl PowerSpec {
     }
 
     /// The unit as JSON and CSV names write it.
-    fn key_unit(&self) -> &'static str {
+    pub fn key_unit(&self) -> &'static str {
         match (self.amplitude_m, self.basis) {
             (Some(_), _) => "w",
             (None, PowerBasis::Acceleration) => "w_per_ms2_sq",
@@ -431,7 +444,7 @@ impl PowerSpec {
     }
 
     /// What the figures are, for a table's heading.
-    fn describe(&self) -> String {
+    pub fn describe(&self) -> String {
         match self.amplitude_m {
             Some(a) => format!("power in W for a handle displacement amplitude of {a} m"),
             None => format!(

@@ -327,7 +327,7 @@ impl Network {
                 };
                 of(between[0])
                     .or_else(|| of(between[1]))
-                    .unwrap_or_default()
+                    .unwrap_or_else(|| name.clone())
             });
             lines.elements.push(line);
             parts.elements.push(Element {

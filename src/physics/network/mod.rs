@@ -450,6 +450,14 @@ impl Network {
             }
         };
         let at = |v: &Vec<usize>, i: usize| v.get(i).copied();
+        if parts.bodies.is_empty() && parts.links.is_empty() {
+            return Err(rule(
+                None,
+                "[[body]]".into(),
+                String::new(),
+                "a model needs at least one body or link".into(),
+            ));
+        }
         if parts.bodies.len() > MAX_BODIES {
             return Err(rule(
                 at(&lines.bodies, MAX_BODIES),

@@ -1,0 +1,523 @@
+//! The analyses of a model other than the seed arm: `models`, `model show`,
+//! and `modes` and `frf` on any network, as tables, JSON and CSV. The
+//! JSON shapes are documented in docs/cli.md.
+
+use std::collections::BTreeMap;
+use std::f64::consts::TAU;
+use std::io::Write;
+
+use anyhow::Result;
+use handarm::physics::modal::{NetModes, network_modes};
+use handarm::physics::network::Network;
+use handarm::physics::network::builtin::{self, MODELS};
+use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::response::{NetHarmonic, NetPoint};
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use serde::Serialize;
+
+use crate::output::{Digits, PowerSpec, SHAPE_FLOOR, cell, fixed, write_json};
+
+/// `models`: the built-in models and their presets.
+pub fn models(out: &mut Vec<u8>, json: bool) -> Result<()> {
+    if json {
+        #[derive(Serialize)]
+        struct ModelJson {
+            name: &'static str,
+            description: &'static str,
+            presets: &'static [&'static str],
+            coordinates: Vec<String>,
+            groups: Vec<String>,
+        }
+        let list: Vec<ModelJson> = MODELS
+            .iter()
+            .map(|m| {
+                let lin = NetLinear::new(&builtin::load(m.name)?.network(m.presets[0]));
+                Ok(ModelJson {
+                    name: m.name,
+                    description: m.description,
+                    presets: m.presets,
+                    coordinates: lin.coordinates.iter().map(|c| c.name.clone()).collect(),
+                    groups: lin.groups.clone(),
+                })
+            })
+            .collect::<Result<_>>()?;
+        return write_json(out, &list);
+    }
+    writeln!(
+        out,
+        "handarm built-in models (--model NAME or --preset PRESET):\n"
+    )?;
+    for m in &MODELS {
+        let network = builtin::load(m.name)?.network(m.presets[0]);
+        let lin = NetLinear::new(&network);
+        writeln!(out, "{}: {}", m.name, m.description)?;
+        writeln!(out, "  presets:     {}", m.presets.join(", "))?;
+        let coords: Vec<&str> = lin.coordinates.iter().map(|c| c.name.as_str()).collect();
+        writeln!(out, "  coordinates: {}", coords.join(", "))?;
+        writeln!(out, "  groups:      {}\n", lin.groups.join(", "))?;
+    }
+    writeln!(
+        out,
+        "`model show NAME` prints one as a model file; `--model FILE` reads a file of your own."
+    )?;
+    Ok(())
+}
+
+/// The values of every key, in file order.
+fn keys(network: &Network) -> BTreeMap<String, f64> {
+    network
+        .keys()
+        .into_iter()
+        .map(|k| (network.key_name(k), network.get(k)))
+        .collect()
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+#[derive(Serialize)]
+struct ModesJson {
+    model: Option<String>,
+    coordinates: Vec<String>,
+    units: Vec<&'static str>,
+    keys: BTreeMap<String, f64>,
+    matrices: BTreeMap<&'static str, Vec<Vec<f64>>>,
+    undamped: Vec<UndampedJson>,
+    damped: Vec<DampedJson>,
+    mac: Vec<Vec<f64>>,
+}
+
+#[derive(Serialize)]
+struct UndampedJson {
+    omega_rad_s: f64,
+    freq_hz: f64,
+    rigid_body: bool,
+    shape: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct DampedJson {
+    re: f64,
+    im: f64,
+    sigma_1_s: f64,
+    omega_d_rad_s: f64,
+    omega_n_rad_s: f64,
+    zeta: Option<f64>,
+    overdamped: bool,
+    rigid_body: bool,
+    shape_re: Vec<f64>,
+    shape_im: Vec<f64>,
+}
+
+/// `modes` of a network.
+pub fn modes(out: &mut Vec<u8>, origin: &str, network: &Network, json: bool) -> Result<()> {
+    let lin = NetLinear::new(network);
+    let modes = network_modes(&lin)?;
+    if json {
+        let mac = modes.net_mac(&lin.m);
+        let value = ModesJson {
+            model: network.name().map(str::to_owned),
+            coordinates: lin.coordinates.iter().map(|c| c.name.clone()).collect(),
+            units: lin.coordinates.iter().map(|c| c.unit).collect(),
+            keys: keys(network),
+            matrices: BTreeMap::from([
+                ("m", rows(&lin.m)),
+                ("c", rows(&lin.c)),
+                ("k", rows(&lin.k)),
+            ]),
+            undamped: modes
+                .undamped
+                .iter()
+                .map(|m| UndampedJson {
+                    omega_rad_s: m.omega_rad_s,
+                    freq_hz: m.freq_hz,
+                    rigid_body: m.rigid_body,
+                    shape: m.shape.iter().copied().collect(),
+                })
+                .collect(),
+            damped: modes
+                .damped
+                .iter()
+                .map(|d| DampedJson {
+                    re: d.lambda.re,
+                    im: d.lambda.im,
+                    sigma_1_s: d.lambda.re,
+                    omega_d_rad_s: d.lambda.im,
+                    omega_n_rad_s: d.omega_n_rad_s,
+                    zeta: d.zeta,
+                    overdamped: d.overdamped,
+                    rigid_body: d.rigid_body,
+                    shape_re: d.shape.iter().map(|z| z.re).collect(),
+                    shape_im: d.shape.iter().map(|z| z.im).collect(),
+                })
+                .collect(),
+            mac: rows(&mac),
+        };
+        return write_json(out, &value);
+    }
+    modes_table(out, origin, &lin, &modes)
+}
+
+fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &NetLinear, modes: &NetModes) -> Result<()> {
+    let names: Vec<&str> = lin.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let width = names.iter().map(|n| n.len()).max().unwrap_or(0).max(9);
+    writeln!(
+        out,
+        "handarm modes of {origin} ({} coordinates: {})\n",
+        names.len(),
+        names.join(", ")
+    )?;
+    writeln!(
+        out,
+        "Undamped modes: det(K - w^2 M) = 0; shapes mass-normalised (phi^T M phi = 1)"
+    )?;
+    let header: Vec<String> = names.iter().map(|n| format!("{n:>width$}")).collect();
+    writeln!(
+        out,
+        "{:>4} {:>11} {:>10}  {}",
+        "mode",
+        "w rad/s",
+        "f Hz",
+        header.join(" ")
+    )?;
+    for (r, m) in modes.undamped.iter().enumerate() {
+        let floor = SHAPE_FLOOR * m.shape.amax();
+        let shape: Vec<String> = m
+            .shape
+            .iter()
+            .map(|x| {
+                cell(
+                    if x.abs() < floor { 0.0 } else { *x },
+                    width,
+                    Digits::Places(4),
+                )
+            })
+            .collect();
+        let note = if m.rigid_body { "  rigid-body" } else { "" };
+        writeln!(
+            out,
+            "{:>4} {} {}  {}{note}",
+            r + 1,
+            cell(m.omega_rad_s, 11, Digits::Places(2)),
+            cell(m.freq_hz, 10, Digits::Places(3)),
+            shape.join(" ")
+        )?;
+    }
+    let units: Vec<&str> = lin.coordinates.iter().map(|c| c.unit).collect();
+    writeln!(
+        out,
+        "{:>28}(per sqrt(kg); units {})\n",
+        "",
+        units.join(", ")
+    )?;
+    writeln!(
+        out,
+        "Damped modes: det(l^2 M + l C + K) = 0, l = sigma +- i w_d; w_n = |l|; zeta = -sigma/|l|"
+    )?;
+    writeln!(
+        out,
+        "{:>4} {:>11} {:>11} {:>11} {:>10} {:>8}",
+        "mode", "sigma 1/s", "w_d rad/s", "w_n rad/s", "f_n Hz", "zeta"
+    )?;
+    for (r, d) in modes.damped.iter().enumerate() {
+        let zeta = match d.zeta {
+            Some(z) => cell(z, 8, Digits::Places(4)),
+            None if d.rigid_body => "rigid-body".to_owned(),
+            None => "overdamped".to_owned(),
+        };
+        writeln!(
+            out,
+            "{:>4} {} {} {} {} {zeta}",
+            r + 1,
+            cell(d.lambda.re, 11, Digits::Places(2)),
+            cell(d.lambda.im, 11, Digits::Places(2)),
+            cell(d.omega_n_rad_s, 11, Digits::Places(2)),
+            cell(d.omega_n_rad_s / TAU, 10, Digits::Places(3)),
+        )?;
+    }
+    let w = width.max(15);
+    writeln!(
+        out,
+        "\nDamped shapes, magnitude and phase in degrees (unit 2-norm, largest component real):"
+    )?;
+    let header: Vec<String> = names.iter().map(|n| format!("{n:>w$}")).collect();
+    writeln!(out, "{:>4}  {}", "mode", header.join(" "))?;
+    for (r, d) in modes.damped.iter().enumerate() {
+        let floor = SHAPE_FLOOR * d.shape.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let cells: Vec<String> = d
+            .shape
+            .iter()
+            .map(|z: &Complex64| {
+                let text = if z.norm() <= floor {
+                    "0".to_owned()
+                } else {
+                    format!(
+                        "{} {:>6}",
+                        cell(z.norm(), 8, Digits::Places(4)),
+                        fixed(z.arg().to_degrees(), 1)
+                    )
+                };
+                format!("{text:>w$}")
+            })
+            .collect();
+        writeln!(out, "{:>4}  {}", r + 1, cells.join(" "))?;
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct Series {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Series {
+    fn of(points: &[NetPoint], f: impl Fn(&NetPoint) -> Complex64) -> Series {
+        Series {
+            re: points.iter().map(|p| f(p).re).collect(),
+            im: points.iter().map(|p| f(p).im).collect(),
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct PowerJson {
+    elements: BTreeMap<String, Vec<f64>>,
+    groups: BTreeMap<String, Vec<f64>>,
+    total: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct FrfJson {
+    hz: Vec<f64>,
+    power_basis: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    amplitude_m: Option<f64>,
+    coordinates: Vec<String>,
+    groups: Vec<String>,
+    response: BTreeMap<String, Series>,
+    impedance: Series,
+    apparent_mass: Series,
+    impedance_share: BTreeMap<String, Series>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    power_w_per_ms2_sq: Option<PowerJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    power_w_per_ms_sq: Option<PowerJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    power_w: Option<PowerJson>,
+}
+
+/// Power per element and per group at each point.
+fn power_tables(lin: &NetLinear, points: &[NetPoint], spec: PowerSpec) -> PowerJson {
+    let per_point: Vec<Vec<f64>> = points.iter().map(|p| spec.elements(p)).collect();
+    let mut elements = BTreeMap::new();
+    let mut groups: BTreeMap<String, Vec<f64>> = lin
+        .groups
+        .iter()
+        .map(|g| (g.clone(), vec![0.0; points.len()]))
+        .collect();
+    for (i, s) in lin.stretches.iter().enumerate() {
+        let column: Vec<f64> = per_point.iter().map(|row| row[i]).collect();
+        if let Some(g) = groups.get_mut(&s.group) {
+            for (acc, v) in g.iter_mut().zip(&column) {
+                *acc += v;
+            }
+        }
+        elements.insert(s.name.clone(), column);
+    }
+    PowerJson {
+        elements,
+        groups,
+        total: per_point.iter().map(|row| row.iter().sum()).collect(),
+    }
+}
+
+/// Which of `frf`'s formats to write.
+pub enum FrfFormat {
+    /// The readable table.
+    Table,
+    /// JSON.
+    Json,
+    /// CSV, one row per frequency.
+    Csv,
+}
+
+/// `frf` of a network.
+pub fn frf(
+    out: &mut Vec<u8>,
+    origin: &str,
+    network: &Network,
+    hz: &[f64],
+    spec: PowerSpec,
+    format: FrfFormat,
+) -> Result<()> {
+    let lin = NetLinear::new(network);
+    let points = NetHarmonic::new(&lin).sweep(hz)?;
+    match format {
+        FrfFormat::Json => {
+            let power = power_tables(&lin, &points, spec);
+            let (basis, amplitude_m) = spec.basis();
+            let (mut per_accel, mut per_velocity, mut watts) = (None, None, None);
+            match (amplitude_m, basis) {
+                (None, "accel") => per_accel = Some(power),
+                (None, _) => per_velocity = Some(power),
+                _ => watts = Some(power),
+            }
+            let value = FrfJson {
+                hz: points.iter().map(|p| p.hz).collect(),
+                power_basis: basis,
+                amplitude_m,
+                coordinates: lin.coordinates.iter().map(|c| c.name.clone()).collect(),
+                groups: lin.groups.clone(),
+                response: lin
+                    .coordinates
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (c.name.clone(), Series::of(&points, |p| p.h[i])))
+                    .collect(),
+                impedance: Series::of(&points, |p| p.impedance),
+                apparent_mass: Series::of(&points, NetPoint::apparent_mass),
+                impedance_share: lin
+                    .groups
+                    .iter()
+                    .enumerate()
+                    .map(|(g, name)| (name.clone(), Series::of(&points, |p| p.share[g])))
+                    .collect(),
+                power_w_per_ms2_sq: per_accel,
+                power_w_per_ms_sq: per_velocity,
+                power_w: watts,
+            };
+            write_json(out, &value)
+        }
+        FrfFormat::Csv => frf_csv(out, &lin, &points, spec),
+        FrfFormat::Table => frf_table(out, origin, &lin, &points, spec),
+    }
+}
+
+fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &[NetPoint], spec: PowerSpec) -> Result<()> {
+    let mut header = vec!["hz".to_owned()];
+    let complex = lin
+        .coordinates
+        .iter()
+        .map(|c| c.name.clone())
+        .chain(["impedance_n_s_per_m".into(), "apparent_mass_kg".into()])
+        .chain(lin.groups.iter().map(|g| format!("impedance_share_{g}")));
+    for name in complex {
+        header.push(format!("{name}_re"));
+        header.push(format!("{name}_im"));
+    }
+    let unit = spec.key_unit();
+    let power = power_tables(lin, points, spec);
+    for name in power.elements.keys() {
+        header.push(format!("power_{name}_{unit}"));
+    }
+    for name in power.groups.keys() {
+        header.push(format!("power_group_{name}_{unit}"));
+    }
+    header.push(format!("power_total_{unit}"));
+    writeln!(out, "{}", header.join(","))?;
+    for (i, p) in points.iter().enumerate() {
+        let mut row = vec![p.hz];
+        for z in
+            p.h.iter()
+                .copied()
+                .chain([p.impedance, p.apparent_mass()])
+                .chain(p.share.iter().copied())
+        {
+            row.push(z.re);
+            row.push(z.im);
+        }
+        row.extend(power.elements.values().map(|v| v[i]));
+        row.extend(power.groups.values().map(|v| v[i]));
+        row.push(power.total[i]);
+        let text: Vec<String> = row.iter().map(|v| format!("{v:e}")).collect();
+        writeln!(out, "{}", text.join(","))?;
+    }
+    Ok(())
+}
+
+fn frf_table(
+    out: &mut Vec<u8>,
+    origin: &str,
+    lin: &NetLinear,
+    points: &[NetPoint],
+    spec: PowerSpec,
+) -> Result<()> {
+    writeln!(
+        out,
+        "handarm harmonic response of {origin}: |H| per unit handle displacement; {}",
+        spec.describe()
+    )?;
+    let axis = lin
+        .network
+        .axis()
+        .map_or("the model's axis".to_owned(), |a| a.name().to_owned());
+    writeln!(
+        out,
+        "The handle moves along {axis}; the impedance's share through each group sums to Z.\n"
+    )?;
+    let names: Vec<&str> = lin.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let w = names.iter().map(|n| n.len() + 2).max().unwrap_or(0).max(8);
+    // The groups that touch the handle (the others carry no share).
+    let touching: Vec<usize> = (0..lin.groups.len())
+        .filter(|&g| {
+            lin.stretches
+                .iter()
+                .any(|s| s.handle != 0.0 && lin.group_index(&s.group) == g)
+                || lin.rigid.iter().any(|(r, _)| lin.group_index(r) == g)
+        })
+        .collect();
+    let gw = lin
+        .groups
+        .iter()
+        .map(|g| g.len() + 8)
+        .max()
+        .unwrap_or(0)
+        .max(12);
+    let mut head = format!("{:>10}", "f Hz");
+    let mut units = format!("{:>10}", "");
+    for (n, c) in names.iter().zip(&lin.coordinates) {
+        head += &format!(" {:>w$}", format!("|{n}|"));
+        units += &format!(" {:>w$}", format!("{}/m", c.unit));
+    }
+    head += &format!(" {:>10} {:>7}", "|Z| N s/m", "arg Z");
+    units += &format!(" {:>10} {:>7}", "", "");
+    for g in touching.iter().map(|&g| &lin.groups[g]) {
+        head += &format!(" {:>gw$}", format!("|Z_{g}|"));
+        units += &format!(" {:>gw$}", "N s/m");
+    }
+    head += &format!(" {:>11}", "power");
+    units += &format!(" {:>11}", spec.unit());
+    writeln!(out, "{head}\n{units}")?;
+    for p in points {
+        let mut line = cell(p.hz, 10, Digits::Places(3));
+        for h in p.h.iter() {
+            line += &format!(" {}", cell(h.norm(), w, Digits::Places(4)));
+        }
+        line += &format!(
+            " {} {:>6.1}°",
+            cell(p.impedance.norm(), 10, Digits::Places(2)),
+            p.impedance.arg().to_degrees()
+        );
+        for s in touching.iter().map(|&g| p.share[g]) {
+            line += &format!(" {}", cell(s.norm(), gw, Digits::Places(2)));
+        }
+        let total: f64 = spec.elements(p).iter().sum();
+        line += &format!(" {total:>11.4e}");
+        writeln!(out, "{line}")?;
+    }
+    Ok(())
+}
+
+/// `model show`: a model file, with a note of where it came from.
+pub fn show(out: &mut Vec<u8>, text: &str) -> Result<()> {
+    out.extend_from_slice(text.as_bytes());
+    if !text.ends_with('\n') {
+        out.push(b'\n');
+    }
+    Ok(())
+}
