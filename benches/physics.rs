@@ -1,12 +1,17 @@
 //! Benchmarks of the physics hot paths: modal analysis, a 2000-point
 //! frequency sweep, a 100-step parameter sweep of the modes, one second of
-//! nonlinear simulation, and a 4-parameter fit to 40 points.
+//! nonlinear simulation, and a 4-parameter fit to 40 points; the modes and
+//! a 2000-point sweep of every built-in network model.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitOptions, FreeParam, Target, fit};
+use handarm::physics::modal::network_modes;
+use handarm::physics::network::builtin;
+use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::response::NetHarmonic;
 use handarm::physics::response::{Harmonic, log_spaced};
 use handarm::physics::simulate::{SimOptions, simulate};
 use handarm::physics::sweep::{sweep_modes, sweep_values};
@@ -21,6 +26,22 @@ fn modal(c: &mut Criterion) {
     c.bench_function("modes/report (linearise + undamped + damped)", |b| {
         b.iter(|| Modes::of(&black_box(&model).linearise()))
     });
+}
+
+/// Modes and a 2000-point frequency response of every built-in model
+/// through the network solvers (the seed arm's presets as networks too).
+fn networks(c: &mut Criterion) {
+    let hz = log_spaced(1.0, 1000.0, 2000).expect("grid");
+    for preset in ["iso10068-c2-zh", "report-fingers", "report"] {
+        let network = builtin::load(preset).expect("built-in").network(preset);
+        c.bench_function(&format!("network modes/{preset}"), |b| {
+            b.iter(|| network_modes(&NetLinear::new(black_box(&network))))
+        });
+        let lin = NetLinear::new(&network);
+        c.bench_function(&format!("network frf/{preset} 2000 points"), |b| {
+            b.iter(|| NetHarmonic::new(black_box(&lin)).sweep(black_box(&hz)))
+        });
+    }
 }
 
 fn frf(c: &mut Criterion) {
@@ -103,6 +124,7 @@ fn identification(c: &mut Criterion) {
 criterion_group!(
     benches,
     modal,
+    networks,
     frf,
     parameter_sweep,
     simulation,

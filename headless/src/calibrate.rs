@@ -8,9 +8,11 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::hav::iso10068::{Axis, Comparison, compare};
+use handarm::hav::iso10068::{Axis, Comparison, compare, compare_network};
 use handarm::physics::fit::{FitOptions, FitReport, FreeParam, Target, fit};
 use handarm::physics::measured::DrivingPointData;
+use handarm::physics::network::Network;
+use handarm::physics::network::linear::NetLinear;
 use handarm::physics::params::readable_number;
 use handarm::{Model, ParamKey, Params};
 use serde::Serialize;
@@ -27,9 +29,10 @@ fn parse_axis(flag: &str, text: &str) -> Result<Axis> {
 #[derive(Debug, Args)]
 pub struct IsoArgs {
     /// The ISO 5349-1 direction to compare with: zh (along the forearm, the
-    /// model's x in the standard posture), xh or yh.
-    #[arg(long, value_name = "AXIS", default_value = "zh")]
-    axis: String,
+    /// seed arm's x in the standard posture), xh or yh [default: the model
+    /// file's `axis`, else zh].
+    #[arg(long, value_name = "AXIS")]
+    axis: Option<String>,
     /// Write JSON instead of the table.
     #[arg(long)]
     json: bool,
@@ -93,20 +96,63 @@ fn mark(inside: bool) -> &'static str {
 
 /// Runs `iso10068`.
 pub fn run_iso(args: IsoArgs, model: &Model, origin: &str, out: &mut Vec<u8>) -> Result<()> {
-    let c = compare(model, parse_axis("--axis", &args.axis)?)?;
-    if args.json {
-        return write_json(out, &iso_json(&c));
+    let axis = match &args.axis {
+        Some(text) => parse_axis("--axis", text)?,
+        None => Axis::Zh,
+    };
+    let c = compare(model, axis)?;
+    let note = format!(
+        "the model's x, along the forearm, taken as ISO's {}",
+        axis.name()
+    );
+    write_iso(&c, args.json, origin, &note, out)
+}
+
+/// `iso10068` of a network: its own axis unless `--axis` says otherwise.
+pub fn run_iso_network(
+    args: IsoArgs,
+    network: &Network,
+    origin: &str,
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let (axis, note) = match (&args.axis, network.axis()) {
+        (Some(text), own) => {
+            let axis = parse_axis("--axis", text)?;
+            let own = own.map_or("gives no axis".to_owned(), |a| format!("says {}", a.name()));
+            (
+                axis,
+                format!(
+                    "the handle's axis taken as ISO's {}; the model file {own}",
+                    axis.name()
+                ),
+            )
+        }
+        (None, Some(axis)) => (axis, format!("the model file's axis, {}", axis.name())),
+        (None, None) => (
+            Axis::Zh,
+            "the model file gives no axis: taken as zh".to_owned(),
+        ),
+    };
+    let c = compare_network(&NetLinear::new(network), axis)?;
+    write_iso(&c, args.json, origin, &note, out)
+}
+
+fn write_iso(
+    c: &Comparison,
+    json: bool,
+    origin: &str,
+    note: &str,
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    if json {
+        return write_json(out, &iso_json(c));
     }
     writeln!(
         out,
         "ISO 10068 {}: driving-point impedance Z = F/v of {origin} against the reference band",
         c.axis.name()
     )?;
-    writeln!(
-        out,
-        "(the model's x, along the forearm, taken as ISO's {})\n",
-        c.axis.name()
-    )?;
+    writeln!(out, "({note})\n")?;
     writeln!(
         out,
         "{:>6}  {:>9} {:>7} {:>7} {:>7}     {:>8} {:>6} {:>6} {:>6}",

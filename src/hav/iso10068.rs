@@ -14,7 +14,11 @@
 
 use std::sync::OnceLock;
 
+use num_complex::Complex64;
+
 use crate::physics::model::Model;
+use crate::physics::network::linear::NetLinear;
+use crate::physics::network::response::NetHarmonic;
 use crate::physics::response::{Harmonic, ResponseError};
 
 /// The table, as shipped.
@@ -127,10 +131,25 @@ pub struct Comparison {
 /// Compares `model` with the reference of `axis`.
 pub fn compare(model: &Model, axis: Axis) -> Result<Comparison, ResponseError> {
     let harmonic = Harmonic::new(model);
+    compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance))
+}
+
+/// Compares a network with the reference of `axis`.
+pub fn compare_network(lin: &NetLinear, axis: Axis) -> Result<Comparison, ResponseError> {
+    let harmonic = NetHarmonic::new(lin);
+    compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance))
+}
+
+/// Compares the driving-point impedance `impedance(hz)` (N s/m) with the
+/// reference of `axis`.
+pub fn compare_impedance(
+    axis: Axis,
+    impedance: impl Fn(f64) -> Result<Complex64, ResponseError>,
+) -> Result<Comparison, ResponseError> {
     let bands = reference(axis)
         .iter()
         .map(|band| {
-            let z = harmonic.at(band.hz)?.impedance;
+            let z = impedance(band.hz)?;
             let model_abs = z.norm();
             let model_deg = z.arg().to_degrees();
             Ok(BandComparison {
