@@ -48,10 +48,23 @@ fn the_report_arm_lies_in_the_zh_band_in_6_of_18_bands() {
 }
 
 #[test]
-fn the_calibrated_preset_is_far_closer() {
+fn the_calibrated_preset_lies_in_all_18_zh_bands() {
     let v = json(&["--preset", "iso10068-zh", "iso10068", "--json"]);
-    assert!(v["rms_ln_abs"].as_f64().expect("rms") < 0.08);
-    assert!(v["inside_fraction_abs"].as_f64().expect("f") > 0.9);
+    assert_eq!(v["axis"], "zh");
+    let bands = v["bands"].as_array().expect("bands");
+    assert_eq!(bands.len(), 18);
+    let abs = bands.iter().filter(|b| b["inside_abs"] == true).count();
+    let deg = bands.iter().filter(|b| b["inside_deg"] == true).count();
+    assert_eq!((abs, deg), (18, 18));
+    assert_eq!(v["inside_fraction_abs"], 1.0);
+    assert_eq!(v["inside_fraction_deg"], 1.0);
+    assert!((v["rms_ln_abs"].as_f64().expect("rms") - 0.0412).abs() < 5e-4);
+    assert!((v["rms_phase_deg"].as_f64().expect("rms") - 1.95).abs() < 0.01);
+    let table = stdout(&["--preset", "iso10068-zh", "iso10068"]);
+    assert!(
+        table.contains("|Z| in 18 of 18 bands (100 %), phase in 18 of 18 (100 %)"),
+        "{table}"
+    );
 }
 
 #[test]

@@ -240,11 +240,16 @@ mod tests {
 
     #[test]
     fn the_calibrated_preset_lies_in_the_zh_band() {
+        // |Z| and phase inside the limits in every one of the 18 bands, and
+        // the misfit its file states (after rounding to 6 digits).
         let model = Model::new(Params::preset("iso10068-zh").expect("preset"));
         let c = compare(&model, Axis::Zh).expect("compares");
-        assert_eq!(c.bands.iter().filter(|b| b.inside_abs).count(), 17);
-        assert_eq!(c.bands.iter().filter(|b| b.inside_deg).count(), 16);
-        assert!(c.rms_ln_abs < 0.08, "{}", c.rms_ln_abs);
+        assert_eq!(c.bands.len(), 18);
+        assert_eq!(c.bands.iter().filter(|b| b.inside_abs).count(), 18);
+        assert_eq!(c.bands.iter().filter(|b| b.inside_deg).count(), 18);
+        assert_eq!((c.inside_fraction_abs, c.inside_fraction_deg), (1.0, 1.0));
+        assert!((c.rms_ln_abs - 0.0412).abs() < 5e-4, "{}", c.rms_ln_abs);
+        assert!((c.rms_phase_deg - 1.95).abs() < 0.01, "{}", c.rms_phase_deg);
     }
 
     #[test]

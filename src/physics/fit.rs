@@ -924,7 +924,9 @@ mod tests {
 
     #[test]
     fn the_iso10068_zh_preset_is_what_its_command_makes() {
-        // The command in assets/presets/iso10068-zh.toml, run again.
+        // The command in assets/presets/iso10068-zh.toml, run again: twelve
+        // free keys, the shoulder's kt3, ct3, k4 and c4 among them, with the
+        // default six starts.
         let bounds = [
             (ParamKey::M1, 0.3, 0.6),
             (ParamKey::K1, 19581.0, 1958100.0),
@@ -934,6 +936,10 @@ mod tests {
             (ParamKey::C2, 16.075, 1607.5),
             (ParamKey::K3, 48459.0, 4845900.0),
             (ParamKey::C3, 59.373, 5937.3),
+            (ParamKey::Kt3, 0.48, 48.0),
+            (ParamKey::Ct3, 0.4716, 47.16),
+            (ParamKey::K4, 51532.0, 5153200.0),
+            (ParamKey::C4, 13.468, 1346.8),
         ];
         let free: Vec<FreeParam> = bounds
             .iter()
@@ -958,9 +964,30 @@ mod tests {
                 key.name()
             );
         }
-        // At least halves the report's log-modulus misfit (0.677 -> 0.076).
-        assert!(f.rms_ln_abs < 0.5 * f.rms_ln_abs_before);
-        assert!((f.rms_ln_abs - 0.0756).abs() < 5e-4, "{}", f.rms_ln_abs);
+        // The misfit the file states: 0.677 -> 0.0412, 54.3 -> 1.95 deg.
+        assert!((f.rms_ln_abs_before - 0.6767).abs() < 5e-4);
+        assert!((f.rms_ln_abs - 0.04124).abs() < 5e-5, "{}", f.rms_ln_abs);
+        assert!(
+            (f.rms_phase_deg - 1.953).abs() < 5e-3,
+            "{}",
+            f.rms_phase_deg
+        );
+        // Only the palm and forearm masses end on a bound (their lower).
+        let at_bound: Vec<ParamKey> = f
+            .free
+            .iter()
+            .filter(|p| p.at_bound)
+            .map(|p| p.key)
+            .collect();
+        assert_eq!(at_bound, [ParamKey::M1, ParamKey::M2]);
+        // c3 and kt3 are the ones the zh mean does not fix.
+        let unidentified: Vec<ParamKey> = f
+            .free
+            .iter()
+            .filter(|p| !p.at_bound && !p.identifiable)
+            .map(|p| p.key)
+            .collect();
+        assert_eq!(unidentified, [ParamKey::C3, ParamKey::Kt3]);
     }
 
     #[test]
