@@ -1060,11 +1060,21 @@ fn aberth_roots(
     zeros: usize,
 ) -> Result<Vec<Complex64>, ModalError> {
     let degree = coeffs.len() - 1;
-    let n = degree - zeros;
-    if n == 0 {
+    if degree == zeros {
         return Ok(Vec::new());
     }
     let start = newton_polygon_start(&coeffs[zeros..=degree]);
+    aberth_from(log_derivative, &start, zeros)
+}
+
+/// [`aberth_roots`] from the approximations `start` (one per nonzero
+/// root, pairwise distinct): the same iteration and stopping rule.
+fn aberth_from(
+    log_derivative: impl Fn(Cdd) -> Option<Cdd>,
+    start: &[Complex64],
+    zeros: usize,
+) -> Result<Vec<Complex64>, ModalError> {
+    let n = start.len();
     let mut z: Vec<Cdd> = start.iter().map(|w| Cdd::new(dd(w.re), dd(w.im))).collect();
     let mut done = vec![false; n];
     let mut last = vec![f64::INFINITY; n];

@@ -99,15 +99,27 @@ pub(super) fn undamped_eigenvalues(chain: &Chain, lin: &Linear, rigid: usize) ->
     let a = (a + a.transpose()) * 0.5;
     let mut est: Vec<f64> = a.symmetric_eigenvalues().iter().copied().collect();
     est.sort_by(f64::total_cmp);
-    prove_sigmas(chain, &est, rigid)
+    prove_sigmas(
+        |sigma| chain.det_newton_step(sigma),
+        |sigma| chain.count_below(sigma),
+        &est,
+        rigid,
+    )
 }
 
-/// The estimates `est` (all five, ascending) refined and proven, the first
-/// `rigid` (the rigid-body zeros) skipped.
-fn prove_sigmas(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
+/// The estimates `est` (one per coordinate, ascending) refined by the
+/// Newton steps `newton_step` (f/f' of det(K − σM)) and proven by the
+/// Sturm count `count_below`, the first `rigid` (the rigid-body zeros)
+/// skipped.
+pub(super) fn prove_sigmas(
+    newton_step: impl Fn(Dd) -> Option<Dd>,
+    count_below: impl Fn(Dd) -> usize,
+    est: &[f64],
+    rigid: usize,
+) -> Option<Vec<f64>> {
     let h = dd(0.5 * BISECTION_REL);
     let one = dd(1.0);
-    let mut out = Vec::with_capacity(DOF - rigid);
+    let mut out = Vec::with_capacity(est.len().saturating_sub(rigid));
     for (j, &guess) in est.iter().enumerate().skip(rigid) {
         if !(guess.is_finite() && guess > 0.0) {
             return None;
@@ -115,7 +127,7 @@ fn prove_sigmas(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
         let mut sigma = dd(guess);
         let mut proven = None;
         for n in 1..=NEWTON_STEPS {
-            let step = chain.det_newton_step(sigma)?;
+            let step = newton_step(sigma)?;
             let next = sigma - step;
             // A step that leaves (σ/2, 2σ) has not found this eigenvalue.
             if !(next.hi() > 0.5 * sigma.hi() && next.hi() < 2.0 * sigma.hi()) {
@@ -127,7 +139,7 @@ fn prove_sigmas(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
             if n == NEWTON_STEPS || step.hi().abs() <= NEWTON_SMALL * sigma.hi() {
                 let below = sigma * (one - h);
                 let above = sigma * (one + h);
-                if chain.count_below(below) <= j && chain.count_below(above) > j {
+                if count_below(below) <= j && count_below(above) > j {
                     proven = Some(((below + above) * 0.5).hi());
                     break;
                 }
@@ -146,9 +158,14 @@ pub(super) fn damped_roots(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>
     if n == 0 {
         return Some(Vec::new());
     }
-    let approx = aberth_f64(chain, zeros)?;
-    prove_roots(chain, zeros, &approx)
+    let c = Chain64::of(chain);
+    let approx = aberth_f64(|z| c.log_derivative(z), &chain.det_coefficients(), zeros)?;
+    prove_roots(|z| chain.continuant_bounded(z), zeros, &approx)
 }
+
+/// p(z), p'(z) and bounds on their rounding, on one scale (see
+/// `Chain::continuant_bounded`).
+pub(super) type Bounded = Option<(Cdd, Cdd, f64, f64)>;
 
 /// The approximations `approx` of the nonzero damped roots proven (and
 /// refined by one Newton step), or `None`.
@@ -157,7 +174,11 @@ pub(super) fn damped_roots(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>
 /// axis, the conjugate root: only the approximations above the real axis
 /// and those near it are evaluated, and those below take the mirror images
 /// of those above (as many, or the proof fails).
-fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<Complex64>> {
+pub(super) fn prove_roots(
+    bounded: impl Fn(Cdd) -> Bounded,
+    zeros: usize,
+    approx: &[Complex64],
+) -> Option<Vec<Complex64>> {
     let n = approx.len();
     let near_real = |z: &Complex64| z.im.abs() <= MIRROR_REL * z.norm();
     let upper = approx
@@ -175,7 +196,7 @@ fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<
     let mut radius = Vec::with_capacity(n);
     for &z in approx.iter().filter(|z| z.im >= 0.0 || near_real(z)) {
         let z = Cdd::new(dd(z.re), dd(z.im));
-        let (step, rho) = disc(chain, zeros, n, z)?;
+        let (step, rho) = disc(&bounded, zeros, n, z)?;
         let next = z - step;
         // Proven around z, the Newton point is within rho + |step| of the
         // root; where that is not small enough, the proof is tried again
@@ -183,7 +204,7 @@ fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<
         let (point, rho) = if rho + cnorm(step) <= DISC_REL * cnorm(z) {
             (next, rho + cnorm(step))
         } else {
-            let (_, rho) = disc(chain, zeros, n, next)?;
+            let (_, rho) = disc(&bounded, zeros, n, next)?;
             (next, rho)
         };
         let point = to_c64(point);
@@ -235,8 +256,8 @@ fn prove_roots(chain: &Chain, zeros: usize, approx: &[Complex64]) -> Option<Vec<
 /// The Newton step `q/q'` at z and the radius of a disc around z proven
 /// to hold a root of q (`q = p/z^zeros`, degree n): `n |q/q'|`, from the
 /// computed p and p' less and plus their rounding bounds.
-fn disc(chain: &Chain, zeros: usize, n: usize, z: Cdd) -> Option<(Cdd, f64)> {
-    let (p, pp, e, ep) = chain.continuant_bounded(z)?;
+fn disc(bounded: &impl Fn(Cdd) -> Bounded, zeros: usize, n: usize, z: Cdd) -> Option<(Cdd, f64)> {
+    let (p, pp, e, ep) = bounded(z)?;
     // q/q' = p / (p' − r p/z).
     let (dq, lost) = if zeros > 0 {
         let r = Cdd::new(dd(zeros as f64), dd(0.0));
@@ -252,13 +273,19 @@ fn disc(chain: &Chain, zeros: usize, n: usize, z: Cdd) -> Option<(Cdd, f64)> {
     rho.is_finite().then(|| (cdiv(p, dq), rho))
 }
 
-/// The roots of q by the Ehrlich–Aberth iteration in complex f64 from the
-/// Newton-polygon start; `None` where they do not settle.
-fn aberth_f64(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>> {
-    let n = 2 * DOF - zeros;
-    let coeffs = chain.det_coefficients();
-    let mut z = newton_polygon_start(&coeffs[zeros..=2 * DOF]);
-    let c = Chain64::of(chain);
+/// The nonzero roots of a polynomial with the coefficients `coeffs`
+/// (lowest power first) and the logarithmic derivative `log_derivative`
+/// (of the whole polynomial, the `zeros` roots at 0 included), by the
+/// Ehrlich–Aberth iteration in complex f64 from the Newton-polygon start;
+/// `None` where they do not settle.
+pub(super) fn aberth_f64(
+    log_derivative: impl Fn(Complex64) -> Option<Complex64>,
+    coeffs: &[f64],
+    zeros: usize,
+) -> Option<Vec<Complex64>> {
+    let degree = coeffs.len() - 1;
+    let n = degree - zeros;
+    let mut z = newton_polygon_start(&coeffs[zeros..=degree]);
     let mut done = vec![false; n];
     let mut last = vec![f64::INFINITY; n];
     for _ in 0..SWEEPS_F64 {
@@ -267,7 +294,7 @@ fn aberth_f64(chain: &Chain, zeros: usize) -> Option<Vec<Complex64>> {
                 continue;
             }
             let zi = z[i];
-            let mut ld = c.log_derivative(zi)?;
+            let mut ld = log_derivative(zi)?;
             if zeros > 0 {
                 ld -= zeros as f64 / zi;
             }
@@ -394,6 +421,15 @@ impl Chain {
 
 #[cfg(test)]
 mod tests {
+    fn prove_chain(chain: &Chain, est: &[f64], rigid: usize) -> Option<Vec<f64>> {
+        prove_sigmas(
+            |s| chain.det_newton_step(s),
+            |s| chain.count_below(s),
+            est,
+            rigid,
+        )
+    }
+
     use super::*;
     use crate::physics::model::Model;
     use crate::physics::params::{ParamKey, ParamValues, Params};
@@ -452,25 +488,25 @@ mod tests {
         let lin = lin_of(|_| {});
         let chain = Chain::of(&lin.params);
         let slow = super::super::undamped_eigenvalues(&chain, 0).expect("bisection");
-        assert!(prove_sigmas(&chain, &slow, 0).is_some());
+        assert!(prove_chain(&chain, &slow, 0).is_some());
         // The first eigenvalue given twice: Newton finds it again for the
         // second slot, where the count says it is the first.
         let mut twice = slow.clone();
         twice[1] = twice[0];
-        assert_eq!(prove_sigmas(&chain, &twice, 0), None);
+        assert_eq!(prove_chain(&chain, &twice, 0), None);
         let roots = super::super::damped_roots(&chain, 0).expect("aberth");
-        assert!(prove_roots(&chain, 0, &roots).is_some());
+        assert!(prove_roots(|z| chain.continuant_bounded(z), 0, &roots).is_some());
         // One root off by 1e-6 of itself: its disc is 1e-5 wide. (One
         // above the real axis: one below is not evaluated but mirrored.)
         let mut off = roots.clone();
         let above = (0..off.len()).find(|&k| off[k].im > 0.0).expect("a pair");
         off[above] *= 1.0 + 1e-6;
-        assert_eq!(prove_roots(&chain, 0, &off), None);
+        assert_eq!(prove_roots(|z| chain.continuant_bounded(z), 0, &off), None);
         // Two approximations of one root: the discs overlap.
         let mut same = roots;
         let ups: Vec<usize> = (0..same.len()).filter(|&k| same[k].im > 0.0).collect();
         same[ups[0]] = same[ups[1]];
-        assert_eq!(prove_roots(&chain, 0, &same), None);
+        assert_eq!(prove_roots(|z| chain.continuant_bounded(z), 0, &same), None);
     }
 
     #[test]

@@ -23,17 +23,25 @@
 //!   pivoting, which on a chain is the seed's pivoted chain solve), an SVD
 //!   null space where it fails.
 //!
-//! The seed's f64 fast path is not used here: networks are solved by the
-//! double-double solvers directly.
+//! As for the seed, the eigenvalues are first *found* in f64 and then
+//! made good in double-double: each σ from a symmetric f64 eigensolver,
+//! refined by Newton steps on det(K − σM) and proven by two Sturm counts
+//! bracketing it to the bisection's own width (the seed's
+//! `fast::prove_sigmas`; bisection where the proof fails); the damped
+//! roots by Aberth in complex f64, then polished by the double-double
+//! iteration from there to the same stopping rule as from the Newton
+//! polygon (which is the start where the f64 iteration does not settle).
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::{Complex, Complex64};
 
+use super::fast::{Bounded, aberth_f64, prove_roots, prove_sigmas};
 use super::{
     CLUSTER_REL, Cdd, DampedMode, Dd, ModalError, Modes, NEAR_REL, NOISE_REL, NULL_REL, Scalar,
-    UndampedMode, aberth_roots, binade, bisect_eigenvalues, cdiv, dd, ddiv, distinct_roots,
-    dominant, inverse_binade, to_c64,
+    UndampedMode, aberth_from, aberth_roots, binade, bisect_eigenvalues, cdiv, cnorm, dd, ddiv,
+    distinct_roots, dominant, inverse_binade, to_c64,
 };
+use crate::physics::network::MAX_DOF;
 use crate::physics::network::linear::NetLinear;
 
 /// The modes of a network: shapes over its coordinates
@@ -91,6 +99,8 @@ struct Tree {
     roots: Vec<usize>,
     /// Dense M, C, K (row-major, coordinate order).
     dense: [Vec<Dd>; 3],
+    /// The same rounded to f64, for the f64 iteration.
+    dense64: [Vec<f64>; 3],
 }
 
 impl Tree {
@@ -193,12 +203,14 @@ impl Tree {
             }
         }
         let roots = root_coords.iter().map(|&r| position[r]).collect();
+        let dense64 = dense.clone().map(|m| m.iter().map(|x| x.hi()).collect());
         Tree {
             n,
             order,
             children,
             roots,
             dense,
+            dense64,
         }
     }
 
@@ -212,7 +224,7 @@ impl Tree {
     /// K − σM eliminated leaves first (as the seed's `count_below`).
     fn count_below(&self, sigma: Dd) -> usize {
         let mut count = 0;
-        let mut d = vec![dd(1.0); self.n];
+        let mut d = [dd(1.0); MAX_DOF];
         for v in 0..self.n {
             let (m, _, k) = self.entries(v, v);
             let mut a = k - sigma * m;
@@ -253,14 +265,76 @@ impl Tree {
         (p.re.hi() != 0.0 || p.im.hi() != 0.0).then(|| cdiv(pp, p))
     }
 
+    /// `p(z)` and `p'(z)` from [`Tree::continuant`] with bounds on their
+    /// rounding on the same scale: [`TREE_ROUNDING`] times the same
+    /// recurrence run on the magnitudes (each entry bounded by
+    /// `|z|²|m| + |z||c| + |k|`, every difference by the sum), in f64.
+    fn continuant_bounded(&self, z: Cdd) -> Bounded {
+        let r = cnorm(z);
+        let entry = |i: usize, j: usize| {
+            let (m, c, k) = self.entries(i, j);
+            let (m, c, k) = (m.hi().abs(), c.hi().abs(), k.hi().abs());
+            Magnitude {
+                v: (r * m + c) * r + k,
+                d: 2.0 * r * m + c,
+            }
+        };
+        let (bound, bound_shift) = tree_det(self, entry);
+        let (p, pp, p_shift) = self.continuant(z);
+        let to_values = 2f64.powi(p_shift - bound_shift);
+        let (e, ep) = (
+            TREE_ROUNDING * bound.v * to_values,
+            TREE_ROUNDING * bound.d * to_values,
+        );
+        (e.is_finite() && ep.is_finite() && cnorm(p).is_finite() && cnorm(pp).is_finite())
+            .then_some((p, pp, e, ep))
+    }
+
+    /// [`Tree::log_derivative`] in f64, from the rounded entries.
+    fn log_derivative64(&self, z: Complex64) -> Option<Complex64> {
+        let entry = |i: usize, j: usize| {
+            let at = self.order[i] * self.n + self.order[j];
+            let (m, c, k) = (
+                self.dense64[0][at],
+                self.dense64[1][at],
+                self.dense64[2][at],
+            );
+            Dual {
+                v: (z * m + c) * z + k,
+                d: z * (2.0 * m) + c,
+            }
+        };
+        let (p, _) = tree_det(self, entry);
+        let ld = p.d / p.v;
+        (ld.re.is_finite() && ld.im.is_finite() && ld != Complex64::new(0.0, 0.0)).then_some(ld)
+    }
+
+    /// The Newton step f/f' for f(σ) = det(K − σM), in double-double;
+    /// `None` where f' = 0.
+    fn det_newton_step(&self, sigma: Dd) -> Option<Dd> {
+        let entry = |i: usize, j: usize| {
+            let (m, _, k) = self.entries(i, j);
+            Dual {
+                v: k - sigma * m,
+                d: -m,
+            }
+        };
+        let (f, _) = tree_det(self, entry);
+        if f.d.hi() == 0.0 || !f.d.hi().is_finite() {
+            return None;
+        }
+        let step = ddiv(f.v, f.d);
+        step.hi().is_finite().then_some(step)
+    }
+
     /// The coefficients of det(λ²M + λC + K), lowest power first.
     fn det_coefficients(&self) -> Vec<f64> {
         let entry = |i: usize, j: usize| {
             let (m, c, k) = self.entries(i, j);
-            Poly(vec![k, c, m])
+            Poly::of(&[k, c, m])
         };
         let (p, _) = tree_det(self, entry);
-        let mut out: Vec<f64> = p.0.iter().map(|v| v.hi()).collect();
+        let mut out: Vec<f64> = p.c[..p.len].iter().map(|v| v.hi()).collect();
         out.resize(2 * self.n + 1, 0.0);
         out
     }
@@ -281,7 +355,7 @@ impl Tree {
 
 /// What the tree's continuant runs over: a value with its derivative, or a
 /// polynomial.
-trait Ring: Clone {
+trait Ring: Copy {
     fn one() -> Self;
     fn times(&self, o: &Self) -> Self;
     fn minus(&self, o: &Self) -> Self;
@@ -292,7 +366,7 @@ trait Ring: Clone {
 }
 
 /// A value and its derivative.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct Dual<T> {
     v: T,
     d: T,
@@ -331,27 +405,99 @@ impl<T: Scalar> Ring for Dual<T> {
     }
 }
 
-/// A polynomial in double-double, lowest power first.
-#[derive(Clone)]
-struct Poly(Vec<Dd>);
+/// Bounds on the magnitudes of a value and its derivative: products of
+/// bounds, and the sum for a difference.
+#[derive(Debug, Clone, Copy)]
+struct Magnitude {
+    v: f64,
+    d: f64,
+}
+
+impl Ring for Magnitude {
+    fn one() -> Self {
+        Magnitude { v: 1.0, d: 0.0 }
+    }
+    fn times(&self, o: &Self) -> Self {
+        Magnitude {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+        }
+    }
+    fn minus(&self, o: &Self) -> Self {
+        Magnitude {
+            v: self.v + o.v,
+            d: self.d + o.d,
+        }
+    }
+    fn rescale(a: &mut Self, b: &mut Self) -> i32 {
+        let size = a.v.max(a.d).max(b.v).max(b.d);
+        if size > 1e20 || (size < 1e-20 && size > 0.0) {
+            let f = inverse_binade(size);
+            for x in [&mut a.v, &mut a.d, &mut b.v, &mut b.d] {
+                *x *= f;
+            }
+            binade(size)
+        } else {
+            0
+        }
+    }
+}
+
+/// Bound on the rounding error of the tree's double-double continuant,
+/// relative to the magnitudes of its terms: a node's term is a product of
+/// at most [`MAX_DOF`] + 2 dual factors (each three double-double
+/// products and a sum, within a few 2^-104 = 5e-32 each), and the errors
+/// of at most [`MAX_DOF`] levels add up: about 11 · 50 · 5e-32 ≈ 3e-29
+/// at worst; 1e-27 leaves a factor 30 over that (the seed's chain, with
+/// fewer operations a step, uses 1e-28).
+const TREE_ROUNDING: f64 = 1e-27;
+
+/// A polynomial in double-double of degree below [`POLY_LEN`], lowest
+/// power first: `len` coefficients are in use.
+#[derive(Debug, Clone, Copy)]
+struct Poly {
+    c: [Dd; POLY_LEN],
+    len: usize,
+}
+
+/// Coefficients of det(λ²M + λC + K) at most: degree 2 · [`MAX_DOF`].
+const POLY_LEN: usize = 2 * MAX_DOF + 1;
+
+impl Poly {
+    fn of(c: &[Dd]) -> Poly {
+        let mut out = Poly {
+            c: [dd(0.0); POLY_LEN],
+            len: c.len(),
+        };
+        out.c[..c.len()].copy_from_slice(c);
+        out
+    }
+}
 
 impl Ring for Poly {
     fn one() -> Self {
-        Poly(vec![dd(1.0)])
+        Poly::of(&[dd(1.0)])
     }
     fn times(&self, o: &Self) -> Self {
-        let mut out = vec![dd(0.0); self.0.len() + o.0.len() - 1];
-        for (i, x) in self.0.iter().enumerate() {
-            for (j, y) in o.0.iter().enumerate() {
-                out[i + j] += *x * *y;
+        let len = (self.len + o.len - 1).min(POLY_LEN);
+        let mut out = Poly {
+            c: [dd(0.0); POLY_LEN],
+            len,
+        };
+        for (i, x) in self.c[..self.len].iter().enumerate() {
+            for (j, y) in o.c[..o.len].iter().enumerate().take(len - i) {
+                out.c[i + j] += *x * *y;
             }
         }
-        Poly(out)
+        out
     }
     fn minus(&self, o: &Self) -> Self {
-        let n = self.0.len().max(o.0.len());
-        let at = |p: &Poly, i: usize| p.0.get(i).copied().unwrap_or(dd(0.0));
-        Poly((0..n).map(|i| at(self, i) - at(o, i)).collect())
+        let mut out = *self;
+        out.len = self.len.max(o.len);
+        for i in 0..o.len {
+            out.c[i] -= o.c[i];
+        }
+        out
     }
 }
 
@@ -363,40 +509,39 @@ impl Ring for Poly {
 /// every term of P_v carries the shifts of all of v's children).
 fn tree_det<R: Ring>(tree: &Tree, entry: impl Fn(usize, usize) -> R) -> (R, i32) {
     let n = tree.n;
-    let mut p: Vec<Option<R>> = vec![None; n];
-    let mut q: Vec<Option<R>> = vec![None; n];
-    let mut shift = vec![0i32; n];
-    let taken = |x: &Option<R>| x.clone().unwrap_or_else(R::one);
+    let mut p = [R::one(); MAX_DOF];
+    let mut q = [R::one(); MAX_DOF];
+    let mut shift = [0i32; MAX_DOF];
     for v in 0..n {
         let kids = &tree.children[v];
         let mut qv = R::one();
         let mut s = 0;
         for &c in kids {
-            qv = qv.times(&taken(&p[c]));
+            qv = qv.times(&p[c]);
             s += shift[c];
         }
         let mut pv = entry(v, v).times(&qv);
         for (ci, &c) in kids.iter().enumerate() {
             let b = entry(c, v);
-            let mut term = b.times(&b).times(&taken(&q[c]));
+            let mut term = b.times(&b).times(&q[c]);
             for (cj, &other) in kids.iter().enumerate() {
                 if cj != ci {
-                    term = term.times(&taken(&p[other]));
+                    term = term.times(&p[other]);
                 }
             }
             pv = pv.minus(&term);
         }
         s -= R::rescale(&mut pv, &mut qv);
-        p[v] = Some(pv);
-        q[v] = Some(qv);
+        p[v] = pv;
+        q[v] = qv;
         shift[v] = s;
     }
     let mut det = R::one();
     let mut total = 0;
     for &r in &tree.roots {
-        det = det.times(&taken(&p[r]));
+        det = det.times(&p[r]);
         total += shift[r];
-        let mut copy = det.clone();
+        let mut copy = det;
         total -= R::rescale(&mut det, &mut copy);
     }
     (det, total)
@@ -465,11 +610,24 @@ impl<T: Scalar> DenseLu<T> {
 /// iteration: three solves from `start`, rescaled by powers of two.
 fn inverse_iteration<T: Scalar>(a: Vec<T>, n: usize, start: &[f64]) -> Option<Vec<T>> {
     let lu = DenseLu::new(a.clone(), n).or_else(|| {
-        // Exactly an eigenvalue in this arithmetic: step off it.
+        // Exactly an eigenvalue in this arithmetic: step off it. A diagonal
+        // entry that is exactly 0 (a decoupled body exactly at its own
+        // root, m λ² + c λ = 0 with c/m exact) is stepped off by its row's
+        // size, or by 1 where the whole row is 0.
         let mut shifted = a;
         for i in 0..n {
             let d = shifted[i * n + i];
-            shifted[i * n + i] = d + T::real(T::NUDGE * d.size());
+            let row = (0..n)
+                .map(|j| shifted[i * n + j].size())
+                .fold(0.0, f64::max);
+            let size = if d.size() > 0.0 {
+                d.size()
+            } else if row > 0.0 {
+                row
+            } else {
+                1.0
+            };
+            shifted[i * n + i] = d + T::real(T::NUDGE * size);
         }
         DenseLu::new(shifted, n)
     })?;
@@ -632,6 +790,19 @@ fn phase_fixed(v: DVector<Complex64>) -> DVector<Complex64> {
     out
 }
 
+/// Estimates of every σ = ω² of (K, M) in f64: the eigenvalues of
+/// L⁻¹ K L⁻ᵀ (M = L Lᵀ), ascending.
+fn f64_sigmas(lin: &NetLinear) -> Option<Vec<f64>> {
+    let chol = nalgebra::Cholesky::new(lin.m.clone())?;
+    let l = chol.l();
+    let lk = l.solve_lower_triangular(&lin.k)?;
+    let a = l.solve_lower_triangular(&lk.transpose())?;
+    let a = (&a + a.transpose()) * 0.5;
+    let mut est: Vec<f64> = a.symmetric_eigenvalues().iter().copied().collect();
+    est.sort_by(f64::total_cmp);
+    Some(est)
+}
+
 fn undamped(
     lin: &NetLinear,
     tree: &Tree,
@@ -645,7 +816,20 @@ fn undamped(
             k.hi() / m.hi()
         })
         .fold(1.0, f64::max);
-    let sigmas = bisect_eigenvalues(|s| tree.count_below(s), n, guess, rigid)?;
+    // Found in f64 and proven by two Sturm counts (the seed's fast path),
+    // else bisected.
+    let proven = f64_sigmas(lin).and_then(|est| {
+        prove_sigmas(
+            |s| tree.det_newton_step(s),
+            |s| tree.count_below(s),
+            &est,
+            rigid,
+        )
+    });
+    let sigmas = match proven {
+        Some(s) => s,
+        None => bisect_eigenvalues(|s| tree.count_below(s), n, guess, rigid)?,
+    };
     let mut shapes: Vec<DVector<f64>> = Vec::with_capacity(n);
     for v in &free.springs {
         shapes.push(
@@ -702,7 +886,23 @@ fn damped(
 ) -> Result<Vec<DampedMode<DVector<Complex64>>>, ModalError> {
     let n = lin.dof();
     let zeros = free.springs.len() + free.both.len();
-    let roots = aberth_roots(|z| tree.log_derivative(z), &tree.det_coefficients(), zeros)?;
+    let coeffs = tree.det_coefficients();
+    // Found in f64 and proven to disjoint discs (the seed's fast path);
+    // else polished by the double-double iteration to its own stopping
+    // rule; from the Newton polygon where the f64 iteration fails.
+    let approx = aberth_f64(|z| tree.log_derivative64(z), &coeffs, zeros);
+    let proven = approx
+        .as_deref()
+        .and_then(|a| prove_roots(|z| tree.continuant_bounded(z), zeros, a));
+    let polished = || {
+        approx
+            .as_deref()
+            .and_then(|a| aberth_from(|z| tree.log_derivative(z), a, zeros).ok())
+    };
+    let roots = match proven.or_else(polished) {
+        Some(r) => r,
+        None => aberth_roots(|z| tree.log_derivative(z), &coeffs, zeros)?,
+    };
     let undamped = lin.stretches.iter().all(|s| s.c == 0.0);
     let lambdas = distinct_roots(roots, undamped)?;
     let mut modes = Vec::with_capacity(2 * n);

@@ -62,6 +62,8 @@ impl Axis {
 pub const MAX_BODIES: usize = 8;
 /// Most rotating links a model may have.
 pub const MAX_LINKS: usize = 1;
+/// Most coordinates a model may have: a body has one, a link three.
+pub const MAX_DOF: usize = MAX_BODIES + 3 * MAX_LINKS;
 
 /// A mass moving along the handle's axis.
 #[derive(Debug, Clone, PartialEq)]

@@ -14,9 +14,12 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::{DMatrix, DVector};
+use std::sync::Arc;
+
+use nalgebra::DVector;
 use num_complex::Complex64;
 
+use super::MAX_DOF;
 use super::linear::NetLinear;
 use crate::physics::response::{PowerBasis, ResponseError};
 
@@ -37,9 +40,9 @@ pub struct NetPoint {
     /// `impedance`.
     pub share: Vec<Complex64>,
     /// Each stretch's damping, for its power.
-    damping: Vec<f64>,
+    damping: Arc<[f64]>,
     /// Each stretch's group index.
-    group_of: Vec<usize>,
+    group_of: Arc<[usize]>,
     groups: usize,
 }
 
@@ -60,7 +63,7 @@ impl NetPoint {
         let w = self.omega_rad_s();
         self.stretch
             .iter()
-            .zip(&self.damping)
+            .zip(self.damping.iter())
             .map(|(d, c)| 0.5 * c * w * w * d.norm_sqr() * amplitude_m * amplitude_m)
             .collect()
     }
@@ -76,7 +79,7 @@ impl NetPoint {
         for (p, g) in self
             .element_power_per(basis)
             .into_iter()
-            .zip(&self.group_of)
+            .zip(self.group_of.iter())
         {
             out[*g] += p;
         }
@@ -95,7 +98,8 @@ impl NetPoint {
 #[derive(Debug, Clone)]
 pub struct NetHarmonic {
     lin: NetLinear,
-    group_of: Vec<usize>,
+    group_of: Arc<[usize]>,
+    damping: Arc<[f64]>,
     rigid_of: Vec<(usize, f64)>,
 }
 
@@ -113,6 +117,7 @@ impl NetHarmonic {
                 .iter()
                 .map(|(g, m)| (lin.group_index(g), *m))
                 .collect(),
+            damping: lin.stretches.iter().map(|s| s.c).collect(),
             lin: lin.clone(),
         }
     }
@@ -130,24 +135,25 @@ impl NetHarmonic {
         let w = TAU * hz;
         let lin = &self.lin;
         let n = lin.dof();
-        let a = DMatrix::from_fn(n, n, |i, j| {
-            Complex64::new(lin.k[(i, j)] - w * w * lin.m[(i, j)], w * lin.c[(i, j)])
-        });
-        let mut b = DVector::from_element(n, Complex64::new(0.0, 0.0));
+        let zero = Complex64::new(0.0, 0.0);
+        let mut a = [zero; MAX_DOF * MAX_DOF];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] =
+                    Complex64::new(lin.k[(i, j)] - w * w * lin.m[(i, j)], w * lin.c[(i, j)]);
+            }
+        }
+        let mut b = [zero; MAX_DOF];
         for s in lin.stretches.iter().filter(|s| s.handle != 0.0) {
             let drive = Complex64::new(s.k, w * s.c) * s.handle;
             for &(j, g) in &s.terms {
                 b[j] -= drive * g;
             }
         }
-        let h = if n == 0 {
-            b
-        } else {
-            a.lu()
-                .solve(&b)
-                .filter(|h| h.iter().all(|z| z.re.is_finite() && z.im.is_finite()))
-                .ok_or(ResponseError::Singular { hz })?
-        };
+        if !solve_in_place(&mut a[..n * n], &mut b[..n]) {
+            return Err(ResponseError::Singular { hz });
+        }
+        let h = DVector::from_column_slice(&b[..n]);
         let stretch: Vec<Complex64> = lin
             .stretches
             .iter()
@@ -160,7 +166,7 @@ impl NetHarmonic {
         // F/(iΩ) = −iF/Ω.
         let per_velocity = Complex64::new(0.0, -1.0 / w);
         let mut share = vec![Complex64::new(0.0, 0.0); lin.groups.len()];
-        for ((s, d), g) in lin.stretches.iter().zip(&stretch).zip(&self.group_of) {
+        for ((s, d), g) in lin.stretches.iter().zip(&stretch).zip(self.group_of.iter()) {
             if s.handle != 0.0 {
                 share[*g] += Complex64::new(s.k, w * s.c) * *d * s.handle * per_velocity;
             }
@@ -175,8 +181,8 @@ impl NetHarmonic {
             stretch,
             impedance: share.iter().sum(),
             share,
-            damping: lin.stretches.iter().map(|s| s.c).collect(),
-            group_of: self.group_of.clone(),
+            damping: Arc::clone(&self.damping),
+            group_of: Arc::clone(&self.group_of),
             groups: lin.groups.len(),
         })
     }
@@ -185,4 +191,48 @@ impl NetHarmonic {
     pub fn sweep(&self, hz: &[f64]) -> Result<Vec<NetPoint>, ResponseError> {
         hz.iter().map(|&f| self.at(f)).collect()
     }
+}
+
+/// Solves `a x = b` (a row-major, n × n) by Gaussian elimination with
+/// partial pivoting, x into `b`; false where a pivot is exactly zero or
+/// the solution is not finite.
+fn solve_in_place(a: &mut [Complex64], b: &mut [Complex64]) -> bool {
+    let n = b.len();
+    for k in 0..n {
+        let Some(p) =
+            (k..n).max_by(|&i, &j| a[i * n + k].norm_sqr().total_cmp(&a[j * n + k].norm_sqr()))
+        else {
+            return false;
+        };
+        if a[p * n + k].norm_sqr() == 0.0 {
+            return false;
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+            b.swap(k, p);
+        }
+        let inv = 1.0 / a[k * n + k];
+        for i in k + 1..n {
+            let f = a[i * n + k] * inv;
+            if f.norm_sqr() == 0.0 {
+                continue;
+            }
+            for j in k + 1..n {
+                let u = a[k * n + j];
+                a[i * n + j] -= f * u;
+            }
+            let bk = b[k];
+            b[i] -= f * bk;
+        }
+    }
+    for i in (0..n).rev() {
+        let mut x = b[i];
+        for j in i + 1..n {
+            x -= a[i * n + j] * b[j];
+        }
+        b[i] = x / a[i * n + i];
+    }
+    b.iter().all(|z| z.re.is_finite() && z.im.is_finite())
 }
