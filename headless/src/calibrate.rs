@@ -9,10 +9,10 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::hav::iso10068::{Axis, Comparison, compare, compare_network};
-use handarm::physics::fit::{FitOptions, FitReport, FreeParam, Target, fit};
+use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Target, fit};
 use handarm::physics::measured::DrivingPointData;
-use handarm::physics::network::Network;
 use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::{Key, Network};
 use handarm::physics::params::readable_number;
 use handarm::{Model, ParamKey, Params};
 use serde::Serialize;
@@ -232,11 +232,67 @@ pub struct FitArgs {
     quiet: bool,
 }
 
-fn parse_bound(text: &str) -> Result<(ParamKey, f64, f64)> {
+/// What `fit` needs of a model beyond the fit itself: its keys by name,
+/// its values as JSON, and its file.
+pub trait FitOutput: FitModel {
+    /// The key named `name`.
+    fn parse_key(&self, name: &str) -> Option<Self::Key>;
+    /// The key names, for messages.
+    fn key_names(&self) -> String;
+    /// Every value, for the JSON.
+    type Values: Serialize;
+    /// Every value, for the JSON.
+    fn values_json(&self) -> Self::Values;
+    /// The model as a file `--params` or `--model` reads back.
+    fn file_text(&self) -> String;
+}
+
+impl FitOutput for Params {
+    fn parse_key(&self, name: &str) -> Option<ParamKey> {
+        ParamKey::from_name(name)
+    }
+    fn key_names(&self) -> String {
+        ParamKey::ALL.map(ParamKey::name).join(", ")
+    }
+    type Values = Params;
+    fn values_json(&self) -> Params {
+        *self
+    }
+    fn file_text(&self) -> String {
+        self.values().to_toml()
+    }
+}
+
+impl FitOutput for Network {
+    fn parse_key(&self, name: &str) -> Option<Key> {
+        self.key(name)
+    }
+    fn key_names(&self) -> String {
+        let names: Vec<String> = self.keys().into_iter().map(|k| self.key_name(k)).collect();
+        names.join(", ")
+    }
+    type Values = std::collections::BTreeMap<String, f64>;
+    fn values_json(&self) -> Self::Values {
+        self.keys()
+            .into_iter()
+            .map(|k| (self.key_name(k), self.get(k)))
+            .collect()
+    }
+    fn file_text(&self) -> String {
+        self.to_toml()
+    }
+}
+
+fn parse_bound<M: FitOutput>(model: &M, text: &str) -> Result<(M::Key, f64, f64)> {
     let bad = || format!("--bounds {text}: must be KEY=LO..HI, e.g. k1=1e4..1e6");
     let (key, range) = text.split_once('=').with_context(bad)?;
-    let key = ParamKey::from_name(key.trim())
-        .with_context(|| format!("--bounds {text}: unknown parameter `{}`", key.trim()))?;
+    let key = model.parse_key(key.trim()).with_context(|| {
+        format!(
+            "--bounds {text}: unknown parameter `{}`; the keys are {}",
+            key.trim(),
+            model.key_names()
+        )
+    })?;
     let (a, b) = range.split_once("..").with_context(bad)?;
     let num = |s: &str| s.trim().parse::<f64>().ok();
     match (num(a), num(b)) {
@@ -246,19 +302,27 @@ fn parse_bound(text: &str) -> Result<(ParamKey, f64, f64)> {
 }
 
 /// The free parameters with their bounds.
-fn free_params(args: &FitArgs, params: &Params) -> Result<Vec<FreeParam>> {
+fn free_params<M: FitOutput>(args: &FitArgs, params: &M) -> Result<Vec<FreeParam<M::Key>>> {
     let mut free = Vec::new();
     for name in &args.free {
-        let key = ParamKey::from_name(name.trim())
-            .with_context(|| format!("--free {name}: unknown parameter"))?;
-        free.push(FreeParam::around(key, params.get(key)));
+        let key = params.parse_key(name.trim()).with_context(|| {
+            format!(
+                "--free {name}: unknown parameter; the keys are {}",
+                params.key_names()
+            )
+        })?;
+        free.push(FreeParam::around_in(
+            key,
+            params.value(key),
+            params.key_range(key),
+        ));
     }
     for text in &args.bounds {
-        let (key, lower, upper) = parse_bound(text)?;
+        let (key, lower, upper) = parse_bound(params, text)?;
         let Some(f) = free.iter_mut().find(|f| f.key == key) else {
             bail!(
                 "--bounds {text}: `{}` is not a free parameter (--free)",
-                key.name()
+                params.key_name(key)
             );
         };
         (f.lower, f.upper) = (lower, upper);
@@ -268,7 +332,7 @@ fn free_params(args: &FitArgs, params: &Params) -> Result<Vec<FreeParam>> {
 
 #[derive(Serialize)]
 struct FreeJson {
-    key: &'static str,
+    key: String,
     value: f64,
     std_error: Option<f64>,
     initial: f64,
@@ -286,8 +350,8 @@ struct ResidualJson {
 }
 
 #[derive(Serialize)]
-struct FitJson {
-    params: Params,
+struct FitJson<P> {
+    params: P,
     free: Vec<FreeJson>,
     correlation: Vec<Vec<Option<f64>>>,
     rms_ln_abs: f64,
@@ -304,15 +368,15 @@ fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-fn fit_json(r: &FitReport) -> FitJson {
+fn fit_json<M: FitOutput>(r: &FitReport<M>) -> FitJson<M::Values> {
     let n = r.free.len();
     FitJson {
-        params: r.params,
+        params: r.params.values_json(),
         free: r
             .free
             .iter()
             .map(|f| FreeJson {
-                key: f.key.name(),
+                key: r.params.key_name(f.key),
                 value: f.value,
                 std_error: finite(f.std_error),
                 initial: f.initial,
@@ -345,21 +409,29 @@ fn fit_json(r: &FitReport) -> FitJson {
 }
 
 /// The correlation matrix of the estimates, "–" where undefined.
-fn write_correlation(out: &mut Vec<u8>, r: &FitReport) -> Result<()> {
+fn write_correlation<M: FitOutput>(out: &mut Vec<u8>, r: &FitReport<M>, w: usize) -> Result<()> {
     writeln!(out, "\ncorrelation of the estimates:")?;
-    write!(out, "{:<9}", "")?;
+    write!(out, "{:<w$}", "")?;
+    let cw = r
+        .free
+        .iter()
+        .map(|f| r.params.key_name(f.key).chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(7);
     for f in &r.free {
-        write!(out, " {:>7}", f.key.name())?;
+        let name = r.params.key_name(f.key);
+        write!(out, " {:>cw$}", name)?;
     }
     writeln!(out)?;
     for (i, f) in r.free.iter().enumerate() {
-        write!(out, "{:<9}", f.key.name())?;
+        write!(out, "{:<w$}", r.params.key_name(f.key))?;
         for k in 0..r.free.len() {
             let c = r.correlation[(i, k)];
             if c.is_finite() {
-                write!(out, " {c:>7.3}")?;
+                write!(out, " {c:>cw$.3}")?;
             } else {
-                write!(out, " {:>7}", "–")?;
+                write!(out, " {:>cw$}", "–")?;
             }
         }
         writeln!(out)?;
@@ -367,14 +439,27 @@ fn write_correlation(out: &mut Vec<u8>, r: &FitReport) -> Result<()> {
     Ok(())
 }
 
-fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> Result<()> {
+fn write_report<M: FitOutput>(
+    out: &mut Vec<u8>,
+    r: &FitReport<M>,
+    what: &str,
+    origin: &str,
+) -> Result<()> {
     writeln!(
         out,
         "Fit of {origin} to {what}: ln|Z| and phase, Levenberg-Marquardt in log-parameters\n"
     )?;
+    // Key column: the seed's 9, or the longest network key.
+    let w = r
+        .free
+        .iter()
+        .map(|f| r.params.key_name(f.key).chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(9);
     writeln!(
         out,
-        "{:<9} {:>11} {:>11} {:>11} {:>7}  {:>11} {:>11}  note",
+        "{:<w$} {:>11} {:>11} {:>11} {:>7}  {:>11} {:>11}  note",
         "key", "initial", "fitted", "std error", "rel", "lower", "upper"
     )?;
     for f in &r.free {
@@ -393,15 +478,15 @@ fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> R
         };
         writeln!(
             out,
-            "{:<9} {} {} {se} {rel}  {} {}  {note}",
-            f.key.name(),
+            "{:<w$} {} {} {se} {rel}  {} {}  {note}",
+            r.params.key_name(f.key),
             cell(f.initial, 11, Digits::Significant(5)),
             cell(f.value, 11, Digits::Significant(5)),
             cell(f.lower, 11, Digits::Significant(3)),
             cell(f.upper, 11, Digits::Significant(3)),
         )?;
     }
-    write_correlation(out, r)?;
+    write_correlation(out, r, w)?;
     writeln!(
         out,
         "\nr.m.s. misfit: ln|Z| {:.4} → {:.4}, phase {:.2}° → {:.2}°",
@@ -437,7 +522,12 @@ fn write_report(out: &mut Vec<u8>, r: &FitReport, what: &str, origin: &str) -> R
 }
 
 /// Runs `fit`.
-pub fn run_fit(args: FitArgs, params: Params, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+pub fn run_fit<M: FitOutput>(
+    args: FitArgs,
+    params: M,
+    origin: &str,
+    out: &mut Vec<u8>,
+) -> Result<()> {
     if let Some(p) = &args.out {
         crate::render::check_output_path("--out", p, "toml")?;
     }
@@ -481,7 +571,7 @@ pub fn run_fit(args: FitArgs, params: Params, origin: &str, out: &mut Vec<u8>) -
             "# fitted by handarm-headless fit to {what} from {origin}: r.m.s. ln|Z| {:.4}, phase {:.2} deg\n",
             report.rms_ln_abs, report.rms_phase_deg
         );
-        text += &report.params.values().to_toml();
+        text += &report.params.file_text();
         write_bytes(path, text.as_bytes())?;
     }
     if args.json {

@@ -495,8 +495,9 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
             network::frf(out, origin, n, &hz, power, format)
         }
         Command::Iso10068(args) => calibrate::run_iso_network(args, n, origin, out),
+        Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
         other => bail!(
-            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, iso10068 and model show take every model",
+            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, iso10068, fit and model show take every model",
             command_name(&other)
         ),
     }

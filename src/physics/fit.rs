@@ -39,8 +39,78 @@ use num_complex::Complex64;
 use crate::hav::iso10068::{Axis, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::model::Model;
-use crate::physics::params::{ParamKey, ParamValues, Params, ParamsError, readable_number};
+use crate::physics::network::linear::NetLinear;
+use crate::physics::network::response::NetHarmonic;
+use crate::physics::network::{Key, Network};
+use crate::physics::params::{ParamKey, ParamRange, Params, readable_number};
 use crate::physics::response::Harmonic;
+
+/// A model the fit can change: its values by key, their ranges, and its
+/// driving-point impedance. The seed arm's [`Params`] (keys
+/// [`ParamKey`]) and any [`Network`] (keys `PART.FIELD`) are both.
+pub trait FitModel: Sized {
+    /// What names one value.
+    type Key: Copy + PartialEq + std::fmt::Debug;
+    /// The value of `key`.
+    fn value(&self, key: Self::Key) -> f64;
+    /// The key's name as the user writes it.
+    fn key_name(&self, key: Self::Key) -> String;
+    /// The values `key` may take.
+    fn key_range(&self, key: Self::Key) -> ParamRange;
+    /// The model with `values` set, checked against every rule.
+    fn with_values(&self, values: &[(Self::Key, f64)]) -> Result<Self, String>;
+    /// The driving-point impedance at each of `hz`, N s/m; `None` where it
+    /// cannot be computed (a singular response).
+    fn impedances(&self, hz: &[f64]) -> Option<Vec<Complex64>>;
+}
+
+impl FitModel for Params {
+    type Key = ParamKey;
+    fn value(&self, key: ParamKey) -> f64 {
+        self.get(key)
+    }
+    fn key_name(&self, key: ParamKey) -> String {
+        key.name().to_owned()
+    }
+    fn key_range(&self, key: ParamKey) -> ParamRange {
+        key.range()
+    }
+    fn with_values(&self, values: &[(ParamKey, f64)]) -> Result<Params, String> {
+        let mut v = self.values();
+        for &(k, x) in values {
+            v.set(k, x);
+        }
+        Params::new(v).map_err(|e| e.to_string())
+    }
+    fn impedances(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
+        let harmonic = Harmonic::new(&Model::new(*self));
+        hz.iter()
+            .map(|&f| harmonic.at(f).ok().map(|p| p.impedance))
+            .collect()
+    }
+}
+
+impl FitModel for Network {
+    type Key = Key;
+    fn value(&self, key: Key) -> f64 {
+        self.get(key)
+    }
+    fn key_name(&self, key: Key) -> String {
+        Network::key_name(self, key)
+    }
+    fn key_range(&self, key: Key) -> ParamRange {
+        key.field.range()
+    }
+    fn with_values(&self, values: &[(Key, f64)]) -> Result<Network, String> {
+        self.with_all(values).map_err(|e| e.to_string())
+    }
+    fn impedances(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
+        let harmonic = NetHarmonic::new(&NetLinear::new(self));
+        hz.iter()
+            .map(|&f| harmonic.at(f).ok().map(|p| p.impedance))
+            .collect()
+    }
+}
 
 /// What the fit matches: per frequency, the log-modulus and the phase of
 /// the impedance, and a weight.
@@ -93,9 +163,9 @@ impl Target {
 /// One free parameter and its bounds (0 < lower < upper, in the key's
 /// documented range).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FreeParam {
+pub struct FreeParam<K = ParamKey> {
     /// The parameter.
-    pub key: ParamKey,
+    pub key: K,
     /// Lower bound, in the key's unit.
     pub lower: f64,
     /// Upper bound.
@@ -106,7 +176,14 @@ impl FreeParam {
     /// `key` with the default bounds around `value`: a factor 100 either
     /// way, within the key's documented range.
     pub fn around(key: ParamKey, value: f64) -> FreeParam {
-        let r = key.range();
+        FreeParam::around_in(key, value, key.range())
+    }
+}
+
+impl<K> FreeParam<K> {
+    /// `key` with the default bounds around `value` within `r`: a factor
+    /// 100 either way.
+    pub fn around_in(key: K, value: f64, r: ParamRange) -> FreeParam<K> {
         let v = if value > 0.0 { value } else { r.min };
         FreeParam {
             key,
@@ -136,9 +213,9 @@ impl Default for FitOptions {
 
 /// A fitted parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FittedParam {
+pub struct FittedParam<K = ParamKey> {
     /// The parameter.
-    pub key: ParamKey,
+    pub key: K,
     /// The fitted value.
     pub value: f64,
     /// Its standard error (first order, from the Jacobian at the optimum).
@@ -168,11 +245,11 @@ pub struct Residual {
 
 /// What a fit found.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FitReport {
+pub struct FitReport<M: FitModel = Params> {
     /// The fitted parameter set (the fixed ones as given).
-    pub params: Params,
+    pub params: M,
     /// The free parameters.
-    pub free: Vec<FittedParam>,
+    pub free: Vec<FittedParam<M::Key>>,
     /// Correlation of the free parameters' estimates (n × n).
     pub correlation: DMatrix<f64>,
     /// Weighted r.m.s. of the log-modulus residuals at the optimum.
@@ -216,7 +293,7 @@ pub enum FitError {
     NoFreeParams,
     /// A key twice.
     #[error("free parameter `{0}` is named twice")]
-    Duplicate(&'static str),
+    Duplicate(String),
     /// Fewer points than parameters.
     #[error(
         "{points} data points for {free} free parameters: a fit needs at least as many points as free parameters"
@@ -231,7 +308,7 @@ pub enum FitError {
     #[error("bounds of `{key}` {lower}..{upper}: {rule}")]
     BadBounds {
         /// The key.
-        key: &'static str,
+        key: String,
         /// Lower bound given.
         lower: String,
         /// Upper bound given.
@@ -248,10 +325,10 @@ pub enum FitError {
 }
 
 /// The evaluation of one parameter vector.
-struct Problem<'a> {
-    base: ParamValues,
+struct Problem<'a, M: FitModel> {
+    base: &'a M,
     target: &'a Target,
-    free: &'a [FreeParam],
+    free: &'a [FreeParam<M::Key>],
     sqrt_w: Vec<f64>,
 }
 
@@ -264,24 +341,26 @@ fn wrap(rad: f64) -> f64 {
     }
 }
 
-impl Problem<'_> {
-    fn params(&self, x: &DVector<f64>) -> Result<Params, ParamsError> {
-        let mut v = self.base;
-        for (f, xi) in self.free.iter().zip(x.iter()) {
-            v.set(f.key, xi.exp());
-        }
-        Params::new(v)
+impl<M: FitModel> Problem<'_, M> {
+    fn params(&self, x: &DVector<f64>) -> Result<M, String> {
+        let values: Vec<(M::Key, f64)> = self
+            .free
+            .iter()
+            .zip(x.iter())
+            .map(|(f, xi)| (f.key, xi.exp()))
+            .collect();
+        self.base.with_values(&values)
     }
 
     /// The residual vector at `x`, or `None` where x is no valid
     /// parameter set or the response is singular.
     fn residuals(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
         let params = self.params(x).ok()?;
-        let harmonic = Harmonic::new(&Model::new(params));
         let t = self.target;
+        let z = params.impedances(&t.hz)?;
         let mut r = DVector::zeros(2 * t.len());
         for i in 0..t.len() {
-            let z: Complex64 = harmonic.at(t.hz[i]).ok()?.impedance;
+            let z: Complex64 = z[i];
             r[2 * i] = self.sqrt_w[i] * (z.norm().ln() - t.ln_abs[i]);
             r[2 * i + 1] = self.sqrt_w[i] * wrap(z.arg() - t.phase_rad[i]);
         }
@@ -401,7 +480,7 @@ enum Step {
 }
 
 impl State {
-    fn at(p: &Problem, x: DVector<f64>) -> Option<State> {
+    fn at<M: FitModel>(p: &Problem<M>, x: DVector<f64>) -> Option<State> {
         let r = p.residuals(&x)?;
         let j = p.jacobian(&x, &r)?;
         Some(State {
@@ -416,7 +495,11 @@ impl State {
 
     /// One projected, damped Gauss–Newton step, accepted if it lowers the
     /// cost (λ shrinks by Nielsen's rule), else refused (λ grows).
-    fn step(&mut self, p: &Problem, (lo, hi): (&DVector<f64>, &DVector<f64>)) -> Step {
+    fn step<M: FitModel>(
+        &mut self,
+        p: &Problem<M>,
+        (lo, hi): (&DVector<f64>, &DVector<f64>),
+    ) -> Step {
         let g = self.j.transpose() * &self.r;
         let a = self.j.transpose() * &self.j;
         let step = damped_step(&a, &g, self.lambda, active(&self.x, &g, lo, hi));
@@ -468,8 +551,8 @@ impl State {
 
 /// One Levenberg–Marquardt run from `x0`, at most `max_iterations`
 /// iterations; `None` where `x0` gives no residuals.
-fn lm_run(
-    p: &Problem,
+fn lm_run<M: FitModel>(
+    p: &Problem<M>,
     x0: DVector<f64>,
     bounds: (&DVector<f64>, &DVector<f64>),
     max_iterations: usize,
@@ -519,17 +602,21 @@ fn starts(
     out
 }
 
-fn check_free(target: &Target, free: &[FreeParam]) -> Result<(), FitError> {
+fn check_free<M: FitModel>(
+    model: &M,
+    target: &Target,
+    free: &[FreeParam<M::Key>],
+) -> Result<(), FitError> {
     if free.is_empty() {
         return Err(FitError::NoFreeParams);
     }
     for (i, f) in free.iter().enumerate() {
         if free[..i].iter().any(|g| g.key == f.key) {
-            return Err(FitError::Duplicate(f.key.name()));
+            return Err(FitError::Duplicate(model.key_name(f.key)));
         }
-        let r = f.key.range();
+        let r = model.key_range(f.key);
         let bad = |rule: String| FitError::BadBounds {
-            key: f.key.name(),
+            key: model.key_name(f.key),
             lower: readable_number(f.lower),
             upper: readable_number(f.upper),
             rule,
@@ -556,16 +643,16 @@ fn check_free(target: &Target, free: &[FreeParam]) -> Result<(), FitError> {
 
 /// Fits the free parameters of `initial` to `target`. `progress` is called
 /// every iteration; returning `false` cancels.
-pub fn fit(
-    initial: &Params,
+pub fn fit<M: FitModel>(
+    initial: &M,
     target: &Target,
-    free: &[FreeParam],
+    free: &[FreeParam<M::Key>],
     opts: &FitOptions,
     mut progress: impl FnMut(&Progress) -> bool,
-) -> Result<FitReport, FitError> {
-    check_free(target, free)?;
+) -> Result<FitReport<M>, FitError> {
+    check_free(initial, target, free)?;
     let problem = Problem {
-        base: initial.values(),
+        base: initial,
         target,
         free,
         sqrt_w: target.weight.iter().map(|w| w.sqrt()).collect(),
@@ -575,7 +662,7 @@ pub fn fit(
     let given = DVector::from_iterator(
         free.len(),
         free.iter()
-            .map(|f| initial.get(f.key).max(f64::MIN_POSITIVE).ln()),
+            .map(|f| initial.value(f.key).max(f64::MIN_POSITIVE).ln()),
     );
     let r_before = problem
         .residuals(&given)
@@ -611,17 +698,15 @@ pub fn fit(
     report(&problem, initial, &best, &r_before, (&lo, &hi), count)
 }
 
-fn report(
-    p: &Problem,
-    initial: &Params,
+fn report<M: FitModel>(
+    p: &Problem<M>,
+    initial: &M,
     best: &Run,
     r_before: &DVector<f64>,
     (lo, hi): (&DVector<f64>, &DVector<f64>),
     starts: usize,
-) -> Result<FitReport, FitError> {
-    let params = p
-        .params(&best.x)
-        .map_err(|e| FitError::Start(e.to_string()))?;
+) -> Result<FitReport<M>, FitError> {
+    let params = p.params(&best.x).map_err(FitError::Start)?;
     let j = p
         .jacobian(&best.x, &best.r)
         .ok_or_else(|| FitError::Start("no Jacobian at the optimum".to_owned()))?;
@@ -631,7 +716,7 @@ fn report(
         condition,
     } = uncertainty(&j, &best.r);
     let n = weak.len();
-    let free: Vec<FittedParam> = p
+    let free: Vec<FittedParam<M::Key>> = p
         .free
         .iter()
         .enumerate()
@@ -643,7 +728,7 @@ fn report(
                 key: f.key,
                 value,
                 std_error: if weak[i] { f64::INFINITY } else { value * sx },
-                initial: initial.get(f.key),
+                initial: initial.value(f.key),
                 lower: f.lower,
                 upper: f.upper,
                 at_bound,

@@ -817,15 +817,22 @@ impl Network {
 
     /// The model with one value changed, checked against every rule.
     pub fn with(&self, key: Key, value: f64) -> Result<Network, NetworkError> {
+        self.with_all(&[(key, value)])
+    }
+
+    /// The model with several values changed, checked against every rule.
+    pub fn with_all(&self, values: &[(Key, f64)]) -> Result<Network, NetworkError> {
         let mut parts = self.parts();
-        match key.part {
-            Part::Body(i) => parts.bodies[i].mass = value,
-            Part::Rigid(i) => parts.rigids[i].mass = value,
-            Part::Element(i) => match key.field {
-                Field::K => parts.elements[i].k = value,
-                _ => parts.elements[i].c = value,
-            },
-            Part::Link(i) => *link_value_mut(&mut parts.links[i].values, key.field) = value,
+        for &(key, value) in values {
+            match key.part {
+                Part::Body(i) => parts.bodies[i].mass = value,
+                Part::Rigid(i) => parts.rigids[i].mass = value,
+                Part::Element(i) => match key.field {
+                    Field::K => parts.elements[i].k = value,
+                    _ => parts.elements[i].c = value,
+                },
+                Part::Link(i) => *link_value_mut(&mut parts.links[i].values, key.field) = value,
+            }
         }
         Network::new(parts)
     }
@@ -856,6 +863,7 @@ impl Network {
                 ),
             });
         };
+        let canonical = self.key_name(key);
         self.with(key, value).map_err(|e| match e {
             NetworkError::Rule {
                 subject,
@@ -865,7 +873,12 @@ impl Network {
             } => NetworkError::Rule {
                 source_name: source_name.to_owned(),
                 line: None,
-                subject,
+                // An alias is named as the user wrote it.
+                subject: if subject == canonical && name != canonical {
+                    format!("{name} ({canonical})")
+                } else {
+                    subject
+                },
                 value,
                 rule,
             },

@@ -1,0 +1,254 @@
+//! Models as data through the binary: `models`, `model show` read back by
+//! `--model FILE`, `--set`, `modes`, `frf`, `iso10068` and `fit` on
+//! networks, and the refusals (exit code 2, nothing on stdout).
+
+mod common;
+
+use common::{stdout, temp_file, user_error};
+
+fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_str(&stdout(args)).expect("json")
+}
+
+#[test]
+fn models_lists_every_built_in_with_its_presets() {
+    let out = stdout(&["models"]);
+    for line in [
+        "seed-arm: ",
+        "  presets:     report, undamped, iso10068-zh",
+        "iso10068-c2: ",
+        "  presets:     iso10068-c2-xh, iso10068-c2-yh, iso10068-c2-zh",
+        "  coordinates: hand, fingers",
+        "report-fingers: ",
+    ] {
+        assert!(out.contains(line), "{line:?} in\n{out}");
+    }
+    let v = json(&["models", "--json"]);
+    assert_eq!(v.as_array().map(Vec::len), Some(3));
+    assert_eq!(
+        v[1]["groups"],
+        serde_json::json!(["arm", "fingers", "palm"])
+    );
+}
+
+#[test]
+fn a_shown_model_reads_back_to_the_same_numbers() {
+    for preset in ["iso10068-c2-yh", "report-fingers", "report"] {
+        let text = stdout(&["model", "show", preset]);
+        let file = temp_file(&format!("{preset}.toml"), &text);
+        let path = file.to_str().expect("path");
+        for command in [
+            &["modes", "--json"][..],
+            &["frf", "--hz", "5,50,500", "--json"],
+        ] {
+            let a = stdout(&[&["--preset", preset][..], command].concat());
+            let b = stdout(&[&["--model", path][..], command].concat());
+            assert_eq!(a, b, "{preset} {command:?}");
+        }
+    }
+}
+
+#[test]
+fn the_seed_arm_as_a_model_file_prints_the_seeds_digits() {
+    // `model show` without a name: the loaded model, --set applied.
+    let text = stdout(&["--preset", "report", "--set", "k1=1.5e5", "model", "show"]);
+    let file = temp_file("seed.toml", &text);
+    let path = file.to_str().expect("path");
+    let by_file = stdout(&["--model", path, "modes"]);
+    let by_set = stdout(&[
+        "--preset",
+        "report",
+        "--set",
+        "handle-palm.k=150000",
+        "modes",
+    ]);
+    let by_params = temp_file("seed-params.toml", "preset = \"report\"\nk1 = 1.5e5\n");
+    let by_params = stdout(&["--params", by_params.to_str().expect("path"), "modes"]);
+    // The heading names the source; every number below it is the same.
+    let body = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(body(&by_file), body(&by_params));
+    assert_eq!(body(&by_set), body(&by_params));
+    assert!(by_file.contains("x1        x2        x3        y3    theta3"));
+}
+
+#[test]
+fn modes_and_frf_of_model_2_by_coordinate_and_group() {
+    let v = json(&["--preset", "iso10068-c2-zh", "modes", "--json"]);
+    assert_eq!(v["coordinates"], serde_json::json!(["hand", "fingers"]));
+    assert_eq!(v["keys"]["finger-contact.k"], 174542.0);
+    assert_eq!(v["undamped"][1]["shape"].as_array().map(Vec::len), Some(2));
+    let f = json(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "frf",
+        "--hz",
+        "10,100,1000",
+        "--json",
+    ]);
+    for i in 0..3 {
+        let part = |g: &str, c: &str| f["impedance_share"][g][c][i].as_f64().expect("share");
+        for c in ["re", "im"] {
+            let sum = part("palm", c) + part("fingers", c) + part("arm", c);
+            let z = f["impedance"][c][i].as_f64().expect("z");
+            assert!(
+                (sum - z).abs() <= 1e-12 * z.abs().max(1.0),
+                "{c}: {sum} vs {z}"
+            );
+        }
+        let p = &f["power_w_per_ms2_sq"];
+        let groups: f64 = ["palm", "fingers", "arm"]
+            .iter()
+            .map(|g| p["groups"][g][i].as_f64().expect("power"))
+            .sum();
+        let total = p["total"][i].as_f64().expect("total");
+        assert!((groups - total).abs() <= 1e-12 * total);
+    }
+    let table = stdout(&["--preset", "iso10068-c2-zh", "frf", "--hz", "10"]);
+    assert!(
+        table.contains("|Z_fingers|") && table.contains("|Z_palm|"),
+        "{table}"
+    );
+    assert!(
+        !table.contains("|Z_arm|"),
+        "the tie touches no handle: {table}"
+    );
+    let csv = stdout(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "frf",
+        "--hz",
+        "10,20",
+        "--csv",
+    ]);
+    let header = csv.lines().next().expect("header");
+    assert!(
+        header.starts_with("hz,hand_re,hand_im,fingers_re,fingers_im,"),
+        "{header}"
+    );
+    assert!(
+        header.contains("impedance_share_palm_re")
+            && header.contains("power_group_fingers_w_per_ms2_sq")
+    );
+    assert_eq!(csv.lines().count(), 3);
+}
+
+#[test]
+fn iso10068_takes_the_model_files_axis() {
+    let out = stdout(&["--preset", "iso10068-c2-yh", "iso10068"]);
+    assert!(out.starts_with("ISO 10068 yh:"), "{out}");
+    assert!(
+        out.contains("|Z| in 18 of 18 bands (100 %), phase in 18 of 18 (100 %)"),
+        "{out}"
+    );
+    let out = stdout(&["--preset", "iso10068-c2-yh", "iso10068", "--axis", "zh"]);
+    assert!(
+        out.starts_with("ISO 10068 zh:") && out.contains("the model file says yh"),
+        "{out}"
+    );
+}
+
+#[test]
+fn fit_recovers_a_changed_key_of_a_network() {
+    // Data made by the model with the palm contact 30 % stiffer, fitted
+    // from the shipped value.
+    let f = json(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "--set",
+        "palm-contact.k=56725.5",
+        "frf",
+        "--from-hz",
+        "10",
+        "--to-hz",
+        "500",
+        "--points",
+        "30",
+        "--json",
+    ]);
+    let mut csv = String::from("hz,z_re,z_im\n");
+    for i in 0..30 {
+        csv += &format!(
+            "{},{},{}\n",
+            f["hz"][i].as_f64().expect("hz"),
+            f["impedance"]["re"][i].as_f64().expect("re"),
+            f["impedance"]["im"][i].as_f64().expect("im")
+        );
+    }
+    let data = temp_file("model2-data.csv", &csv);
+    let out = temp_file("model2-fitted.toml", "");
+    std::fs::remove_file(&out).expect("rm");
+    let v = json(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "fit",
+        "--data",
+        data.to_str().expect("path"),
+        "--free",
+        "palm-contact.k,tie.c",
+        "--out",
+        out.to_str().expect("path"),
+        "--quiet",
+        "--json",
+    ]);
+    let k = v["params"]["palm-contact.k"].as_f64().expect("fitted");
+    assert!((k / 56725.5 - 1.0).abs() < 1e-6, "{k}");
+    assert!((v["params"]["tie.c"].as_f64().expect("c") / 111.5 - 1.0).abs() < 1e-6);
+    assert_eq!(v["free"][0]["key"], "palm-contact.k");
+    // --out writes a model file that reads back.
+    let back = json(&["--model", out.to_str().expect("path"), "modes", "--json"]);
+    assert_eq!(back["keys"]["palm-contact.k"].as_f64(), Some(k));
+}
+
+#[test]
+fn model_mistakes_are_one_line_and_exit_code_2() {
+    let bad = temp_file("bad-model.toml", "[[body]]\nname = \"a\"\nmass = 1.0\n");
+    let e = user_error(&["--model", bad.to_str().expect("path"), "modes"]);
+    assert!(e.ends_with("bad-model.toml:1: body `a`: no element touches it: join it to the handle, the ground or another body"), "{e}");
+    let e = user_error(&["--model", "nowhere", "modes"]);
+    assert!(
+        e.starts_with(
+            "error: --model nowhere: no such file, and unknown model or preset `nowhere`"
+        ),
+        "{e}"
+    );
+    let e = user_error(&["--preset", "iso10068-c2-zh", "--set", "tie.k=-3", "modes"]);
+    assert_eq!(
+        e,
+        "error: --set: tie.k = -3: must be 0 (no element) or between 0.01 and 1e12 N/m"
+    );
+    let e = user_error(&["--preset", "iso10068-c2-zh", "--set", "tie.k", "modes"]);
+    assert_eq!(e, "error: --set tie.k: write KEY=VALUE");
+    let e = user_error(&["--preset", "iso10068-c2-zh", "--set", "tie.k=soft", "modes"]);
+    assert_eq!(e, "error: --set tie.k=soft: `soft` is not a number");
+    let e = user_error(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "fit",
+        "--iso",
+        "zh",
+        "--free",
+        "k1",
+    ]);
+    assert!(
+        e.starts_with("error: --free k1: unknown parameter; the keys are hand.mass, fingers.mass"),
+        "{e}"
+    );
+    let e = user_error(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "simulate",
+        "--excitation",
+        "sine:amp=0.001,hz=50",
+        "--duration",
+        "1",
+    ]);
+    assert!(
+        e.contains("`simulate` takes the seed arm only in this version"),
+        "{e}"
+    );
+    let e = user_error(&["--preset", "elbow", "modes"]);
+    assert!(
+        e.starts_with("error: --preset: unknown model or preset `elbow`"),
+        "{e}"
+    );
+}
