@@ -425,3 +425,92 @@ fn model_2_lies_inside_the_iso_10068_band_of_its_own_axis() {
         );
     }
 }
+
+#[test]
+fn a_network_simulates_as_the_seed_does_and_closes_its_energy_account() {
+    use handarm::physics::excitation::Excitation;
+    use handarm::physics::network::dynamics::simulate_network;
+    use handarm::physics::simulate::{SimOptions, simulate};
+    let p = Params::preset("report").expect("report");
+    for (spec, linear) in [
+        ("sine:amp=0.001,hz=50", false),
+        ("free:mode=1,amp=0.05", false),
+        ("chirp:amp=0.001,from=10,to=200", true),
+    ] {
+        let e = Excitation::parse(spec, 0.2).expect("spec");
+        let opts = SimOptions {
+            duration_s: 0.2,
+            sample_hz: 1000.0,
+            linear,
+            rtol: 1e-10,
+        };
+        let seed = simulate(&Model::new(p), &e, &opts).expect("seed");
+        let net = simulate_network(&NetLinear::new(&Network::seed(&p, None)), &e, &opts)
+            .expect("network");
+        assert_eq!(seed.t.len(), net.t.len());
+        let scale = seed.q.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+        for (a, b) in seed.q.iter().zip(&net.q) {
+            for i in 0..5 {
+                // θ3 absolute: compare deviations at the same scale.
+                let tol = if i == 4 { 1e-7 } else { 1e-7 * scale };
+                assert!((a[i] - b[i]).abs() < tol, "{spec}: {a:?} vs {b:?}");
+            }
+        }
+        let worst = (0..net.t.len())
+            .map(|i| net.energy.imbalance(i).abs())
+            .fold(0.0, f64::max);
+        let input = net.energy.input.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let stored = net.energy.kinetic[0] + net.energy.potential[0];
+        assert!(
+            worst <= 1e-6 * input.max(stored),
+            "{spec}: imbalance {worst} of {input}, {stored}"
+        );
+    }
+    // Model 2 and report-fingers under a sine: the account closes.
+    for preset in ["iso10068-c2-zh", "report-fingers"] {
+        let e = Excitation::parse("sine:amp=0.001,hz=80", 0.1).expect("spec");
+        let opts = SimOptions {
+            duration_s: 0.1,
+            ..SimOptions::default()
+        };
+        let tr = simulate_network(&NetLinear::new(&network(preset)), &e, &opts).expect("runs");
+        let input = tr.energy.input.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let worst = (0..tr.t.len())
+            .map(|i| tr.energy.imbalance(i).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            input > 0.0 && worst <= 1e-6 * input,
+            "{preset}: {worst} of {input}"
+        );
+    }
+}
+
+#[test]
+fn model_2_steady_state_matches_its_harmonic_response() {
+    use handarm::physics::excitation::Excitation;
+    use handarm::physics::network::dynamics::simulate_network;
+    use handarm::physics::simulate::SimOptions;
+    // After the transient has decayed (ζ ≈ 0.47 and 0.67: e^{-104 t}), the
+    // hand's motion is |H| X0 with the phase of H.
+    let n = network("iso10068-c2-zh");
+    let lin = NetLinear::new(&n);
+    let hz = 40.0;
+    let h = NetHarmonic::new(&lin).at(hz).expect("solves").h[0];
+    let e = Excitation::parse("sine:amp=0.001,hz=40", 0.5).expect("spec");
+    let opts = SimOptions {
+        duration_s: 0.5,
+        sample_hz: 4000.0,
+        linear: false,
+        rtol: 1e-10,
+    };
+    let tr = simulate_network(&lin, &e, &opts).expect("runs");
+    for (t, q) in tr.t.iter().zip(&tr.q).filter(|(t, _)| **t > 0.4) {
+        // x0 = A sin(Ωt) → x1 = A |H| sin(Ωt + arg H).
+        let expect = 0.001 * h.norm() * (TAU * hz * t + h.arg()).sin();
+        assert!(
+            (q[0] - expect).abs() < 1e-8,
+            "t = {t}: {} vs {expect}",
+            q[0]
+        );
+    }
+}

@@ -495,9 +495,32 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
             network::frf(out, origin, n, &hz, power, format)
         }
         Command::Iso10068(args) => calibrate::run_iso_network(args, n, origin, out),
+        Command::Simulate {
+            excitation,
+            duration,
+            sample_hz,
+            linear,
+            rtol,
+            format,
+        } => {
+            let opts = SimOptions {
+                duration_s: duration,
+                sample_hz,
+                linear,
+                rtol,
+            };
+            let format = if format.json {
+                network::FrfFormat::Json
+            } else if format.csv {
+                network::FrfFormat::Csv
+            } else {
+                network::FrfFormat::Table
+            };
+            network::simulate(out, (origin, &excitation), n, &opts, format)
+        }
         Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
         other => bail!(
-            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, iso10068, fit and model show take every model",
+            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, iso10068, fit and model show take every model",
             command_name(&other)
         ),
     }

@@ -16,7 +16,12 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::output::{Digits, PowerSpec, SHAPE_FLOOR, cell, fixed, write_json};
+use crate::output::{
+    Digits, EnergyJson, PowerSpec, SHAPE_FLOOR, cell, energy_summary, fixed, write_json,
+};
+use handarm::physics::excitation::Excitation;
+use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
+use handarm::physics::simulate::SimOptions;
 
 /// `models`: the built-in models and their presets.
 pub fn models(out: &mut Vec<u8>, json: bool) -> Result<()> {
@@ -520,4 +525,122 @@ pub fn show(out: &mut Vec<u8>, text: &str) -> Result<()> {
         out.push(b'\n');
     }
     Ok(())
+}
+
+#[derive(Serialize)]
+struct TrajectoryJson<'a> {
+    coordinates: &'a [String],
+    t: &'a [f64],
+    q: &'a [Vec<f64>],
+    qd: &'a [Vec<f64>],
+    x0: &'a [f64],
+    energy: EnergyJson<'a>,
+}
+
+/// `simulate` of a network: the summary, JSON or CSV.
+pub fn simulate(
+    out: &mut Vec<u8>,
+    (origin, spec): (&str, &str),
+    network: &Network,
+    opts: &SimOptions,
+    format: FrfFormat,
+) -> Result<()> {
+    let lin = NetLinear::new(network);
+    let excitation = Excitation::parse(spec, opts.duration_s)?;
+    let tr = simulate_network(&lin, &excitation, opts)?;
+    match format {
+        FrfFormat::Json => write_json(
+            out,
+            &TrajectoryJson {
+                coordinates: &tr.coordinates,
+                t: &tr.t,
+                q: &tr.q,
+                qd: &tr.qd,
+                x0: &tr.x0,
+                energy: EnergyJson::of(&tr.energy),
+            },
+        ),
+        FrfFormat::Csv => trajectory_csv(out, &lin, &tr),
+        FrfFormat::Table => trajectory_summary(out, (origin, spec), &lin, opts, &tr),
+    }
+}
+
+fn trajectory_csv(out: &mut Vec<u8>, lin: &NetLinear, tr: &NetTrajectory) -> Result<()> {
+    let mut header = vec!["t_s".to_owned(), "x0_m".to_owned()];
+    for c in &lin.coordinates {
+        header.push(format!("{}_{}", c.name, c.unit));
+    }
+    for e in ["kinetic_j", "potential_j", "dissipated_j", "input_j"] {
+        header.push(e.to_owned());
+    }
+    writeln!(out, "{}", header.join(","))?;
+    let e = &tr.energy;
+    for i in 0..tr.t.len() {
+        let row: Vec<String> = [tr.t[i], tr.x0[i]]
+            .into_iter()
+            .chain(tr.q[i].iter().copied())
+            .chain([e.kinetic[i], e.potential[i], e.dissipated[i], e.input[i]])
+            .map(|v| format!("{v:e}"))
+            .collect();
+        writeln!(out, "{}", row.join(","))?;
+    }
+    Ok(())
+}
+
+fn trajectory_summary(
+    out: &mut Vec<u8>,
+    (origin, spec): (&str, &str),
+    lin: &NetLinear,
+    opts: &SimOptions,
+    tr: &NetTrajectory,
+) -> Result<()> {
+    let kind = if opts.linear {
+        "linearised"
+    } else if lin.network.links().is_empty() {
+        "linear (no link)"
+    } else {
+        "nonlinear"
+    };
+    writeln!(
+        out,
+        "handarm {kind} simulation of {origin}: {spec}, {} s, {} samples at {} Hz\n",
+        opts.duration_s,
+        tr.t.len(),
+        opts.sample_hz
+    )?;
+    let w = lin
+        .coordinates
+        .iter()
+        .map(|c| c.name.len())
+        .max()
+        .unwrap_or(0)
+        .max(8);
+    writeln!(
+        out,
+        "Displacement from the reference configuration:\n{:>w$} {:>13} {:>13} {:>13}",
+        "coord", "min", "max", "final"
+    )?;
+    // A link's θ relative to its rest angle.
+    let rest: Vec<f64> = (0..lin.dof())
+        .map(|i| {
+            lin.network
+                .links()
+                .iter()
+                .enumerate()
+                .find(|(l, _)| i == lin.network.bodies().len() + 3 * l + 2)
+                .map_or(0.0, |(_, l)| l.values.rest_angle)
+        })
+        .collect();
+    for (i, c) in lin.coordinates.iter().enumerate() {
+        let vals = tr.q.iter().map(|q| q[i] - rest[i]);
+        let min = vals.clone().fold(f64::INFINITY, f64::min);
+        let max = vals.fold(f64::NEG_INFINITY, f64::max);
+        let last = tr.q.last().map_or(0.0, |q| q[i] - rest[i]);
+        writeln!(
+            out,
+            "{:>w$} {min:>13.5e} {max:>13.5e} {last:>13.5e}  {}",
+            c.name, c.unit
+        )?;
+    }
+    energy_summary(out, &tr.t, &tr.energy, &tr.stats, opts)
 }

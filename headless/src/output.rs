@@ -641,11 +641,23 @@ pub fn frf_table(
 }
 
 #[derive(Serialize)]
-struct EnergyJson<'a> {
+pub struct EnergyJson<'a> {
     kinetic: &'a [f64],
     potential: &'a [f64],
     dissipated: &'a [f64],
     input: &'a [f64],
+}
+
+impl<'a> EnergyJson<'a> {
+    /// The account's four series.
+    pub fn of(e: &'a handarm::physics::simulate::EnergyAccount) -> EnergyJson<'a> {
+        EnergyJson {
+            kinetic: &e.kinetic,
+            potential: &e.potential,
+            dissipated: &e.dissipated,
+            input: &e.input,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -664,12 +676,7 @@ impl<'a> TrajectoryJson<'a> {
             q: &tr.q,
             qd: &tr.qd,
             x0: &tr.x0,
-            energy: EnergyJson {
-                kinetic: &tr.energy.kinetic,
-                potential: &tr.energy.potential,
-                dissipated: &tr.energy.dissipated,
-                input: &tr.energy.input,
-            },
+            energy: EnergyJson::of(&tr.energy),
         }
     }
 }
@@ -746,9 +753,20 @@ pub fn trajectory_summary(
         "{:>8} (theta3 relative to theta_eq = {theta_eq:.6} rad)",
         ""
     )?;
-    let n = tr.t.len() - 1;
-    let e = &tr.energy;
-    writeln!(out, "\nEnergy at t = {} s (J):", tr.t[n])?;
+    energy_summary(out, &tr.t, &tr.energy, &tr.stats, opts)
+}
+
+/// The energy account and the integrator's work, closing a simulation's
+/// summary.
+pub fn energy_summary(
+    out: &mut Vec<u8>,
+    t: &[f64],
+    e: &handarm::physics::simulate::EnergyAccount,
+    stats: &handarm::physics::simulate::SolverStats,
+    opts: &SimOptions,
+) -> Result<()> {
+    let n = t.len() - 1;
+    writeln!(out, "\nEnergy at t = {} s (J):", t[n])?;
     writeln!(out, "  kinetic      {:>13.6e}", e.kinetic[n])?;
     writeln!(out, "  potential    {:>13.6e}", e.potential[n])?;
     writeln!(out, "  dissipated   {:>13.6e}", e.dissipated[n])?;
@@ -758,7 +776,7 @@ pub fn trajectory_summary(
         "  initial      {:>13.6e}",
         e.kinetic[0] + e.potential[0]
     )?;
-    let worst = (0..tr.t.len())
+    let worst = (0..t.len())
         .map(|i| e.imbalance(i).abs())
         .fold(0.0, f64::max);
     writeln!(
@@ -768,7 +786,7 @@ pub fn trajectory_summary(
     writeln!(
         out,
         "\nIntegrator: Dormand-Prince 5(4), rtol {:e}: {} steps, {} rejected, {} evaluations",
-        opts.rtol, tr.stats.steps, tr.stats.rejected, tr.stats.evaluations
+        opts.rtol, stats.steps, stats.rejected, stats.evaluations
     )?;
     Ok(())
 }

@@ -25,6 +25,8 @@ use crate::physics::model::{Linear, Model, coord};
 /// Length of the integrated state: q, q', dissipated energy, input work.
 const N: usize = 12;
 type State = SVector<f64, N>;
+/// A state vector of `D` components.
+pub(crate) type Vect<const D: usize> = SVector<f64, D>;
 
 /// Why a simulation could not run or did not finish.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -296,7 +298,7 @@ fn deviation_from(model: &Model, modes: &[UndampedMode], excitation: &Excitation
     }
 }
 
-fn check_options(opts: &SimOptions) -> Result<usize, SimError> {
+pub(crate) fn check_options(opts: &SimOptions) -> Result<usize, SimError> {
     let bad = |what, value, rule: &str| SimError::BadOption {
         what,
         value,
@@ -431,7 +433,7 @@ impl Scales {
 /// Stable step of Dormand–Prince 5(4) on a mode of rate |λ|: its stability
 /// region reaches about 3.3 along the negative real axis and 3 along the
 /// imaginary one; the error control keeps the step near that bound.
-const STABLE_STEP: f64 = 3.0;
+pub(crate) const STABLE_STEP: f64 = 3.0;
 
 /// The integration behind [`simulate_with_progress`] and
 /// [`simulate_free_from`]: `motion` from the state (`q0`, `qd0`), with
@@ -521,8 +523,7 @@ fn simulate_from(
         opts.duration_s,
         count,
         opts.sample_hz,
-        opts.rtol,
-        &atol,
+        (opts.rtol, &atol, N),
         max_step,
         &mut record,
         &mut progress,
@@ -534,7 +535,7 @@ fn simulate_from(
 /// Longest step the integrator may take: short enough that it cannot step
 /// over a feature of the handle motion it has not yet seen (a step that
 /// starts late, a recording's samples) while the arm is still at rest.
-fn max_step_s(motion: &HandleMotion, duration_s: f64) -> f64 {
+pub(crate) fn max_step_s(motion: &HandleMotion, duration_s: f64) -> f64 {
     let feature = match motion {
         HandleMotion::Rest => f64::INFINITY,
         HandleMotion::Tones(tones) => tones
@@ -590,26 +591,27 @@ mod dp5 {
 }
 
 /// The error scale of each component between `y0` and `y1`.
-fn error_scale(y0: &State, y1: &State, rtol: f64, atol: &State) -> State {
-    State::from_fn(|i, _| atol[i] + rtol * y0[i].abs().max(y1[i].abs()))
+fn error_scale<const D: usize>(y0: &Vect<D>, y1: &Vect<D>, rtol: f64, atol: &Vect<D>) -> Vect<D> {
+    Vect::<D>::from_fn(|i, _| atol[i] + rtol * y0[i].abs().max(y1[i].abs()))
 }
 
-/// The r.m.s. of `v` in units of `sc`.
-fn scaled_rms(v: &State, sc: &State) -> f64 {
-    (v.component_div(sc).norm_squared() / N as f64).sqrt()
+/// The r.m.s. of the first `dim` components of `v` in units of `sc` (the
+/// rest are padding, zero).
+fn scaled_rms<const D: usize>(v: &Vect<D>, sc: &Vect<D>, dim: usize) -> f64 {
+    (v.component_div(sc).norm_squared() / dim as f64).sqrt()
 }
 
 /// The first step (Hairer's heuristic, II.4); one evaluation of `f`.
-fn initial_step(
-    f: &impl Fn(f64, &State) -> State,
-    y: &State,
-    k1: &State,
-    (rtol, atol): (f64, &State),
+fn initial_step<const D: usize>(
+    f: &impl Fn(f64, &Vect<D>) -> Vect<D>,
+    y: &Vect<D>,
+    k1: &Vect<D>,
+    (rtol, atol, dim): (f64, &Vect<D>, usize),
     max_step: f64,
 ) -> f64 {
     let sc = error_scale(y, y, rtol, atol);
-    let d0 = scaled_rms(y, &sc);
-    let d1 = scaled_rms(k1, &sc);
+    let d0 = scaled_rms(y, &sc, dim);
+    let d1 = scaled_rms(k1, &sc, dim);
     let h0 = if d0 < 1e-5 || d1 < 1e-5 {
         1e-6
     } else {
@@ -617,7 +619,7 @@ fn initial_step(
     };
     let h0 = h0.min(max_step);
     let k2 = f(h0, &(y + k1 * h0));
-    let d2 = scaled_rms(&(k2 - k1), &sc) / h0;
+    let d2 = scaled_rms(&(k2 - k1), &sc, dim) / h0;
     let h1 = if d1.max(d2) <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
@@ -628,13 +630,13 @@ fn initial_step(
 
 /// One Dormand–Prince step of `h` from (t, y) with k1 = f(t, y): the stages
 /// k1 … k7 (k7 = f(t + h, y_new), first same as last) and y_new.
-fn dp5_step(
-    f: &impl Fn(f64, &State) -> State,
+fn dp5_step<const D: usize>(
+    f: &impl Fn(f64, &Vect<D>) -> Vect<D>,
     t: f64,
-    y: &State,
-    k1: State,
+    y: &Vect<D>,
+    k1: Vect<D>,
     h: f64,
-) -> ([State; 7], State) {
+) -> ([Vect<D>; 7], Vect<D>) {
     use dp5::*;
     let k2 = f(t + C2 * h, &(y + k1 * (A21 * h)));
     let k3 = f(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
@@ -653,25 +655,25 @@ fn dp5_step(
 }
 
 /// The 5th-minus-4th-order error estimate of a step.
-fn dp5_error(k: &[State; 7], h: f64) -> State {
+fn dp5_error<const D: usize>(k: &[Vect<D>; 7], h: f64) -> Vect<D> {
     use dp5::*;
     (k[0] * E1 + k[2] * E3 + k[3] * E4 + k[4] * E5 + k[5] * E6 + k[6] * E7) * h
 }
 
 /// The dense-output polynomial of an accepted step from (t, y) to y_new:
 /// y(t + s h) for s in [0, 1] (Hairer's contd5).
-struct Dense {
+struct Dense<const D: usize> {
     t: f64,
     h: f64,
-    y: State,
-    ydiff: State,
-    bspl: State,
-    r4: State,
-    r5: State,
+    y: Vect<D>,
+    ydiff: Vect<D>,
+    bspl: Vect<D>,
+    r4: Vect<D>,
+    r5: Vect<D>,
 }
 
-impl Dense {
-    fn new(t: f64, h: f64, y: &State, y_new: &State, k: &[State; 7]) -> Dense {
+impl<const D: usize> Dense<D> {
+    fn new(t: f64, h: f64, y: &Vect<D>, y_new: &Vect<D>, k: &[Vect<D>; 7]) -> Dense<D> {
         use dp5::*;
         let ydiff = y_new - y;
         let bspl = k[0] * h - ydiff;
@@ -686,28 +688,29 @@ impl Dense {
         }
     }
 
-    fn at(&self, ts: f64) -> State {
+    fn at(&self, ts: f64) -> Vect<D> {
         let s = ((ts - self.t) / self.h).clamp(0.0, 1.0);
         let s1 = 1.0 - s;
         self.y + (self.ydiff + (self.bspl + (self.r4 + self.r5 * s1) * s) * s1) * s
     }
 }
 
-/// Dormand–Prince 5(4) with dense output at `count` samples k / rate.
+/// Dormand–Prince 5(4) with dense output at `count` samples k / rate, over
+/// a state of `D` components whose first `dim` are integrated (the rest
+/// padding: zero, with positive `atol`), error control by (rtol, atol).
 #[allow(
     clippy::too_many_arguments,
     reason = "one private call site; a struct would only rename them"
 )]
-fn integrate(
-    f: impl Fn(f64, &State) -> State,
-    mut y: State,
+pub(crate) fn integrate<const D: usize>(
+    f: impl Fn(f64, &Vect<D>) -> Vect<D>,
+    mut y: Vect<D>,
     t_end: f64,
     count: usize,
     rate: f64,
-    rtol: f64,
-    atol: &State,
+    (rtol, atol, dim): (f64, &Vect<D>, usize),
     max_step: f64,
-    record: &mut impl FnMut(f64, &State),
+    record: &mut impl FnMut(f64, &Vect<D>),
     progress: &mut impl FnMut(f64) -> bool,
 ) -> Result<SolverStats, SimError> {
     let mut stats = SolverStats {
@@ -716,7 +719,7 @@ fn integrate(
     };
     let mut t = 0.0;
     let mut k1 = f(t, &y);
-    let mut h = initial_step(&f, &y, &k1, (rtol, atol), max_step);
+    let mut h = initial_step(&f, &y, &k1, (rtol, atol, dim), max_step);
     record(0.0, &y);
     let mut next_sample = 1usize;
     let mut last_rejected = false;
@@ -742,7 +745,7 @@ fn integrate(
         }
         let (k, y_new) = dp5_step(&f, t, &y, k1, h);
         stats.evaluations += 6;
-        let err = scaled_rms(&dp5_error(&k, h), &error_scale(&y, &y_new, rtol, atol));
+        let err = scaled_rms(&dp5_error(&k, h), &error_scale(&y, &y_new, rtol, atol), dim);
         last_nonfinite = !err.is_finite() || !y_new.iter().all(|v| v.is_finite());
         if last_nonfinite || err > 1.0 {
             stats.rejected += 1;
@@ -817,10 +820,9 @@ mod tests {
             0.5,
             501,
             1000.0,
-            1e-10,
-            &atol,
+            (1e-10, &atol, N),
             f64::INFINITY,
-            &mut |t, y| samples.push((t, y[0])),
+            &mut |t, y: &State| samples.push((t, y[0])),
             &mut |_| true,
         )
         .expect("integrates");

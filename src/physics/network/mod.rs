@@ -21,6 +21,7 @@
 //! prints the seed's digits.
 
 pub mod builtin;
+pub mod dynamics;
 pub mod file;
 pub mod linear;
 pub mod response;
