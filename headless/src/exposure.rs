@@ -11,11 +11,14 @@ use anyhow::{Result, bail};
 use clap::Args;
 use handarm::Model;
 use handarm::hav::exposure::{
-    ACTION_VALUE_MS2, ARM_POINTS, ArmResponse, DAMPER_NAMES, DailyExposure, LIMIT_VALUE_MS2,
-    PointMotion, Task, ToneMotion, Verdict, WEIGHTED_INFORMATIVE, short_number,
+    ACTION_VALUE_MS2, ArmResponse, DailyExposure, LIMIT_VALUE_MS2, PointMotion, Task, ToneMotion,
+    Verdict, short_number,
 };
 use handarm::hav::tools::{Tool, parse_task};
+use handarm::physics::network::Network;
+use handarm::physics::network::linear::NetLinear;
 use serde::Serialize;
+use serde::ser::SerializeMap;
 
 use crate::output::{Digits, cell, number, sig, write_json};
 
@@ -50,19 +53,64 @@ pub struct ExposureArgs {
 
 /// Runs `exposure` for the arm `model` (named by `origin`).
 pub fn run(args: ExposureArgs, model: &Model, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+    let notes = Notes {
+        axis: AXIS_NOTE.to_owned(),
+        informative: INFORMATIVE_NOTE,
+    };
+    run_with(args, |m| ArmResponse::of(model, m), (origin, &notes), out)
+}
+
+/// Runs `exposure` for a network: the tool's vibration along the
+/// handle's axis, the transmissibility to every body and the power per
+/// element.
+pub fn run_network(
+    args: ExposureArgs,
+    network: &Network,
+    origin: &str,
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let lin = NetLinear::new(network);
+    let axis = network.axis().map_or_else(
+        || "The whole vibration value is applied along the handle's axis (the model file names none).".to_owned(),
+        |a| format!("The whole vibration value is applied along the model's axis, ISO 5349-1's {}.", a.name()),
+    );
+    let notes = Notes {
+        axis,
+        informative: NETWORK_INFORMATIVE_NOTE,
+    };
+    run_with(
+        args,
+        |m| ArmResponse::of_network(&lin, m),
+        (origin, &notes),
+        out,
+    )
+}
+
+/// The lines the report of an arm's response explains itself with.
+struct Notes {
+    axis: String,
+    informative: &'static str,
+}
+
+fn run_with(
+    args: ExposureArgs,
+    respond: impl Fn(&ToneMotion) -> Result<ArmResponse, handarm::physics::response::ResponseError>,
+    (origin, notes): (&str, &Notes),
+    out: &mut Vec<u8>,
+) -> Result<()> {
     let tasks = tasks(&args)?;
     let day = DailyExposure::of(tasks)?;
     let mut responses = Vec::new();
     for task in &day.tasks {
         if let Some(freq_hz) = task.freq_hz {
             let motion = ToneMotion::from_weighted(task.accel_ms2, freq_hz)?;
-            responses.push((task.label.clone(), ArmResponse::of(model, &motion)?));
+            responses.push((task.label.clone(), respond(&motion)?));
         }
     }
     if args.json {
         write_json(out, &ExposureJson::new(&day, &responses))
     } else {
-        report(out, origin, &day, &responses)
+        report(out, (origin, notes), &day, &responses)
     }
 }
 
@@ -109,11 +157,14 @@ const AXIS_NOTE: &str =
 /// Why the weighted acceleration at the elbow and shoulder is starred.
 const INFORMATIVE_NOTE: &str = "* informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at the elbow and shoulder a_hw is the hand weighting applied to arm motion, not an exposure";
 
+/// The same for a network's points that do not touch the handle.
+const NETWORK_INFORMATIVE_NOTE: &str = "* informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at a point the handle does not touch a_hw is the hand weighting applied to arm motion, not an exposure";
+
 /// The readable report: the day, its verdict, the tools' sources, and
 /// what each tool's vibration does to the arm.
 fn report(
     out: &mut Vec<u8>,
-    origin: &str,
+    (origin, notes): (&str, &Notes),
     day: &DailyExposure,
     responses: &[(String, ArmResponse)],
 ) -> Result<()> {
@@ -121,7 +172,7 @@ fn report(
     write_verdict(out, day)?;
     write_sources(out, day)?;
     for (label, r) in responses {
-        write_arm(out, origin, label, r)?;
+        write_arm(out, (origin, notes), label, r)?;
     }
     Ok(())
 }
@@ -220,7 +271,12 @@ fn write_sources(out: &mut Vec<u8>, day: &DailyExposure) -> Result<()> {
 
 /// What one tool's vibration does to the arm: transmissibility, weighted
 /// acceleration at each point, power per damper.
-fn write_arm(out: &mut Vec<u8>, origin: &str, label: &str, r: &ArmResponse) -> Result<()> {
+fn write_arm(
+    out: &mut Vec<u8>,
+    (origin, notes): (&str, &Notes),
+    label: &str,
+    r: &ArmResponse,
+) -> Result<()> {
     let m = &r.motion;
     writeln!(
         out,
@@ -230,15 +286,22 @@ fn write_arm(out: &mut Vec<u8>, origin: &str, label: &str, r: &ArmResponse) -> R
         sig(m.accel_ms2, 4),
         sig(m.amplitude_m * 1e3, 4)
     )?;
-    writeln!(out, "{AXIS_NOTE}")?;
+    writeln!(out, "{}", notes.axis)?;
+    let w = r
+        .points
+        .iter()
+        .map(|p| p.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(10);
     writeln!(
         out,
-        "{:<10} {:>16} {:>14} {:>15}",
+        "{:<w$} {:>16} {:>14} {:>15}",
         "point", "transmissibility", "a m/s2 rms", "a_hw m/s2 rms"
     )?;
     let row = |name: &str, t: f64, a: f64, a_hw: f64, mark: &str| {
         format!(
-            "{name:<10} {} {} {}{mark}",
+            "{name:<w$} {} {} {}{mark}",
             cell(t, 16, Digits::Places(4)),
             cell(a, 14, Digits::Places(3)),
             cell(a_hw, 15, Digits::Places(3))
@@ -246,10 +309,11 @@ fn write_arm(out: &mut Vec<u8>, origin: &str, label: &str, r: &ArmResponse) -> R
     };
     let handle = row("handle", 1.0, m.accel_ms2, m.weighted_accel_ms2, "");
     writeln!(out, "{handle}")?;
-    for ((name, p), informative) in ARM_POINTS.iter().zip(&r.points).zip(WEIGHTED_INFORMATIVE) {
-        let mark = if informative { "*" } else { "" };
+    for point in &r.points {
+        let mark = if point.informative { "*" } else { "" };
+        let p = &point.motion;
         let line = row(
-            name,
+            &point.name,
             p.transmissibility,
             p.accel_ms2,
             p.weighted_accel_ms2,
@@ -257,7 +321,9 @@ fn write_arm(out: &mut Vec<u8>, origin: &str, label: &str, r: &ArmResponse) -> R
         );
         writeln!(out, "{line}")?;
     }
-    writeln!(out, "{INFORMATIVE_NOTE}")?;
+    if r.points.iter().any(|p| p.informative) {
+        writeln!(out, "{}", notes.informative)?;
+    }
     writeln!(
         out,
         "Absorbed power 1/2 |V|^2 Re Z = {} W (Z = {} N s/m at {:.1}°); per damper:",
@@ -268,11 +334,11 @@ fn write_arm(out: &mut Vec<u8>, origin: &str, label: &str, r: &ArmResponse) -> R
     let total = r.damper_power_sum_w();
     // A damper that does not work (c5 at theta_eq = pi/2) shows
     // rounding noise, far below 1e-12 of the total: print it as zero.
-    let parts: Vec<String> = DAMPER_NAMES
+    let parts: Vec<String> = r
+        .damper_power_w
         .iter()
-        .zip(r.damper_power_w)
         .map(|(name, w)| {
-            let w = if w < 1e-12 * total { 0.0 } else { w };
+            let w = if *w < 1e-12 * total { 0.0 } else { *w };
             format!("{name} {} W ({:.1} %)", sig(w, 4), 100.0 * w / total)
         })
         .collect();
@@ -314,19 +380,24 @@ struct ResponseJson<'a> {
     accel_ms2: f64,
     weighted_accel_ms2: f64,
     handle_amplitude_m: f64,
-    points: PointsJson,
+    points: Ordered<PointJson>,
     impedance: ComplexJson,
     absorbed_power_w: f64,
-    damper_power_w: DampersJson,
+    damper_power_w: Ordered<f64>,
     damper_power_sum_w: f64,
 }
 
-#[derive(Serialize)]
-struct PointsJson {
-    palm: PointJson,
-    forearm: PointJson,
-    elbow: PointJson,
-    shoulder: PointJson,
+/// A JSON object with its keys in the given order.
+struct Ordered<T>(Vec<(String, T)>);
+
+impl<T: Serialize> Serialize for Ordered<T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            map.serialize_entry(k, v)?;
+        }
+        map.end()
+    }
 }
 
 #[derive(Serialize)]
@@ -353,16 +424,6 @@ impl PointJson {
 struct ComplexJson {
     re: f64,
     im: f64,
-}
-
-#[derive(Serialize)]
-struct DampersJson {
-    c1: f64,
-    c2: f64,
-    c3: f64,
-    c4: f64,
-    c5: f64,
-    ct3: f64,
 }
 
 impl<'a> ExposureJson<'a> {
@@ -392,39 +453,26 @@ impl<'a> ExposureJson<'a> {
             vwf_years: day.vwf_years,
             response: responses
                 .iter()
-                .map(|(label, r)| {
-                    let [c1, c2, c3, c4, c5, ct3] = r.damper_power_w;
-                    let [palm, forearm, elbow, shoulder] = std::array::from_fn(|i| {
-                        PointJson::new(&r.points[i], WEIGHTED_INFORMATIVE[i])
-                    });
-                    ResponseJson {
-                        task: label,
-                        freq_hz: r.motion.freq_hz,
-                        wh_magnitude: r.motion.wh_magnitude,
-                        accel_ms2: r.motion.accel_ms2,
-                        weighted_accel_ms2: r.motion.weighted_accel_ms2,
-                        handle_amplitude_m: r.motion.amplitude_m,
-                        points: PointsJson {
-                            palm,
-                            forearm,
-                            elbow,
-                            shoulder,
-                        },
-                        impedance: ComplexJson {
-                            re: r.impedance.re,
-                            im: r.impedance.im,
-                        },
-                        absorbed_power_w: r.absorbed_power_w,
-                        damper_power_w: DampersJson {
-                            c1,
-                            c2,
-                            c3,
-                            c4,
-                            c5,
-                            ct3,
-                        },
-                        damper_power_sum_w: r.damper_power_sum_w(),
-                    }
+                .map(|(label, r)| ResponseJson {
+                    task: label,
+                    freq_hz: r.motion.freq_hz,
+                    wh_magnitude: r.motion.wh_magnitude,
+                    accel_ms2: r.motion.accel_ms2,
+                    weighted_accel_ms2: r.motion.weighted_accel_ms2,
+                    handle_amplitude_m: r.motion.amplitude_m,
+                    points: Ordered(
+                        r.points
+                            .iter()
+                            .map(|p| (p.name.clone(), PointJson::new(&p.motion, p.informative)))
+                            .collect(),
+                    ),
+                    impedance: ComplexJson {
+                        re: r.impedance.re,
+                        im: r.impedance.im,
+                    },
+                    absorbed_power_w: r.absorbed_power_w,
+                    damper_power_w: Ordered(r.damper_power_w.clone()),
+                    damper_power_sum_w: r.damper_power_sum_w(),
                 })
                 .collect(),
         }

@@ -495,6 +495,7 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
             network::frf(out, origin, n, &hz, power, format)
         }
         Command::Iso10068(args) => calibrate::run_iso_network(args, n, origin, out),
+        Command::Exposure(args) => exposure::run_network(args, n, origin, out),
         Command::Simulate {
             excitation,
             duration,
@@ -520,7 +521,7 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
         }
         Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
         other => bail!(
-            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, iso10068, fit and model show take every model",
+            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, exposure, iso10068, fit and model show take every model",
             command_name(&other)
         ),
     }

@@ -236,14 +236,18 @@ fn model_mistakes_are_one_line_and_exit_code_2() {
     let e = user_error(&[
         "--preset",
         "iso10068-c2-zh",
-        "simulate",
-        "--excitation",
-        "sine:amp=0.001,hz=50",
-        "--duration",
-        "1",
+        "sweep",
+        "--param",
+        "tie.k",
+        "--from",
+        "100",
+        "--to",
+        "1000",
+        "--points",
+        "3",
     ]);
     assert!(
-        e.contains("`simulate` takes the seed arm only in this version"),
+        e.contains("`sweep` takes the seed arm only in this version"),
         "{e}"
     );
     let e = user_error(&["--preset", "elbow", "modes"]);
@@ -251,4 +255,68 @@ fn model_mistakes_are_one_line_and_exit_code_2() {
         e.starts_with("error: --preset: unknown model or preset `elbow`"),
         "{e}"
     );
+}
+
+#[test]
+fn exposure_of_a_network_gives_every_body_and_element() {
+    let v = json(&[
+        "--preset",
+        "report-fingers",
+        "exposure",
+        "--tool",
+        "angle-grinder-125",
+        "--hours",
+        "2",
+        "--json",
+    ]);
+    let r = &v["response"][0];
+    // The points in the model's order (the text's, as the JSON object here
+    // sorts its keys).
+    let text = stdout(&[
+        "--preset",
+        "report-fingers",
+        "exposure",
+        "--tool",
+        "angle-grinder-125",
+        "--hours",
+        "2",
+        "--json",
+    ]);
+    let at = |k: &str| {
+        text.find(&format!("\"{k}\":{{\"transmissibility\""))
+            .expect(k)
+    };
+    let order = [
+        "palm",
+        "forearm",
+        "fingers",
+        "upper-arm.elbow",
+        "upper-arm.shoulder",
+    ]
+    .map(at);
+    assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
+    assert_eq!(r["points"]["palm"]["weighted_accel_informative"], false);
+    assert_eq!(r["points"]["fingers"]["weighted_accel_informative"], false);
+    assert_eq!(r["points"]["forearm"]["weighted_accel_informative"], true);
+    let dampers = r["damper_power_w"].as_object().expect("dampers");
+    assert!(
+        dampers.contains_key("finger-contact")
+            && dampers.contains_key("upper-arm.shoulder-rotation")
+    );
+    let sum: f64 = dampers.values().map(|w| w.as_f64().expect("w")).sum();
+    let absorbed = r["absorbed_power_w"].as_f64().expect("absorbed");
+    assert!(
+        (sum - absorbed).abs() < 1e-9 * absorbed,
+        "{sum} vs {absorbed}"
+    );
+    // The day's exposure does not depend on the model.
+    let seed = json(&[
+        "exposure",
+        "--tool",
+        "angle-grinder-125",
+        "--hours",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(v["a8_ms2"], seed["a8_ms2"]);
 }

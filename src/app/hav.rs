@@ -2,7 +2,7 @@
 //! to the arm (a right-panel tab). The inputs and their evaluation are in
 //! [`super::analyses`]; this only draws them.
 
-use handarm::hav::exposure::{ACTION_VALUE_MS2, LIMIT_VALUE_MS2, Verdict, WEIGHTED_INFORMATIVE};
+use handarm::hav::exposure::{ACTION_VALUE_MS2, LIMIT_VALUE_MS2, Verdict};
 use handarm::hav::tools::tool_names;
 use handarm::physics::model::Model;
 
@@ -125,12 +125,9 @@ fn arm(ui: &mut egui::Ui, view: &ExposureView) {
                 ui.strong(h);
             }
             ui.end_row();
-            for ((name, p), informative) in ["palm", "forearm", "elbow", "shoulder"]
-                .iter()
-                .zip(&view.arm.points)
-                .zip(WEIGHTED_INFORMATIVE)
-            {
-                ui.label(*name);
+            for point in &view.arm.points {
+                let (p, informative) = (&point.motion, point.informative);
+                ui.label(&point.name);
                 ui.monospace(format!("{:.4}", p.transmissibility));
                 ui.monospace(format!("{:.3}", p.accel_ms2));
                 if informative {
@@ -147,9 +144,10 @@ fn arm(ui: &mut egui::Ui, view: &ExposureView) {
         "absorbed power ½|V|² Re Z = {:.4} W",
         view.arm.absorbed_power_w
     ));
-    let split: Vec<String> = ["c1", "c2", "c3", "c4", "c5", "ct3"]
+    let split: Vec<String> = view
+        .arm
+        .damper_power_w
         .iter()
-        .zip(view.arm.damper_power_w)
         .map(|(n, w)| {
             format!(
                 "{n} {:.1} %",

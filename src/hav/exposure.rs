@@ -26,6 +26,9 @@ use serde::Serialize;
 
 use crate::hav::weighting::wh_magnitude;
 use crate::physics::model::Model;
+use crate::physics::network::Node;
+use crate::physics::network::linear::NetLinear;
+use crate::physics::network::response::NetHarmonic;
 use crate::physics::response::{Harmonic, ResponseError};
 
 /// Exposure action value for hand-arm vibration, A(8), m/s²
@@ -376,23 +379,93 @@ pub struct PointMotion {
     pub weighted_accel_ms2: f64,
 }
 
+/// One point of the arm and its motion under a tone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedPoint {
+    /// The point's name: a body, or a link's elbow or shoulder.
+    pub name: String,
+    /// Whether its weighted acceleration is informative only (not where
+    /// the vibration enters the hand; see [`WEIGHTED_INFORMATIVE`]).
+    pub informative: bool,
+    /// Its motion.
+    pub motion: PointMotion,
+}
+
 /// What a tool's tone does to the linearised arm.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ArmResponse {
     /// The handle motion.
     pub motion: ToneMotion,
-    /// Palm, forearm, elbow, shoulder ([`ARM_POINTS`]).
-    pub points: [PointMotion; 4],
+    /// The arm's points: for the seed arm palm, forearm, elbow, shoulder
+    /// ([`ARM_POINTS`]); for a network each body, then each link's elbow
+    /// and shoulder.
+    pub points: Vec<NamedPoint>,
     /// Driving-point impedance at the handle, N s/m.
     pub impedance: Complex64,
     /// Time-averaged power absorbed at the handle, ½ |V|² Re Z, W.
     pub absorbed_power_w: f64,
-    /// Time-averaged power dissipated in each damper, ½ c Ω² |Δ|², W
-    /// ([`DAMPER_NAMES`]).
-    pub damper_power_w: [f64; 6],
+    /// Time-averaged power dissipated in each damper, ½ c Ω² |Δ|², W, by
+    /// name (the seed arm's [`DAMPER_NAMES`], a network's elements and
+    /// link pairs).
+    pub damper_power_w: Vec<(String, f64)>,
 }
 
 impl ArmResponse {
+    /// The response of a network to `motion`: the transmissibility to
+    /// every body (a body joined to the handle by an element is where the
+    /// vibration enters the hand; the others are informative), a link's
+    /// elbow and shoulder (informative), and the power per element.
+    pub fn of_network(lin: &NetLinear, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
+        let p = NetHarmonic::new(lin).at(motion.freq_hz)?;
+        let network = &lin.network;
+        let point = |name: String, informative: bool, t: f64| NamedPoint {
+            name,
+            informative,
+            motion: PointMotion {
+                transmissibility: t,
+                accel_ms2: t * motion.accel_ms2,
+                weighted_accel_ms2: t * motion.weighted_accel_ms2,
+            },
+        };
+        let mut points: Vec<NamedPoint> = network
+            .bodies()
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let at_handle = network.elements().iter().any(|e| {
+                    e.between.contains(&Node::Handle) && e.between.contains(&Node::Body(i))
+                });
+                point(b.name.clone(), !at_handle, p.h[i].norm())
+            })
+            .collect();
+        let nb = network.bodies().len();
+        for (i, l) in network.links().iter().enumerate() {
+            let (x, y, t) = (p.h[nb + 3 * i], p.h[nb + 3 * i + 1], p.h[nb + 3 * i + 2]);
+            let (s, c) = l.values.rest_angle.sin_cos();
+            let big = l.values.length;
+            let shoulder = (x - t * (big * s)).norm().hypot((y + t * (big * c)).norm());
+            points.push(point(
+                format!("{}.elbow", l.name),
+                true,
+                x.norm().hypot(y.norm()),
+            ));
+            points.push(point(format!("{}.shoulder", l.name), true, shoulder));
+        }
+        let a = motion.amplitude_m;
+        Ok(ArmResponse {
+            motion: *motion,
+            points,
+            impedance: p.impedance,
+            absorbed_power_w: 0.5 * (TAU * motion.freq_hz * a).powi(2) * p.impedance.re,
+            damper_power_w: lin
+                .stretches
+                .iter()
+                .map(|s| s.name.clone())
+                .zip(p.element_power_w(a))
+                .collect(),
+        })
+    }
+
     /// The response of `model` to `motion`.
     pub fn of(model: &Model, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
         let p = Harmonic::new(model).at(motion.freq_hz)?;
@@ -405,24 +478,38 @@ impl ArmResponse {
                 sx.norm().hypot(sy.norm())
             },
         ];
+        let points = ARM_POINTS
+            .iter()
+            .zip(ratios)
+            .zip(WEIGHTED_INFORMATIVE)
+            .map(|((name, t), informative)| NamedPoint {
+                name: (*name).to_owned(),
+                informative,
+                motion: PointMotion {
+                    transmissibility: t,
+                    accel_ms2: t * motion.accel_ms2,
+                    // One tone: weighting scales every point by the same |Wh(f)|.
+                    weighted_accel_ms2: t * motion.weighted_accel_ms2,
+                },
+            })
+            .collect();
         Ok(ArmResponse {
             motion: *motion,
-            points: ratios.map(|t| PointMotion {
-                transmissibility: t,
-                accel_ms2: t * motion.accel_ms2,
-                // One tone: weighting scales every point by the same |Wh(f)|.
-                weighted_accel_ms2: t * motion.weighted_accel_ms2,
-            }),
+            points,
             impedance: p.impedance,
             absorbed_power_w: p.absorbed_power_w(motion.amplitude_m),
-            damper_power_w: p.damper_power_w(motion.amplitude_m),
+            damper_power_w: DAMPER_NAMES
+                .iter()
+                .map(|n| (*n).to_owned())
+                .zip(p.damper_power_w(motion.amplitude_m))
+                .collect(),
         })
     }
 
     /// The sum of [`ArmResponse::damper_power_w`], W: equal to the absorbed
     /// power, since the dampers are where the energy goes.
     pub fn damper_power_sum_w(&self) -> f64 {
-        self.damper_power_w.iter().sum()
+        self.damper_power_w.iter().map(|(_, w)| w).sum()
     }
 }
 
@@ -593,9 +680,54 @@ mod tests {
             assert!(r.absorbed_power_w > 0.0);
             // The weighted value at a point is its transmissibility times the
             // handle's.
-            for p in r.points {
+            for p in r.points.iter().map(|p| p.motion) {
                 assert!((p.weighted_accel_ms2 - p.transmissibility * a).abs() < 1e-12 * a);
             }
         }
+    }
+
+    #[test]
+    fn a_network_response_is_the_seeds_on_the_seed_arm_and_balances_on_model_2() {
+        use crate::physics::network::Network;
+        use crate::physics::network::builtin;
+        let p = Params::preset("report").expect("report");
+        let lin = NetLinear::new(&Network::seed(&p, None));
+        for (a, f) in [(9.0, 72.0), (2.0, 8.0), (6.0, 203.0)] {
+            let motion = ToneMotion::from_weighted(a, f).expect("valid");
+            let seed = ArmResponse::of(&Model::new(p), &motion).expect("seed");
+            let net = ArmResponse::of_network(&lin, &motion).expect("network");
+            // palm, forearm: bodies; elbow, shoulder: the link's points.
+            let names: Vec<&str> = net.points.iter().map(|p| p.name.as_str()).collect();
+            assert_eq!(
+                names,
+                ["palm", "forearm", "upper-arm.elbow", "upper-arm.shoulder"]
+            );
+            for (s, n) in seed.points.iter().zip(&net.points) {
+                let (s, n) = (s.motion.transmissibility, n.motion.transmissibility);
+                assert!((s - n).abs() < 1e-12 * s.max(1e-9), "{s} vs {n}");
+            }
+            // Only the palm touches the handle: on a network every other
+            // point's weighted value is informative (the seed's own table
+            // counts the forearm with the hand).
+            assert_eq!(
+                net.points.iter().map(|p| p.informative).collect::<Vec<_>>(),
+                [false, true, true, true]
+            );
+            let rel = (seed.absorbed_power_w - net.absorbed_power_w).abs() / seed.absorbed_power_w;
+            assert!(rel < 1e-12);
+        }
+        let model2 = builtin::load("iso10068-c2-zh")
+            .expect("built-in")
+            .network("iso10068-c2-zh");
+        let motion = ToneMotion::from_weighted(5.0, 125.0).expect("valid");
+        let r = ArmResponse::of_network(&NetLinear::new(&model2), &motion).expect("solves");
+        let sum = r.damper_power_sum_w();
+        assert!(
+            (sum - r.absorbed_power_w).abs() < 1e-10 * sum,
+            "{sum} vs {}",
+            r.absorbed_power_w
+        );
+        // Both bodies touch the handle: neither is informative.
+        assert!(r.points.iter().all(|p| !p.informative));
     }
 }
