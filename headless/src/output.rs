@@ -114,6 +114,8 @@ fn rows(m: &Matrix5<f64>) -> Vec<[f64; 5]> {
 #[derive(Serialize)]
 pub struct ModesJson {
     params: Params,
+    /// The coordinates, in the shapes' order.
+    coordinates: [&'static str; 5],
     matrices: Matrices,
     undamped: Vec<UndampedJson>,
     damped: Vec<DampedJson>,
@@ -158,6 +160,7 @@ impl ModesJson {
         let mac = modes.mac(&lin.m);
         ModesJson {
             params: *params,
+            coordinates: NAMES,
             matrices: Matrices {
                 m: rows(&lin.m),
                 c: rows(&lin.c),
