@@ -200,7 +200,9 @@ fn bad_input_gets_one_clear_error() {
 
     let e = user_error(&["modes", "--preset", "strong"]);
     assert!(
-        e.contains("unknown preset `strong`; the presets are report, undamped"),
+        e.contains(
+            "unknown model or preset `strong`; the models are seed-arm, iso10068-c2, report-fingers, the presets report, undamped"
+        ),
         "{e}"
     );
 
