@@ -379,6 +379,23 @@ struct Power {
     c5: Vec<f64>,
     ct3: Vec<f64>,
     total: Vec<f64>,
+    /// Per group of the seed arm as a network (`Network::seed`): palm
+    /// (c1, c2), forearm (c3), upper-arm (c4, c5, ct3).
+    groups: SeedGroups,
+}
+
+#[derive(Serialize)]
+struct SeedGroups {
+    palm: Vec<f64>,
+    forearm: Vec<f64>,
+    #[serde(rename = "upper-arm")]
+    upper_arm: Vec<f64>,
+}
+
+/// The seed arm's impedance share: only the palm touches the handle.
+#[derive(Serialize)]
+struct SeedShare {
+    palm: ComplexSeries,
 }
 
 /// What `frf`'s damper power is reckoned per: a unit handle acceleration
@@ -471,6 +488,8 @@ pub struct FrfJson {
     shoulder: Shoulder,
     impedance: ComplexSeries,
     apparent_mass: ComplexSeries,
+    /// The impedance's share per group (the seed arm's palm carries all).
+    impedance_share: SeedShare,
     /// Power per unit handle acceleration amplitude, W/(m/s²)².
     #[serde(skip_serializing_if = "Option::is_none")]
     power_w_per_ms2_sq: Option<Power>,
@@ -495,6 +514,11 @@ impl FrfJson {
             c5: col(4),
             ct3: col(5),
             total: power.iter().map(|p| p.iter().sum()).collect(),
+            groups: SeedGroups {
+                palm: power.iter().map(|p| p[0] + p[1]).collect(),
+                forearm: col(2),
+                upper_arm: power.iter().map(|p| p[3] + p[4] + p[5]).collect(),
+            },
         };
         let (mut per_accel, mut per_velocity, mut watts) = (None, None, None);
         match (spec.amplitude_m, spec.basis) {
@@ -519,6 +543,9 @@ impl FrfJson {
             },
             impedance: ComplexSeries::of(points, |p| p.impedance),
             apparent_mass: ComplexSeries::of(points, Point::apparent_mass),
+            impedance_share: SeedShare {
+                palm: ComplexSeries::of(points, |p| p.impedance),
+            },
             power_w_per_ms2_sq: per_accel,
             power_w_per_ms_sq: per_velocity,
             power_w: watts,
