@@ -630,10 +630,25 @@ impl<T: Scalar> ChainLu<T> {
 /// powers of two, still in chain order.
 fn inverse_iteration<T: Scalar>(diag: [T; 5], off: [T; 4], start: &[f64; 5]) -> Option<[T; 5]> {
     let lu = ChainLu::new(diag, off).or_else(|| {
-        // Exactly an eigenvalue in this arithmetic: step off it.
+        // Exactly an eigenvalue in this arithmetic: step off it. A diagonal
+        // entry that is exactly 0 (a decoupled part exactly at its own
+        // root) is stepped off by its neighbours' size, or by 1 where they
+        // are 0 too (as the network solver's `tree::inverse_iteration`).
         let mut shifted = diag;
-        for d in &mut shifted {
-            *d = *d + T::real(T::NUDGE * d.size());
+        for (i, d) in shifted.iter_mut().enumerate() {
+            let near = [i.checked_sub(1).map(|j| off[j]), off.get(i).copied()]
+                .into_iter()
+                .flatten()
+                .map(|b| b.size())
+                .fold(0.0, f64::max);
+            let size = if d.size() > 0.0 {
+                d.size()
+            } else if near > 0.0 {
+                near
+            } else {
+                1.0
+            };
+            *d = *d + T::real(T::NUDGE * size);
         }
         ChainLu::new(shifted, off)
     })?;
@@ -1262,6 +1277,24 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
     Ok(modes)
 }
 
+/// The roots within `rel` of the real axis (made real), those above it,
+/// and the number below.
+fn split_real(roots: &[Complex64], rel: f64) -> (Vec<Complex64>, Vec<Complex64>, usize) {
+    let mut upper = Vec::new();
+    let mut lower = 0;
+    let mut real = Vec::new();
+    for &z in roots {
+        if z.im.abs() <= rel * z.norm() {
+            real.push(Complex64::new(z.re, 0.0));
+        } else if z.im > 0.0 {
+            upper.push(z);
+        } else {
+            lower += 1;
+        }
+    }
+    (real, upper, lower)
+}
+
 /// The damped eigenvalues of the roots of `det(λ²M + λC + K)`: each real
 /// root and one of each conjugate pair (Im λ > 0), ascending in |λ|.
 /// `undamped` where the model has no damper.
@@ -1269,23 +1302,22 @@ fn distinct_roots(roots: Vec<Complex64>, undamped: bool) -> Result<Vec<Complex64
     // C is positive semidefinite, so no root lies right of the imaginary
     // axis, and without any damper every root lies on it: a real part that
     // the iteration's noise put on the wrong side is moved back.
-    let roots = roots.into_iter().map(|z| {
-        let re = if undamped { 0.0 } else { z.re.min(0.0) };
-        Complex64::new(re, z.im)
-    });
-
-    // Real roots, and one of each conjugate pair.
-    let mut upper = Vec::new();
-    let mut lower = 0;
-    let mut lambdas = Vec::new();
-    for z in roots {
-        if z.im.abs() <= REAL_REL * z.norm() {
-            lambdas.push(Complex64::new(z.re, 0.0));
-        } else if z.im > 0.0 {
-            upper.push(z);
-        } else {
-            lower += 1;
-        }
+    let roots: Vec<Complex64> = roots
+        .into_iter()
+        .map(|z| {
+            let re = if undamped { 0.0 } else { z.re.min(0.0) };
+            Complex64::new(re, z.im)
+        })
+        .collect();
+    // Real roots, and one of each conjugate pair. A cluster of m nearly
+    // equal real roots (identical overdamped branches of a network)
+    // converges only to about (1e-32)^(1/m) of itself, and the iteration
+    // accepts such roots once their corrections stall below ABERTH_STALL:
+    // where the roots within REAL_REL of the axis leave the others
+    // unpaired, those within ABERTH_STALL are taken as real instead.
+    let (mut lambdas, mut upper, mut lower) = split_real(&roots, REAL_REL);
+    if upper.len() != lower {
+        (lambdas, upper, lower) = split_real(&roots, ABERTH_STALL);
     }
     if upper.len() != lower {
         return Err(ModalError::Pairing {
@@ -1448,6 +1480,28 @@ mod tests {
             let y = x * f;
             assert!((1.0..4.0).contains(&y) || x < f64::MIN_POSITIVE, "{x}: {y}");
         }
+    }
+
+    #[test]
+    fn a_part_exactly_at_its_own_frequency_gets_its_shape() {
+        // The palm cut off from the forearm (k2 = c2 = 0) on k1 = 1 N/m at
+        // 1 kg: ω = 1 exactly, so K − σM has a row that is exactly 0 at the
+        // computed σ; the inverse iteration steps off it by 1e-28 (it once
+        // stepped by 1e-28 of the zero entry, and found no shape).
+        let lin = lin_of(|v| {
+            v.set(ParamKey::M1, 1.0);
+            v.set(ParamKey::K1, 1.0);
+            v.set(ParamKey::K2, 0.0);
+            v.set(ParamKey::C2, 0.0);
+        });
+        assert_modes_sound(&lin);
+        let modes = Modes::of(&lin).expect("solves");
+        assert!(
+            modes
+                .undamped
+                .iter()
+                .any(|m| (m.omega_rad_s - 1.0).abs() < 1e-15)
+        );
     }
 
     #[test]

@@ -890,20 +890,25 @@ fn damped(
     // Found in f64 and proven to disjoint discs (the seed's fast path);
     // else polished by the double-double iteration to its own stopping
     // rule; from the Newton polygon where the f64 iteration fails.
+    let undamped = lin.stretches.iter().all(|s| s.c == 0.0);
     let approx = aberth_f64(|z| tree.log_derivative64(z), &coeffs, zeros);
     let proven = approx
         .as_deref()
         .and_then(|a| prove_roots(|z| tree.continuant_bounded(z), zeros, a));
+    // Not without dampers: there every root is ±iω, and an f64 iteration
+    // that put a slow pair on the real axis (a 1000 kg body on 0.01 N/m
+    // beside a free part) is polished into a wrong real root rather than
+    // back to the axis; the Newton-polygon start finds it.
     let polished = || {
         approx
             .as_deref()
+            .filter(|_| !undamped)
             .and_then(|a| aberth_from(|z| tree.log_derivative(z), a, zeros).ok())
     };
     let roots = match proven.or_else(polished) {
         Some(r) => r,
         None => aberth_roots(|z| tree.log_derivative(z), &coeffs, zeros)?,
     };
-    let undamped = lin.stretches.iter().all(|s| s.c == 0.0);
     let lambdas = distinct_roots(roots, undamped)?;
     let mut modes = Vec::with_capacity(2 * n);
     for v in free.springs.iter().chain(&free.both) {
