@@ -74,6 +74,31 @@ struct Format {
     csv: bool,
 }
 
+impl Format {
+    /// Which writer the flags ask for.
+    fn kind(&self) -> network::FrfFormat {
+        if self.json {
+            network::FrfFormat::Json
+        } else if self.csv {
+            network::FrfFormat::Csv
+        } else {
+            network::FrfFormat::Table
+        }
+    }
+}
+
+/// `frf`'s frequencies: the list given, or the log-spaced sweep.
+fn frequencies(
+    hz: Option<Vec<f64>>,
+    (from_hz, to_hz, points): (f64, f64, usize),
+) -> Result<Vec<f64>> {
+    Ok(match hz {
+        Some(list) if list.is_empty() => bail!("--hz: give at least one frequency"),
+        Some(list) => list,
+        None => log_spaced(from_hz, to_hz, points).context("--from-hz/--to-hz/--points")?,
+    })
+}
+
 /// `frf --power-per`: the handle amplitude the damper power is reckoned per.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum PowerPer {
@@ -420,11 +445,7 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             format,
         } => {
             let power = power_spec(power_per, amplitude_m)?;
-            let hz = match hz {
-                Some(list) if list.is_empty() => bail!("--hz: give at least one frequency"),
-                Some(list) => list,
-                None => log_spaced(from_hz, to_hz, points).context("--from-hz/--to-hz/--points")?,
-            };
+            let hz = frequencies(hz, (from_hz, to_hz, points))?;
             frf(&model, &hz, power, &format, &origin, out)?;
         }
         Command::Render(args) => render::run(args, params, &origin)?,
@@ -480,19 +501,8 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
             format,
         } => {
             let power = power_spec(power_per, amplitude_m)?;
-            let hz = match hz {
-                Some(list) if list.is_empty() => bail!("--hz: give at least one frequency"),
-                Some(list) => list,
-                None => log_spaced(from_hz, to_hz, points).context("--from-hz/--to-hz/--points")?,
-            };
-            let format = if format.json {
-                network::FrfFormat::Json
-            } else if format.csv {
-                network::FrfFormat::Csv
-            } else {
-                network::FrfFormat::Table
-            };
-            network::frf(out, origin, n, &hz, power, format)
+            let hz = frequencies(hz, (from_hz, to_hz, points))?;
+            network::frf(out, origin, n, &hz, power, format.kind())
         }
         Command::Iso10068(args) => calibrate::run_iso_network(args, n, origin, out),
         Command::Exposure(args) => exposure::run_network(args, n, origin, out),
@@ -510,14 +520,7 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
                 linear,
                 rtol,
             };
-            let format = if format.json {
-                network::FrfFormat::Json
-            } else if format.csv {
-                network::FrfFormat::Csv
-            } else {
-                network::FrfFormat::Table
-            };
-            network::simulate(out, (origin, &excitation), n, &opts, format)
+            network::simulate(out, (origin, &excitation), n, &opts, format.kind())
         }
         Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
         other => bail!(

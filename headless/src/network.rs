@@ -3,7 +3,6 @@
 //! JSON shapes are documented in docs/cli.md.
 
 use std::collections::BTreeMap;
-use std::f64::consts::TAU;
 use std::io::Write;
 
 use anyhow::Result;
@@ -17,7 +16,8 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::output::{
-    Digits, EnergyJson, PowerSpec, SHAPE_FLOOR, cell, energy_summary, fixed, write_json,
+    Digits, EnergyJson, PowerSpec, SHAPE_FLOOR, cell, damped_table, energy_summary, fixed,
+    write_json,
 };
 use handarm::physics::excitation::Excitation;
 use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
@@ -219,31 +219,7 @@ fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &NetLinear, modes: &NetMode
         "",
         units.join(", ")
     )?;
-    writeln!(
-        out,
-        "Damped modes: det(l^2 M + l C + K) = 0, l = sigma +- i w_d; w_n = |l|; zeta = -sigma/|l|"
-    )?;
-    writeln!(
-        out,
-        "{:>4} {:>11} {:>11} {:>11} {:>10} {:>8}",
-        "mode", "sigma 1/s", "w_d rad/s", "w_n rad/s", "f_n Hz", "zeta"
-    )?;
-    for (r, d) in modes.damped.iter().enumerate() {
-        let zeta = match d.zeta {
-            Some(z) => cell(z, 8, Digits::Places(4)),
-            None if d.rigid_body => "rigid-body".to_owned(),
-            None => "overdamped".to_owned(),
-        };
-        writeln!(
-            out,
-            "{:>4} {} {} {} {} {zeta}",
-            r + 1,
-            cell(d.lambda.re, 11, Digits::Places(2)),
-            cell(d.lambda.im, 11, Digits::Places(2)),
-            cell(d.omega_n_rad_s, 11, Digits::Places(2)),
-            cell(d.omega_n_rad_s / TAU, 10, Digits::Places(3)),
-        )?;
-    }
+    damped_table(out, &modes.damped)?;
     let w = width.max(15);
     writeln!(
         out,

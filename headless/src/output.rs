@@ -5,6 +5,7 @@ use std::f64::consts::TAU;
 use std::io::Write;
 
 use anyhow::Result;
+use handarm::physics::modal::DampedMode;
 use handarm::physics::model::coord::NAMES;
 use handarm::physics::response::{Point, PowerBasis};
 use handarm::physics::simulate::{SimOptions, Trajectory};
@@ -218,7 +219,7 @@ pub fn modes_table(
         params.theta_eq.to_degrees()
     )?;
     undamped_table(out, modes)?;
-    damped_table(out, modes)?;
+    damped_table(out, &modes.damped)?;
     damped_shapes(out, modes)?;
     mac_table(out, lin, modes)
 }
@@ -255,7 +256,8 @@ fn undamped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
     Ok(())
 }
 
-fn damped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
+/// The damped eigenvalues' table, of any model.
+pub fn damped_table<S>(out: &mut Vec<u8>, damped: &[DampedMode<S>]) -> Result<()> {
     writeln!(
         out,
         "Damped modes: det(l^2 M + l C + K) = 0, l = sigma +- i w_d; w_n = |l| (natural frequency of the damped mode); zeta = -sigma/|l|"
@@ -265,7 +267,7 @@ fn damped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
         "{:>4} {:>11} {:>11} {:>11} {:>10} {:>8}",
         "mode", "sigma 1/s", "w_d rad/s", "w_n rad/s", "f_n Hz", "zeta"
     )?;
-    for (r, d) in modes.damped.iter().enumerate() {
+    for (r, d) in damped.iter().enumerate() {
         let zeta = match d.zeta {
             Some(z) => cell(z, 8, Digits::Places(4)),
             None if d.rigid_body => "rigid-body".to_owned(),

@@ -433,7 +433,7 @@ impl Scales {
 /// Stable step of Dormand–Prince 5(4) on a mode of rate |λ|: its stability
 /// region reaches about 3.3 along the negative real axis and 3 along the
 /// imaginary one; the error control keeps the step near that bound.
-pub(crate) const STABLE_STEP: f64 = 3.0;
+const STABLE_STEP: f64 = 3.0;
 
 /// The integration behind [`simulate_with_progress`] and
 /// [`simulate_free_from`]: `motion` from the state (`q0`, `qd0`), with
@@ -453,18 +453,7 @@ fn simulate_from(
     mut progress: impl FnMut(f64) -> bool,
 ) -> Result<Trajectory, SimError> {
     let count = check_options(opts)?;
-    // Refuse at once a run the step limit would stop after minutes.
-    let rate = scales.rate;
-    let steps = opts.duration_s * rate / STABLE_STEP;
-    if steps > MAX_STEPS as f64 {
-        return Err(SimError::TooStiff {
-            duration_s: opts.duration_s,
-            omega_rad_s: rate,
-            step_s: STABLE_STEP / rate,
-            steps,
-            max: MAX_STEPS,
-        });
-    }
+    check_stiffness(opts.duration_s, scales.rate)?;
     let p = *model.params();
     let theta_eq = p.theta_eq;
     let eq = Equations::new(model, opts.linear);
@@ -530,6 +519,23 @@ fn simulate_from(
     )?;
     out.stats = stats;
     Ok(out)
+}
+
+/// Refuses at once a run of `duration_s` that the step limit would stop
+/// after minutes: the explicit method's stable step is about
+/// [`STABLE_STEP`] / `rate` (the stiffest mode's |λ|).
+pub(crate) fn check_stiffness(duration_s: f64, rate: f64) -> Result<(), SimError> {
+    let steps = duration_s * rate / STABLE_STEP;
+    if steps > MAX_STEPS as f64 {
+        return Err(SimError::TooStiff {
+            duration_s,
+            omega_rad_s: rate,
+            step_s: STABLE_STEP / rate,
+            steps,
+            max: MAX_STEPS,
+        });
+    }
+    Ok(())
 }
 
 /// Longest step the integrator may take: short enough that it cannot step

@@ -23,7 +23,7 @@
 use crate::physics::excitation::{Excitation, HandleMotion};
 use crate::physics::modal::network_modes;
 use crate::physics::simulate::{
-    EnergyAccount, MAX_STEPS, STABLE_STEP, SimError, SimOptions, SolverStats, Vect, check_options,
+    EnergyAccount, SimError, SimOptions, SolverStats, Vect, check_options, check_stiffness,
     integrate, max_step_s,
 };
 
@@ -261,16 +261,7 @@ pub fn simulate_network(
         .iter()
         .map(|d| d.omega_n_rad_s)
         .fold(omega, f64::max);
-    let steps = opts.duration_s * rate / STABLE_STEP;
-    if steps > MAX_STEPS as f64 {
-        return Err(SimError::TooStiff {
-            duration_s: opts.duration_s,
-            omega_rad_s: rate,
-            step_s: STABLE_STEP / rate,
-            steps,
-            max: MAX_STEPS,
-        });
-    }
+    check_stiffness(opts.duration_s, rate)?;
     let dynamics = Dynamics::new(lin, opts.linear);
     let n = lin.dof();
     let mut y = Vect::<D>::zeros();
