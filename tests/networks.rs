@@ -78,8 +78,22 @@ fn model_2_impedance_and_shares_match_the_closed_form() {
                 Complex64::new(0.0, 0.0),
                 "the tie does not touch the handle"
             );
-            let sum: Complex64 = p.share.iter().sum();
-            assert!(rel(sum, p.impedance) < 1e-15);
+            // The handle force from the stretches, apart from the shares.
+            let w = TAU * hz;
+            let force: Complex64 = lin
+                .stretches
+                .iter()
+                .zip(&p.stretch)
+                .filter(|(s, _)| s.handle != 0.0)
+                .map(|(s, d)| Complex64::new(s.k, w * s.c) * *d * s.handle)
+                .sum::<Complex64>()
+                - w * w * lin.rigid.iter().map(|(_, m)| m).sum::<f64>();
+            let z_force = force / Complex64::new(0.0, w);
+            assert!(
+                rel(z_force, p.impedance) < 1e-12,
+                "{z_force} vs {}",
+                p.impedance
+            );
         }
     }
 }

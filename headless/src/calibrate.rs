@@ -94,11 +94,18 @@ fn mark(inside: bool) -> &'static str {
     if inside { "in " } else { "OUT" }
 }
 
-/// Runs `iso10068`.
-pub fn run_iso(args: IsoArgs, model: &Model, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+/// Runs `iso10068` on the seed arm: `--axis`, else the model file's
+/// `axis` (`file_axis`, where it was read from one), else zh.
+pub fn run_iso(
+    args: IsoArgs,
+    model: &Model,
+    file_axis: Option<Axis>,
+    origin: &str,
+    out: &mut Vec<u8>,
+) -> Result<()> {
     let axis = match &args.axis {
         Some(text) => parse_axis("--axis", text)?,
-        None => Axis::Zh,
+        None => file_axis.unwrap_or(Axis::Zh),
     };
     let c = compare(model, axis)?;
     let note = format!(
@@ -248,8 +255,15 @@ pub trait FitOutput: FitModel {
 }
 
 impl FitOutput for Params {
+    /// A flat name (`k1`), or the seed arm's network key (`handle-palm.k`).
     fn parse_key(&self, name: &str) -> Option<ParamKey> {
-        ParamKey::from_name(name)
+        ParamKey::from_name(name).or_else(|| {
+            let seed = Network::seed(self, None);
+            let key = seed.key(name)?;
+            ParamKey::ALL
+                .into_iter()
+                .find(|p| seed.key(p.name()) == Some(key))
+        })
     }
     fn key_names(&self) -> String {
         ParamKey::ALL.map(ParamKey::name).join(", ")
@@ -280,6 +294,34 @@ impl FitOutput for Network {
     }
     fn file_text(&self) -> String {
         self.to_toml()
+    }
+}
+
+impl FitArgs {
+    /// The keys of `--free` and `--bounds` written in a seed-arm model
+    /// file's own names (`hand.mass` for a palm body named `hand`), as the
+    /// seed's flat names.
+    pub fn in_seed_names(mut self, file: &Network) -> FitArgs {
+        let flat = |name: &str| -> Option<&'static str> {
+            let key = file.key(name.trim())?;
+            ParamKey::ALL
+                .into_iter()
+                .find(|p| file.key(p.name()) == Some(key))
+                .map(ParamKey::name)
+        };
+        for name in &mut self.free {
+            if let Some(f) = flat(name) {
+                *name = f.to_owned();
+            }
+        }
+        for bound in &mut self.bounds {
+            if let Some((key, range)) = bound.split_once('=')
+                && let Some(f) = flat(key)
+            {
+                *bound = format!("{f}={range}");
+            }
+        }
+        self
     }
 }
 

@@ -339,6 +339,10 @@ fn write_arm(
         .iter()
         .map(|(name, w)| {
             let w = if *w < 1e-12 * total { 0.0 } else { *w };
+            if total == 0.0 {
+                // No damper at all (the `undamped` preset): no shares.
+                return format!("{name} 0 W");
+            }
             format!("{name} {} W ({:.1} %)", sig(w, 4), 100.0 * w / total)
         })
         .collect();

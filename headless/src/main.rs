@@ -270,19 +270,20 @@ fn draws(command: &Command) -> bool {
 }
 
 /// The model: the seed arm's parameters (solved by the seed's own
-/// solvers, to the seed's digits) or any other network.
+/// solvers, to the seed's digits), with the model file it was read from
+/// (its names, groups and axis) where there was one, or any other network.
 #[derive(Debug, Clone)]
 enum Loaded {
-    Seed(Params),
+    Seed(Params, Option<Network>),
     Network(Network),
 }
 
 impl Loaded {
     fn of(preset: Preset) -> Loaded {
         match preset {
-            Preset::Seed(p) => Loaded::Seed(p),
+            Preset::Seed(p) => Loaded::Seed(p, None),
             Preset::Network(n) => match n.as_seed() {
-                Some(p) => Loaded::Seed(p),
+                Some(p) => Loaded::Seed(p, Some(n)),
                 None => Loaded::Network(n),
             },
         }
@@ -293,7 +294,7 @@ impl Loaded {
 fn load_model(source: &ParamSource) -> Result<(Loaded, String)> {
     let (loaded, origin) = match (&source.preset, &source.params, &source.model) {
         (_, Some(path), _) => (
-            Loaded::Seed(Params::from_file(path)?),
+            Loaded::Seed(Params::from_file(path)?, None),
             format!("file {}", path.display()),
         ),
         (_, _, Some(model)) => {
@@ -314,7 +315,7 @@ fn load_model(source: &ParamSource) -> Result<(Loaded, String)> {
             format!("preset `{name}`"),
         ),
         (None, None, None) => (
-            Loaded::Seed(Params::preset("report")?),
+            Loaded::Seed(Params::preset("report")?, None),
             "preset `report`".to_owned(),
         ),
     };
@@ -322,8 +323,8 @@ fn load_model(source: &ParamSource) -> Result<(Loaded, String)> {
         return Ok((loaded, origin));
     }
     let mut network = match &loaded {
-        Loaded::Seed(p) => Network::seed(p, None),
-        Loaded::Network(n) => n.clone(),
+        Loaded::Seed(_, Some(n)) | Loaded::Network(n) => n.clone(),
+        Loaded::Seed(p, None) => Network::seed(p, None),
     };
     let mut said = Vec::new();
     for setting in &source.set {
@@ -340,8 +341,8 @@ fn load_model(source: &ParamSource) -> Result<(Loaded, String)> {
     let origin = format!("{origin} with {}", said.join(", "));
     Ok(match loaded {
         // Still the seed arm: back to its own solvers.
-        Loaded::Seed(_) => match network.as_seed() {
-            Some(p) => (Loaded::Seed(p), origin),
+        Loaded::Seed(..) => match network.as_seed() {
+            Some(p) => (Loaded::Seed(p, Some(network)), origin),
             None => (Loaded::Network(network), origin),
         },
         Loaded::Network(_) => (Loaded::Network(network), origin),
@@ -412,18 +413,22 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
         return network::show(out, &builtin::show(name)?);
     }
     let (loaded, origin) = load_model(&cli.source)?;
-    let params = match loaded {
-        Loaded::Seed(p) => p,
+    let (params, file) = match loaded {
+        Loaded::Seed(p, file) => (p, file),
         Loaded::Network(n) => return run_network(cli.command, &n, &origin, out),
     };
     let model = Model::new(params);
     match cli.command {
         Command::Models { .. } => unreachable!("handled above"),
         Command::Model { .. } => {
-            let text = format!(
-                "# The seed arm from {origin} as a model file; the flat keys m1 ... theta_eq\n# work on it as aliases.\n{}",
-                Network::seed(&params, None).to_toml()
-            );
+            // The file it came from, names and all; else the seed network.
+            let text = match &file {
+                Some(n) => n.to_toml(),
+                None => format!(
+                    "# The seed arm from {origin} as a model file; the flat keys m1 ... theta_eq\n# work on it as aliases.\n{}",
+                    Network::seed(&params, None).to_toml()
+                ),
+            };
             network::show(out, &text)?;
         }
         Command::Modes { json } => {
@@ -480,14 +485,33 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
         Command::Exposure(args) => exposure::run(args, &model, &origin, out)?,
         Command::Sweep(args) => sweep::run(args, &params, &origin, out)?,
         Command::CheckLinear(args) => check_linear::run(args, &model, &origin, out)?,
-        Command::Iso10068(args) => calibrate::run_iso(args, &model, &origin, out)?,
-        Command::Fit(args) => calibrate::run_fit(args, params, &origin, out)?,
+        Command::Iso10068(args) => {
+            let axis = file.as_ref().and_then(Network::axis);
+            calibrate::run_iso(args, &model, axis, &origin, out)?
+        }
+        Command::Fit(args) => {
+            let args = match &file {
+                Some(n) => args.in_seed_names(n),
+                None => args,
+            };
+            calibrate::run_fit(args, params, &origin, out)?
+        }
     }
     Ok(())
 }
 
 /// The analyses of a model other than the seed arm.
 fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+    if matches!(
+        command,
+        Command::Iso10068(_) | Command::Fit(_) | Command::Exposure(_)
+    ) && !n.touches_handle()
+    {
+        bail!(
+            "{origin}: no element joins the handle, so the handle drives nothing and the driving-point impedance is that of the rigid masses alone; `{}` needs a handle contact",
+            command_name(&command)
+        );
+    }
     match command {
         Command::Model { .. } => network::show(out, &n.to_toml()),
         Command::Modes { json } => network::modes(out, origin, n, json),

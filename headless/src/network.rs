@@ -1,6 +1,6 @@
 //! The analyses of a model other than the seed arm: `models`, `model show`,
-//! and `modes` and `frf` on any network, as tables, JSON and CSV. The
-//! JSON shapes are documented in docs/cli.md.
+//! and `modes`, `frf` and `simulate` on any network, as tables, JSON and
+//! CSV. The JSON shapes are documented in README.md.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -69,7 +69,7 @@ pub fn models(out: &mut Vec<u8>, json: bool) -> Result<()> {
     Ok(())
 }
 
-/// The values of every key, in file order.
+/// The values of every key, by key name (sorted).
 fn keys(network: &Network) -> BTreeMap<String, f64> {
     network
         .keys()
@@ -522,7 +522,7 @@ pub fn simulate(
     format: FrfFormat,
 ) -> Result<()> {
     let lin = NetLinear::new(network);
-    let excitation = Excitation::parse(spec, opts.duration_s)?;
+    let excitation = Excitation::parse_for(spec, opts.duration_s, lin.dof())?;
     let tr = simulate_network(&lin, &excitation, opts)?;
     match format {
         FrfFormat::Json => write_json(

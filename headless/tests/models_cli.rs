@@ -320,3 +320,94 @@ fn exposure_of_a_network_gives_every_body_and_element() {
     ]);
     assert_eq!(v["a8_ms2"], seed["a8_ms2"]);
 }
+
+#[test]
+fn a_seed_arm_file_keeps_its_names_and_axis() {
+    let text = stdout(&["model", "show", "report"])
+        .replace("name = \"palm\"", "name = \"hand\"")
+        .replace("\"palm\"]", "\"hand\"]")
+        .replace("[\"palm\",", "[\"hand\",")
+        .replace("axis = \"zh\"", "axis = \"yh\"");
+    let file = temp_file("renamed-seed.toml", &text);
+    let path = file.to_str().expect("path");
+    // The seed's solvers (the seed's table) and the file's own keys.
+    let by_name = stdout(&["--model", path, "--set", "hand.mass=0.4", "modes"]);
+    let by_alias = stdout(&["--model", path, "--set", "m1=0.4", "modes"]);
+    let body = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(body(&by_name), body(&by_alias));
+    assert!(by_name.contains("x1        x2        x3        y3    theta3"));
+    assert!(stdout(&["--model", path, "model", "show"]).contains("name = \"hand\""));
+    // The file's axis is iso10068's default.
+    assert!(stdout(&["--model", path, "iso10068"]).starts_with("ISO 10068 yh:"));
+    // fit takes the file's names, the seed's network names and flat names.
+    let fit = |key: &str| {
+        let v = json(&[
+            "--model", path, "fit", "--iso", "yh", "--free", key, "--starts", "1", "--quiet",
+            "--json",
+        ]);
+        v["params"]["m1"].as_f64().expect("m1")
+    };
+    assert_eq!(fit("hand.mass"), fit("m1"));
+    let seed = |key: &str| {
+        let v = json(&[
+            "fit", "--iso", "zh", "--free", key, "--starts", "1", "--quiet", "--json",
+        ]);
+        v["params"]["k1"].as_f64().expect("k1")
+    };
+    assert_eq!(seed("handle-palm.k"), seed("k1"));
+}
+
+#[test]
+fn network_edge_cases_are_answered_or_refused_clearly() {
+    // free:mode beyond the model's modes.
+    let e = user_error(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "simulate",
+        "--excitation",
+        "free:mode=3,amp=0.001",
+        "--duration",
+        "0.1",
+    ]);
+    assert!(
+        e.contains("`mode` = `3`: must be a whole number from 1 to 2"),
+        "{e}"
+    );
+    // Unnamed elements in parallel are named apart.
+    let parallel = temp_file(
+        "parallel.toml",
+        "[[body]]\nname = \"a\"\nmass = 1.0\n[[element]]\nbetween = [\"handle\", \"a\"]\nk = 1e4\n[[element]]\nbetween = [\"handle\", \"a\"]\nc = 10.0\n",
+    );
+    let v = json(&[
+        "--model",
+        parallel.to_str().expect("path"),
+        "frf",
+        "--hz",
+        "10",
+        "--json",
+    ]);
+    let elements = v["power_w_per_ms2_sq"]["elements"]
+        .as_object()
+        .expect("elements");
+    assert!(elements.contains_key("handle-a") && elements.contains_key("handle-a-2"));
+    // No element to the handle: modes answer, the impedance's commands refuse.
+    let grounded = temp_file(
+        "grounded.toml",
+        "[[body]]\nname = \"a\"\nmass = 1.0\n[[element]]\nbetween = [\"ground\", \"a\"]\nk = 1e4\nc = 10.0\n",
+    );
+    let path = grounded.to_str().expect("path");
+    assert!(stdout(&["--model", path, "modes"]).contains("100.00     15.915"));
+    let e = user_error(&["--model", path, "iso10068"]);
+    assert!(e.contains("no element joins the handle"), "{e}");
+    // An undamped arm's exposure has no NaN.
+    let out = stdout(&[
+        "--preset",
+        "undamped",
+        "exposure",
+        "--tool",
+        "hammer-drill",
+        "--hours",
+        "1",
+    ]);
+    assert!(!out.contains("NaN"), "{out}");
+}

@@ -312,15 +312,15 @@ impl<'a> Spec<'a> {
         )))
     }
 
-    fn free(&self) -> Result<Excitation, ExcitationError> {
+    fn free(&self, modes: usize) -> Result<Excitation, ExcitationError> {
         let mode_text = self.raw("mode").unwrap_or_default();
         let mode: usize = mode_text
             .parse()
             .ok()
-            .filter(|m| (1..=crate::physics::model::DOF).contains(m))
+            .filter(|m| (1..=modes).contains(m))
             .ok_or_else(|| {
                 self.err(format!(
-                    "`mode` = `{mode_text}`: must be a whole number from 1 to 5"
+                    "`mode` = `{mode_text}`: must be a whole number from 1 to {modes}"
                 ))
             })?;
         Ok(Excitation::Free {
@@ -334,8 +334,19 @@ const POSITIVE: fn(f64) -> bool = |x| x > 0.0;
 const NONZERO: fn(f64) -> bool = |x| x != 0.0;
 
 impl Excitation {
-    /// Parses a spec; `duration_s` is the run's length (the chirp's default).
+    /// Parses a spec for the seed arm (five modes); `duration_s` is the
+    /// run's length (the chirp's default).
     pub fn parse(spec: &str, duration_s: f64) -> Result<Excitation, ExcitationError> {
+        Excitation::parse_for(spec, duration_s, crate::physics::model::DOF)
+    }
+
+    /// Parses a spec for a model of `modes` undamped modes (`free:mode=N`
+    /// takes 1 to `modes`).
+    pub fn parse_for(
+        spec: &str,
+        duration_s: f64,
+        modes: usize,
+    ) -> Result<Excitation, ExcitationError> {
         let s = Spec::split(spec)?;
         match s.kind {
             "sine" => Ok(Excitation::Handle(HandleMotion::Tones(vec![Tone {
@@ -353,7 +364,7 @@ impl Excitation {
                 start_s: s.checked("at", Some(0.0), |x| x >= 0.0, "must be >= 0 (s)")?,
             })),
             "csv" => s.csv(),
-            "free" => s.free(),
+            "free" => s.free(modes),
             other => Err(s.err(format!("unknown kind `{other}`"))),
         }
     }

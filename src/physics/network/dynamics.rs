@@ -268,7 +268,14 @@ pub fn simulate_network(
     let amp = match excitation {
         Excitation::Handle(h) => h.amplitude_m(),
         Excitation::Free { mode, amp_m } => {
-            let shape = &modes.undamped[mode.saturating_sub(1).min(n.saturating_sub(1))].shape;
+            let Some(m) = mode.checked_sub(1).and_then(|i| modes.undamped.get(i)) else {
+                return Err(SimError::BadOption {
+                    what: "free vibration mode",
+                    value: *mode as f64,
+                    rule: format!("must be from 1 to {n}, the model's number of modes"),
+                });
+            };
+            let shape = &m.shape;
             let peak = dynamics.peak_point(shape.as_slice());
             let scale = if peak > 0.0 { amp_m / peak } else { *amp_m };
             for i in 0..n {

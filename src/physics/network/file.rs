@@ -313,9 +313,23 @@ impl Network {
                 ))
             };
             let between = [node(a)?, node(b)?];
+            // Unnamed elements in parallel get `A-B`, `A-B-2`, … .
             let name = match &e.name {
                 Some(n) => n.get_ref().clone(),
-                None => format!("{a}-{b}"),
+                None => {
+                    let base = format!("{a}-{b}");
+                    let taken = |n: &str| parts.elements.iter().any(|x| x.name == n);
+                    (1..)
+                        .map(|i| {
+                            if i == 1 {
+                                base.clone()
+                            } else {
+                                format!("{base}-{i}")
+                            }
+                        })
+                        .find(|n| !taken(n))
+                        .unwrap_or(base)
+                }
             };
             let k = r.value(&e.k, line, format!("{name}.k"), Field::K, Some(0.0))?;
             let c = r.value(&e.c, line, format!("{name}.c"), Field::C, Some(0.0))?;

@@ -203,18 +203,6 @@ impl NetLinear {
         self.coordinates.len()
     }
 
-    /// The generalised force of the handle's motion, `Q = −Σ (k x0 + c x0')
-    /// h g`.
-    pub fn excitation(&self, x0: f64, x0d: f64) -> Vec<f64> {
-        let mut q = vec![0.0; self.dof()];
-        for s in self.stretches.iter().filter(|s| s.handle != 0.0) {
-            for &(j, g) in &s.terms {
-                q[j] -= (s.k * x0 + s.c * x0d) * s.handle * g;
-            }
-        }
-        q
-    }
-
     /// The index of each group in [`NetLinear::groups`].
     pub fn group_index(&self, group: &str) -> usize {
         self.groups

@@ -59,7 +59,7 @@ impl Axis {
 }
 
 /// Most free bodies a model may have: the solvers' accuracy is tested on
-/// random networks up to this size (`tests/robustness.rs`).
+/// random networks up to this size (`tests/network_robustness.rs`).
 pub const MAX_BODIES: usize = 8;
 /// Most rotating links a model may have.
 pub const MAX_LINKS: usize = 1;
@@ -128,7 +128,9 @@ pub struct Element {
 pub struct Link {
     /// Unique name; as a node, the elbow.
     pub name: String,
-    /// The group of its shoulder elements and of elements to its elbow.
+    /// The group of its shoulder pairs, and of an element between the
+    /// handle or the ground and its elbow (an element from a body to the
+    /// elbow takes the body's group).
     pub group: String,
     /// The link's values, by field.
     pub values: LinkValues,
@@ -526,7 +528,10 @@ impl Network {
                     line,
                     subject,
                     format!("\"{name}\""),
-                    format!("names must be unique; a {other} already has this name"),
+                    format!(
+                        "names must be unique; {} {other} already has this name",
+                        if other.starts_with('e') { "an" } else { "a" }
+                    ),
                 ));
             }
             seen.push((kind, name));
@@ -717,6 +722,14 @@ impl Network {
             elements: self.elements.clone(),
             rigids: self.rigids.clone(),
         }
+    }
+
+    /// Whether an element joins the handle: without one the handle drives
+    /// nothing, and the impedance is that of the rigid masses alone.
+    pub fn touches_handle(&self) -> bool {
+        self.elements
+            .iter()
+            .any(|e| e.between.contains(&Node::Handle))
     }
 
     /// The name of a node.
