@@ -302,13 +302,7 @@ impl FitArgs {
     /// file's own names (`hand.mass` for a palm body named `hand`), as the
     /// seed's flat names.
     pub fn in_seed_names(mut self, file: &Network) -> FitArgs {
-        let flat = |name: &str| -> Option<&'static str> {
-            let key = file.key(name.trim())?;
-            ParamKey::ALL
-                .into_iter()
-                .find(|p| file.key(p.name()) == Some(key))
-                .map(ParamKey::name)
-        };
+        let flat = |name: &str| crate::network::seed_name(file, name);
         for name in &mut self.free {
             if let Some(f) = flat(name) {
                 *name = f.to_owned();

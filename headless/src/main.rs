@@ -483,7 +483,14 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             }
         }
         Command::Exposure(args) => exposure::run(args, &model, &origin, out)?,
-        Command::Sweep(args) => sweep::run(args, &params, &origin, out)?,
+        Command::Sweep(mut args) => {
+            // The file's own keys, or the seed network's (`handle-palm.k`).
+            let names = file.clone().unwrap_or_else(|| Network::seed(&params, None));
+            if let Some(flat) = network::seed_name(&names, &args.param) {
+                args.param = flat.to_owned();
+            }
+            sweep::run(args, &params, &origin, out)?
+        }
         Command::CheckLinear(args) => check_linear::run(args, &model, &origin, out)?,
         Command::Iso10068(args) => {
             let axis = file.as_ref().and_then(Network::axis);
@@ -547,8 +554,9 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
             network::simulate(out, (origin, &excitation), n, &opts, format.kind())
         }
         Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
+        Command::Sweep(args) => sweep::run_network(args, n, origin, out),
         other => bail!(
-            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, exposure, iso10068, fit and model show take every model",
+            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, sweep, exposure, iso10068, fit and model show take every model",
             command_name(&other)
         ),
     }

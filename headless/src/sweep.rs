@@ -7,8 +7,11 @@ use std::io::Write;
 
 use anyhow::{Result, anyhow};
 use clap::Args;
+use handarm::physics::network::Network;
 use handarm::physics::params::readable_number;
-use handarm::physics::sweep::{ModeSweep, SweepStep, sweep_modes, sweep_values};
+use handarm::physics::sweep::{
+    ModeSweep, SweepStep, SweptKey, sweep_modes, sweep_network, sweep_values,
+};
 use handarm::{ParamKey, Params};
 use serde::Serialize;
 
@@ -19,10 +22,12 @@ use crate::output::{Digits, cell, number};
 /// Options of `sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// The parameter to vary: theta_eq, m1, m2, m3, j3g, l, lg, k1, k2, k3,
-    /// k4, k5, kt3, c1, c2, c3, c4, c5 or ct3 (the keys of a parameter file).
+    /// The parameter to vary: on the seed arm theta_eq, m1, m2, m3, j3g, l,
+    /// lg, k1, k2, k3, k4, k5, kt3, c1, c2, c3, c4, c5 or ct3 (the keys of
+    /// a parameter file); on any model a key as `model show` writes it
+    /// (BODY.mass, ELEMENT.k, ELEMENT.c, RIGID.mass, LINK.kt, …).
     #[arg(long, value_name = "NAME")]
-    param: String,
+    pub param: String,
     /// First value, in the parameter's SI unit (rad for theta_eq).
     #[arg(long, value_name = "A")]
     from: f64,
@@ -61,7 +66,6 @@ fn key_names() -> String {
     keys.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
 }
 
-/// Runs `sweep` around the parameter set `params` (named by `origin`).
 impl SweepArgs {
     /// Whether the sweep is also drawn (`--png`), through the GPU.
     pub fn draws(&self) -> bool {
@@ -69,6 +73,7 @@ impl SweepArgs {
     }
 }
 
+/// Runs `sweep` around the parameter set `params` (named by `origin`).
 pub fn run(args: SweepArgs, params: &Params, origin: &str, out: &mut Vec<u8>) -> Result<()> {
     let key = ParamKey::from_name(&args.param).ok_or_else(|| {
         anyhow!(
@@ -85,12 +90,53 @@ pub fn run(args: SweepArgs, params: &Params, origin: &str, out: &mut Vec<u8>) ->
     if let Some(path) = &args.png {
         plot_png(path, args.size, origin, params, &sweep)?;
     }
+    write(out, origin, &args, &sweep)
+}
+
+/// Runs `sweep` around the model `n` (named by `origin`), over one of its
+/// keys.
+pub fn run_network(args: SweepArgs, n: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+    let key = n.key(&args.param).ok_or_else(|| {
+        let keys: Vec<String> = n.keys().into_iter().map(|k| n.key_name(k)).collect();
+        anyhow!(
+            "--param {}: {origin} has no such key; its keys are {}",
+            args.param,
+            keys.join(", ")
+        )
+    })?;
+    if let Some(p) = &args.png {
+        crate::render::check_output_path("--png", p, "png")?;
+    }
+    let name = n.key_name(key);
+    let values = sweep_values(&name, args.from, args.to, args.points, args.log)?;
+    let sweep = sweep_network(n, key, &values)?;
+    if let Some(path) = &args.png {
+        let plot = handarm::draw::figure::net_sweep_plot(&sweep, n)?;
+        write_png(
+            path,
+            args.size,
+            origin,
+            &name,
+            key.field.description(),
+            plot,
+        )?;
+    }
+    write(out, origin, &args, &sweep)
+}
+
+/// The sweep as the flags ask: JSON, CSV or the tables.
+fn write<K: SweptKey, R, C>(
+    out: &mut Vec<u8>,
+    origin: &str,
+    args: &SweepArgs,
+    sweep: &ModeSweep<K, R, C>,
+) -> Result<()> {
     if args.json {
-        write_json(out, &SweepJson::new(&sweep))
+        write_json(out, &SweepJson::new(sweep))
     } else if args.csv {
-        csv(out, &sweep)
+        csv(out, sweep)
     } else {
-        table(out, origin, &args, &sweep)
+        table(out, origin, args, sweep)
     }
 }
 
@@ -105,11 +151,21 @@ fn plot_png(
     sweep: &ModeSweep,
 ) -> Result<()> {
     let key = sweep.key;
-    let mut plot = handarm::draw::figure::sweep_plot(sweep, base)?;
+    let plot = handarm::draw::figure::sweep_plot(sweep, base)?;
+    write_png(path, size, origin, key.name(), key.description(), plot)
+}
+
+/// Writes a sweep's plot, titled with the key's name and description.
+fn write_png(
+    path: &std::path::Path,
+    size: [u32; 2],
+    origin: &str,
+    name: &str,
+    description: &str,
+    mut plot: handarm::draw::plot::Plot,
+) -> Result<()> {
     plot.title = vec![format!(
-        "handarm mode sweep of {origin}: {} ({}); curves follow one mode each by the mass-weighted MAC",
-        key.name(),
-        key.description()
+        "handarm mode sweep of {origin}: {name} ({description}); curves follow one mode each by the mass-weighted MAC"
     )];
     let size_pt = [size[0] as f64 * 0.75, size[1] as f64 * 0.75];
     let scene = handarm::draw::plot::build(&plot, size_pt);
@@ -136,13 +192,19 @@ fn min_mac(macs: &[Option<f64>]) -> String {
     }
 }
 
-fn table(out: &mut Vec<u8>, origin: &str, args: &SweepArgs, sweep: &ModeSweep) -> Result<()> {
-    let key = sweep.key;
+fn table<K: SweptKey, R, C>(
+    out: &mut Vec<u8>,
+    origin: &str,
+    args: &SweepArgs,
+    sweep: &ModeSweep<K, R, C>,
+) -> Result<()> {
+    let key = &sweep.key;
     let spacing = if args.log { "log" } else { "linear" };
     writeln!(
         out,
-        "handarm mode sweep of {origin}: {key} ({}) from {} to {}, {} values, {spacing} spacing",
-        key.unit(),
+        "handarm mode sweep of {origin}: {} ({}) from {} to {}, {} values, {spacing} spacing",
+        key.key_name(),
+        key.key_unit(),
         readable_number(args.from),
         readable_number(args.to),
         sweep.steps.len()
@@ -156,27 +218,27 @@ fn table(out: &mut Vec<u8>, origin: &str, args: &SweepArgs, sweep: &ModeSweep) -
         "(optimal assignment); `order` gives each curve's mode number at that step, ascending in frequency.\n"
     )?;
 
+    // The value column fits the key's name; the order column, mode numbers
+    // of two digits.
+    let kw = key.key_name().len().max(12);
     let n = sweep.undamped_curves();
+    let undamped_orders: Vec<String> = sweep
+        .steps
+        .iter()
+        .map(|s| order_text(s.undamped_order.iter().map(|&i| Some(i))))
+        .collect();
+    let width = undamped_orders
+        .iter()
+        .map(String::len)
+        .fold(2 * n, usize::max);
     writeln!(out, "Undamped modes, f Hz per curve")?;
-    write!(
-        out,
-        "{:>12}  {:<width$}",
-        key.name(),
-        "order",
-        width = 2 * n
-    )?;
+    write!(out, "{:>kw$}  {:<width$}", key.key_name(), "order")?;
     for c in 0..n {
         write!(out, " {:>9}", format!("curve {}", c + 1))?;
     }
     writeln!(out, " {:>8}", "min MAC")?;
-    for step in &sweep.steps {
-        write!(
-            out,
-            "{:>12}  {:<width$}",
-            value_text(step.value),
-            order_text(step.undamped_order.iter().map(|&i| Some(i))),
-            width = 2 * n
-        )?;
+    for (step, order) in sweep.steps.iter().zip(&undamped_orders) {
+        write!(out, "{:>kw$}  {order:<width$}", value_text(step.value))?;
         for c in 0..n {
             write!(
                 out,
@@ -192,25 +254,22 @@ fn table(out: &mut Vec<u8>, origin: &str, args: &SweepArgs, sweep: &ModeSweep) -
         out,
         "\nDamped modes, f_n = |lambda|/2pi Hz and zeta = -sigma/|lambda| per curve (\"over\": overdamped, real lambda)"
     )?;
-    write!(
-        out,
-        "{:>12}  {:<width$}",
-        key.name(),
-        "order",
-        width = 2 * n
-    )?;
+    let damped_orders: Vec<String> = sweep
+        .steps
+        .iter()
+        .map(|s| order_text(s.damped_order.iter().copied()))
+        .collect();
+    let width = damped_orders
+        .iter()
+        .map(String::len)
+        .fold(2 * n, usize::max);
+    write!(out, "{:>kw$}  {:<width$}", key.key_name(), "order")?;
     for c in 0..n {
         write!(out, " {:>16}", format!("curve {}", c + 1))?;
     }
     writeln!(out, " {:>8}", "min MAC")?;
-    for step in &sweep.steps {
-        write!(
-            out,
-            "{:>12}  {:<width$}",
-            value_text(step.value),
-            order_text(step.damped_order.iter().copied()),
-            width = 2 * n
-        )?;
+    for (step, order) in sweep.steps.iter().zip(&damped_orders) {
+        write!(out, "{:>kw$}  {order:<width$}", value_text(step.value))?;
         for c in 0..n {
             match step.damped(c) {
                 Some(d) => {
@@ -231,11 +290,11 @@ fn table(out: &mut Vec<u8>, origin: &str, args: &SweepArgs, sweep: &ModeSweep) -
     Ok(())
 }
 
-fn csv(out: &mut Vec<u8>, sweep: &ModeSweep) -> Result<()> {
+fn csv<K: SweptKey, R, C>(out: &mut Vec<u8>, sweep: &ModeSweep<K, R, C>) -> Result<()> {
     writeln!(
         out,
         "step,{},kind,curve,mode,omega_rad_s,freq_hz,sigma_1_s,omega_d_rad_s,zeta,mac",
-        sweep.key.name()
+        sweep.key.key_name()
     )?;
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
     for (s, step) in sweep.steps.iter().enumerate() {
@@ -278,7 +337,7 @@ fn csv(out: &mut Vec<u8>, sweep: &ModeSweep) -> Result<()> {
 
 #[derive(Serialize)]
 struct SweepJson {
-    param: &'static str,
+    param: String,
     unit: &'static str,
     values: Vec<f64>,
     steps: Vec<StepJson>,
@@ -315,7 +374,7 @@ struct DampedJson {
 }
 
 impl StepJson {
-    fn new(step: &SweepStep) -> StepJson {
+    fn new<R, C>(step: &SweepStep<R, C>) -> StepJson {
         StepJson {
             value: step.value,
             undamped: (0..step.undamped_order.len())
@@ -350,10 +409,10 @@ impl StepJson {
 }
 
 impl SweepJson {
-    fn new(sweep: &ModeSweep) -> SweepJson {
+    fn new<K: SweptKey, R, C>(sweep: &ModeSweep<K, R, C>) -> SweepJson {
         SweepJson {
-            param: sweep.key.name(),
-            unit: sweep.key.unit(),
+            param: sweep.key.key_name().to_owned(),
+            unit: sweep.key.key_unit(),
             values: sweep.steps.iter().map(|s| s.value).collect(),
             steps: sweep.steps.iter().map(StepJson::new).collect(),
         }

@@ -411,3 +411,92 @@ fn network_edge_cases_are_answered_or_refused_clearly() {
     ]);
     assert!(!out.contains("NaN"), "{out}");
 }
+
+#[test]
+fn sweep_follows_a_networks_key_and_names_its_mistakes() {
+    // Each step's frequencies are those of `modes` with the key set there.
+    let v = json(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "sweep",
+        "--param",
+        "palm-contact.k",
+        "--from",
+        "1e4",
+        "--to",
+        "1e5",
+        "--points",
+        "3",
+        "--log",
+        "--json",
+    ]);
+    assert_eq!(v["param"], "palm-contact.k");
+    assert_eq!(v["unit"], "N/m");
+    for step in v["steps"].as_array().expect("steps") {
+        let value = step["value"].as_f64().expect("value");
+        let set = format!("palm-contact.k={value:e}");
+        let modes = json(&[
+            "--preset",
+            "iso10068-c2-zh",
+            "--set",
+            &set,
+            "modes",
+            "--json",
+        ]);
+        let mut want: Vec<f64> = modes["undamped"]
+            .as_array()
+            .expect("undamped")
+            .iter()
+            .map(|m| m["freq_hz"].as_f64().expect("f"))
+            .collect();
+        let mut got: Vec<f64> = step["undamped"]
+            .as_array()
+            .expect("undamped")
+            .iter()
+            .map(|m| m["freq_hz"].as_f64().expect("f"))
+            .collect();
+        want.sort_by(f64::total_cmp);
+        got.sort_by(f64::total_cmp);
+        assert_eq!(got, want, "palm-contact.k = {value}");
+    }
+    // The seed arm takes its network names as aliases of the flat keys.
+    let sweep = |param: &str| {
+        stdout(&[
+            "sweep", "--param", param, "--from", "1e4", "--to", "1e5", "--points", "3", "--csv",
+        ])
+    };
+    let by_flat = sweep("k1");
+    assert_eq!(sweep("handle-palm.k"), by_flat);
+    // Mistakes: one line, exit code 2.
+    let e = user_error(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "sweep",
+        "--param",
+        "palm.k",
+        "--from",
+        "1",
+        "--to",
+        "2",
+        "--points",
+        "3",
+    ]);
+    assert!(
+        e.starts_with("error: --param palm.k: preset `iso10068-c2-zh` has no such key; its keys are hand.mass, "),
+        "{e}"
+    );
+    let e = user_error(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "sweep",
+        "--param",
+        "hand.mass",
+        "--from",
+        "1",
+        "--to",
+        "-1",
+        "--points",
+        "3",
+    ]);
+    assert!(e.contains("sweep step 2 of 3: hand.mass = 0"), "{e}");
+}

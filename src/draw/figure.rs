@@ -27,10 +27,11 @@ use crate::hav::iso10068::{Axis, Band, compare, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::modal::{DampedMode, Modes, UndampedMode};
 use crate::physics::model::{ELEMENT_NAMES, Model};
+use crate::physics::network::Network;
 use crate::physics::params::{Params, ParamsError};
 use crate::physics::response::{Harmonic, Point, PowerBasis, ResponseError, log_spaced};
 use crate::physics::simulate::Trajectory;
-use crate::physics::sweep::{ModeSweep, SweepError};
+use crate::physics::sweep::{ModeSweep, NetSweep, SweepError, SweepStep, SweptKey};
 
 /// The frequency band of every response figure, Hz.
 pub const BAND_HZ: [f64; 2] = [1.0, 1000.0];
@@ -862,8 +863,24 @@ pub fn sweep_figure(
 /// The plot of [`sweep_figure`], untitled (`handarm-headless sweep --png`
 /// adds a title).
 pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError> {
-    let key = sweep.key;
-    let current = base.get(key);
+    let pairing = sweep.damped_pairing(&base.values())?;
+    Ok(sweep_plot_of(sweep, base.get(sweep.key), &pairing))
+}
+
+/// [`sweep_plot`] of a network's sweep; `base` is the model it varied.
+pub fn net_sweep_plot(sweep: &NetSweep, base: &Network) -> Result<Plot, FigureError> {
+    let pairing = sweep.damped_pairing(base)?;
+    Ok(sweep_plot_of(sweep, base.get(sweep.key.key), &pairing))
+}
+
+/// The sweep plot of any model: `current` is the model's own value of the
+/// key, `pairing` each damped curve's undamped twin.
+fn sweep_plot_of<K: SweptKey, R, C>(
+    sweep: &ModeSweep<K, R, C>,
+    current: f64,
+    pairing: &[Option<usize>],
+) -> Plot {
+    let key = &sweep.key;
     let colour = |c: usize| SERIES_COLOURS[c % SERIES_COLOURS.len()];
     let mut series = Vec::new();
     let numbers = numbers_at(sweep, current);
@@ -876,12 +893,9 @@ pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError>
     }
     // A damped curve takes the colour of the undamped curve whose shape it
     // matches at the first step, so a colour is one physical mode.
-    let pairing = sweep.damped_pairing(&base.values())?;
     for c in 0..sweep.damped_curves() {
         let twin = pairing.get(c).copied().flatten();
-        let f_n = |s: &crate::physics::sweep::SweepStep| {
-            s.damped(c).map_or(f64::NAN, |d| d.omega_n_rad_s / TAU)
-        };
+        let f_n = |s: &SweepStep<R, C>| s.damped(c).map_or(f64::NAN, |d| d.omega_n_rad_s / TAU);
         series.push(Series {
             label: String::new(),
             points: sweep.steps.iter().map(|s| [s.value, f_n(s)]).collect(),
@@ -891,8 +905,8 @@ pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError>
     }
     let values: Vec<f64> = sweep.steps.iter().map(|s| s.value).collect();
     let ends = values.first().zip(values.last()).map(|(a, b)| [*a, *b]);
-    Ok(Plot {
-        x_label: format!("{}, {}", key.name(), key.unit()),
+    Plot {
+        x_label: format!("{}, {}", key.key_name(), key.key_unit()),
         x_log: log_spaced_values(&values),
         // The swept range itself, not rounded out to ticks.
         x_range: ends,
@@ -904,7 +918,7 @@ pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError>
         }],
         markers: vec![Marker {
             x: current,
-            label: format!("{} = {}", key.name(), captions::short(current)),
+            label: format!("{} = {}", key.key_name(), captions::short(current)),
             color: MARKER_GREY,
         }],
         legend_extra: vec![
@@ -920,12 +934,12 @@ pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError>
             },
         ],
         ..Plot::default()
-    })
+    }
 }
 
 /// The mode number of each undamped curve of `sweep` at the step nearest
 /// `value`: 1 + the curves below it in frequency there.
-fn numbers_at(sweep: &ModeSweep, value: f64) -> Vec<usize> {
+fn numbers_at<K, R, C>(sweep: &ModeSweep<K, R, C>, value: f64) -> Vec<usize> {
     let n = sweep.undamped_curves();
     let Some(step) = sweep
         .steps

@@ -20,14 +20,23 @@
 //!
 //! Every step's parameters are validated before any mode is solved, so a bad
 //! value anywhere along the range is one error naming its step.
+//!
+//! The seed arm's sweep ([`sweep_modes`], keys [`ParamKey`], shapes of five
+//! coordinates) and a network's ([`sweep_network`], keys `PART.FIELD`,
+//! shapes over [`NetLinear::coordinates`]) share the tracking: the same
+//! assignment on the same MAC, weighted by each step's own mass matrix.
 
-use nalgebra::{DMatrix, Matrix5, Vector5};
+use nalgebra::{DMatrix, DVector, Matrix5, Vector5};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use crate::physics::modal::{DampedMode, ModalError, Modes, UndampedMode};
+use crate::physics::modal::{
+    DampedMode, ModalError, Modes, UndampedMode, net_mass_mac, network_modes,
+};
 pub use crate::physics::modal::{mass_mac, mass_mac_real};
 use crate::physics::model::Model;
+use crate::physics::network::linear::NetLinear;
+use crate::physics::network::{Key, Network, NetworkError};
 use crate::physics::params::{ParamKey, ParamValues, Params, ParamsError};
 
 /// Largest number of steps one sweep may have.
@@ -40,7 +49,7 @@ pub enum SweepError {
     #[error("sweep of `{key}` from {from} to {to} in {points} points: {rule}")]
     BadRange {
         /// The parameter swept.
-        key: ParamKey,
+        key: String,
         /// First value.
         from: f64,
         /// Last value.
@@ -61,6 +70,16 @@ pub enum SweepError {
         /// this error's message, so not chained as its source.
         error: ParamsError,
     },
+    /// A step's model breaks a rule of the model file.
+    #[error("sweep step {step} of {count}: {error}")]
+    NetStep {
+        /// The step, 1-based.
+        step: usize,
+        /// Number of steps.
+        count: usize,
+        /// The rule it breaks (naming key and value); part of the message.
+        error: NetworkError,
+    },
     /// A step's modal analysis failed.
     #[error("sweep step {step} of {count} ({key} = {value}): {error}")]
     Modal {
@@ -69,7 +88,7 @@ pub enum SweepError {
         /// Number of steps.
         count: usize,
         /// The parameter swept.
-        key: ParamKey,
+        key: String,
         /// Its value at this step.
         value: f64,
         /// The failure; part of the message.
@@ -81,14 +100,14 @@ pub enum SweepError {
 /// included, exactly), evenly spaced, or evenly in log with `log`; the
 /// values between are rounded to 15 significant digits.
 pub fn sweep_values(
-    key: ParamKey,
+    key: impl std::fmt::Display,
     from: f64,
     to: f64,
     points: usize,
     log: bool,
 ) -> Result<Vec<f64>, SweepError> {
     let bad = |rule: &str| SweepError::BadRange {
-        key,
+        key: key.to_string(),
         from,
         to,
         points,
@@ -152,13 +171,14 @@ pub fn sweep_params(
         .collect()
 }
 
-/// The modes at one step of a sweep, and which of them each curve follows.
+/// The modes at one step of a sweep, and which of them each curve follows;
+/// `R` and `C` are the real and complex shape vectors (as in [`Modes`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct SweepStep {
+pub struct SweepStep<R = Vector5<f64>, C = Vector5<Complex64>> {
     /// The parameter's value.
     pub value: f64,
     /// The modes at this value, in their usual order (ascending).
-    pub modes: Modes,
+    pub modes: Modes<R, C>,
     /// For each undamped curve, the index of its mode in `modes.undamped`.
     pub undamped_order: Vec<usize>,
     /// For each undamped curve, the mass-weighted MAC with its shape at the
@@ -172,28 +192,67 @@ pub struct SweepStep {
     pub damped_mac: Vec<Option<f64>>,
 }
 
-impl SweepStep {
+impl<R, C> SweepStep<R, C> {
     /// The undamped mode curve `curve` follows at this step.
-    pub fn undamped(&self, curve: usize) -> &UndampedMode {
+    pub fn undamped(&self, curve: usize) -> &UndampedMode<R> {
         &self.modes.undamped[self.undamped_order[curve]]
     }
 
     /// The damped entry curve `curve` follows at this step, if any.
-    pub fn damped(&self, curve: usize) -> Option<&DampedMode> {
+    pub fn damped(&self, curve: usize) -> Option<&DampedMode<C>> {
         self.damped_order[curve].map(|i| &self.modes.damped[i])
     }
 }
 
-/// A whole sweep.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ModeSweep {
-    /// The parameter swept.
-    pub key: ParamKey,
-    /// The steps, in sweep order.
-    pub steps: Vec<SweepStep>,
+/// What a sweep varies, as its tables and plots name it.
+pub trait SweptKey {
+    /// The key as typed: `k1`, `palm.k`.
+    fn key_name(&self) -> &str;
+    /// Its SI unit.
+    fn key_unit(&self) -> &'static str;
 }
 
-impl ModeSweep {
+impl SweptKey for ParamKey {
+    fn key_name(&self) -> &str {
+        self.name()
+    }
+    fn key_unit(&self) -> &'static str {
+        self.unit()
+    }
+}
+
+/// A network's key in a sweep, with its name in that network.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetSweepKey {
+    /// The key.
+    pub key: Key,
+    /// `PART.FIELD`.
+    pub name: String,
+}
+
+impl SweptKey for NetSweepKey {
+    fn key_name(&self) -> &str {
+        &self.name
+    }
+    fn key_unit(&self) -> &'static str {
+        self.key.field.unit()
+    }
+}
+
+/// A whole sweep: the seed arm's (the defaults) or a network's
+/// ([`NetSweep`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeSweep<K = ParamKey, R = Vector5<f64>, C = Vector5<Complex64>> {
+    /// The parameter swept.
+    pub key: K,
+    /// The steps, in sweep order.
+    pub steps: Vec<SweepStep<R, C>>,
+}
+
+/// A network's sweep: shapes over its coordinates.
+pub type NetSweep = ModeSweep<NetSweepKey, DVector<f64>, DVector<Complex64>>;
+
+impl<K, R, C> ModeSweep<K, R, C> {
     /// Number of undamped curves (the degrees of freedom).
     pub fn undamped_curves(&self) -> usize {
         self.steps.first().map_or(0, |s| s.undamped_order.len())
@@ -204,6 +263,22 @@ impl ModeSweep {
         self.steps.first().map_or(0, |s| s.damped_order.len())
     }
 
+    /// The assignment of [`ModeSweep::damped_pairing`], the MAC of a
+    /// damped and an undamped shape (as complex) given.
+    fn pairing_by(&self, mac: impl Fn(&C, &R) -> f64) -> Vec<Option<usize>> {
+        let Some(first) = self.steps.first() else {
+            return Vec::new();
+        };
+        let weights = DMatrix::from_fn(self.damped_curves(), self.undamped_curves(), |d, u| {
+            first
+                .damped(d)
+                .map_or(0.0, |dm| mac(&dm.shape, &first.undamped(u).shape))
+        });
+        best_assignment(&weights)
+    }
+}
+
+impl ModeSweep {
     /// For each damped curve, the undamped curve of the same physical mode:
     /// the assignment maximising the mass-weighted MAC of their shapes at
     /// the first step (`base` is the parameter set the sweep varied). A
@@ -221,16 +296,26 @@ impl ModeSweep {
         })?)
         .linearise()
         .m;
-        let weights = DMatrix::from_fn(self.damped_curves(), self.undamped_curves(), |d, u| {
-            first.damped(d).map_or(0.0, |dm| {
-                mass_mac(
-                    &m,
-                    &first.undamped(u).shape.map(|x| Complex64::new(x, 0.0)),
-                    &dm.shape,
-                )
-            })
-        });
-        Ok(best_assignment(&weights))
+        Ok(self.pairing_by(|d, u| mass_mac(&m, &u.map(|x| Complex64::new(x, 0.0)), d)))
+    }
+}
+
+impl NetSweep {
+    /// [`ModeSweep::damped_pairing`] of a network's sweep; `base` is the
+    /// model the sweep varied.
+    pub fn damped_pairing(&self, base: &Network) -> Result<Vec<Option<usize>>, SweepError> {
+        let Some(first) = self.steps.first() else {
+            return Ok(Vec::new());
+        };
+        let net = base
+            .with(self.key.key, first.value)
+            .map_err(|error| SweepError::NetStep {
+                step: 1,
+                count: self.steps.len(),
+                error,
+            })?;
+        let m = NetLinear::new(&net).m;
+        Ok(self.pairing_by(|d, u| net_mass_mac(&m, &u.map(|x| Complex64::new(x, 0.0)), d)))
     }
 }
 
@@ -254,7 +339,7 @@ pub fn sweep_modes(
             let modes = Modes::of(&lin).map_err(|error| SweepError::Modal {
                 step: i + 1,
                 count,
-                key,
+                key: key.name().to_owned(),
                 value: p.get(key),
                 error,
             })?;
@@ -262,25 +347,95 @@ pub fn sweep_modes(
         })
         .collect();
     let solved: Vec<(Matrix5<f64>, Modes)> = solved.into_iter().collect::<Result<_, _>>()?;
+    let steps = tracked(values, solved, mass_mac);
+    Ok(ModeSweep { key, steps })
+}
+
+/// [`sweep_modes`] on a network: `key` set to each of `values`, every
+/// step's model checked against the model file's rules before any is
+/// solved.
+pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSweep, SweepError> {
+    let count = values.len();
+    let nets: Vec<Network> = values
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            base.with(key, v).map_err(|error| SweepError::NetStep {
+                step: i + 1,
+                count,
+                error,
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let name = base.key_name(key);
+    type Solved = (DMatrix<f64>, Modes<DVector<f64>, DVector<Complex64>>);
+    let solved: Vec<Result<Solved, SweepError>> = nets
+        .par_iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let lin = NetLinear::new(n);
+            let modes = network_modes(&lin).map_err(|error| SweepError::Modal {
+                step: i + 1,
+                count,
+                key: name.clone(),
+                value: values[i],
+                error,
+            })?;
+            Ok((lin.m, modes))
+        })
+        .collect();
+    let solved: Vec<Solved> = solved.into_iter().collect::<Result<_, _>>()?;
+    let steps = tracked(values, solved, net_mass_mac);
+    Ok(ModeSweep {
+        key: NetSweepKey { key, name },
+        steps,
+    })
+}
+
+/// A real shape as a complex one, component by component.
+trait ToComplex<C> {
+    fn to_complex(&self) -> C;
+}
+
+impl ToComplex<Vector5<Complex64>> for Vector5<f64> {
+    fn to_complex(&self) -> Vector5<Complex64> {
+        self.map(|x| Complex64::new(x, 0.0))
+    }
+}
+
+impl ToComplex<DVector<Complex64>> for DVector<f64> {
+    fn to_complex(&self) -> DVector<Complex64> {
+        self.map(|x| Complex64::new(x, 0.0))
+    }
+}
+
+/// The steps of a sweep from each step's mass matrix and modes: every
+/// curve followed by the assignment of largest total `mac` (weighted by
+/// that step's mass matrix).
+fn tracked<M, R: ToComplex<C>, C: Clone>(
+    values: &[f64],
+    solved: Vec<(M, Modes<R, C>)>,
+    mac: fn(&M, &C, &C) -> f64,
+) -> Vec<SweepStep<R, C>> {
     let undamped_curves = solved.first().map_or(0, |(_, m)| m.undamped.len());
     let damped_curves = solved
         .iter()
         .map(|(_, m)| m.damped.len())
         .max()
         .unwrap_or(0);
-
     let mut steps = Vec::with_capacity(values.len());
-    let mut last_real: Vec<Option<Vector5<Complex64>>> = vec![None; undamped_curves];
-    let mut last_complex: Vec<Option<Vector5<Complex64>>> = vec![None; damped_curves];
+    let mut last_real: Vec<Option<C>> = vec![None; undamped_curves];
+    let mut last_complex: Vec<Option<C>> = vec![None; damped_curves];
     for (&value, (m, modes)) in values.iter().zip(solved) {
-        let real: Vec<Vector5<Complex64>> = modes
+        let real: Vec<C> = modes
             .undamped
             .iter()
-            .map(|u| u.shape.map(|x| Complex64::new(x, 0.0)))
+            .map(|u| u.shape.to_complex())
             .collect();
-        let complex: Vec<Vector5<Complex64>> = modes.damped.iter().map(|d| d.shape).collect();
-        let (undamped_order, undamped_mac) = track(&m, &mut last_real, &real);
-        let (damped_order, damped_mac) = track(&m, &mut last_complex, &complex);
+        let complex: Vec<C> = modes.damped.iter().map(|d| d.shape.clone()).collect();
+        let mac = |a: &C, b: &C| mac(&m, a, b);
+        let (undamped_order, undamped_mac) = track(&mut last_real, &real, mac);
+        let (damped_order, damped_mac) = track(&mut last_complex, &complex, mac);
         steps.push(SweepStep {
             value,
             modes,
@@ -293,16 +448,16 @@ pub fn sweep_modes(
             damped_mac,
         });
     }
-    Ok(ModeSweep { key, steps })
+    steps
 }
 
 /// Matches the curves (their last shapes, `None` before a curve's first
-/// entry) to the new `shapes`, updates the last shapes, and returns each
-/// curve's entry and MAC.
-fn track(
-    m: &Matrix5<f64>,
-    last: &mut [Option<Vector5<Complex64>>],
-    shapes: &[Vector5<Complex64>],
+/// entry) to the new `shapes` by `mac`, updates the last shapes, and
+/// returns each curve's entry and MAC.
+fn track<C: Clone>(
+    last: &mut [Option<C>],
+    shapes: &[C],
+    mac: impl Fn(&C, &C) -> f64,
 ) -> (Vec<Option<usize>>, Vec<Option<f64>>) {
     let first = last.iter().all(Option::is_none);
     let order: Vec<Option<usize>> = if first {
@@ -312,41 +467,40 @@ fn track(
             .collect()
     } else {
         let weights = DMatrix::from_fn(last.len(), shapes.len(), |c, j| {
-            last[c].as_ref().map_or(0.0, |a| mass_mac(m, a, &shapes[j]))
+            last[c].as_ref().map_or(0.0, |a| mac(a, &shapes[j]))
         });
         best_assignment(&weights)
     };
-    let mac = order
+    let macs = order
         .iter()
         .enumerate()
         .map(|(c, o)| match (o, &last[c]) {
-            (Some(j), Some(a)) => Some(mass_mac(m, a, &shapes[*j])),
+            (Some(j), Some(a)) => Some(mac(a, &shapes[*j])),
             _ => None,
         })
         .collect();
     for (c, o) in order.iter().enumerate() {
         if let Some(j) = o {
-            last[c] = Some(shapes[*j]);
+            last[c] = Some(shapes[*j].clone());
         }
     }
-    (order, mac)
+    (order, macs)
 }
 
 /// The assignment of rows (curves) to distinct columns (entries) with the
 /// largest total weight, among those that assign min(rows, columns) pairs:
-/// `result[row]` is its column or `None`. Exact, by dynamic programming over
-/// the subsets of columns used (rows · 2^columns states); ties go to the
-/// first row taking the lowest column, so the result is deterministic.
-///
-/// # Panics
-/// With more than 20 columns (2^20 states): the model has at most 10
-/// damped entries.
+/// `result[row]` is its column or `None`. Exact either way: up to
+/// [`SUBSET_COLUMNS`] columns (every assignment of the seed arm, whose
+/// modes have at most 10 damped entries) by dynamic programming over the
+/// subsets of columns used (rows · 2^columns states), ties going to the
+/// first row taking the lowest column, so the result is deterministic;
+/// beyond (a network's up to 22 entries), by the Hungarian method
+/// ([`hungarian`], O(n³)).
 pub fn best_assignment(weights: &DMatrix<f64>) -> Vec<Option<usize>> {
     let (rows, cols) = weights.shape();
-    assert!(
-        cols <= 20,
-        "best_assignment is exact and exponential in columns"
-    );
+    if cols > SUBSET_COLUMNS {
+        return hungarian(weights);
+    }
     let states = 1usize << cols;
     let target = rows.min(cols);
     // best[mask] after the rows so far; choice[row][mask] the column row took
@@ -396,6 +550,93 @@ pub fn best_assignment(weights: &DMatrix<f64>) -> Vec<Option<usize>> {
         }
     }
     result
+}
+
+/// The most columns [`best_assignment`] solves over subsets.
+pub const SUBSET_COLUMNS: usize = 10;
+
+/// The assignment of largest total weight by the Hungarian method
+/// (shortest augmenting paths with potentials, on cost −weight): every
+/// row of the smaller side is assigned, as in [`best_assignment`].
+pub fn hungarian(weights: &DMatrix<f64>) -> Vec<Option<usize>> {
+    let (rows, cols) = weights.shape();
+    if rows > cols {
+        // Assign each column a row, then read it back by row.
+        let by_col = hungarian(&weights.transpose());
+        let mut out = vec![None; rows];
+        for (c, r) in by_col.iter().enumerate() {
+            if let Some(r) = r {
+                out[*r] = Some(c);
+            }
+        }
+        return out;
+    }
+    // 1-based potentials u (rows), v (columns); way[j] the previous column
+    // on the augmenting path; owner[j] the row holding column j (0: none).
+    let (n, m) = (rows, cols);
+    // A non-finite weight counts as no match (MACs are in [0, 1]), so a
+    // free column is always reachable below.
+    let cost = |i: usize, j: usize| {
+        let w = weights[(i - 1, j - 1)];
+        if w.is_finite() { -w } else { 0.0 }
+    };
+    let mut u = vec![0.0; n + 1];
+    let mut v = vec![0.0; m + 1];
+    let mut owner = vec![0usize; m + 1];
+    let mut way = vec![0usize; m + 1];
+    for i in 1..=n {
+        owner[0] = i;
+        let mut j0 = 0;
+        let mut min_to = vec![f64::INFINITY; m + 1];
+        let mut used = vec![false; m + 1];
+        // Each pass marks one more column used, so at most m + 1 passes
+        // reach a free column.
+        loop {
+            used[j0] = true;
+            let i0 = owner[j0];
+            let mut delta = f64::INFINITY;
+            let mut j1 = 0;
+            for j in 1..=m {
+                if used[j] {
+                    continue;
+                }
+                let reduced = cost(i0, j) - u[i0] - v[j];
+                if reduced < min_to[j] {
+                    min_to[j] = reduced;
+                    way[j] = j0;
+                }
+                if min_to[j] < delta {
+                    delta = min_to[j];
+                    j1 = j;
+                }
+            }
+            for j in 0..=m {
+                if used[j] {
+                    u[owner[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    min_to[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if owner[j0] == 0 {
+                break;
+            }
+        }
+        // Flip the path back to column 0.
+        while j0 != 0 {
+            let j1 = way[j0];
+            owner[j0] = owner[j1];
+            j0 = j1;
+        }
+    }
+    let mut out = vec![None; n];
+    for j in 1..=m {
+        if owner[j] != 0 {
+            out[owner[j] - 1] = Some(j - 1);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -464,6 +705,86 @@ mod tests {
             // Same optimum; the sums differ by rounding only.
             assert!((total(&got) - brute).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_hungarian_method_reaches_the_subset_optimum() {
+        // Every shape up to 10 columns, the subset programme's optimum as
+        // reference; a 22 x 22 one against a planted optimum.
+        let mut seed: u64 = 777;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let total = |w: &DMatrix<f64>, a: &[Option<usize>]| -> f64 {
+            a.iter()
+                .enumerate()
+                .filter_map(|(r, c)| c.map(|c| w[(r, c)]))
+                .sum()
+        };
+        for rows in 1..=10 {
+            for cols in 1..=10 {
+                let w = DMatrix::from_fn(rows, cols, |_, _| next());
+                let h = hungarian(&w);
+                let d = best_assignment(&w);
+                assert_eq!(h.iter().flatten().count(), rows.min(cols));
+                let mut used: Vec<usize> = h.iter().flatten().copied().collect();
+                used.sort_unstable();
+                used.dedup();
+                assert_eq!(used.len(), rows.min(cols), "{rows} x {cols}: distinct");
+                assert!(
+                    (total(&w, &h) - total(&w, &d)).abs() < 1e-12,
+                    "{rows} x {cols}"
+                );
+            }
+        }
+        // A permutation whose entries are 1 among weights below 0.5 is the
+        // unique optimum; best_assignment finds it past the subset limit.
+        let perm: Vec<usize> = (0..22).map(|i| (i * 7 + 3) % 22).collect();
+        let w = DMatrix::from_fn(22, 22, |r, c| if perm[r] == c { 1.0 } else { 0.5 * next() });
+        let got = best_assignment(&w);
+        assert_eq!(got, perm.iter().map(|&c| Some(c)).collect::<Vec<_>>());
+        // With rows beyond columns, every column is placed once.
+        let w = DMatrix::from_fn(24, 12, |r, c| if r == 2 * c { 1.0 } else { 0.1 * next() });
+        let got = best_assignment(&w);
+        for (r, c) in got.iter().enumerate() {
+            assert_eq!(*c, (r % 2 == 0).then_some(r / 2), "row {r}");
+        }
+    }
+
+    #[test]
+    fn a_network_sweep_follows_its_modes_and_names_a_broken_step() {
+        use crate::physics::network::builtin;
+        // Model 2 zh: sweeping the palm contact's stiffness k3 leaves the
+        // curve count fixed; each step equals its own modal solve.
+        let base = builtin::load("iso10068-c2-zh")
+            .expect("built in")
+            .network("iso10068-c2-zh");
+        let key = base.key("palm-contact.k").expect("palm-contact.k");
+        let values = sweep_values("palm-contact.k", 1e3, 1e6, 9, true).expect("range");
+        let sweep = sweep_network(&base, key, &values).expect("solves");
+        assert_eq!(sweep.key.name, "palm-contact.k");
+        assert_eq!(sweep.key.key_unit(), "N/m");
+        assert_eq!(sweep.undamped_curves(), 2);
+        for (step, &v) in sweep.steps.iter().zip(&values) {
+            let lin = NetLinear::new(&base.with(key, v).expect("valid"));
+            assert_eq!(step.modes, network_modes(&lin).expect("solves"));
+            for mac in step.undamped_mac.iter().flatten() {
+                assert!(*mac > 0.5, "{v}: {mac}");
+            }
+        }
+        assert_eq!(
+            sweep.damped_pairing(&base).expect("valid").len(),
+            sweep.damped_curves()
+        );
+        let e = sweep_network(&base, key, &[1e4, -1.0]).expect_err("negative k");
+        assert!(
+            e.to_string()
+                .starts_with("sweep step 2 of 2: palm-contact.k = -1"),
+            "{e}"
+        );
     }
 
     #[test]
