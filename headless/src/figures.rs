@@ -19,15 +19,19 @@ use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::movie::{Exporter, write_scene_png};
+use handarm::draw::net_figure::net_response_figures;
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, ViewOptions};
-use handarm::draw::table::{modes_table, params_table};
+use handarm::draw::table::{Table, modes_table, net_modes_table, net_params_table, params_table};
 use handarm::draw::{captions, pdf, svg};
 use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::measured::DrivingPointData;
+use handarm::physics::modal::network_modes;
+use handarm::physics::network::Network;
+use handarm::physics::network::linear::NetLinear;
 use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::physics::sweep::{sweep_modes, sweep_values};
+use handarm::physics::sweep::{sweep_modes, sweep_network, sweep_values};
 use handarm::{Model, Modes, ParamKey, Params};
 use serde::Serialize;
 
@@ -66,17 +70,20 @@ pub struct FiguresArgs {
     #[arg(long, value_name = "S", requires = "simulate")]
     duration: Option<f64>,
     /// The ISO 10068 band behind the impedance figure: zh (along the
-    /// forearm, the model's x in the standard posture), xh, yh or none.
-    #[arg(long, value_name = "AXIS", default_value = "zh")]
-    iso_axis: String,
+    /// forearm, the seed arm's x in the standard posture), xh, yh or none
+    /// [default: the model file's axis, else zh].
+    #[arg(long, value_name = "AXIS")]
+    iso_axis: Option<String>,
     /// Measured driving-point data (the CSV of `fit --data`) drawn over the
     /// impedance figure: with `--params FITTED.toml` from `fit --out`, the
     /// data beside the fit.
     #[arg(long, value_name = "FILE.csv")]
     data: Option<PathBuf>,
-    /// The mode sweep's parameter and range, KEY=FROM..TO (SI units).
-    #[arg(long, value_name = "KEY=A..B", default_value = "theta_eq=0.3..2.8")]
-    sweep: String,
+    /// The mode sweep's parameter and range, KEY=FROM..TO (SI units; any
+    /// model's keys as `model show` writes them) [default on the seed arm:
+    /// theta_eq=0.3..2.8; on other models no sweep unless asked].
+    #[arg(long, value_name = "KEY=A..B")]
+    sweep: Option<String>,
 }
 
 impl FiguresArgs {
@@ -120,12 +127,20 @@ fn parse_formats(list: &str) -> Result<Vec<Format>> {
     Ok(formats.into_iter().collect())
 }
 
+/// The seed arm's sweep when none is asked for.
+const SEED_SWEEP: &str = "theta_eq=0.3..2.8";
+
 /// Parses `KEY=FROM..TO`.
 fn parse_sweep(text: &str) -> Result<(ParamKey, f64, f64)> {
+    parse_sweep_with(text, |k| ParamKey::from_name(k).ok_or(()))
+}
+
+/// Parses `KEY=FROM..TO`, the key by `key` (an error: no such key).
+fn parse_sweep_with<K>(text: &str, key: impl Fn(&str) -> Result<K, ()>) -> Result<(K, f64, f64)> {
     let bad = || format!("--sweep {text}: must be KEY=FROM..TO, e.g. theta_eq=0.3..2.8");
-    let (key, range) = text.split_once('=').with_context(bad)?;
-    let key = ParamKey::from_name(key.trim())
-        .with_context(|| format!("--sweep {text}: unknown parameter `{}`", key.trim()))?;
+    let (name, range) = text.split_once('=').with_context(bad)?;
+    let key = key(name.trim())
+        .map_err(|()| anyhow::anyhow!("--sweep {text}: unknown parameter `{}`", name.trim()))?;
     let (a, b) = range.split_once("..").with_context(bad)?;
     let num = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
     match (num(a), num(b)) {
@@ -152,8 +167,8 @@ struct Entry {
 }
 
 /// The stems of the plots a `figures` run writes (besides `mode-N`,
-/// `strobe-N` and `sweep-KEY`).
-const PLOT_STEMS: [&str; 11] = [
+/// `strobe-N`, `sweep-KEY` and a network's `bode-NAME`).
+const PLOT_STEMS: [&str; 13] = [
     "bode-x1",
     "bode-x2",
     "bode-x3",
@@ -163,6 +178,8 @@ const PLOT_STEMS: [&str; 11] = [
     "apparent-mass",
     "transmissibility",
     "damper-power",
+    "impedance-shares",
+    "group-power",
     "trajectory",
     "energy",
 ];
@@ -182,9 +199,10 @@ fn is_figure_file(name: &str) -> bool {
             numbered("mode-")
                 || numbered("strobe-")
                 || PLOT_STEMS.contains(&stem)
-                || stem
-                    .strip_prefix("sweep-")
-                    .is_some_and(|k| ParamKey::from_name(k).is_some())
+                || ["sweep-", "bode-"].iter().any(|prefix| {
+                    stem.strip_prefix(prefix)
+                        .is_some_and(|k| !k.is_empty() && k.bytes().all(key_byte))
+                })
         }
         "gif" => numbered("mode-"),
         "csv" | "md" | "tex" => ["modes", "params"].contains(&stem) || name == "index.md",
@@ -193,14 +211,54 @@ fn is_figure_file(name: &str) -> bool {
     }
 }
 
+/// A byte of a key or coordinate name (`palm-contact.k`, `upper-arm.x`).
+fn key_byte(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b"-_.".contains(&b)
+}
+
 /// Everything of one set, computed before anything is written.
 struct Set {
     figures: Vec<Figure>,
-    model: Model,
-    modes: Modes,
+    /// The seed arm's model and modes, for the mode GIFs (a network's
+    /// linkage is not drawn in this version).
+    linkage: Option<(Model, Modes)>,
+    /// The modes and the values: stem, kind, table, caption.
+    tables: [(&'static str, FigureKind, Table, String); 2],
+    /// `index.md`'s sentence on what the model is.
+    about: String,
 }
 
-fn build_set(args: &FiguresArgs, params: Params, set: &str, size: &PrintSize) -> Result<Set> {
+/// The ISO band behind the impedance figure: `--iso-axis`, else the
+/// model's own axis, else zh.
+fn iso_band(args: &FiguresArgs, model_axis: Option<Axis>) -> Result<Option<Axis>> {
+    Ok(match args.iso_axis.as_deref() {
+        None => Some(model_axis.unwrap_or(Axis::Zh)),
+        Some("none") => None,
+        Some(name) => {
+            Some(Axis::from_name(name).with_context(|| {
+                format!("--iso-axis {name}: the axes are zh, xh and yh (or none)")
+            })?)
+        }
+    })
+}
+
+/// The measured data of `--data`, with its file's name.
+fn measured(args: &FiguresArgs) -> Result<Option<(String, DrivingPointData)>> {
+    Ok(match &args.data {
+        Some(path) => Some((
+            path.display().to_string(),
+            DrivingPointData::from_file(path)?,
+        )),
+        None => None,
+    })
+}
+
+fn build_set(
+    args: &FiguresArgs,
+    (params, axis): (Params, Option<Axis>),
+    set: &str,
+    size: &PrintSize,
+) -> Result<Set> {
     let model = Model::new(params);
     let lin = model.linearise();
     let modes = Modes::of(&lin)?;
@@ -209,28 +267,15 @@ fn build_set(args: &FiguresArgs, params: Params, set: &str, size: &PrintSize) ->
         figures.push(figure::mode_still(&model, &modes, n, set, size)?);
         figures.push(figure::mode_strobe(&model, &modes, n, set, size)?);
     }
-    let band =
-        match args.iso_axis.as_str() {
-            "none" => None,
-            name => Some(Axis::from_name(name).with_context(|| {
-                format!("--iso-axis {name}: the axes are zh, xh and yh (or none)")
-            })?),
-        };
-    let data = match &args.data {
-        Some(path) => Some((
-            path.display().to_string(),
-            DrivingPointData::from_file(path)?,
-        )),
-        None => None,
-    };
+    let data = measured(args)?;
     let reference = ImpedanceReference {
-        band,
+        band: iso_band(args, axis)?,
         data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
     figures.extend(figure::response_figures_with(
         &model, &modes, set, size, &reference,
     )?);
-    let (key, from, to) = parse_sweep(&args.sweep)?;
+    let (key, from, to) = parse_sweep(args.sweep.as_deref().unwrap_or(SEED_SWEEP))?;
     let values = sweep_values(key, from, to, SWEEP_POINTS, false)?;
     let sweep = sweep_modes(&params.values(), key, &values)?;
     figures.push(figure::sweep_figure(&sweep, &params, set, size)?);
@@ -251,10 +296,106 @@ fn build_set(args: &FiguresArgs, params: Params, set: &str, size: &PrintSize) ->
             size,
         ));
     }
+    let tables = [
+        (
+            "modes",
+            FigureKind::TableModes,
+            modes_table(&lin, &modes),
+            captions::table_modes(set),
+        ),
+        (
+            "params",
+            FigureKind::TableParams,
+            params_table(model.params()),
+            captions::table_params(set),
+        ),
+    ];
     Ok(Set {
         figures,
-        model,
-        modes,
+        linkage: Some((model, modes)),
+        tables,
+        about: "the model is the planar 5-degree-of-freedom hand-arm model of handarm's README \
+                (palm x1, forearm x2, upper arm x3, y3, θ3, driven by the handle's motion x0)"
+            .to_owned(),
+    })
+}
+
+/// What `index.md` says a network is: its bodies, rigid masses, elements,
+/// link and groups.
+fn about_network(n: &Network) -> String {
+    let names = |v: Vec<&str>| v.join(", ");
+    let mut parts = vec![format!(
+        "bodies {}",
+        names(n.bodies().iter().map(|b| b.name.as_str()).collect())
+    )];
+    if !n.links().is_empty() {
+        parts.push(format!(
+            "the rotating link {}",
+            names(n.links().iter().map(|l| l.name.as_str()).collect())
+        ));
+    }
+    if !n.rigids().is_empty() {
+        parts.push(format!(
+            "rigid masses {} (moving with the handle)",
+            names(n.rigids().iter().map(|r| r.name.as_str()).collect())
+        ));
+    }
+    parts.push(format!(
+        "elements {}",
+        names(n.elements().iter().map(|e| e.name.as_str()).collect())
+    ));
+    format!(
+        "the model is the lumped network {}: {}; groups {}, driven by the handle's motion x0{}",
+        n.name().unwrap_or("of the model file"),
+        parts.join("; "),
+        n.groups().join(", "),
+        n.axis().map_or(String::new(), |a| format!(
+            " along ISO 5349-1's {}",
+            a.name()
+        ))
+    )
+}
+
+fn build_net_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Result<Set> {
+    if args.simulate.is_some() {
+        bail!(
+            "--simulate: the q(t) and energy figures are drawn for the seed arm only in this version; `simulate --csv` gives this model's run"
+        );
+    }
+    let lin = NetLinear::new(n);
+    let modes = network_modes(&lin)?;
+    let data = measured(args)?;
+    let reference = ImpedanceReference {
+        band: iso_band(args, n.axis())?,
+        data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
+    };
+    let mut figures = net_response_figures(&lin, &modes, set, size, &reference)?;
+    if let Some(text) = &args.sweep {
+        let (key, from, to) = parse_sweep_with(text, |k| n.key(k).ok_or(()))?;
+        let name = n.key_name(key);
+        let values = sweep_values(&name, from, to, SWEEP_POINTS, false)?;
+        let sweep = sweep_network(n, key, &values)?;
+        figures.push(figure::net_sweep_figure(&sweep, n, set, size)?);
+    }
+    let tables = [
+        (
+            "modes",
+            FigureKind::TableModes,
+            net_modes_table(&lin, &modes),
+            captions::table_modes(set),
+        ),
+        (
+            "params",
+            FigureKind::TableParams,
+            net_params_table(n),
+            captions::net_table_params(set),
+        ),
+    ];
+    Ok(Set {
+        figures,
+        linkage: None,
+        tables,
+        about: about_network(n),
     })
 }
 
@@ -275,11 +416,17 @@ fn write_figure(dir: &Path, fig: &Figure, format: Format, gpu: Option<&Gpu>) -> 
 }
 
 /// Writes mode `n`'s GIF (one cycle of the undamped mode) into `dir`.
-fn write_gif(dir: &Path, set: &Set, n: usize, names: (&str, &str), gpu: &Gpu) -> Result<Entry> {
+fn write_gif(
+    dir: &Path,
+    (model, modes): (&Model, &Modes),
+    n: usize,
+    names: (&str, &str),
+    gpu: &Gpu,
+) -> Result<Entry> {
     let (name, origin) = names;
-    let anim = ModeAnimation::new(&set.model, &set.modes, n, ModeMotion::Undamped)?;
+    let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
     let scale = GIF_AMPLITUDE_M / UNIT_PEAK_M;
-    let (u, d) = figure::mode_pair(&set.model, &set.modes, n)?;
+    let (u, d) = figure::mode_pair(model, modes, n)?;
     let caption = captions::mode_gif(name, n, u, d, scale);
     let motion = Motion::Mode(anim);
     let lines = Captions::new(
@@ -291,7 +438,7 @@ fn write_gif(dir: &Path, set: &Set, n: usize, names: (&str, &str), gpu: &Gpu) ->
     );
     let mut exporter = Exporter::new(
         gpu,
-        *set.model.params(),
+        *model.params(),
         Layout::default(),
         ViewOptions::default(),
         scale,
@@ -318,30 +465,15 @@ fn write_gif(dir: &Path, set: &Set, n: usize, names: (&str, &str), gpu: &Gpu) ->
 
 /// Writes the modes and parameter tables into `dir`; returns their
 /// entries and the Markdown of both for `index.md`.
-fn write_tables(dir: &Path, set: &Set, name: &str) -> Result<(Vec<Entry>, [String; 2])> {
-    let lin = set.model.linearise();
-    let tables = [
-        (
-            "modes",
-            FigureKind::TableModes,
-            modes_table(&lin, &set.modes),
-            captions::table_modes(name),
-        ),
-        (
-            "params",
-            FigureKind::TableParams,
-            params_table(set.model.params()),
-            captions::table_params(name),
-        ),
-    ];
+fn write_tables(dir: &Path, set: &Set) -> Result<(Vec<Entry>, [String; 2])> {
     let mut entries = Vec::new();
     let mut markdown = [String::new(), String::new()];
-    for (i, (stem, kind, table, caption)) in tables.into_iter().enumerate() {
+    for (i, (stem, kind, table, caption)) in set.tables.iter().enumerate() {
         let md = table.to_markdown();
         let texts = [
             ("csv", table.to_csv()),
             ("md", md.clone()),
-            ("tex", table.to_latex(&caption, &format!("tab:{stem}"))),
+            ("tex", table.to_latex(caption, &format!("tab:{stem}"))),
         ];
         for (ext, text) in texts {
             let file = format!("{stem}.{ext}");
@@ -360,28 +492,26 @@ fn write_tables(dir: &Path, set: &Set, name: &str) -> Result<(Vec<Entry>, [Strin
 
 /// `index.md`: a report draft embedding every figure (its PNG, else its
 /// SVG) with its caption, and the tables.
-fn index_markdown(name: &str, entries: &[Entry], tables: &[String; 2]) -> String {
+fn index_markdown(name: &str, set: &Set, entries: &[Entry], tables: &[String; 2]) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# The hand-arm vibration model: parameter set {name}\n");
     let _ = writeln!(
         md,
         "Figures and tables written by `handarm-headless figures` (handarm {}). \
          Every number comes from the same analysis as `handarm-headless modes` and `frf`; \
-         the model is the planar 5-degree-of-freedom hand-arm model of handarm's README \
-         (palm x1, forearm x2, upper arm x3, y3, θ3, driven by the handle's motion x0).\n",
-        env!("CARGO_PKG_VERSION")
+         {}.\n",
+        env!("CARGO_PKG_VERSION"),
+        set.about
     );
     let _ = writeln!(
         md,
         "## Parameters\n\n*Table 1.* {}\n\n{}",
-        captions::table_params(name),
-        tables[1]
+        set.tables[1].3, tables[1]
     );
     let _ = writeln!(
         md,
         "## Modes\n\n*Table 2.* {}\n\n{}",
-        captions::table_modes(name),
-        tables[0]
+        set.tables[0].3, tables[0]
     );
     let mut section = "";
     let mut number = 0;
@@ -419,29 +549,57 @@ fn index_markdown(name: &str, entries: &[Entry], tables: &[String; 2]) -> String
     md
 }
 
-/// Runs `figures` on `params`, named `name` in captions (a preset's name
-/// or a file's path) and `origin` in the GIFs' titles; the summary line
-/// goes to `out`.
+/// Runs `figures` on `params` (with the axis of the model file it came
+/// from, if any), named `name` in captions (a preset's name or a file's
+/// path) and `origin` in the GIFs' titles; the summary line goes to `out`.
 pub fn run(
     args: FiguresArgs,
-    params: Params,
+    model: (Params, Option<Axis>),
+    names: (&str, &str),
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let size = print_size(&args)?;
+    check_replaceable_dir(&args.out, is_figure_file).context("--out")?;
+    let set = build_set(&args, model, names.0, &size)?;
+    write_set(&args, &set, names, out)
+}
+
+/// [`run`] on a network: the frequency-domain figures, the sweep asked
+/// for and the tables (no linkage pictures in this version).
+pub fn run_network(
+    args: FiguresArgs,
+    n: &Network,
+    names: (&str, &str),
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let size = print_size(&args)?;
+    check_replaceable_dir(&args.out, is_figure_file).context("--out")?;
+    let set = build_net_set(&args, n, names.0, &size)?;
+    write_set(&args, &set, names, out)
+}
+
+fn print_size(args: &FiguresArgs) -> Result<PrintSize> {
+    match args.height_mm {
+        Some(h) => PrintSize::new(args.width_mm, h, args.dpi),
+        None => PrintSize::with_width(args.width_mm, args.dpi),
+    }
+    .map_err(|e| anyhow::anyhow!("--width-mm/--height-mm/--dpi: {e}"))
+}
+
+/// Writes every file of `set` into a new directory, committed whole.
+fn write_set(
+    args: &FiguresArgs,
+    set: &Set,
     (name, origin): (&str, &str),
     out: &mut Vec<u8>,
 ) -> Result<()> {
     let formats = parse_formats(&args.formats)?;
-    let size = match args.height_mm {
-        Some(h) => PrintSize::new(args.width_mm, h, args.dpi),
-        None => PrintSize::with_width(args.width_mm, args.dpi),
-    }
-    .map_err(|e| anyhow::anyhow!("--width-mm/--height-mm/--dpi: {e}"))?;
-    check_replaceable_dir(&args.out, is_figure_file).context("--out")?;
-    let set = build_set(&args, params, name, &size)?;
-    let gpu = if args.draws() {
+    let gifs = !args.no_gif && set.linkage.is_some();
+    let gpu = if gifs || formats.contains(&Format::Png) {
         Some(Gpu::headless()?)
     } else {
         None
     };
-
     let dir = AtomicDir::create(&args.out, is_figure_file).context("--out")?;
     let mut entries = Vec::new();
     for fig in &set.figures {
@@ -454,24 +612,35 @@ pub fn run(
             });
         }
     }
-    if let (false, Some(gpu)) = (args.no_gif, &gpu) {
-        for n in 1..=set.modes.undamped.len() {
-            entries.push(write_gif(dir.path(), &set, n, (name, origin), gpu)?);
+    if let (true, Some(gpu), Some((model, modes))) = (gifs, &gpu, &set.linkage) {
+        for n in 1..=modes.undamped.len() {
+            entries.push(write_gif(
+                dir.path(),
+                (model, modes),
+                n,
+                (name, origin),
+                gpu,
+            )?);
         }
     }
-    let (table_entries, tables) = write_tables(dir.path(), &set, name)?;
+    let (table_entries, tables) = write_tables(dir.path(), set)?;
     entries.extend(table_entries);
     write_bytes(
         &dir.path().join("index.md"),
-        index_markdown(name, &entries, &tables).as_bytes(),
+        index_markdown(name, set, &entries, &tables).as_bytes(),
     )?;
     let manifest = serde_json::to_string_pretty(&serde_json::json!({ "figures": entries }))?;
     write_bytes(&dir.path().join("figures.json"), manifest.as_bytes())?;
     let count = entries.len() + 2;
     dir.commit()?;
+    let linkage = if set.linkage.is_none() {
+        "; the linkage pictures (mode stills, strobes, GIFs) are drawn for the seed arm only in this version"
+    } else {
+        ""
+    };
     writeln!(
         out,
-        "wrote {count} files to {} ({} figures; index.md, figures.json)",
+        "wrote {count} files to {} ({} figures; index.md, figures.json){linkage}",
         args.out.display(),
         set.figures.len()
     )?;

@@ -415,7 +415,10 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
     let (loaded, origin) = load_model(&cli.source)?;
     let (params, file) = match loaded {
         Loaded::Seed(p, file) => (p, file),
-        Loaded::Network(n) => return run_network(cli.command, &n, &origin, out),
+        Loaded::Network(n) => {
+            let set = set_name(&cli.source);
+            return run_network(cli.command, &n, (&set, &origin), out);
+        }
     };
     let model = Model::new(params);
     match cli.command {
@@ -455,7 +458,8 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
         }
         Command::Render(args) => render::run(args, params, &origin)?,
         Command::Figures(args) => {
-            figures::run(args, params, (&set_name(&cli.source), &origin), out)?
+            let axis = file.as_ref().and_then(Network::axis);
+            figures::run(args, (params, axis), (&set_name(&cli.source), &origin), out)?
         }
 
         Command::Simulate {
@@ -508,7 +512,13 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
 }
 
 /// The analyses of a model other than the seed arm.
-fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+/// `set` names the model in figure captions, `origin` in tables.
+fn run_network(
+    command: Command,
+    n: &Network,
+    (set, origin): (&str, &str),
+    out: &mut Vec<u8>,
+) -> Result<()> {
     if matches!(
         command,
         Command::Iso10068(_) | Command::Fit(_) | Command::Exposure(_)
@@ -555,8 +565,9 @@ fn run_network(command: Command, n: &Network, origin: &str, out: &mut Vec<u8>) -
         }
         Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
         Command::Sweep(args) => sweep::run_network(args, n, origin, out),
+        Command::Figures(args) => figures::run_network(args, n, (set, origin), out),
         other => bail!(
-            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, sweep, exposure, iso10068, fit and model show take every model",
+            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, sweep, figures (all but the linkage pictures), exposure, iso10068, fit and model show take every model",
             command_name(&other)
         ),
     }

@@ -386,3 +386,120 @@ fn the_ci_figure_set_is_complete() {
     };
     check_figure_set(Path::new(&dir), &["png", "svg", "pdf"], true, &[]);
 }
+
+#[test]
+fn a_network_gets_its_frequency_figures_tables_and_sweep() {
+    let dir = temp_dir("network").join("model2");
+    let model = ["--preset", "iso10068-c2-zh"];
+    let mut args = model.to_vec();
+    args.extend([
+        "figures",
+        "--out",
+        dir.to_str().expect("path"),
+        "--formats",
+        "svg,pdf",
+        "--sweep",
+        "palm-contact.k=1e4..1e5",
+    ]);
+    let out = run(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    assert!(
+        text.contains(
+            "the linkage pictures (mode stills, strobes, GIFs) are drawn for the seed arm only"
+        ),
+        "{text}"
+    );
+    let manifest = json(&dir.join("figures.json"));
+    let files: BTreeSet<&str> = manifest["figures"]
+        .as_array()
+        .expect("figures")
+        .iter()
+        .map(|f| f["file"].as_str().expect("file"))
+        .collect();
+    for stem in [
+        "bode-hand",
+        "bode-fingers",
+        "impedance",
+        "impedance-shares",
+        "apparent-mass",
+        "transmissibility",
+        "damper-power",
+        "group-power",
+        "sweep-palm-contact.k",
+    ] {
+        for ext in ["svg", "pdf"] {
+            assert!(
+                files.contains(format!("{stem}.{ext}").as_str()),
+                "{stem}.{ext}"
+            );
+        }
+    }
+    assert!(!files.iter().any(|f| f.starts_with("mode-")), "{files:?}");
+    // The modes table is `modes --json`'s numbers; the values table names
+    // every key with its value.
+    check_modes_csv(&dir, &model);
+    let params = std::fs::read_to_string(dir.join("params.csv")).expect("params.csv");
+    assert!(
+        params.contains("palm-contact.k,43635,N/m,\"stiffness, handle–hand (palm)\""),
+        "{params}"
+    );
+    assert!(params.contains("finger-skin.mass,0.01,kg,mass moving with the handle (fingers)"));
+    // The impedance caption counts the model's own axis, as iso10068 does.
+    let iso = run(&["--preset", "iso10068-c2-zh", "iso10068", "--json"]);
+    let iso: Value = serde_json::from_slice(&iso.stdout).expect("JSON");
+    let inside = iso["bands"]
+        .as_array()
+        .expect("bands")
+        .iter()
+        .filter(|b| b["inside_abs"].as_bool() == Some(true))
+        .count();
+    let caption = manifest["figures"]
+        .as_array()
+        .expect("figures")
+        .iter()
+        .find(|f| f["file"] == "impedance.svg")
+        .and_then(|f| f["caption"].as_str())
+        .expect("impedance caption")
+        .to_owned();
+    assert!(
+        caption.contains("ISO 10068 zh reference")
+            && caption.contains(&format!("in {inside} of 18")),
+        "{caption}"
+    );
+    let index = std::fs::read_to_string(dir.join("index.md")).expect("index.md");
+    assert!(
+        index.contains("the lumped network iso10068-c2-zh: bodies hand, fingers"),
+        "{index}"
+    );
+    // A network's sweep takes its own keys; a simulation is the seed's.
+    for (extra, message) in [
+        (
+            &["--sweep", "k1=1..2"][..],
+            "--sweep k1=1..2: unknown parameter `k1`",
+        ),
+        (
+            &["--simulate", "sine:amp=0.001,hz=50", "--duration", "0.1"][..],
+            "--simulate: the q(t) and energy figures are drawn for the seed arm only",
+        ),
+    ] {
+        let other = temp_dir("network-bad").join("set");
+        let mut args = model.to_vec();
+        args.extend([
+            "figures",
+            "--out",
+            other.to_str().expect("path"),
+            "--formats",
+            "svg",
+        ]);
+        args.extend(extra);
+        let e = user_error(&args);
+        assert!(e.contains(message), "{e}");
+        assert!(!other.exists(), "nothing written");
+    }
+    std::fs::remove_dir_all(dir.parent().expect("parent")).ok();
+}

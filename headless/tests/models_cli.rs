@@ -236,18 +236,14 @@ fn model_mistakes_are_one_line_and_exit_code_2() {
     let e = user_error(&[
         "--preset",
         "iso10068-c2-zh",
-        "sweep",
-        "--param",
-        "tie.k",
-        "--from",
-        "100",
-        "--to",
-        "1000",
-        "--points",
-        "3",
+        "check-linear",
+        "--mode",
+        "1",
+        "--amplitude",
+        "0.001",
     ]);
     assert!(
-        e.contains("`sweep` takes the seed arm only in this version"),
+        e.contains("`check-linear` takes the seed arm only in this version"),
         "{e}"
     );
     let e = user_error(&["--preset", "elbow", "modes"]);

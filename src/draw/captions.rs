@@ -198,10 +198,47 @@ pub fn impedance_with(
     iso: Option<(&str, usize, usize)>,
     data: Option<&str>,
 ) -> String {
+    impedance_against(
+        set,
+        band_hz,
+        resonances,
+        iso,
+        data,
+        "the model's x, along the forearm, taken as",
+    )
+}
+
+/// [`impedance_with`] of a network, whose handle moves along the axis
+/// compared.
+pub fn net_impedance_with(
+    set: &str,
+    band_hz: [f64; 2],
+    resonances: &[usize],
+    iso: Option<(&str, usize, usize)>,
+    data: Option<&str>,
+) -> String {
+    impedance_against(
+        set,
+        band_hz,
+        resonances,
+        iso,
+        data,
+        "the handle's motion taken along",
+    )
+}
+
+fn impedance_against(
+    set: &str,
+    band_hz: [f64; 2],
+    resonances: &[usize],
+    iso: Option<(&str, usize, usize)>,
+    data: Option<&str>,
+    axis_phrase: &str,
+) -> String {
     let mut extra = String::new();
     if let Some((axis, inside, of)) = iso {
         extra += &format!(
-            "; grey: the ISO 10068 {axis} reference (mean solid, limits dashed; the model's x, along the forearm, taken as {axis}), the model's |Z| inside it in {inside} of {of} one-third-octave bands"
+            "; grey: the ISO 10068 {axis} reference (mean solid, limits dashed; {axis_phrase} {axis}), the model's |Z| inside it in {inside} of {of} one-third-octave bands"
         );
     }
     if let Some(name) = data {
@@ -209,6 +246,81 @@ pub fn impedance_with(
     }
     format!(
         "Driving-point impedance at the handle, Z = F/(iΩX0): magnitude |Z| in N s/m and phase in degrees, {}; {}{extra}. {}",
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// A network's Bode plot of coordinate `name` (`unit`: m/m, or rad/m for
+/// an angle).
+pub fn net_bode(
+    set: &str,
+    name: &str,
+    unit: &str,
+    band_hz: [f64; 2],
+    resonances: &[usize],
+) -> String {
+    format!(
+        "Frequency response of {name} to handle displacement x0: magnitude |{name}/x0| in {unit} and phase in degrees, {}; {}. {}",
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// A list in words: "a", "a and b", "a, b and c".
+fn listed(items: &[String]) -> String {
+    match items.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+/// A network's impedance shares: the part of Z each of `groups` carries.
+pub fn impedance_shares(
+    set: &str,
+    groups: &[String],
+    band_hz: [f64; 2],
+    resonances: &[usize],
+) -> String {
+    format!(
+        "Driving-point impedance by group: the part of Z = F/(iΩX0) that the elements joining the handle and the rigid masses of each group carry ({}), magnitude in N s/m and phase in degrees, and their sum Z (dashed), {}; {}. {}",
+        listed(groups),
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// A network's transmissibility to each of its `bodies`.
+pub fn net_transmissibility(
+    set: &str,
+    bodies: &[String],
+    band_hz: [f64; 2],
+    resonances: &[usize],
+) -> String {
+    let ratios: Vec<String> = bodies.iter().map(|b| format!("|{b}/x0|")).collect();
+    format!(
+        "Transmissibility from the handle to each body: {} per handle displacement, m/m, {}; {}. {}",
+        listed(&ratios),
+        band(band_hz[0], band_hz[1]),
+        markers_phrase(resonances),
+        set_sentence(set)
+    )
+}
+
+/// A network's absorbed power by group (per unit handle acceleration).
+pub fn group_power(
+    set: &str,
+    groups: &[String],
+    band_hz: [f64; 2],
+    resonances: &[usize],
+) -> String {
+    format!(
+        "Time-averaged power dissipated in each group's dampers ({}) per unit handle acceleration amplitude, W/(m/s²)², and their total (the power absorbed at the handle, dashed), {}; {}. {}",
+        listed(groups),
         band(band_hz[0], band_hz[1]),
         markers_phrase(resonances),
         set_sentence(set)
@@ -248,16 +360,28 @@ pub fn damper_power(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> Strin
 /// The mode sweep of `key` from `from` to `to`, the set's own value
 /// `current`.
 pub fn sweep(set: &str, key: ParamKey, from: f64, to: f64, current: f64) -> String {
+    net_sweep(
+        set,
+        (key.name(), key.description(), key.unit()),
+        from,
+        to,
+        current,
+    )
+}
+
+/// [`sweep`] of any model's key: its name, description and unit.
+pub fn net_sweep(
+    set: &str,
+    (name, description, unit): (&str, &str, &str),
+    from: f64,
+    to: f64,
+    current: f64,
+) -> String {
     format!(
-        "Natural frequencies as {} ({}) varies from {} to {} {}: undamped f (lines) and damped f_n = |λ|/2π (markers) of each mode, Hz, each curve following one mode by the mass-weighted MAC and numbered as the modes of the set's own value; dashed: the set's own value {} = {} {}. {}",
-        key.name(),
-        key.description(),
+        "Natural frequencies as {name} ({description}) varies from {} to {} {unit}: undamped f (lines) and damped f_n = |λ|/2π (markers) of each mode, Hz, each curve following one mode by the mass-weighted MAC and numbered as the modes of the set's own value; dashed: the set's own value {name} = {} {unit}. {}",
         short(from),
         short(to),
-        key.unit(),
-        key.name(),
         short(current),
-        key.unit(),
         set_sentence(set)
     )
 }
@@ -282,6 +406,14 @@ pub fn energy(set: &str, excitation: &str) -> String {
 pub fn table_modes(set: &str) -> String {
     format!(
         "Undamped natural frequencies ω (rad/s) and f (Hz), and the damped modes' σ (1/s), ω_d, ω_n = |λ| (rad/s) and damping ratio ζ. {}",
+        set_sentence(set)
+    )
+}
+
+/// A network's table of values.
+pub fn net_table_params(set: &str) -> String {
+    format!(
+        "Model values, by key (PART.FIELD): each body's and rigid mass's mass, each element's stiffness and damping, and the link's values, in SI units. {}",
         set_sentence(set)
     )
 }

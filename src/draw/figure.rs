@@ -152,7 +152,7 @@ impl PrintSize {
 
     /// The same width and dpi, `factor` times as high, within the limits
     /// of [`PrintSize::new`] (for stacked panels).
-    fn taller(&self, factor: f64) -> PrintSize {
+    pub(crate) fn taller(&self, factor: f64) -> PrintSize {
         let max_px_mm = MAX_SIDE as f64 / self.dpi * MM_PER_IN;
         PrintSize {
             height_mm: (self.height_mm * factor).min(500.0).min(max_px_mm),
@@ -191,6 +191,10 @@ pub enum FigureKind {
     Transmissibility,
     /// Power per damper.
     DamperPower,
+    /// A network's impedance by group.
+    ImpedanceShares,
+    /// A network's absorbed power by group.
+    GroupPower,
     /// The mode sweep.
     Sweep,
     /// q(t) of a simulation.
@@ -215,6 +219,8 @@ impl FigureKind {
             FigureKind::ApparentMass => "apparent-mass",
             FigureKind::Transmissibility => "transmissibility",
             FigureKind::DamperPower => "damper-power",
+            FigureKind::ImpedanceShares => "impedance-shares",
+            FigureKind::GroupPower => "group-power",
             FigureKind::Sweep => "sweep",
             FigureKind::Trajectory => "trajectory",
             FigureKind::Energy => "energy",
@@ -370,7 +376,7 @@ pub struct Resonance {
 
 /// The resonances inside [`BAND_HZ`]: every oscillating damped mode
 /// (overdamped and rigid-body ones have none), in mode order.
-pub fn resonances(modes: &Modes) -> Vec<Resonance> {
+pub fn resonances<R, C>(modes: &Modes<R, C>) -> Vec<Resonance> {
     modes
         .damped
         .iter()
@@ -396,6 +402,25 @@ pub fn response_points(model: &Model) -> Result<Vec<Point>, FigureError> {
     Ok(hz.iter().filter_map(|&f| harmonic.at(f).ok()).collect())
 }
 
+/// A response point's frequency, for the curves drawn from either
+/// model's points.
+pub(crate) trait AtHz {
+    /// Frequency, Hz.
+    fn at_hz(&self) -> f64;
+}
+
+impl AtHz for Point {
+    fn at_hz(&self) -> f64 {
+        self.hz
+    }
+}
+
+impl AtHz for crate::physics::network::response::NetPoint {
+    fn at_hz(&self) -> f64 {
+        self.hz
+    }
+}
+
 fn resonance_markers(res: &[Resonance]) -> Vec<Marker> {
     res.iter()
         .map(|r| Marker {
@@ -407,7 +432,7 @@ fn resonance_markers(res: &[Resonance]) -> Vec<Marker> {
 }
 
 /// Phase in degrees, unwrapped along the sweep (no ±180° jumps).
-fn unwrapped_deg(points: &[Point], f: impl Fn(&Point) -> f64) -> Vec<[f64; 2]> {
+fn unwrapped_deg<P: AtHz>(points: &[P], f: impl Fn(&P) -> f64) -> Vec<[f64; 2]> {
     let mut prev: Option<f64> = None;
     points
         .iter()
@@ -417,18 +442,18 @@ fn unwrapped_deg(points: &[Point], f: impl Fn(&Point) -> f64) -> Vec<[f64; 2]> {
                 a -= 360.0 * ((a - q) / 360.0).round();
             }
             prev = Some(a);
-            [p.hz, a]
+            [p.at_hz(), a]
         })
         .collect()
 }
 
-fn curve(points: &[Point], f: impl Fn(&Point) -> f64) -> Vec<[f64; 2]> {
-    points.iter().map(|p| [p.hz, f(p)]).collect()
+pub(crate) fn curve<P: AtHz>(points: &[P], f: impl Fn(&P) -> f64) -> Vec<[f64; 2]> {
+    points.iter().map(|p| [p.at_hz(), f(p)]).collect()
 }
 
 /// Whether a response `f` is more than rounding noise beside `largest`
 /// (y3 at θ̃ = π/2, c5's power there).
-fn moves(points: &[Point], largest: f64, f: impl Fn(&Point) -> f64) -> bool {
+pub(crate) fn moves<P>(points: &[P], largest: f64, f: impl Fn(&P) -> f64) -> bool {
     let peak = points.iter().map(f).fold(0.0, f64::max);
     peak > 1e-9 * largest.max(f64::MIN_POSITIVE)
 }
@@ -444,7 +469,7 @@ pub fn moving_coords(points: &[Point]) -> Vec<usize> {
         .collect()
 }
 
-fn line(label: &str, points: Vec<[f64; 2]>, color: Rgba) -> Series {
+pub(crate) fn line(label: &str, points: Vec<[f64; 2]>, color: Rgba) -> Series {
     Series {
         label: label.to_owned(),
         points,
@@ -454,7 +479,7 @@ fn line(label: &str, points: Vec<[f64; 2]>, color: Rgba) -> Series {
 }
 
 /// A frequency plot: log x over the band, resonances marked.
-fn frequency_plot(panels: Vec<Panel>, res: &[Resonance]) -> Plot {
+pub(crate) fn frequency_plot(panels: Vec<Panel>, res: &[Resonance]) -> Plot {
     Plot {
         x_label: "frequency, Hz".to_owned(),
         x_log: true,
@@ -466,7 +491,7 @@ fn frequency_plot(panels: Vec<Panel>, res: &[Resonance]) -> Plot {
 }
 
 /// One response on a magnitude-and-phase plot.
-struct Trace {
+pub(crate) struct Trace {
     name: String,
     magnitude: Vec<[f64; 2]>,
     phase: Vec<[f64; 2]>,
@@ -474,7 +499,12 @@ struct Trace {
 }
 
 impl Trace {
-    fn of(name: &str, points: &[Point], f: impl Fn(&Point) -> Complex64, color: Rgba) -> Trace {
+    pub(crate) fn of<P: AtHz>(
+        name: &str,
+        points: &[P],
+        f: impl Fn(&P) -> Complex64,
+        color: Rgba,
+    ) -> Trace {
         Trace {
             name: name.to_owned(),
             magnitude: curve(points, |p| f(p).norm()),
@@ -485,7 +515,7 @@ impl Trace {
 }
 
 /// Magnitude (log) over phase (degrees, ticks every 90°) of `traces`.
-fn magnitude_phase(label: &str, traces: Vec<Trace>) -> Vec<Panel> {
+pub(crate) fn magnitude_phase(label: &str, traces: Vec<Trace>) -> Vec<Panel> {
     let (mut mag, mut phase) = (Vec::new(), Vec::new());
     for t in traces {
         mag.push(line(&t.name, t.magnitude, t.color));
@@ -592,7 +622,12 @@ pub fn impedance_plot_with(
     res: &[Resonance],
     reference: &ImpedanceReference,
 ) -> Plot {
-    let mut plot = impedance_plot(points, res);
+    with_reference(impedance_plot(points, res), reference)
+}
+
+/// An impedance plot (magnitude over phase, the model's curve first) with
+/// `reference` added: the band behind, the data over.
+pub(crate) fn with_reference(mut plot: Plot, reference: &ImpedanceReference) -> Plot {
     if reference.band.is_none() && reference.data.is_none() {
         return plot;
     }
@@ -708,7 +743,13 @@ fn frequency_figures(
     Ok(out)
 }
 
-fn figure(kind: FigureKind, stem: String, caption: String, plot: &Plot, size: PrintSize) -> Figure {
+pub(crate) fn figure(
+    kind: FigureKind,
+    stem: String,
+    caption: String,
+    plot: &Plot,
+    size: PrintSize,
+) -> Figure {
     Figure {
         kind,
         stem,
@@ -856,6 +897,34 @@ pub fn sweep_figure(
         format!("sweep-{}", key.name()),
         captions::sweep(set, key, from, to, current),
         &sweep_plot(sweep, base)?,
+        *size,
+    ))
+}
+
+/// [`sweep_figure`] of a network's sweep; `base` is the model it varied.
+/// Stem `sweep-PART.FIELD`.
+pub fn net_sweep_figure(
+    sweep: &NetSweep,
+    base: &Network,
+    set: &str,
+    size: &PrintSize,
+) -> Result<Figure, FigureError> {
+    let key = &sweep.key;
+    let current = base.get(key.key);
+    let (from, to) = (
+        sweep.steps.first().map_or(current, |s| s.value),
+        sweep.steps.last().map_or(current, |s| s.value),
+    );
+    let words = (
+        key.name.as_str(),
+        key.key.field.description(),
+        key.key.field.unit(),
+    );
+    Ok(figure(
+        FigureKind::Sweep,
+        format!("sweep-{}", key.name),
+        captions::net_sweep(set, words, from, to, current),
+        &net_sweep_plot(sweep, base)?,
         *size,
     ))
 }

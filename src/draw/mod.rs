@@ -12,6 +12,7 @@ pub mod export;
 pub mod figure;
 pub mod font;
 pub mod movie;
+pub mod net_figure;
 pub mod pdf;
 pub mod plot;
 pub mod render;

@@ -4,8 +4,10 @@
 
 use std::fmt::Write as _;
 
-use crate::physics::modal::Modes;
+use crate::physics::modal::{Modes, NetModes};
 use crate::physics::model::Linear;
+use crate::physics::network::linear::NetLinear;
+use crate::physics::network::{Key, Network, Part};
 use crate::physics::params::{ParamKey, Params};
 use crate::physics::sweep::best_assignment;
 
@@ -247,7 +249,16 @@ pub fn damped_twins(lin: &Linear, modes: &Modes) -> Vec<Option<usize>> {
 /// claims (the extra real roots of an overdamped arm) follow as rows
 /// numbered on, with the undamped columns empty.
 pub fn modes_table(lin: &Linear, modes: &Modes) -> Table {
-    let twins = damped_twins(lin, modes);
+    modes_rows(modes, &damped_twins(lin, modes))
+}
+
+/// [`modes_table`] of a network, twins by its own mass-weighted MAC.
+pub fn net_modes_table(lin: &NetLinear, modes: &NetModes) -> Table {
+    modes_rows(modes, &best_assignment(&modes.net_mac(&lin.m)))
+}
+
+/// The rows of [`modes_table`], each undamped mode's damped twin given.
+fn modes_rows<R, C>(modes: &Modes<R, C>, twins: &[Option<usize>]) -> Table {
     let damped_cells = |j: usize| {
         let d = &modes.damped[j];
         [
@@ -283,7 +294,66 @@ pub fn modes_table(lin: &Linear, modes: &Modes) -> Table {
 
 /// The parameter set: key, value, unit, what it is.
 pub fn params_table(params: &Params) -> Table {
-    let columns = vec![
+    let rows = ParamKey::ALL
+        .iter()
+        .map(|&k| {
+            vec![
+                Cell::Text(k.name().to_owned()),
+                Cell::Number(params.get(k)),
+                Cell::Text(k.unit().to_owned()),
+                Cell::Text(k.description().to_owned()),
+            ]
+        })
+        .collect();
+    Table {
+        columns: value_columns(),
+        rows,
+    }
+}
+
+/// A network's values as [`params_table`] gives the seed's: every key
+/// (`PART.FIELD`, file order), its value, unit and what it is.
+pub fn net_params_table(network: &Network) -> Table {
+    let rows = network
+        .keys()
+        .into_iter()
+        .map(|k| {
+            vec![
+                Cell::Text(network.key_name(k)),
+                Cell::Number(network.get(k)),
+                Cell::Text(k.field.unit().to_owned()),
+                Cell::Text(net_key_words(network, k)),
+            ]
+        })
+        .collect();
+    Table {
+        columns: value_columns(),
+        rows,
+    }
+}
+
+/// What a network's key is, in words: "stiffness, handle–hand (palm)".
+fn net_key_words(network: &Network, key: Key) -> String {
+    let what = key.field.description();
+    match key.part {
+        Part::Body(i) => format!("{what} ({})", network.bodies()[i].group),
+        Part::Rigid(i) => format!("{what} ({})", network.rigids()[i].group),
+        Part::Element(i) => {
+            let e = &network.elements()[i];
+            format!(
+                "{what}, {}–{} ({})",
+                network.node_name(e.between[0]),
+                network.node_name(e.between[1]),
+                e.group
+            )
+        }
+        Part::Link(_) => what.to_owned(),
+    }
+}
+
+/// The columns of a table of values.
+fn value_columns() -> Vec<Column> {
+    vec![
         Column {
             key: "key",
             heading: "key",
@@ -304,19 +374,7 @@ pub fn params_table(params: &Params) -> Table {
             heading: "description",
             latex: "description",
         },
-    ];
-    let rows = ParamKey::ALL
-        .iter()
-        .map(|&k| {
-            vec![
-                Cell::Text(k.name().to_owned()),
-                Cell::Number(params.get(k)),
-                Cell::Text(k.unit().to_owned()),
-                Cell::Text(k.description().to_owned()),
-            ]
-        })
-        .collect();
-    Table { columns, rows }
+    ]
 }
 
 #[cfg(test)]

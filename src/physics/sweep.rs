@@ -77,8 +77,9 @@ pub enum SweepError {
         step: usize,
         /// Number of steps.
         count: usize,
-        /// The rule it breaks (naming key and value); part of the message.
-        error: NetworkError,
+        /// The rule it breaks (naming key and value); part of the message
+        /// (boxed: it is large).
+        error: Box<NetworkError>,
     },
     /// A step's modal analysis failed.
     #[error("sweep step {step} of {count} ({key} = {value}): {error}")]
@@ -312,7 +313,7 @@ impl NetSweep {
             .map_err(|error| SweepError::NetStep {
                 step: 1,
                 count: self.steps.len(),
-                error,
+                error: Box::new(error),
             })?;
         let m = NetLinear::new(&net).m;
         Ok(self.pairing_by(|d, u| net_mass_mac(&m, &u.map(|x| Complex64::new(x, 0.0)), d)))
@@ -363,7 +364,7 @@ pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSwee
             base.with(key, v).map_err(|error| SweepError::NetStep {
                 step: i + 1,
                 count,
-                error,
+                error: Box::new(error),
             })
         })
         .collect::<Result<_, _>>()?;

@@ -1,0 +1,399 @@
+//! The frequency-domain figures of any network
+//! ([`crate::physics::network`]), as [`crate::draw::figure`] draws the
+//! seed arm's: a Bode plot per moving coordinate, the impedance (with the
+//! ISO 10068 band of the model's axis and measured data), the impedance
+//! carried by each group, the apparent mass, the transmissibility to each
+//! body, the power per damper and the power per group. Same band, grid,
+//! resonance markers and printed sizes; the captions come from
+//! [`captions`].
+//!
+//! The linkage pictures of a network (mode stills, strobes, GIFs) are the
+//! seed arm's alone in this version.
+
+use crate::draw::captions;
+use crate::draw::figure::{
+    BAND_HZ, Figure, FigureError, FigureKind, ImpedanceReference, PrintSize, RESPONSE_POINTS,
+    Resonance, Trace, curve, figure, frequency_plot, line, magnitude_phase, moves, resonances,
+    with_reference,
+};
+use crate::draw::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
+use crate::hav::iso10068::compare_network;
+use crate::physics::modal::NetModes;
+use crate::physics::network::linear::NetLinear;
+use crate::physics::network::response::{NetHarmonic, NetPoint};
+use crate::physics::response::{PowerBasis, log_spaced};
+
+/// The harmonic response of `lin` on the figures' grid ([`BAND_HZ`],
+/// [`RESPONSE_POINTS`]); a point exactly on an undamped resonance (a
+/// singular system) is skipped.
+pub fn net_response_points(lin: &NetLinear) -> Result<Vec<NetPoint>, FigureError> {
+    let hz = log_spaced(BAND_HZ[0], BAND_HZ[1], RESPONSE_POINTS)?;
+    let harmonic = NetHarmonic::new(lin);
+    Ok(hz.iter().filter_map(|&f| harmonic.at(f).ok()).collect())
+}
+
+fn colour(i: usize) -> crate::draw::scene::Rgba {
+    SERIES_COLOURS[i % SERIES_COLOURS.len()]
+}
+
+/// The coordinates that move more than rounding noise beside the largest
+/// of their unit (a coordinate no element reaches at this posture has no
+/// figure).
+pub fn net_moving_coords(lin: &NetLinear, pts: &[NetPoint]) -> Vec<usize> {
+    let peak = |c: usize| pts.iter().map(|p| p.h[c].norm()).fold(0.0, f64::max);
+    let largest = |unit: &str| {
+        (0..lin.dof())
+            .filter(|&c| lin.coordinates[c].unit == unit)
+            .map(peak)
+            .fold(0.0, f64::max)
+    };
+    (0..lin.dof())
+        .filter(|&c| moves(pts, largest(lin.coordinates[c].unit), |p| p.h[c].norm()))
+        .collect()
+}
+
+/// The unit of coordinate `c`'s response per handle displacement.
+fn ratio_unit(lin: &NetLinear, c: usize) -> &'static str {
+    if lin.coordinates[c].unit == "rad" {
+        "rad/m"
+    } else {
+        "m/m"
+    }
+}
+
+/// The Bode plot of coordinate `c`: |q_c/x0| over its phase.
+pub fn net_bode_plot(lin: &NetLinear, pts: &[NetPoint], c: usize, res: &[Resonance]) -> Plot {
+    let label = format!("|{}/x0|, {}", lin.coordinates[c].name, ratio_unit(lin, c));
+    let traces = vec![Trace::of("", pts, |p| p.h[c], SERIES_COLOURS[0])];
+    frequency_plot(magnitude_phase(&label, traces), res)
+}
+
+/// The impedance plot with `reference` (the band behind, data over).
+pub fn net_impedance_plot(
+    pts: &[NetPoint],
+    res: &[Resonance],
+    reference: &ImpedanceReference,
+) -> Plot {
+    let traces = vec![Trace::of("", pts, |p| p.impedance, SERIES_COLOURS[0])];
+    with_reference(
+        frequency_plot(magnitude_phase("|Z|, N s/m", traces), res),
+        reference,
+    )
+}
+
+/// The groups that carry part of the impedance (a group with no element
+/// at the handle and no rigid mass carries none).
+fn carrying_groups(lin: &NetLinear, pts: &[NetPoint]) -> Vec<usize> {
+    let total = pts.iter().map(|p| p.impedance.norm()).fold(0.0, f64::max);
+    (0..lin.groups.len())
+        .filter(|&g| moves(pts, total, |p| p.share[g].norm()))
+        .collect()
+}
+
+/// The impedance each group carries (those that carry any), magnitude
+/// over phase, and their sum Z dashed in ink.
+pub fn impedance_shares_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
+    let mut traces: Vec<Trace> = carrying_groups(lin, pts)
+        .into_iter()
+        .map(|g| Trace::of(&lin.groups[g], pts, |p| p.share[g], colour(g)))
+        .collect();
+    traces.push(Trace::of("Z", pts, |p| p.impedance, plot::INK));
+    let mut panels = magnitude_phase("|Z_group|, N s/m", traces);
+    for panel in &mut panels {
+        if let Some(last) = panel.series.last_mut() {
+            last.style = Style::Dashed;
+        }
+    }
+    frequency_plot(panels, res)
+}
+
+/// The apparent mass |M| (kg) over its phase.
+pub fn net_apparent_mass_plot(pts: &[NetPoint], res: &[Resonance]) -> Plot {
+    let traces = vec![Trace::of("", pts, |p| p.apparent_mass(), SERIES_COLOURS[1])];
+    frequency_plot(magnitude_phase("|M|, kg", traces), res)
+}
+
+/// The translational coordinates that move, by name.
+fn moving_bodies(lin: &NetLinear, pts: &[NetPoint]) -> Vec<usize> {
+    net_moving_coords(lin, pts)
+        .into_iter()
+        .filter(|&c| lin.coordinates[c].unit == "m")
+        .collect()
+}
+
+/// |q/x0| of every translational coordinate that moves, legend by name.
+pub fn net_transmissibility_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
+    let series = moving_bodies(lin, pts)
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let name = &lin.coordinates[c].name;
+            line(name, curve(pts, |p| p.h[c].norm()), colour(i))
+        })
+        .collect();
+    let panel = Panel {
+        y_label: "transmissibility, m/m".to_owned(),
+        y_log: true,
+        series,
+        ..Panel::default()
+    };
+    frequency_plot(vec![panel], res)
+}
+
+/// One power plot per unit handle acceleration: each part that works
+/// (its name, and its power at each point of `pts`), and the total dashed.
+fn power_plot(pts: &[NetPoint], parts: Vec<(String, Vec<f64>)>, res: &[Resonance]) -> Plot {
+    let absorbed = |p: &NetPoint| p.absorbed_power_per(PowerBasis::Acceleration);
+    let total = pts.iter().map(absorbed).fold(0.0, f64::max);
+    let mut series: Vec<Series> = parts
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, power))| moves(power, total, |w| *w))
+        .map(|(i, (name, power))| {
+            let points = pts.iter().zip(power).map(|(p, w)| [p.hz, *w]).collect();
+            line(name, points, colour(i))
+        })
+        .collect();
+    series.push(Series {
+        style: Style::Dashed,
+        ..line("total", curve(pts, absorbed), plot::INK)
+    });
+    let panel = Panel {
+        y_label: "power per unit acceleration, W/(m/s²)²".to_owned(),
+        y_log: true,
+        series,
+        ..Panel::default()
+    };
+    frequency_plot(vec![panel], res)
+}
+
+/// `per_point(p)[i]` at every point p, for each (i, name) of `names`.
+fn columns(
+    pts: &[NetPoint],
+    per_point: impl Fn(&NetPoint) -> Vec<f64>,
+    names: impl Iterator<Item = (usize, String)>,
+) -> Vec<(String, Vec<f64>)> {
+    let rows: Vec<Vec<f64>> = pts.iter().map(per_point).collect();
+    names
+        .map(|(i, name)| (name, rows.iter().map(|r| r[i]).collect()))
+        .collect()
+}
+
+/// The power each damper absorbs (elements and the link's shoulder pairs
+/// with c > 0), legend by name, and the total.
+pub fn net_damper_power_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
+    let names = (0..lin.stretches.len())
+        .filter(|&e| lin.stretches[e].c > 0.0)
+        .map(|e| (e, lin.stretches[e].name.clone()));
+    let per = |p: &NetPoint| p.element_power_per(PowerBasis::Acceleration);
+    power_plot(pts, columns(pts, per, names), res)
+}
+
+/// The power each group's dampers absorb, and the total.
+pub fn group_power_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
+    let names = lin.groups.iter().cloned().enumerate();
+    let per = |p: &NetPoint| p.group_power_per(PowerBasis::Acceleration);
+    power_plot(pts, columns(pts, per, names), res)
+}
+
+/// Every frequency-domain figure of a network: `bode-NAME` per moving
+/// coordinate, `impedance` (with `reference`), `impedance-shares`,
+/// `apparent-mass` (the magnitude-and-phase figures drawn 1.5 times
+/// `size`'s height), `transmissibility`, `damper-power` and `group-power`
+/// (per unit handle acceleration).
+pub fn net_response_figures(
+    lin: &NetLinear,
+    modes: &NetModes,
+    set: &str,
+    size: &PrintSize,
+    reference: &ImpedanceReference,
+) -> Result<Vec<Figure>, FigureError> {
+    let pts = net_response_points(lin)?;
+    let res = resonances(modes);
+    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
+    let stacked = size.taller(1.5);
+    let mut out = Vec::new();
+    for c in net_moving_coords(lin, &pts) {
+        let name = &lin.coordinates[c].name;
+        let caption = captions::net_bode(set, name, ratio_unit(lin, c), BAND_HZ, &numbers);
+        let plot = net_bode_plot(lin, &pts, c, &res);
+        out.push(figure(
+            FigureKind::Bode,
+            format!("bode-{name}"),
+            caption,
+            &plot,
+            stacked,
+        ));
+    }
+    let band = match reference.band {
+        Some(axis) => {
+            let c = compare_network(lin, axis)?;
+            let inside = c.bands.iter().filter(|b| b.inside_abs).count();
+            Some((axis.name(), inside, c.bands.len()))
+        }
+        None => None,
+    };
+    let data = reference.data.map(|(name, _)| name);
+    let carrying: Vec<String> = carrying_groups(lin, &pts)
+        .into_iter()
+        .map(|g| lin.groups[g].clone())
+        .collect();
+    let bodies: Vec<String> = moving_bodies(lin, &pts)
+        .into_iter()
+        .map(|c| lin.coordinates[c].name.clone())
+        .collect();
+    let rest = [
+        (
+            FigureKind::Impedance,
+            "impedance",
+            captions::net_impedance_with(set, BAND_HZ, &numbers, band, data),
+            net_impedance_plot(&pts, &res, reference),
+            stacked,
+        ),
+        (
+            FigureKind::ImpedanceShares,
+            "impedance-shares",
+            captions::impedance_shares(set, &carrying, BAND_HZ, &numbers),
+            impedance_shares_plot(lin, &pts, &res),
+            stacked,
+        ),
+        (
+            FigureKind::ApparentMass,
+            "apparent-mass",
+            captions::apparent_mass(set, BAND_HZ, &numbers),
+            net_apparent_mass_plot(&pts, &res),
+            stacked,
+        ),
+        (
+            FigureKind::Transmissibility,
+            "transmissibility",
+            captions::net_transmissibility(set, &bodies, BAND_HZ, &numbers),
+            net_transmissibility_plot(lin, &pts, &res),
+            *size,
+        ),
+        (
+            FigureKind::DamperPower,
+            "damper-power",
+            captions::damper_power(set, BAND_HZ, &numbers),
+            net_damper_power_plot(lin, &pts, &res),
+            *size,
+        ),
+        (
+            FigureKind::GroupPower,
+            "group-power",
+            captions::group_power(set, &lin.groups, BAND_HZ, &numbers),
+            group_power_plot(lin, &pts, &res),
+            *size,
+        ),
+    ];
+    for (kind, stem, caption, plot, size) in rest {
+        out.push(figure(kind, stem.into(), caption, &plot, size));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::draw::plot::Panel;
+    use crate::physics::modal::network_modes;
+    use crate::physics::network::builtin;
+
+    fn model2() -> (NetLinear, NetModes) {
+        let n = builtin::load("iso10068-c2-zh")
+            .expect("built in")
+            .network("iso10068-c2-zh");
+        let lin = NetLinear::new(&n);
+        let modes = network_modes(&lin).expect("solves");
+        (lin, modes)
+    }
+
+    fn labels(panel: &Panel) -> Vec<&str> {
+        panel.series.iter().map(|s| s.label.as_str()).collect()
+    }
+
+    #[test]
+    fn model_2_has_every_figure_by_its_names() {
+        let (lin, modes) = model2();
+        let size = PrintSize::with_width(85.0, 150.0).expect("size");
+        let reference = ImpedanceReference {
+            band: lin.network.axis(),
+            data: None,
+        };
+        let figs = net_response_figures(&lin, &modes, "iso10068-c2-zh", &size, &reference)
+            .expect("figures");
+        let stems: Vec<&str> = figs.iter().map(|f| f.stem.as_str()).collect();
+        assert_eq!(
+            stems,
+            [
+                "bode-hand",
+                "bode-fingers",
+                "impedance",
+                "impedance-shares",
+                "apparent-mass",
+                "transmissibility",
+                "damper-power",
+                "group-power"
+            ]
+        );
+        let imp = &figs[2].caption;
+        // The preset's own band count, as `iso10068` prints it.
+        let inside = compare_network(&lin, crate::hav::iso10068::Axis::Zh)
+            .expect("compares")
+            .bands
+            .iter()
+            .filter(|b| b.inside_abs)
+            .count();
+        assert!(
+            imp.contains(&format!("inside it in {inside} of 18")),
+            "{imp}"
+        );
+        assert!(imp.contains("the handle's motion taken along zh"), "{imp}");
+        assert!(
+            figs[3].caption.contains("(fingers and palm)"),
+            "{}",
+            figs[3].caption
+        );
+    }
+
+    #[test]
+    fn the_share_plot_draws_each_group_and_their_sum() {
+        let (lin, modes) = model2();
+        let pts = net_response_points(&lin).expect("points");
+        let plot = impedance_shares_plot(&lin, &pts, &resonances(&modes));
+        // The tie to the body joins no handle: the arm carries nothing.
+        assert_eq!(labels(&plot.panels[0]), ["fingers", "palm", "Z"]);
+        assert_eq!(plot.panels[0].series[2].style, Style::Dashed);
+        // The drawn shares add up to the drawn Z, point by point: the
+        // magnitudes bound it (|a + b| <= |a| + |b|) and the complex sum
+        // is Z itself.
+        for (i, p) in pts.iter().enumerate() {
+            let sum: num_complex::Complex64 = p.share.iter().sum();
+            assert!((sum - p.impedance).norm() <= 1e-9 * p.impedance.norm());
+            let [f, m, z] = [0, 1, 2].map(|s| plot.panels[0].series[s].points[i][1]);
+            assert!(z <= f + m + 1e-9 * z, "{}", p.hz);
+        }
+        let power = group_power_plot(&lin, &pts, &resonances(&modes));
+        assert_eq!(
+            labels(&power.panels[0]),
+            ["arm", "fingers", "palm", "total"]
+        );
+        // The groups' power sums to the total at every point.
+        for i in 0..pts.len() {
+            let parts: f64 = (0..3).map(|s| power.panels[0].series[s].points[i][1]).sum();
+            let total = power.panels[0].series[3].points[i][1];
+            assert!((parts - total).abs() <= 1e-9 * total, "{}", pts[i].hz);
+        }
+        let dampers = net_damper_power_plot(&lin, &pts, &resonances(&modes));
+        assert_eq!(
+            labels(&dampers.panels[0]),
+            [
+                "tie",
+                "palm-contact",
+                "finger-link",
+                "finger-contact",
+                "total"
+            ]
+        );
+    }
+}
