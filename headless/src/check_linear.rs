@@ -7,7 +7,11 @@ use std::io::Write;
 use anyhow::Result;
 use clap::Args;
 use handarm::Model;
-use handarm::physics::linearity::{CheckOptions, LinearityCheck, check_linearity};
+use handarm::physics::linearity::{
+    CheckOptions, LinearityCheck, check_linearity, check_network_linearity,
+};
+use handarm::physics::network::Network;
+use handarm::physics::network::linear::NetLinear;
 use handarm::physics::params::readable_number;
 use serde::Serialize;
 
@@ -38,19 +42,53 @@ pub struct CheckLinearArgs {
     json: bool,
 }
 
+impl CheckLinearArgs {
+    fn options(&self) -> CheckOptions {
+        CheckOptions {
+            periods: self.periods,
+            rtol: self.rtol,
+            linear: self.linear,
+            ..CheckOptions::default()
+        }
+    }
+}
+
 /// Runs `check-linear` on `model` (named by `origin`).
 pub fn run(args: CheckLinearArgs, model: &Model, origin: &str, out: &mut Vec<u8>) -> Result<()> {
-    let opts = CheckOptions {
-        periods: args.periods,
-        rtol: args.rtol,
-        linear: args.linear,
-        ..CheckOptions::default()
-    };
-    let check = check_linearity(model, args.mode, args.amplitude, &opts)?;
+    let check = check_linearity(model, args.mode, args.amplitude, &args.options())?;
+    write(args, origin, &check, out)
+}
+
+/// Runs `check-linear` on a network: its link is the nonlinear element; a
+/// network without one is linear, and is refused unless `--linear` asks
+/// for the method's own check.
+pub fn run_network(
+    args: CheckLinearArgs,
+    n: &Network,
+    origin: &str,
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    if n.links().is_empty() && !args.linear {
+        anyhow::bail!(
+            "{origin} has no nonlinear element (no [[link]]): its equations are linear, so its free motion is its eigenvalues' exactly; `check-linear --linear` checks the integrator alone"
+        );
+    }
+    let lin = NetLinear::new(n);
+    let check = check_network_linearity(&lin, args.mode, args.amplitude, &args.options())?;
+    write(args, origin, &check, out)
+}
+
+/// The check as JSON or the table.
+fn write(
+    args: CheckLinearArgs,
+    origin: &str,
+    check: &LinearityCheck,
+    out: &mut Vec<u8>,
+) -> Result<()> {
     if args.json {
-        write_json(out, &CheckJson::new(&check))
+        write_json(out, &CheckJson::new(check))
     } else {
-        table(out, origin, &check)
+        table(out, origin, check)
     }
 }
 

@@ -233,19 +233,21 @@ fn model_mistakes_are_one_line_and_exit_code_2() {
         e.starts_with("error: --free k1: unknown parameter; the keys are hand.mass, fingers.mass"),
         "{e}"
     );
+    let gif = std::env::temp_dir().join(format!("handarm-models-{}.gif", std::process::id()));
     let e = user_error(&[
         "--preset",
         "iso10068-c2-zh",
-        "check-linear",
+        "render",
         "--mode",
         "1",
-        "--amplitude",
-        "0.001",
+        "--out",
+        gif.to_str().expect("path"),
     ]);
     assert!(
-        e.contains("`check-linear` takes the seed arm only in this version"),
+        e.contains("`render` takes the seed arm only in this version"),
         "{e}"
     );
+    assert!(!gif.exists());
     let e = user_error(&["--preset", "elbow", "modes"]);
     assert!(
         e.starts_with("error: --preset: unknown model or preset `elbow`"),
@@ -495,4 +497,56 @@ fn sweep_follows_a_networks_key_and_names_its_mistakes() {
         "3",
     ]);
     assert!(e.contains("sweep step 2 of 3: hand.mass = 0"), "{e}");
+}
+
+#[test]
+fn check_linear_takes_a_network_with_a_link_and_refuses_a_linear_one() {
+    // report-fingers keeps the seed's upper-arm link: its nonlinearity
+    // shows as a measured shift of λ that the linearised run does not have.
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "--preset",
+            "report-fingers",
+            "check-linear",
+            "--mode",
+            "1",
+            "--amplitude",
+            "0.005",
+            "--json",
+        ];
+        args.extend(extra);
+        let v = json(&args);
+        let rel = |e: &serde_json::Value| {
+            let (s, w) = (
+                e["sigma_1_s"].as_f64().expect("sigma"),
+                e["omega_d_rad_s"].as_f64().expect("omega_d"),
+            );
+            (s, w)
+        };
+        let (ls, lw) = rel(&v["linear"]);
+        let (ms, mw) = rel(&v["measured"]);
+        (
+            (ms - ls).hypot(mw - lw) / ls.hypot(lw),
+            v["nonlinear"].clone(),
+        )
+    };
+    let (shift, nonlinear) = run(&[]);
+    assert_eq!(nonlinear, true);
+    assert!(shift > 1e-6 && shift < 1e-3, "{shift:e}");
+    let (method, nonlinear) = run(&["--linear"]);
+    assert_eq!(nonlinear, false);
+    assert!(method < 1e-8, "{method:e}");
+    let e = user_error(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "check-linear",
+        "--mode",
+        "1",
+        "--amplitude",
+        "0.001",
+    ]);
+    assert!(
+        e.contains("has no nonlinear element (no [[link]]): its equations are linear"),
+        "{e}"
+    );
 }

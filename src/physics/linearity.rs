@@ -28,12 +28,14 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::Vector5;
+use nalgebra::{DMatrix, DVector, Vector5};
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::physics::modal::{DampedMode, ModalError, Modes};
+use crate::physics::modal::{DampedMode, ModalError, Modes, network_modes};
 use crate::physics::model::{Linear, Model};
+use crate::physics::network::dynamics::{peak_point_displacement, simulate_network_free};
+use crate::physics::network::linear::NetLinear;
 use crate::physics::simulate::{SimError, SimOptions, Trajectory, simulate_free_from};
 
 /// Why a linearity check could not run.
@@ -325,6 +327,120 @@ pub fn check_linearity(
     amplitude_m: f64,
     opts: &CheckOptions,
 ) -> Result<LinearityCheck, LinearityError> {
+    check_options(amplitude_m, opts)?;
+    let lin = model.linearise();
+    let modes = Modes::of(&lin)?;
+    let dm = *pick(&modes.damped, mode)?;
+    let window_s = window(&dm, mode, opts)?;
+    let unusable = |reason| LinearityError::Unusable { mode, reason };
+    let (dq0, qd0) = mode_initial_state(model, &dm, amplitude_m)
+        .ok_or_else(|| unusable("its shape moves no point of the arm"))?;
+    if modal_coordinate(&lin, &dm, &dq0, &qd0).is_none() {
+        return Err(unusable(
+            "a defective (critically damped) eigenvalue: its modal coordinate is undefined",
+        ));
+    }
+    let tr = simulate_free_from(model, &dq0, &qd0, &sim_options(window_s, opts))?;
+    let z = modal_history(model, &lin, &dm, &tr);
+    Ok(measure(
+        (mode, &dm, amplitude_m),
+        (window_s, opts),
+        &tr.t,
+        &z,
+    ))
+}
+
+/// [`check_linearity`] on a network: its link (if any) is the nonlinear
+/// element; the start, projection and fits are the seed's, over the
+/// network's coordinates (a link's θ as a deviation from θ̃).
+pub fn check_network_linearity(
+    lin: &NetLinear,
+    mode: usize,
+    amplitude_m: f64,
+    opts: &CheckOptions,
+) -> Result<LinearityCheck, LinearityError> {
+    check_options(amplitude_m, opts)?;
+    let modes = network_modes(lin)?;
+    let dm = pick(&modes.damped, mode)?.clone();
+    let window_s = window(&dm, mode, opts)?;
+    let unusable = |reason| LinearityError::Unusable { mode, reason };
+    let re: Vec<f64> = dm.shape.iter().map(|z| z.re).collect();
+    let peak = peak_point_displacement(lin, &re);
+    if !(peak > 0.0 && peak.is_finite()) {
+        return Err(unusable("its shape moves no point of the model"));
+    }
+    let a = amplitude_m / peak;
+    let dq0: Vec<f64> = re.iter().map(|x| x * a).collect();
+    let qd0: Vec<f64> = dm.shape.iter().map(|z| (dm.lambda * z).re * a).collect();
+    let z_of = |dq: &[f64], qd: &[f64]| net_modal_coordinate(lin, &dm, dq, qd);
+    if z_of(&dq0, &qd0).is_none() {
+        return Err(unusable(
+            "a defective (critically damped) eigenvalue: its modal coordinate is undefined",
+        ));
+    }
+    let tr = simulate_network_free(lin, (&dq0, &qd0), &sim_options(window_s, opts))?;
+    // θ comes back absolute: the deviation is q − θ̃ there.
+    let nb = lin.network.bodies().len();
+    let rests: Vec<(usize, f64)> = lin
+        .network
+        .links()
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (nb + 3 * i + 2, l.values.rest_angle))
+        .collect();
+    let z: Vec<Complex64> =
+        tr.q.iter()
+            .zip(&tr.qd)
+            .map(|(q, qd)| {
+                let mut dq = q.clone();
+                for &(i, rest) in &rests {
+                    dq[i] -= rest;
+                }
+                z_of(&dq, qd).unwrap_or(Complex64::new(0.0, 0.0))
+            })
+            .collect();
+    Ok(measure(
+        (mode, &dm, amplitude_m),
+        (window_s, opts),
+        &tr.t,
+        &z,
+    ))
+}
+
+/// The modal coordinate of [`modal_coordinate`] over a network's
+/// coordinates.
+pub fn net_modal_coordinate(
+    lin: &NetLinear,
+    mode: &DampedMode<DVector<Complex64>>,
+    dq: &[f64],
+    qd: &[f64],
+) -> Option<Complex64> {
+    let (psi, lambda) = (&mode.shape, mode.lambda);
+    let n = lin.dof();
+    // ψᵀ X v for a real matrix X, no conjugation.
+    let form = |x: &DMatrix<f64>, v: &dyn Fn(usize) -> Complex64| -> Complex64 {
+        (0..n)
+            .map(|i| psi[i] * (0..n).map(|j| v(j) * x[(i, j)]).sum::<Complex64>())
+            .sum()
+    };
+    let of_psi = |j: usize| psi[j];
+    let real = |v: &[f64]| {
+        let v = v.to_vec();
+        move |j: usize| Complex64::new(v[j], 0.0)
+    };
+    let norm = form(&lin.c, &of_psi) + form(&lin.m, &of_psi) * (lambda * 2.0);
+    let scale =
+        form(&lin.m, &of_psi).norm() * lambda.norm().max(1.0) + form(&lin.c, &of_psi).norm();
+    if norm.norm() <= 1e-9 * scale {
+        return None;
+    }
+    let (dq, qd) = (real(dq), real(qd));
+    let y = form(&lin.c, &dq) + form(&lin.m, &qd) + form(&lin.m, &dq) * lambda;
+    Some(y / norm)
+}
+
+/// The rules of the amplitude and the options.
+fn check_options(amplitude_m: f64, opts: &CheckOptions) -> Result<(), LinearityError> {
     let bad = |what, value, rule| LinearityError::BadOption { what, value, rule };
     if !(amplitude_m.is_finite() && amplitude_m > 0.0) {
         return Err(bad(
@@ -350,13 +466,22 @@ pub fn check_linearity(
     if opts.samples < 8 {
         return Err(bad("samples", opts.samples as f64, "must be at least 8"));
     }
-    let lin = model.linearise();
-    let modes = Modes::of(&lin)?;
-    let count = modes.damped.len();
-    let dm = *mode
-        .checked_sub(1)
-        .and_then(|i| modes.damped.get(i))
-        .ok_or(LinearityError::BadMode { mode, count })?;
+    Ok(())
+}
+
+/// Damped mode `mode` (1-based) of `damped`.
+fn pick<S>(damped: &[DampedMode<S>], mode: usize) -> Result<&DampedMode<S>, LinearityError> {
+    mode.checked_sub(1)
+        .and_then(|i| damped.get(i))
+        .ok_or(LinearityError::BadMode {
+            mode,
+            count: damped.len(),
+        })
+}
+
+/// The fitting window of `dm`: `opts.periods` damped periods, cut where it
+/// has decayed by `opts.decay_nepers`.
+fn window<S>(dm: &DampedMode<S>, mode: usize, opts: &CheckOptions) -> Result<f64, LinearityError> {
     let unusable = |reason| LinearityError::Unusable { mode, reason };
     let lambda = dm.lambda;
     if lambda.norm() == 0.0 {
@@ -376,37 +501,43 @@ pub fn check_linearity(
             "a real eigenvalue without decay: no window to fit over",
         ));
     }
-    let (dq0, qd0) = mode_initial_state(model, &dm, amplitude_m)
-        .ok_or_else(|| unusable("its shape moves no point of the arm"))?;
-    if modal_coordinate(&lin, &dm, &dq0, &qd0).is_none() {
-        return Err(unusable(
-            "a defective (critically damped) eigenvalue: its modal coordinate is undefined",
-        ));
-    }
-    let sim = SimOptions {
+    Ok(window_s)
+}
+
+/// The free run over the window.
+fn sim_options(window_s: f64, opts: &CheckOptions) -> SimOptions {
+    SimOptions {
         duration_s: window_s,
         sample_hz: opts.samples as f64 / window_s,
         linear: opts.linear,
         rtol: opts.rtol,
-    };
-    let tr = simulate_free_from(model, &dq0, &qd0, &sim)?;
-    let z = modal_history(model, &lin, &dm, &tr);
-    let (sigma, _, rms_abs) = fit_line(&tr.t, &z.iter().map(|z| z.norm().ln()).collect::<Vec<_>>());
+    }
+}
+
+/// The eigenvalue the modal history `z` at times `t` shows, against the
+/// mode's.
+fn measure<S>(
+    (mode, dm, amplitude_m): (usize, &DampedMode<S>, f64),
+    (window_s, opts): (f64, &CheckOptions),
+    t: &[f64],
+    z: &[Complex64],
+) -> LinearityCheck {
+    let (sigma, _, rms_abs) = fit_line(t, &z.iter().map(|z| z.norm().ln()).collect::<Vec<_>>());
     let phases = unwrap(z.iter().map(|z| z.arg()));
-    let (omega_d, _, rms_arg) = fit_line(&tr.t, &phases);
+    let (omega_d, _, rms_arg) = fit_line(t, &phases);
     let complex = !dm.overdamped;
-    Ok(LinearityCheck {
+    LinearityCheck {
         mode,
         amplitude_m,
         overdamped: dm.overdamped,
-        linear: Eigen::of(lambda, complex),
+        linear: Eigen::of(dm.lambda, complex),
         measured: Eigen::of(Complex64::new(sigma, omega_d), complex),
         window_s,
-        samples: tr.t.len(),
+        samples: t.len(),
         fit_rms_ln_abs: rms_abs,
         fit_rms_arg_rad: rms_arg,
         nonlinear: !opts.linear,
-    })
+    }
 }
 
 /// z(t) at every sample of a free motion.
@@ -566,5 +697,56 @@ mod tests {
         let (slope, intercept, rms) = fit_line(&t, &unwrap(wrapped));
         assert!((slope - 40.0).abs() < 1e-9 && rms < 1e-9);
         assert!((intercept - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_seed_arm_as_a_network_shows_the_seeds_nonlinearity() {
+        // The same arm through the network's equations and integrator: the
+        // same eigenvalue, and at 5 mm the same measured shift (the
+        // integrators differ at their 1e-10 tolerance, the shift is ~1e-5).
+        let model = report();
+        let net = crate::physics::network::Network::seed(model.params(), None);
+        let lin = NetLinear::new(&net);
+        let opts = CheckOptions::default();
+        for mode in 1..=5 {
+            let seed = check_linearity(&model, mode, 5e-3, &opts).expect("seed");
+            let netc = check_network_linearity(&lin, mode, 5e-3, &opts).expect("network");
+            let rel = |a: Complex64, b: Complex64| (a - b).norm() / b.norm();
+            assert!(
+                rel(netc.linear.lambda(), seed.linear.lambda()) < 1e-9,
+                "mode {mode}"
+            );
+            let shift = rel(seed.measured.lambda(), seed.linear.lambda());
+            let apart = rel(netc.measured.lambda(), seed.measured.lambda());
+            assert!(
+                apart < 1e-8 + 1e-3 * shift,
+                "mode {mode}: shift {shift:e}, apart {apart:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_linear_network_shows_its_eigenvalues_and_a_bad_mode_is_named() {
+        // Model 2 has no link: its free motion is linear, so the measured λ
+        // is the eigenvalue to the integrator's accuracy, for every mode.
+        let net = crate::physics::network::builtin::load("iso10068-c2-zh")
+            .expect("built in")
+            .network("iso10068-c2-zh");
+        let lin = NetLinear::new(&net);
+        let count = network_modes(&lin).expect("solves").damped.len();
+        for mode in 1..=count {
+            let c =
+                check_network_linearity(&lin, mode, 1e-3, &CheckOptions::default()).expect("runs");
+            assert!(c.relative_distance() < 1e-8, "mode {mode}: {c:?}");
+        }
+        let e = check_network_linearity(&lin, count + 1, 1e-3, &CheckOptions::default())
+            .expect_err("no such mode");
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "mode {}: the model has {count} damped modes; give 1 to {count}",
+                count + 1
+            )
+        );
     }
 }

@@ -285,6 +285,67 @@ pub fn simulate_network(
         }
     };
     let motion: &HandleMotion = excitation.handle();
+    simulate_from(lin, &dynamics, motion, (y, amp), (omega, count), opts)
+}
+
+/// Simulates `lin` free (the handle at rest) from the deviation `dq` and
+/// velocity `qd` (coordinate order; a link's θ as a deviation from θ̃).
+pub fn simulate_network_free(
+    lin: &NetLinear,
+    (dq, qd): (&[f64], &[f64]),
+    opts: &SimOptions,
+) -> Result<NetTrajectory, SimError> {
+    let count = check_options(opts)?;
+    let modes = network_modes(lin)?;
+    let omega = modes
+        .undamped
+        .last()
+        .map_or(0.0, |m| m.omega_rad_s)
+        .max(1.0);
+    let rate = modes
+        .damped
+        .iter()
+        .map(|d| d.omega_n_rad_s)
+        .fold(omega, f64::max);
+    check_stiffness(opts.duration_s, rate)?;
+    let dynamics = Dynamics::new(lin, opts.linear);
+    let n = lin.dof();
+    let mut y = Vect::<D>::zeros();
+    for i in 0..n {
+        y[i] = dq[i];
+        y[n + i] = qd[i];
+    }
+    // The motion's size: the initial displacement, or what the initial
+    // velocity carries within 1/ω of the stiffest mode (as the seed's).
+    let amp = dynamics.peak_point(dq).max(dynamics.peak_point(qd) / omega);
+    simulate_from(
+        lin,
+        &dynamics,
+        &HandleMotion::Rest,
+        (y, amp),
+        (omega, count),
+        opts,
+    )
+}
+
+/// The largest displacement of any point of `lin` (a body, a link's elbow
+/// or shoulder) for the deviation `q`, linearised about the rest angle.
+pub fn peak_point_displacement(lin: &NetLinear, q: &[f64]) -> f64 {
+    Dynamics::new(lin, true).peak_point(q)
+}
+
+/// The integration of [`simulate_network`] from the state `y` (motion
+/// size `amp` for the tolerances), `omega` the stiffest undamped
+/// frequency and `count` the samples.
+fn simulate_from(
+    lin: &NetLinear,
+    dynamics: &Dynamics,
+    motion: &HandleMotion,
+    (y, amp): (Vect<D>, f64),
+    (omega, count): (f64, usize),
+    opts: &SimOptions,
+) -> Result<NetTrajectory, SimError> {
+    let n = lin.dof();
     // Tolerances as the seed's: positions from the motion's size, angles
     // per link length, velocities per the stiffest frequency, energies per
     // the stiffest element's energy at that size.
