@@ -817,8 +817,12 @@ pub fn energy_summary(
     )?;
     writeln!(
         out,
-        "\nIntegrator: Dormand-Prince 5(4), rtol {:e}: {} steps, {} rejected, {} evaluations",
-        opts.rtol, stats.steps, stats.rejected, stats.evaluations
+        "\nIntegrator: {}, rtol {:e}: {} steps, {} rejected, {} evaluations",
+        stats.method(),
+        opts.rtol,
+        stats.steps,
+        stats.rejected,
+        stats.evaluations
     )?;
     Ok(())
 }

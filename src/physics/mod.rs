@@ -12,5 +12,6 @@ pub mod network;
 pub mod params;
 pub mod response;
 pub mod simulate;
+pub mod stiff;
 pub mod sweep;
 pub mod tridiagonal;

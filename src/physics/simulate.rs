@@ -21,6 +21,7 @@ use nalgebra::{Matrix5, SVector, Vector5};
 use crate::physics::excitation::{Excitation, HandleMotion};
 use crate::physics::modal::{ModalError, Modes, UndampedMode, undamped_modes};
 use crate::physics::model::{Linear, Model, coord};
+use crate::physics::stiff::integrate_radau;
 
 /// Length of the integrated state: q, q', dissipated energy, input work.
 const N: usize = 12;
@@ -70,23 +71,6 @@ pub enum SimError {
         t_s: f64,
         /// The step size, s.
         h_s: f64,
-    },
-    /// The run would take more steps than [`MAX_STEPS`]: the explicit
-    /// method's stable step is about 3.3/ω of the stiffest mode.
-    #[error(
-        "the model is too stiff to simulate for {duration_s} s: its stiffest mode ({omega_rad_s:.4e} rad/s) limits the explicit integrator to steps of about {step_s:.2e} s, {steps:.2e} steps in all, more than the {max} allowed; shorten the run, or soften the stiffest elements"
-    )]
-    TooStiff {
-        /// The run's length, s.
-        duration_s: f64,
-        /// The stiffest mode, rad/s.
-        omega_rad_s: f64,
-        /// The stable step, s.
-        step_s: f64,
-        /// Steps the run would need.
-        steps: f64,
-        /// The limit.
-        max: usize,
     },
     /// The modal analysis behind a free vibration or the tolerances failed.
     #[error(transparent)]
@@ -160,6 +144,20 @@ pub struct SolverStats {
     pub rejected: usize,
     /// Right-hand-side evaluations.
     pub evaluations: usize,
+    /// Whether the implicit Radau IIA method ran ([`crate::physics::stiff`]):
+    /// the explicit one would have needed more than [`MAX_STEPS`] steps.
+    pub implicit: bool,
+}
+
+impl SolverStats {
+    /// The method that ran, as the summaries name it.
+    pub fn method(&self) -> &'static str {
+        if self.implicit {
+            "Radau IIA (implicit, order 5; the explicit method would have needed more than 10 million steps)"
+        } else {
+            "Dormand-Prince 5(4)"
+        }
+    }
 }
 
 /// A simulated motion, sampled.
@@ -453,7 +451,7 @@ fn simulate_from(
     mut progress: impl FnMut(f64) -> bool,
 ) -> Result<Trajectory, SimError> {
     let count = check_options(opts)?;
-    check_stiffness(opts.duration_s, scales.rate)?;
+    let implicit = needs_implicit(opts.duration_s, scales.rate);
     let p = *model.params();
     let theta_eq = p.theta_eq;
     let eq = Equations::new(model, opts.linear);
@@ -506,7 +504,8 @@ fn simulate_from(
         eq.rhs(theta_eq, y, x0, x0d)
     };
     let max_step = max_step_s(motion, opts.duration_s);
-    let stats = integrate(
+    let stats = integrate_with(
+        implicit,
         f,
         y,
         opts.duration_s,
@@ -521,21 +520,52 @@ fn simulate_from(
     Ok(out)
 }
 
-/// Refuses at once a run of `duration_s` that the step limit would stop
-/// after minutes: the explicit method's stable step is about
-/// [`STABLE_STEP`] / `rate` (the stiffest mode's |λ|).
-pub(crate) fn check_stiffness(duration_s: f64, rate: f64) -> Result<(), SimError> {
-    let steps = duration_s * rate / STABLE_STEP;
-    if steps > MAX_STEPS as f64 {
-        return Err(SimError::TooStiff {
-            duration_s,
-            omega_rad_s: rate,
-            step_s: STABLE_STEP / rate,
-            steps,
-            max: MAX_STEPS,
-        });
+/// Whether a run of `duration_s` needs the implicit method: the explicit
+/// one's stable step is about [`STABLE_STEP`] / `rate` (the stiffest mode's
+/// |λ|), and a run that would need more than [`MAX_STEPS`] of them goes to
+/// Radau IIA ([`crate::physics::stiff`]), whose step the motion alone sets.
+pub(crate) fn needs_implicit(duration_s: f64, rate: f64) -> bool {
+    #[cfg(test)]
+    if FORCE_IMPLICIT.with(std::cell::Cell::get) {
+        return true;
     }
-    Ok(())
+    duration_s * rate / STABLE_STEP > MAX_STEPS as f64
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Tests set this to run the implicit method where the explicit one
+    /// could, to compare the two on one run.
+    pub(crate) static FORCE_IMPLICIT: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// [`integrate`], or [`integrate_radau`] where `implicit`: the same
+/// contract.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the integrators' own signature, passed through"
+)]
+pub(crate) fn integrate_with<const D: usize>(
+    implicit: bool,
+    f: impl Fn(f64, &Vect<D>) -> Vect<D>,
+    y: Vect<D>,
+    t_end: f64,
+    count: usize,
+    rate: f64,
+    tolerances: (f64, &Vect<D>, usize),
+    max_step: f64,
+    record: &mut impl FnMut(f64, &Vect<D>),
+    progress: &mut impl FnMut(f64) -> bool,
+) -> Result<SolverStats, SimError> {
+    if implicit {
+        integrate_radau(
+            f, y, t_end, count, rate, tolerances, max_step, record, progress,
+        )
+    } else {
+        integrate(
+            f, y, t_end, count, rate, tolerances, max_step, record, progress,
+        )
+    }
 }
 
 /// Longest step the integrator may take: short enough that it cannot step
@@ -893,5 +923,82 @@ mod tests {
             Err(SimError::NonFinite { t_s }) => assert!((0.0..0.1).contains(&t_s)),
             other => panic!("expected divergence, got {other:?}"),
         }
+    }
+
+    /// `run` once by each integrator.
+    fn both<T>(run: impl Fn() -> T) -> (T, T) {
+        let explicit = run();
+        FORCE_IMPLICIT.with(|f| f.set(true));
+        let implicit = run();
+        FORCE_IMPLICIT.with(|f| f.set(false));
+        (explicit, implicit)
+    }
+
+    #[test]
+    fn the_implicit_method_reproduces_the_explicit_run() {
+        // The report arm under a 50 Hz sine (nonlinear equations): both
+        // integrators at rtol 1e-9 agree to well under a thousandth of the
+        // motion at every sample, and the implicit run balances its energy
+        // as tightly.
+        let model = Model::new(Params::preset("report").expect("report"));
+        let spec = Excitation::parse("sine:amp=0.001,hz=50", 0.2).expect("spec");
+        let opts = SimOptions {
+            duration_s: 0.2,
+            sample_hz: 2000.0,
+            linear: false,
+            rtol: 1e-9,
+        };
+        let (ex, im) = both(|| simulate(&model, &spec, &opts).expect("runs"));
+        assert!(!ex.stats.implicit && im.stats.implicit);
+        assert_eq!(ex.t, im.t);
+        let peak = ex.q.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+        for (i, (a, b)) in ex.q.iter().zip(&im.q).enumerate() {
+            for c in 0..4 {
+                assert!(
+                    (a[c] - b[c]).abs() < 1e-6 * peak,
+                    "t = {}, coordinate {c}: {} vs {}",
+                    ex.t[i],
+                    a[c],
+                    b[c]
+                );
+            }
+        }
+        let input = im.energy.input.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for i in 0..im.t.len() {
+            assert!(
+                im.energy.imbalance(i).abs() < 1e-7 * input,
+                "t = {}",
+                im.t[i]
+            );
+        }
+    }
+
+    #[test]
+    fn a_run_too_stiff_for_the_explicit_method_runs_implicitly() {
+        // j3g = 1e-8 puts a real root at -2.7e9 1/s: 9e8 explicit steps for
+        // one second, refused before this method existed. The implicit run
+        // finishes in a few thousand steps and balances its energy.
+        let mut p = Params::preset("report").expect("report").values();
+        p.set(crate::physics::params::ParamKey::J3g, 1e-8);
+        let stiff = Model::new(Params::new(p).expect("valid"));
+        let spec = Excitation::parse("sine:amp=0.001,hz=50", 0.5).expect("spec");
+        let opts = SimOptions {
+            duration_s: 0.5,
+            sample_hz: 1000.0,
+            linear: false,
+            rtol: 1e-9,
+        };
+        let tr = simulate(&stiff, &spec, &opts).expect("runs implicitly");
+        assert!(tr.stats.implicit, "{:?}", tr.stats);
+        assert!(tr.stats.steps < 20_000, "{:?}", tr.stats);
+        let input = tr.energy.input.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for i in 0..tr.t.len() {
+            assert!(
+                tr.energy.imbalance(i).abs() < 1e-7 * input,
+                "t = {}",
+                tr.t[i]
+            );
+        }
+        assert!(tr.q.iter().flatten().all(|v| v.is_finite()));
     }
 }

@@ -13,9 +13,9 @@
 //! needs no factorisation.
 //!
 //! The integrator is the seed's Dormand–Prince 5(4) with dense output,
-//! over a state padded to a fixed size; the same up-front refusal
-//! ([`SimError::TooStiff`]) where the run would need more than
-//! [`MAX_STEPS`] steps. Rigid masses move with the handle: their kinetic
+//! over a state padded to a fixed size; where the run would need more than
+//! [`crate::physics::simulate::MAX_STEPS`] explicit steps, Radau IIA takes over, as for the seed
+//! ([`crate::physics::stiff`]). Rigid masses move with the handle: their kinetic
 //! energy ½ m x0'² is neither the arm's nor the handle's work on it, so the
 //! account `T + V + E_diss − W_in = T(0) + V(0)` is over the free
 //! coordinates, with W_in the work of the elements' forces on the handle.
@@ -23,8 +23,8 @@
 use crate::physics::excitation::{Excitation, HandleMotion};
 use crate::physics::modal::network_modes;
 use crate::physics::simulate::{
-    EnergyAccount, SimError, SimOptions, SolverStats, Vect, check_options, check_stiffness,
-    integrate, max_step_s,
+    EnergyAccount, SimError, SimOptions, SolverStats, Vect, check_options, integrate_with,
+    max_step_s, needs_implicit,
 };
 
 use super::MAX_DOF;
@@ -261,7 +261,7 @@ pub fn simulate_network(
         .iter()
         .map(|d| d.omega_n_rad_s)
         .fold(omega, f64::max);
-    check_stiffness(opts.duration_s, rate)?;
+    let implicit = needs_implicit(opts.duration_s, rate);
     let dynamics = Dynamics::new(lin, opts.linear);
     let n = lin.dof();
     let mut y = Vect::<D>::zeros();
@@ -285,7 +285,14 @@ pub fn simulate_network(
         }
     };
     let motion: &HandleMotion = excitation.handle();
-    simulate_from(lin, &dynamics, motion, (y, amp), (omega, count), opts)
+    simulate_from(
+        lin,
+        &dynamics,
+        motion,
+        (y, amp),
+        (omega, count, implicit),
+        opts,
+    )
 }
 
 /// Simulates `lin` free (the handle at rest) from the deviation `dq` and
@@ -307,7 +314,7 @@ pub fn simulate_network_free(
         .iter()
         .map(|d| d.omega_n_rad_s)
         .fold(omega, f64::max);
-    check_stiffness(opts.duration_s, rate)?;
+    let implicit = needs_implicit(opts.duration_s, rate);
     let dynamics = Dynamics::new(lin, opts.linear);
     let n = lin.dof();
     let mut y = Vect::<D>::zeros();
@@ -323,7 +330,7 @@ pub fn simulate_network_free(
         &dynamics,
         &HandleMotion::Rest,
         (y, amp),
-        (omega, count),
+        (omega, count, implicit),
         opts,
     )
 }
@@ -336,13 +343,14 @@ pub fn peak_point_displacement(lin: &NetLinear, q: &[f64]) -> f64 {
 
 /// The integration of [`simulate_network`] from the state `y` (motion
 /// size `amp` for the tolerances), `omega` the stiffest undamped
-/// frequency and `count` the samples.
+/// frequency, `count` the samples, by the implicit method where
+/// `implicit`.
 fn simulate_from(
     lin: &NetLinear,
     dynamics: &Dynamics,
     motion: &HandleMotion,
     (y, amp): (Vect<D>, f64),
-    (omega, count): (f64, usize),
+    (omega, count, implicit): (f64, usize, bool),
     opts: &SimOptions,
 ) -> Result<NetTrajectory, SimError> {
     let n = lin.dof();
@@ -393,7 +401,8 @@ fn simulate_from(
         out.energy.input.push(y[2 * n + 1]);
     };
     let f = |t: f64, y: &Vect<D>| dynamics.rhs(y, motion.eval(t));
-    let stats = integrate(
+    let stats = integrate_with(
+        implicit,
         f,
         y,
         opts.duration_s,
