@@ -3,6 +3,8 @@
 //! vibration does to the linearised arm.
 
 pub mod exposure;
-pub mod iso10068;
+/// The ISO 10068 band lives with the physics (`fit` matches it); hav
+/// names it too.
+pub use crate::physics::iso10068;
 pub mod tools;
 pub mod weighting;

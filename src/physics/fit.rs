@@ -36,7 +36,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::hav::iso10068::{Axis, reference};
+use crate::physics::iso10068::{Axis, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::model::Model;
 use crate::physics::network::linear::NetLinear;

@@ -4,6 +4,8 @@
 
 pub mod excitation;
 pub mod fit;
+pub mod integrate;
+pub mod iso10068;
 pub mod linearity;
 pub mod measured;
 pub mod modal;

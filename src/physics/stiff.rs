@@ -29,7 +29,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::physics::simulate::{MAX_STEPS, SimError, SolverStats, Vect};
+use crate::physics::integrate::{MAX_STEPS, SimError, SolverStats, Vect};
 
 /// The most simplified-Newton iterations of one stage solve.
 pub const NEWTON_ITERATIONS: usize = 12;

@@ -25,6 +25,7 @@
 //! ([`Offscreen`] is the exporter's target).
 
 pub mod colour;
+mod instances;
 pub mod pipelines;
 pub mod prepare;
 pub mod target;

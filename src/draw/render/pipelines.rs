@@ -14,7 +14,7 @@
 use std::sync::{Arc, Mutex, PoisonError};
 
 use super::MAX_SIDE;
-use super::prepare::{Globals, ShapeInstance};
+use super::instances::{Globals, ShapeInstance};
 use super::text::{AtlasUpdate, GlyphAtlas, GlyphInstance};
 
 /// The WGSL sources, by file name, for the pipelines and the validation test.

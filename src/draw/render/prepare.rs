@@ -15,35 +15,10 @@ use wgpu::util::DeviceExt;
 
 use super::Gpu;
 use super::colour::{clear_color, premultiplied_linear};
+use super::instances::{Globals, ShapeInstance};
 use super::pipelines::{AtlasPage, Renderer};
 use super::text::{GlyphAtlas, GlyphInstance};
 use crate::draw::scene::{Primitive, Scene};
-
-/// Uniforms shared by every pipeline. Mirrors `Globals` in the shaders.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable)]
-pub(super) struct Globals {
-    viewport_px: [f32; 2],
-    _pad: [f32; 2],
-}
-const _: () = assert!(std::mem::size_of::<Globals>() == 16);
-
-/// One shape. Mirrors `Instance` in shaders/shapes.wgsl.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub(super) struct ShapeInstance {
-    pub(super) p0: [f32; 2],
-    pub(super) p1: [f32; 2],
-    pub(super) half_size: [f32; 2],
-    pub(super) radius: f32,
-    pub(super) stroke_width: f32,
-    pub(super) rotation: [f32; 2],
-    pub(super) kind: u32,
-    pub(super) _pad: u32,
-    pub(super) fill: [f32; 4],
-    pub(super) stroke: [f32; 4],
-}
-const _: () = assert!(std::mem::size_of::<ShapeInstance>() == 80);
 
 const KIND_CAPSULE: u32 = 0;
 const KIND_DISC: u32 = 1;
@@ -259,10 +234,7 @@ impl Renderer {
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("handarm globals"),
-                contents: bytemuck::bytes_of(&Globals {
-                    viewport_px: size_px.map(|s| s.max(1) as f32),
-                    _pad: [0.0; 2],
-                }),
+                contents: bytemuck::bytes_of(&Globals::new(size_px.map(|s| s.max(1) as f32))),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
         let globals_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {

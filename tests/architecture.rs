@@ -1,0 +1,320 @@
+//! ARCHITECTURE.md's invariants on imports, checked on the source:
+//!
+//! - the layers run one way: `physics` imports neither `hav`, `draw` nor
+//!   `app`; `hav` imports neither `draw` nor `app`; `draw` imports no
+//!   `app`;
+//! - no file-level import cycle: the graph of `use` statements between the
+//!   files of `src/` (a `pub use` re-export is a facade, not a dependency,
+//!   and is left out; so is each file's `#[cfg(test)] mod tests`) has no
+//!   cycle.
+//!
+//! A `use` path is resolved to the deepest file module it names
+//! (`crate::physics::network::linear::NetLinear` → `physics/network/linear.rs`),
+//! `super::` and `self::` from the importing file's module.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+type Module = Vec<String>;
+
+/// Every file module of `src/` (the library; `main.rs` is the binary).
+fn modules() -> BTreeMap<Module, PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("read src") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
+            }
+        }
+    }
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    walk(&src, &mut files);
+    let mut out = BTreeMap::new();
+    for path in files {
+        let rel = path
+            .strip_prefix(&src)
+            .expect("under src")
+            .with_extension("");
+        let mut module: Module = rel
+            .components()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned())
+            .collect();
+        match module.last().map(String::as_str) {
+            Some("mod") => {
+                module.pop();
+            }
+            Some("lib") if module.len() == 1 => module.clear(),
+            Some("main") if module.len() == 1 => continue,
+            _ => {}
+        }
+        out.insert(module, path);
+    }
+    out
+}
+
+/// The `use` statements of `text` before its test module: (re-export,
+/// path without spaces).
+fn uses(text: &str) -> Vec<(bool, String)> {
+    let body = text
+        .find("#[cfg(test)]\nmod tests")
+        .map_or(text, |i| &text[..i]);
+    let mut out = Vec::new();
+    let mut lines = body.lines();
+    while let Some(line) = lines.next() {
+        let line = line.trim_start();
+        // `use …`, `pub use …`, `pub(crate) use …`: a statement at the
+        // start of its line (not a word in a comment).
+        let (reexport, rest) = if let Some(r) = line.strip_prefix("use ") {
+            (false, r)
+        } else if let Some(r) = line
+            .strip_prefix("pub ")
+            .or_else(|| line.strip_prefix("pub(crate) "))
+            .or_else(|| line.strip_prefix("pub(super) "))
+            .and_then(|r| r.strip_prefix("use "))
+        {
+            (true, r)
+        } else {
+            continue;
+        };
+        let mut statement = rest.to_owned();
+        while !statement.contains(';') {
+            match lines.next() {
+                Some(more) => statement.push_str(more),
+                None => break,
+            }
+        }
+        let path: String = statement
+            .split(';')
+            .next()
+            .unwrap_or("")
+            .chars()
+            .filter(|c| !c.is_whitespace())
+            .collect();
+        out.push((reexport, path));
+    }
+    out
+}
+
+/// `a::{b, c::{d, e}}` as `a::b`, `a::c::d`, `a::c::e`.
+fn expand(path: &str) -> Vec<String> {
+    let Some(open) = path.find('{') else {
+        return vec![path.to_owned()];
+    };
+    let mut depth = 0;
+    let mut close = open;
+    for (i, c) in path.char_indices().skip(open) {
+        match c {
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                if depth == 0 {
+                    close = i;
+                    break;
+                }
+            }
+            _ => {}
+        }
+    }
+    let (prefix, inner, suffix) = (&path[..open], &path[open + 1..close], &path[close + 1..]);
+    let mut parts = Vec::new();
+    let (mut depth, mut start) = (0, 0);
+    for (i, c) in inner.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                parts.push(&inner[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(&inner[start..]);
+    parts
+        .into_iter()
+        .filter(|p| !p.is_empty())
+        .flat_map(|p| expand(&format!("{prefix}{p}{suffix}")))
+        .collect()
+}
+
+/// The file module a path from `from` names, if it is in this crate.
+fn resolve(modules: &BTreeMap<Module, PathBuf>, from: &Module, path: &str) -> Option<Module> {
+    let mut segments = path.split("::").peekable();
+    let mut full: Module = match *segments.peek()? {
+        "crate" => {
+            segments.next();
+            Vec::new()
+        }
+        "self" => {
+            segments.next();
+            from.clone()
+        }
+        "super" => {
+            let mut base = from.clone();
+            while segments.peek() == Some(&"super") {
+                segments.next();
+                base.pop();
+            }
+            base
+        }
+        _ => return None,
+    };
+    full.extend(segments.map(str::to_owned));
+    (0..=full.len())
+        .rev()
+        .map(|k| full[..k].to_vec())
+        .find(|m| modules.contains_key(m))
+}
+
+/// Each file's imports of other files: (target, through a re-export).
+fn graph() -> BTreeMap<Module, BTreeSet<(Module, bool)>> {
+    let modules = modules();
+    let mut out = BTreeMap::new();
+    for (module, path) in &modules {
+        let text = std::fs::read_to_string(path).expect("read");
+        let mut targets = BTreeSet::new();
+        for (reexport, statement) in uses(&text) {
+            for path in expand(&statement) {
+                if let Some(target) = resolve(&modules, module, &path)
+                    && &target != module
+                {
+                    targets.insert((target, reexport));
+                }
+            }
+        }
+        out.insert(module.clone(), targets);
+    }
+    out
+}
+
+fn name(m: &Module) -> String {
+    if m.is_empty() {
+        "lib".to_owned()
+    } else {
+        m.join("/")
+    }
+}
+
+#[test]
+fn the_layers_import_one_way() {
+    let layer = |m: &Module| match m.first().map(String::as_str) {
+        Some("physics") => Some(0),
+        Some("hav") => Some(1),
+        Some("draw") => Some(2),
+        Some("app") => Some(3),
+        _ => None,
+    };
+    let mut broken = Vec::new();
+    for (from, targets) in graph() {
+        for (to, _) in targets {
+            if let (Some(a), Some(b)) = (layer(&from), layer(&to))
+                && b > a
+            {
+                broken.push(format!("{} imports {}", name(&from), name(&to)));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "imports against the layers: {broken:#?}");
+}
+
+#[test]
+fn no_file_imports_itself_through_others() {
+    let graph = graph();
+    let edges: BTreeMap<&Module, Vec<&Module>> = graph
+        .iter()
+        .map(|(m, t)| {
+            (
+                m,
+                t.iter().filter(|(_, re)| !re).map(|(to, _)| to).collect(),
+            )
+        })
+        .collect();
+    // Depth-first search with colours: grey on the stack, black done.
+    let mut colour: BTreeMap<&Module, u8> = BTreeMap::new();
+    let mut cycles = Vec::new();
+    fn visit<'a>(
+        m: &'a Module,
+        edges: &BTreeMap<&'a Module, Vec<&'a Module>>,
+        colour: &mut BTreeMap<&'a Module, u8>,
+        stack: &mut Vec<&'a Module>,
+        cycles: &mut Vec<String>,
+    ) {
+        colour.insert(m, 1);
+        stack.push(m);
+        for &next in edges.get(m).into_iter().flatten() {
+            match colour.get(next) {
+                Some(1) => {
+                    let at = stack.iter().position(|s| *s == next).unwrap_or(0);
+                    let mut names: Vec<String> = stack[at..].iter().map(|s| name(s)).collect();
+                    names.push(name(next));
+                    cycles.push(names.join(" -> "));
+                }
+                Some(_) => {}
+                None => visit(next, edges, colour, stack, cycles),
+            }
+        }
+        stack.pop();
+        colour.insert(m, 2);
+    }
+    for m in graph.keys() {
+        if !colour.contains_key(m) {
+            visit(m, &edges, &mut colour, &mut Vec::new(), &mut cycles);
+        }
+    }
+    assert!(cycles.is_empty(), "import cycles: {cycles:#?}");
+}
+
+#[test]
+fn the_checker_sees_imports_it_must_refuse() {
+    // The parser and resolver on known text, so the two tests above cannot
+    // pass by seeing nothing.
+    let text = "use crate::physics::{fit, network::{linear::NetLinear, Network}};\n\
+                pub use super::colour::Rgba;\n// use crate::app::x;\nfn f() {}\n\
+                #[cfg(test)]\nmod tests {\n    use crate::app::state;\n}\n";
+    let found = uses(text);
+    assert_eq!(
+        found,
+        [
+            (
+                false,
+                "crate::physics::{fit,network::{linear::NetLinear,Network}}".to_owned()
+            ),
+            (true, "super::colour::Rgba".to_owned())
+        ]
+    );
+    assert_eq!(
+        expand(&found[0].1),
+        [
+            "crate::physics::fit",
+            "crate::physics::network::linear::NetLinear",
+            "crate::physics::network::Network"
+        ]
+    );
+    let modules = modules();
+    let from: Module = vec!["draw".into(), "render".into(), "prepare".into()];
+    assert_eq!(
+        resolve(&modules, &from, "super::pipelines::Renderer"),
+        Some(vec!["draw".into(), "render".into(), "pipelines".into()])
+    );
+    assert_eq!(
+        resolve(
+            &modules,
+            &from,
+            "crate::physics::network::linear::NetLinear"
+        ),
+        Some(vec!["physics".into(), "network".into(), "linear".into()])
+    );
+    // The real graph holds the edges the layers allow.
+    let graph = graph();
+    let fit: Module = vec!["physics".into(), "fit".into()];
+    assert!(
+        graph[&fit]
+            .iter()
+            .any(|(to, _)| to.first().map(String::as_str) == Some("physics"))
+    );
+    let app_state: Module = vec!["app".into(), "state".into()];
+    assert!(graph.contains_key(&app_state));
+}
