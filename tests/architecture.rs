@@ -318,3 +318,82 @@ fn the_checker_sees_imports_it_must_refuse() {
     let app_state: Module = vec!["app".into(), "state".into()];
     assert!(graph.contains_key(&app_state));
 }
+
+/// The longest a function may run, in lines from `fn` to its closing brace.
+const MAX_FUNCTION_LINES: usize = 120;
+
+/// Each function of `text` longer than `limit`: (name, first line, lines).
+/// A function is a line `[pub…] [const] fn NAME` and runs to the first
+/// line after it that is its own indentation and a lone `}` (rustfmt's
+/// layout, which `.ci/run` enforces).
+fn long_functions(text: &str, limit: usize) -> Vec<(String, usize, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, line) in lines.iter().enumerate() {
+        let indent = line.len() - line.trim_start().len();
+        let mut rest = line.trim_start();
+        if let Some(r) = rest.strip_prefix("pub") {
+            rest = r
+                .trim_start_matches(|c: char| c != ' ' && c != '(')
+                .trim_start();
+            if rest.starts_with('(') {
+                rest = rest.split_once(')').map_or("", |(_, r)| r).trim_start();
+            }
+        }
+        rest = rest.strip_prefix("const ").unwrap_or(rest);
+        let Some(sig) = rest.strip_prefix("fn ") else {
+            continue;
+        };
+        let name: String = sig
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        // A declaration without a body (a trait's) ends at `;`.
+        let close = " ".repeat(indent) + "}";
+        let end = lines[i..].iter().position(|l| {
+            *l == close || (l.trim_end().ends_with(';') && !l.contains('{') && *l == lines[i])
+        });
+        if let Some(n) = end
+            && n + 1 > limit
+        {
+            out.push((name, i + 1, n + 1));
+        }
+    }
+    out
+}
+
+#[test]
+fn no_function_runs_over_120_lines() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("read dir") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
+            }
+        }
+    }
+    walk(&root.join("src"), &mut files);
+    walk(&root.join("headless/src"), &mut files);
+    let mut long = Vec::new();
+    for path in files {
+        let text = std::fs::read_to_string(&path).expect("read");
+        for (name, line, n) in long_functions(&text, MAX_FUNCTION_LINES) {
+            long.push(format!("{}:{line}: {name}, {n} lines", path.display()));
+        }
+    }
+    assert!(
+        long.is_empty(),
+        "functions over {MAX_FUNCTION_LINES} lines: {long:#?}"
+    );
+    // The measure itself, on a known text.
+    let body = (0..130).map(|_| "    x();\n").collect::<String>();
+    let text = format!("pub(crate) fn big() {{\n{body}}}\nfn small() {{\n}}\n");
+    assert_eq!(
+        long_functions(&text, MAX_FUNCTION_LINES),
+        [("big".to_owned(), 1, 132)]
+    );
+}

@@ -175,6 +175,132 @@ impl Reader<'_> {
             None => Ok(x),
         }
     }
+
+    /// A `[[link]]` table, every value read.
+    fn link(&self, l: &RawLink, line: usize) -> Result<Link, NetworkError> {
+        let name = l.name.get_ref().clone();
+        let mut values = [0.0; 11];
+        for (v, field) in values.iter_mut().zip(Field::LINK) {
+            *v = self.value(
+                l.value(field),
+                line,
+                format!("{name}.{}", field.name()),
+                field,
+                None,
+            )?;
+        }
+        let [
+            mass,
+            inertia,
+            length,
+            com,
+            rest_angle,
+            kx,
+            cx,
+            ky,
+            cy,
+            kt,
+            ct,
+        ] = values;
+        Ok(Link {
+            group: l.group.clone().unwrap_or_else(|| name.clone()),
+            name,
+            values: LinkValues {
+                mass,
+                inertia,
+                length,
+                com,
+                rest_angle,
+                kx,
+                cx,
+                ky,
+                cy,
+                kt,
+                ct,
+            },
+        })
+    }
+
+    /// An `[[element]]` table: its nodes among the `parts` read so far, its
+    /// name (unnamed ones in parallel get `A-B`, `A-B-2`, …), values and
+    /// group (default: the group of the body it touches).
+    fn element(
+        &self,
+        e: &RawElement,
+        line: usize,
+        parts: &NetworkParts,
+    ) -> Result<Element, NetworkError> {
+        let between = e.between.get_ref();
+        let between_line = self.line(e.between.span().start);
+        let shown = format!("{between:?}");
+        let [a, b] = between.as_slice() else {
+            return Err(self.rule(
+                between_line,
+                "between".into(),
+                shown,
+                "must name exactly two nodes".into(),
+            ));
+        };
+        let node = |n: &str| -> Result<Node, NetworkError> {
+            if n == HANDLE {
+                return Ok(Node::Handle);
+            }
+            if n == GROUND {
+                return Ok(Node::Ground);
+            }
+            if let Some(i) = parts.bodies.iter().position(|x| x.name == n) {
+                return Ok(Node::Body(i));
+            }
+            if let Some(i) = parts.links.iter().position(|x| x.name == n) {
+                return Ok(Node::Elbow(i));
+            }
+            Err(self.rule(
+                between_line,
+                "between".into(),
+                shown.clone(),
+                format!(
+                    "`{n}` is no node: the nodes are handle, ground, the bodies' names and the links' names (their elbows)"
+                ),
+            ))
+        };
+        let between = [node(a)?, node(b)?];
+        let name = match &e.name {
+            Some(n) => n.get_ref().clone(),
+            None => {
+                let base = format!("{a}-{b}");
+                let taken = |n: &str| parts.elements.iter().any(|x| x.name == n);
+                (1..)
+                    .map(|i| {
+                        if i == 1 {
+                            base.clone()
+                        } else {
+                            format!("{base}-{i}")
+                        }
+                    })
+                    .find(|n| !taken(n))
+                    .unwrap_or(base)
+            }
+        };
+        let k = self.value(&e.k, line, format!("{name}.k"), Field::K, Some(0.0))?;
+        let c = self.value(&e.c, line, format!("{name}.c"), Field::C, Some(0.0))?;
+        let group = e.group.clone().unwrap_or_else(|| {
+            let of = |n: Node| match n {
+                Node::Body(i) => Some(parts.bodies[i].group.clone()),
+                Node::Elbow(i) => Some(parts.links[i].group.clone()),
+                _ => None,
+            };
+            of(between[0])
+                .or_else(|| of(between[1]))
+                .unwrap_or_else(|| name.clone())
+        });
+        Ok(Element {
+            name,
+            between,
+            k,
+            c,
+            group,
+        })
+    }
 }
 
 impl Network {
@@ -232,125 +358,14 @@ impl Network {
         }
         for l in &raw.link {
             let line = r.line(l.span().start);
-            let l = l.get_ref();
-            let name = l.name.get_ref().clone();
-            let mut values = [0.0; 11];
-            for (v, field) in values.iter_mut().zip(Field::LINK) {
-                *v = r.value(
-                    l.value(field),
-                    line,
-                    format!("{name}.{}", field.name()),
-                    field,
-                    None,
-                )?;
-            }
-            let [
-                mass,
-                inertia,
-                length,
-                com,
-                rest_angle,
-                kx,
-                cx,
-                ky,
-                cy,
-                kt,
-                ct,
-            ] = values;
             lines.links.push(line);
-            parts.links.push(Link {
-                group: l.group.clone().unwrap_or_else(|| name.clone()),
-                name,
-                values: LinkValues {
-                    mass,
-                    inertia,
-                    length,
-                    com,
-                    rest_angle,
-                    kx,
-                    cx,
-                    ky,
-                    cy,
-                    kt,
-                    ct,
-                },
-            });
+            parts.links.push(r.link(l.get_ref(), line)?);
         }
         for e in &raw.element {
             let line = r.line(e.span().start);
-            let e = e.get_ref();
-            let between = e.between.get_ref();
-            let between_line = r.line(e.between.span().start);
-            let shown = format!("{between:?}");
-            let [a, b] = between.as_slice() else {
-                return Err(r.rule(
-                    between_line,
-                    "between".into(),
-                    shown,
-                    "must name exactly two nodes".into(),
-                ));
-            };
-            let node = |n: &str| -> Result<Node, NetworkError> {
-                if n == HANDLE {
-                    return Ok(Node::Handle);
-                }
-                if n == GROUND {
-                    return Ok(Node::Ground);
-                }
-                if let Some(i) = parts.bodies.iter().position(|x| x.name == n) {
-                    return Ok(Node::Body(i));
-                }
-                if let Some(i) = parts.links.iter().position(|x| x.name == n) {
-                    return Ok(Node::Elbow(i));
-                }
-                Err(r.rule(
-                    between_line,
-                    "between".into(),
-                    shown.clone(),
-                    format!(
-                        "`{n}` is no node: the nodes are handle, ground, the bodies' names and the links' names (their elbows)"
-                    ),
-                ))
-            };
-            let between = [node(a)?, node(b)?];
-            // Unnamed elements in parallel get `A-B`, `A-B-2`, … .
-            let name = match &e.name {
-                Some(n) => n.get_ref().clone(),
-                None => {
-                    let base = format!("{a}-{b}");
-                    let taken = |n: &str| parts.elements.iter().any(|x| x.name == n);
-                    (1..)
-                        .map(|i| {
-                            if i == 1 {
-                                base.clone()
-                            } else {
-                                format!("{base}-{i}")
-                            }
-                        })
-                        .find(|n| !taken(n))
-                        .unwrap_or(base)
-                }
-            };
-            let k = r.value(&e.k, line, format!("{name}.k"), Field::K, Some(0.0))?;
-            let c = r.value(&e.c, line, format!("{name}.c"), Field::C, Some(0.0))?;
-            let group = e.group.clone().unwrap_or_else(|| {
-                let of = |n: Node| match n {
-                    Node::Body(i) => Some(parts.bodies[i].group.clone()),
-                    Node::Elbow(i) => Some(parts.links[i].group.clone()),
-                    _ => None,
-                };
-                of(between[0])
-                    .or_else(|| of(between[1]))
-                    .unwrap_or_else(|| name.clone())
-            });
+            let element = r.element(e.get_ref(), line, &parts)?;
             lines.elements.push(line);
-            parts.elements.push(Element {
-                name,
-                between,
-                k,
-                c,
-                group,
-            });
+            parts.elements.push(element);
         }
         for g in &raw.rigid {
             let line = r.line(g.span().start);

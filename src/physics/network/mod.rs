@@ -445,221 +445,12 @@ impl Network {
         source_name: &str,
         lines: &Lines,
     ) -> Result<Network, NetworkError> {
-        let rule = |line: Option<usize>, subject: String, value: String, rule: String| {
-            NetworkError::Rule {
-                source_name: source_name.to_owned(),
-                line: line.filter(|l| *l > 0),
-                subject,
-                value,
-                rule,
-            }
-        };
-        let at = |v: &Vec<usize>, i: usize| v.get(i).copied();
-        if parts.bodies.is_empty() && parts.links.is_empty() {
-            return Err(rule(
-                None,
-                "[[body]]".into(),
-                String::new(),
-                "a model needs at least one body or link".into(),
-            ));
-        }
-        if parts.bodies.len() > MAX_BODIES {
-            return Err(rule(
-                at(&lines.bodies, MAX_BODIES),
-                "[[body]]".into(),
-                String::new(),
-                format!(
-                    "a model has at most {MAX_BODIES} bodies (the solvers' accuracy is tested up to there); this one has {}",
-                    parts.bodies.len()
-                ),
-            ));
-        }
-        if parts.links.len() > MAX_LINKS {
-            return Err(rule(
-                at(&lines.links, MAX_LINKS),
-                "[[link]]".into(),
-                String::new(),
-                format!("a model has at most {MAX_LINKS} rotating link"),
-            ));
-        }
-        // Names: unique across every part, not reserved, plain.
-        let mut seen: Vec<(&str, &str)> = Vec::new();
-        let named = parts
-            .bodies
-            .iter()
-            .enumerate()
-            .map(|(i, b)| ("body", b.name.as_str(), at(&lines.bodies, i)))
-            .chain(
-                parts
-                    .links
-                    .iter()
-                    .enumerate()
-                    .map(|(i, l)| ("link", l.name.as_str(), at(&lines.links, i))),
-            )
-            .chain(
-                parts
-                    .elements
-                    .iter()
-                    .enumerate()
-                    .map(|(i, e)| ("element", e.name.as_str(), at(&lines.elements, i))),
-            )
-            .chain(
-                parts
-                    .rigids
-                    .iter()
-                    .enumerate()
-                    .map(|(i, r)| ("rigid", r.name.as_str(), at(&lines.rigids, i))),
-            );
-        for (kind, name, line) in named {
-            let subject = format!("{kind} name");
-            if let Some(why) = name_problem(name) {
-                return Err(rule(line, subject, format!("\"{name}\""), why));
-            }
-            if kind != "element" && kind != "rigid" && (name == HANDLE || name == GROUND) {
-                return Err(rule(
-                    line,
-                    subject,
-                    format!("\"{name}\""),
-                    "`handle` and `ground` are reserved node names".into(),
-                ));
-            }
-            if let Some((other, _)) = seen.iter().find(|(_, n)| *n == name) {
-                return Err(rule(
-                    line,
-                    subject,
-                    format!("\"{name}\""),
-                    format!(
-                        "names must be unique; {} {other} already has this name",
-                        if other.starts_with('e') { "an" } else { "a" }
-                    ),
-                ));
-            }
-            seen.push((kind, name));
-        }
-        let groups = parts
-            .bodies
-            .iter()
-            .enumerate()
-            .map(|(i, b)| (&b.group, at(&lines.bodies, i)))
-            .chain(
-                parts
-                    .links
-                    .iter()
-                    .enumerate()
-                    .map(|(i, l)| (&l.group, at(&lines.links, i))),
-            )
-            .chain(
-                parts
-                    .elements
-                    .iter()
-                    .enumerate()
-                    .map(|(i, e)| (&e.group, at(&lines.elements, i))),
-            )
-            .chain(
-                parts
-                    .rigids
-                    .iter()
-                    .enumerate()
-                    .map(|(i, r)| (&r.group, at(&lines.rigids, i))),
-            );
-        for (group, line) in groups {
-            if let Some(why) = name_problem(group) {
-                return Err(rule(line, "group".into(), format!("\"{group}\""), why));
-            }
-        }
-        // Values.
-        let value_rule =
-            |line: Option<usize>, key: String, field: Field, v: f64| match field.problem(v) {
-                Some(why) => Err(rule(line, key, readable(v), why)),
-                None => Ok(()),
-            };
-        for (i, b) in parts.bodies.iter().enumerate() {
-            value_rule(
-                at(&lines.bodies, i),
-                format!("{}.mass", b.name),
-                Field::Mass,
-                b.mass,
-            )?;
-        }
-        for (i, r) in parts.rigids.iter().enumerate() {
-            value_rule(
-                at(&lines.rigids, i),
-                format!("{}.mass", r.name),
-                Field::RigidMass,
-                r.mass,
-            )?;
-        }
-        for (i, l) in parts.links.iter().enumerate() {
-            for field in Field::LINK {
-                value_rule(
-                    at(&lines.links, i),
-                    format!("{}.{}", l.name, field.name()),
-                    field,
-                    link_value(&l.values, field),
-                )?;
-            }
-            if l.values.com > l.values.length {
-                return Err(rule(
-                    at(&lines.links, i),
-                    format!("{}.com", l.name),
-                    readable(l.values.com),
-                    format!(
-                        "must be <= {}.length = {} (the centre of mass lies on the link)",
-                        l.name,
-                        readable(l.values.length)
-                    ),
-                ));
-            }
-        }
-        for (i, e) in parts.elements.iter().enumerate() {
-            let line = at(&lines.elements, i);
-            for (field, v) in [(Field::K, e.k), (Field::C, e.c)] {
-                value_rule(line, format!("{}.{}", e.name, field.name()), field, v)?;
-            }
-            let [a, b] = e.between;
-            let bad = |why: &str| {
-                Err(rule(
-                    line,
-                    format!("element `{}`", e.name),
-                    String::new(),
-                    why.to_owned(),
-                ))
-            };
-            let known = |n: Node| match n {
-                Node::Body(j) => j < parts.bodies.len(),
-                Node::Elbow(j) => j < parts.links.len(),
-                _ => true,
-            };
-            if !known(a) || !known(b) {
-                return bad("joins a node that does not exist");
-            }
-            if a == b {
-                return bad("joins a node to itself");
-            }
-            if matches!(
-                (a, b),
-                (Node::Handle, Node::Ground) | (Node::Ground, Node::Handle)
-            ) {
-                return bad(
-                    "joins the handle to the ground: it carries no motion of the arm (the handle's motion is prescribed)",
-                );
-            }
-        }
-        for (i, body) in parts.bodies.iter().enumerate() {
-            if !parts
-                .elements
-                .iter()
-                .any(|e| e.between.contains(&Node::Body(i)))
-            {
-                return Err(rule(
-                    at(&lines.bodies, i),
-                    format!("body `{}`", body.name),
-                    String::new(),
-                    "no element touches it: join it to the handle, the ground or another body"
-                        .into(),
-                ));
-            }
-        }
+        let rules = Rules { source_name, lines };
+        rules.counts(&parts)?;
+        rules.names(&parts)?;
+        rules.values(&parts)?;
+        rules.elements(&parts)?;
+        rules.touched(&parts)?;
         let network = Network {
             name: parts.name,
             axis: parts.axis,
@@ -668,17 +459,7 @@ impl Network {
             elements: parts.elements,
             rigids: parts.rigids,
         };
-        if let Some((i, cycle)) = network.first_loop() {
-            return Err(rule(
-                at(&lines.elements, i),
-                format!("element `{}`", network.elements[i].name),
-                String::new(),
-                format!(
-                    "closes a loop of free bodies ({}); the solvers' accuracy guarantees hold for tree-shaped networks, so loops are refused: join one of them to the handle or the ground instead",
-                    cycle.join(" - ")
-                ),
-            ));
-        }
+        rules.no_loop(&network)?;
         Ok(network)
     }
 
@@ -1155,6 +936,254 @@ impl SeedLayout {
             ParamKey::Kt3 => link(Field::Kt),
             ParamKey::Ct3 => link(Field::Ct),
         })
+    }
+}
+
+/// The rules of [`Network::check`], one group each, with where a part
+/// was written for the messages.
+struct Rules<'a> {
+    source_name: &'a str,
+    lines: &'a Lines,
+}
+
+/// Every named part: kind, name, group and line.
+fn named_parts<'p>(
+    parts: &'p NetworkParts,
+    lines: &'p Lines,
+) -> impl Iterator<Item = (&'static str, &'p str, &'p str, Option<usize>)> {
+    let at = |v: &Vec<usize>, i: usize| v.get(i).copied();
+    let bodies = parts.bodies.iter().enumerate();
+    let links = parts.links.iter().enumerate();
+    let elements = parts.elements.iter().enumerate();
+    let rigids = parts.rigids.iter().enumerate();
+    bodies
+        .map(move |(i, b)| {
+            (
+                "body",
+                b.name.as_str(),
+                b.group.as_str(),
+                at(&lines.bodies, i),
+            )
+        })
+        .chain(links.map(move |(i, l)| {
+            (
+                "link",
+                l.name.as_str(),
+                l.group.as_str(),
+                at(&lines.links, i),
+            )
+        }))
+        .chain(elements.map(move |(i, e)| {
+            let line = at(&lines.elements, i);
+            ("element", e.name.as_str(), e.group.as_str(), line)
+        }))
+        .chain(rigids.map(move |(i, r)| {
+            (
+                "rigid",
+                r.name.as_str(),
+                r.group.as_str(),
+                at(&lines.rigids, i),
+            )
+        }))
+}
+
+impl Rules<'_> {
+    /// The error: `subject` (= `value`) breaks `rule`, at `line`.
+    fn broken(
+        &self,
+        line: Option<usize>,
+        subject: String,
+        value: String,
+        rule: String,
+    ) -> NetworkError {
+        NetworkError::Rule {
+            source_name: self.source_name.to_owned(),
+            line: line.filter(|l| *l > 0),
+            subject,
+            value,
+            rule,
+        }
+    }
+
+    fn at(v: &[usize], i: usize) -> Option<usize> {
+        v.get(i).copied()
+    }
+
+    /// At least one body or link; at most [`MAX_BODIES`] and [`MAX_LINKS`].
+    fn counts(&self, parts: &NetworkParts) -> Result<(), NetworkError> {
+        if parts.bodies.is_empty() && parts.links.is_empty() {
+            return Err(self.broken(
+                None,
+                "[[body]]".into(),
+                String::new(),
+                "a model needs at least one body or link".into(),
+            ));
+        }
+        if parts.bodies.len() > MAX_BODIES {
+            return Err(self.broken(
+                Self::at(&self.lines.bodies, MAX_BODIES),
+                "[[body]]".into(),
+                String::new(),
+                format!(
+                    "a model has at most {MAX_BODIES} bodies (the solvers' accuracy is tested up to there); this one has {}",
+                    parts.bodies.len()
+                ),
+            ));
+        }
+        if parts.links.len() > MAX_LINKS {
+            return Err(self.broken(
+                Self::at(&self.lines.links, MAX_LINKS),
+                "[[link]]".into(),
+                String::new(),
+                format!("a model has at most {MAX_LINKS} rotating link"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Names unique across every part, not reserved, plain; groups plain.
+    fn names(&self, parts: &NetworkParts) -> Result<(), NetworkError> {
+        let mut seen: Vec<(&str, &str)> = Vec::new();
+        for (kind, name, _, line) in named_parts(parts, self.lines) {
+            let subject = format!("{kind} name");
+            let quoted = format!("\"{name}\"");
+            if let Some(why) = name_problem(name) {
+                return Err(self.broken(line, subject, quoted, why));
+            }
+            if kind != "element" && kind != "rigid" && (name == HANDLE || name == GROUND) {
+                let why = "`handle` and `ground` are reserved node names".into();
+                return Err(self.broken(line, subject, quoted, why));
+            }
+            if let Some((other, _)) = seen.iter().find(|(_, n)| *n == name) {
+                let article = if other.starts_with('e') { "an" } else { "a" };
+                let why = format!("names must be unique; {article} {other} already has this name");
+                return Err(self.broken(line, subject, quoted, why));
+            }
+            seen.push((kind, name));
+        }
+        for (_, _, group, line) in named_parts(parts, self.lines) {
+            if let Some(why) = name_problem(group) {
+                return Err(self.broken(line, "group".into(), format!("\"{group}\""), why));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every body's, rigid mass's and link's value inside its range; a
+    /// link's centre of mass on the link.
+    fn values(&self, parts: &NetworkParts) -> Result<(), NetworkError> {
+        let value = |line: Option<usize>, key: String, field: Field, v: f64| match field.problem(v)
+        {
+            Some(why) => Err(self.broken(line, key, readable(v), why)),
+            None => Ok(()),
+        };
+        for (i, b) in parts.bodies.iter().enumerate() {
+            let line = Self::at(&self.lines.bodies, i);
+            value(line, format!("{}.mass", b.name), Field::Mass, b.mass)?;
+        }
+        for (i, r) in parts.rigids.iter().enumerate() {
+            let line = Self::at(&self.lines.rigids, i);
+            value(line, format!("{}.mass", r.name), Field::RigidMass, r.mass)?;
+        }
+        for (i, l) in parts.links.iter().enumerate() {
+            let line = Self::at(&self.lines.links, i);
+            for field in Field::LINK {
+                let key = format!("{}.{}", l.name, field.name());
+                value(line, key, field, link_value(&l.values, field))?;
+            }
+            if l.values.com > l.values.length {
+                return Err(self.broken(
+                    line,
+                    format!("{}.com", l.name),
+                    readable(l.values.com),
+                    format!(
+                        "must be <= {}.length = {} (the centre of mass lies on the link)",
+                        l.name,
+                        readable(l.values.length)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Each element's values inside their ranges, and it joins two known,
+    /// different nodes, not the handle to the ground.
+    fn elements(&self, parts: &NetworkParts) -> Result<(), NetworkError> {
+        for (i, e) in parts.elements.iter().enumerate() {
+            let line = Self::at(&self.lines.elements, i);
+            for (field, v) in [(Field::K, e.k), (Field::C, e.c)] {
+                if let Some(why) = field.problem(v) {
+                    let key = format!("{}.{}", e.name, field.name());
+                    return Err(self.broken(line, key, readable(v), why));
+                }
+            }
+            let [a, b] = e.between;
+            let bad = |why: &str| {
+                Err(self.broken(
+                    line,
+                    format!("element `{}`", e.name),
+                    String::new(),
+                    why.to_owned(),
+                ))
+            };
+            let known = |n: Node| match n {
+                Node::Body(j) => j < parts.bodies.len(),
+                Node::Elbow(j) => j < parts.links.len(),
+                _ => true,
+            };
+            if !known(a) || !known(b) {
+                return bad("joins a node that does not exist");
+            }
+            if a == b {
+                return bad("joins a node to itself");
+            }
+            if matches!(
+                (a, b),
+                (Node::Handle, Node::Ground) | (Node::Ground, Node::Handle)
+            ) {
+                return bad(
+                    "joins the handle to the ground: it carries no motion of the arm (the handle's motion is prescribed)",
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Every body touched by some element.
+    fn touched(&self, parts: &NetworkParts) -> Result<(), NetworkError> {
+        for (i, body) in parts.bodies.iter().enumerate() {
+            if !parts
+                .elements
+                .iter()
+                .any(|e| e.between.contains(&Node::Body(i)))
+            {
+                return Err(self.broken(
+                    Self::at(&self.lines.bodies, i),
+                    format!("body `{}`", body.name),
+                    String::new(),
+                    "no element touches it: join it to the handle, the ground or another body"
+                        .into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// No loop of free bodies.
+    fn no_loop(&self, network: &Network) -> Result<(), NetworkError> {
+        if let Some((i, cycle)) = network.first_loop() {
+            return Err(self.broken(
+                Self::at(&self.lines.elements, i),
+                format!("element `{}`", network.elements[i].name),
+                String::new(),
+                format!(
+                    "closes a loop of free bodies ({}); the solvers' accuracy guarantees hold for tree-shaped networks, so loops are refused: join one of them to the handle or the ground instead",
+                    cycle.join(" - ")
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 
