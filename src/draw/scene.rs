@@ -1090,36 +1090,58 @@ mod tests {
         }
     }
 
-    /// End points of the segments drawn in the spring colour, main pose only.
-    fn spring_points(s: &Scene) -> Vec<Vec2> {
-        s.primitives
-            .iter()
-            .filter_map(|p| match p {
-                Primitive::Segment { a, color, .. } if *color == PALETTE.spring => Some(*a),
-                _ => None,
-            })
-            .collect()
+    /// The springs drawn (spring-colour segments chained end to start),
+    /// each as its first and last point.
+    fn spring_ends(s: &Scene) -> Vec<(Vec2, Vec2)> {
+        let mut out: Vec<(Vec2, Vec2)> = Vec::new();
+        let mut last_b: Option<Vec2> = None;
+        for prim in &s.primitives {
+            if let Primitive::Segment { a, b, color, .. } = prim
+                && *color == PALETTE.spring
+            {
+                match (last_b, out.last_mut()) {
+                    (Some(prev), Some(chain)) if prev == *a => chain.1 = *b,
+                    _ => out.push((*a, *b)),
+                }
+                last_b = Some(*b);
+            } else {
+                last_b = None;
+            }
+        }
+        out
     }
 
     #[test]
     fn springs_follow_their_end_points() {
-        // Moving the palm by 1 cm (drawn) moves k1's far end by 1 cm and
-        // leaves the handle end where it was.
+        // Moving the palm by 1 cm (drawn) moves exactly two springs: k1's
+        // palm end and k2's palm end, each by (1 cm, 0); their other ends
+        // and every other spring's stay where they were.
         let p = Params::preset("report").expect("report");
         let rest = frame_scene(Pose::reference(&p), 1.0, false);
         let mut pose = Pose::reference(&p);
         pose.q[0] = 0.01;
         let moved = frame_scene(pose, 1.0, false);
-        let (a, b) = (spring_points(&rest), spring_points(&moved));
+        let (a, b) = (spring_ends(&rest), spring_ends(&moved));
         assert_eq!(a.len(), b.len());
-        // k1 is the first spring drawn after the ghost: find its first point
-        // (the handle end, unchanged) and the last points before k2.
-        assert!(a.iter().zip(&b).any(|(x, y)| (x - y).length() < 1e-7));
-        assert!(
-            a.iter()
-                .zip(&b)
-                .any(|(x, y)| ((y.x - x.x) - 0.01).abs() < 1e-6)
-        );
+        assert!(a.len() >= 5, "k1 … k5 drawn: {}", a.len());
+        let shift = Vec2::new(0.01, 0.0);
+        let same = |x: Vec2, y: Vec2| (x - y).length() < 1e-7;
+        let moved_by = |x: Vec2, y: Vec2| (y - x - shift).length() < 1e-6;
+        let mut k1 = 0;
+        let mut k2 = 0;
+        for (i, ((r0, r1), (m0, m1))) in a.iter().zip(&b).enumerate() {
+            if same(*r0, *m0) && moved_by(*r1, *m1) {
+                k1 += 1;
+            } else if moved_by(*r0, *m0) && same(*r1, *m1) {
+                k2 += 1;
+            } else {
+                assert!(
+                    same(*r0, *m0) && same(*r1, *m1),
+                    "spring {i}: {r0}–{r1} became {m0}–{m1}"
+                );
+            }
+        }
+        assert_eq!((k1, k2), (1, 1), "one spring into the palm, one out of it");
     }
 
     #[test]

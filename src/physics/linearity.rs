@@ -605,21 +605,31 @@ mod tests {
     }
 
     #[test]
-    fn small_amplitude_agrees_to_a_tenth_of_a_percent_for_every_mode() {
-        // The acceptance bound: at 1e-5 m the nonlinear arm is linear to
-        // 0.1 % in both the decay rate and the damped frequency.
+    fn the_shift_grows_as_the_amplitude_squared_and_vanishes_when_small() {
+        // The arm's nonlinearity is geometric (sin θ3, cos θ3, centripetal
+        // terms): second order in the motion, so doubling the amplitude
+        // quadruples the shift of λ (a first-order error would double it,
+        // a missing one leave it at the method's floor). At 10 µm every
+        // mode is linear to the method's floor (~1e-10). Mode 2 (y3 at
+        // θ̃ = π/2) does not move the upper arm and stays at the floor.
         let model = report();
         let opts = CheckOptions::default();
+        let shift = |mode: usize, a: f64| {
+            check_linearity(&model, mode, a, &opts)
+                .expect("runs")
+                .relative_distance()
+        };
         for mode in 1..=5 {
-            let c = check_linearity(&model, mode, 1e-5, &opts).expect("runs");
-            let pct = c.difference_pct();
-            let sigma = pct.sigma_1_s.expect("decaying").abs();
-            let omega = pct.omega_d_rad_s.expect("oscillating").abs();
-            assert!(
-                sigma < 0.1 && omega < 0.1,
-                "mode {mode}: σ {sigma} %, ω_d {omega} %"
-            );
+            let small = shift(mode, 1e-5);
+            assert!(small < 1e-9, "mode {mode} at 10 µm: {small:e}");
         }
+        for mode in [1, 3, 4, 5] {
+            let (a, b) = (shift(mode, 5e-3), shift(mode, 1e-2));
+            assert!(a > 1e-8, "mode {mode}: a shift to measure ({a:e})");
+            let ratio = b / a;
+            assert!((3.8..4.2).contains(&ratio), "mode {mode}: ratio {ratio}");
+        }
+        assert!(shift(2, 1e-2) < 1e-9);
     }
 
     #[test]

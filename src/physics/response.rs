@@ -309,11 +309,28 @@ mod tests {
     }
 
     #[test]
-    fn low_frequency_limit_is_rigid_translation() {
-        // Quasi-static: the handle pushes the chain against the shoulder
-        // springs, so the palm follows the handle nearly one to one.
-        let p = Harmonic::new(&model("report")).at(0.01).expect("response");
-        assert!((p.h[0] - 1.0).norm() < 0.2, "{}", p.h[0]);
+    fn the_low_frequency_limit_is_the_static_deflection() {
+        // At 0.01 Hz the inertia (ω² M, 4e-3 of M) and damping (ω C) terms
+        // are tiny beside K: H is K⁻¹ b, the static deflection of the chain
+        // pushed by the handle against the shoulder springs, to 1e-3. The
+        // palm follows the handle nearly one to one, the shoulder far less.
+        let m = model("report");
+        let lin = m.linearise();
+        let p = Harmonic::new(&m).at(0.01).expect("response");
+        let statics = lin
+            .k
+            .lu()
+            .solve(&lin.excitation(1.0, 0.0))
+            .expect("K invertible");
+        for c in 0..5 {
+            let want = statics[c];
+            assert!(
+                (p.h[c] - want).norm() < 1e-3 * want.abs().max(1e-6),
+                "coordinate {c}: {} vs static {want}",
+                p.h[c]
+            );
+        }
+        assert!(statics[0] > 0.9 && statics[0] < 1.0, "palm {}", statics[0]);
     }
 
     #[test]
@@ -383,15 +400,36 @@ mod tests {
     }
 
     #[test]
-    fn undamped_resonance_is_an_error_not_a_nan() {
+    fn an_undamped_resonance_is_solved_not_a_nan() {
+        // The undamped arm driven at its y3 mode, ω² = k5/m3: K − ω²M is
+        // singular but for the rounding of cos θ̃ (6e-17 at θ̃ = π/2), so
+        // the elimination meets a pivot of rounding size. The answer must
+        // still be finite and solve the equations to rounding in the
+        // system's own scale (a NaN or a wrong pivot fails both).
         let m = model("undamped");
-        let w =
-            crate::physics::modal::undamped_modes(&m.linearise()).expect("solves")[1].omega_rad_s;
-        // ω² = k5/m3 exactly decouples y3; the elimination meets an exact 0.
-        let harm = Harmonic::new(&m);
-        match harm.at(w / TAU) {
-            Ok(p) => assert!(p.h.iter().all(|z| z.re.is_finite() && z.im.is_finite())),
-            Err(e) => assert!(matches!(e, ResponseError::Singular { .. })),
+        let lin = m.linearise();
+        let w = crate::physics::modal::undamped_modes(&lin).expect("solves")[1].omega_rad_s;
+        assert!(
+            (w - (40225.0f64 / 2.1).sqrt()).abs() < 1e-12 * w,
+            "the y3 mode"
+        );
+        let p = Harmonic::new(&m).at(w / TAU).expect("finite");
+        assert!(p.h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
+        let a = (lin.k - lin.m * (w * w)).map(|x| Complex64::new(x, 0.0));
+        let b = lin.excitation(1.0, 0.0).map(|x| Complex64::new(x, 0.0));
+        let residual = (a * p.h - b).norm();
+        let scale = a.norm() * p.h.norm() + b.norm();
+        assert!(residual < 1e-12 * scale, "{residual:e} of {scale:e}");
+        // The handle's own chain (x1, x2, x3, θ3) does not see y3: its
+        // response is the undamped arm's just off the y3 mode.
+        let off = Harmonic::new(&m).at(w * (1.0 + 1e-9) / TAU).expect("off");
+        for c in [0, 1, 2, 4] {
+            assert!(
+                (p.h[c] - off.h[c]).norm() < 1e-6 * off.h[c].norm().max(1e-3),
+                "coordinate {c}: {} vs {}",
+                p.h[c],
+                off.h[c]
+            );
         }
     }
 
