@@ -207,8 +207,8 @@ fn write_iso(
 #[command(group = clap::ArgGroup::new("target").required(true).args(["data", "iso"]))]
 pub struct FitArgs {
     /// Measured driving-point data: a CSV with hz and z_abs,z_deg or
-    /// z_re,z_im or m_abs,m_deg or m_re,m_im, and optionally weight (see the
-    /// README).
+    /// z_re,z_im or m_abs,m_deg or m_re,m_im, and optionally weight (see
+    /// fit in docs/cli.md).
     #[arg(long, value_name = "FILE.csv")]
     data: Option<PathBuf>,
     /// Fit the ISO 10068 mean of this axis instead: zh, xh or yh.

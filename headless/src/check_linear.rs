@@ -37,7 +37,7 @@ pub struct CheckLinearArgs {
     /// (the difference must then be at rounding level).
     #[arg(long)]
     linear: bool,
-    /// Write JSON (documented in the README) instead of the table.
+    /// Write JSON (documented in docs/cli.md) instead of the table.
     #[arg(long)]
     json: bool,
 }

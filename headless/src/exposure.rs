@@ -46,7 +46,7 @@ pub struct ExposureArgs {
     /// Repeat for several tasks.
     #[arg(long, value_name = "TOOL:HOURS")]
     task: Vec<String>,
-    /// Write JSON (documented in the README) instead of the report.
+    /// Write JSON (documented in docs/cli.md) instead of the report.
     #[arg(long)]
     json: bool,
 }

@@ -66,7 +66,7 @@ struct ParamSource {
 #[derive(Debug, Args)]
 #[group(multiple = false)]
 struct Format {
-    /// Write JSON (documented in the README).
+    /// Write JSON (documented in docs/cli.md).
     #[arg(long)]
     json: bool,
     /// Write CSV with a header row.

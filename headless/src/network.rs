@@ -1,6 +1,6 @@
 //! The analyses of a model other than the seed arm: `models`, `model show`,
 //! and `modes`, `frf` and `simulate` on any network, as tables, JSON and
-//! CSV. The JSON shapes are documented in README.md.
+//! CSV. The JSON shapes are documented in docs/cli.md.
 
 use std::collections::BTreeMap;
 use std::io::Write;

@@ -1,5 +1,5 @@
 //! Tables, JSON and CSV of the analyses. The JSON shapes are documented in
-//! the README; field names carry their units.
+//! docs/cli.md; field names carry their units.
 
 use std::f64::consts::TAU;
 use std::io::Write;

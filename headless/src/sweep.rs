@@ -40,7 +40,7 @@ pub struct SweepArgs {
     /// Space the values evenly in log instead (both ends > 0).
     #[arg(long)]
     log: bool,
-    /// Write JSON (documented in the README) instead of the tables.
+    /// Write JSON (documented in docs/cli.md) instead of the tables.
     #[arg(long, conflicts_with = "csv")]
     json: bool,
     /// Write CSV, one row per step, kind and curve, with a header.
