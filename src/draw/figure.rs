@@ -809,8 +809,13 @@ pub fn transmissibility_plot(pts: &[Point], res: &[Resonance]) -> Plot {
         .filter(|(_, (_, f))| moves(pts, largest, f))
         .map(|(i, (name, f))| line(name, curve(pts, f), SERIES_COLOURS[i]))
         .collect();
+    log_plot("transmissibility, m/m", series, res)
+}
+
+/// A frequency plot of one log-scaled panel.
+pub(crate) fn log_plot(y_label: &str, series: Vec<Series>, res: &[Resonance]) -> Plot {
     let panel = Panel {
-        y_label: "transmissibility, m/m".to_owned(),
+        y_label: y_label.to_owned(),
         y_log: true,
         series,
         ..Panel::default()

@@ -13,10 +13,10 @@
 use crate::draw::captions;
 use crate::draw::figure::{
     BAND_HZ, Figure, FigureError, FigureKind, ImpedanceReference, PrintSize, RESPONSE_POINTS,
-    Resonance, Trace, curve, figure, frequency_plot, line, magnitude_phase, moves, resonances,
-    with_reference,
+    Resonance, Trace, curve, figure, frequency_plot, line, log_plot, magnitude_phase, moves,
+    resonances, with_reference,
 };
-use crate::draw::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
+use crate::draw::plot::{self, Plot, SERIES_COLOURS, Series, Style};
 use crate::hav::iso10068::compare_network;
 use crate::physics::modal::NetModes;
 use crate::physics::network::linear::NetLinear;
@@ -131,13 +131,7 @@ pub fn net_transmissibility_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Reson
             line(name, curve(pts, |p| p.h[c].norm()), colour(i))
         })
         .collect();
-    let panel = Panel {
-        y_label: "transmissibility, m/m".to_owned(),
-        y_log: true,
-        series,
-        ..Panel::default()
-    };
-    frequency_plot(vec![panel], res)
+    log_plot("transmissibility, m/m", series, res)
 }
 
 /// One power plot per unit handle acceleration: each part that works
@@ -158,13 +152,7 @@ fn power_plot(pts: &[NetPoint], parts: Vec<(String, Vec<f64>)>, res: &[Resonance
         style: Style::Dashed,
         ..line("total", curve(pts, absorbed), plot::INK)
     });
-    let panel = Panel {
-        y_label: "power per unit acceleration, W/(m/s²)²".to_owned(),
-        y_log: true,
-        series,
-        ..Panel::default()
-    };
-    frequency_plot(vec![panel], res)
+    log_plot("power per unit acceleration, W/(m/s²)²", series, res)
 }
 
 /// `per_point(p)[i]` at every point p, for each (i, name) of `names`.

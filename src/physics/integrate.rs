@@ -137,7 +137,12 @@ mod dp5 {
 }
 
 /// The error scale of each component between `y0` and `y1`.
-fn error_scale<const D: usize>(y0: &Vect<D>, y1: &Vect<D>, rtol: f64, atol: &Vect<D>) -> Vect<D> {
+pub(crate) fn error_scale<const D: usize>(
+    y0: &Vect<D>,
+    y1: &Vect<D>,
+    rtol: f64,
+    atol: &Vect<D>,
+) -> Vect<D> {
     Vect::<D>::from_fn(|i, _| atol[i] + rtol * y0[i].abs().max(y1[i].abs()))
 }
 

@@ -29,7 +29,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::physics::integrate::{MAX_STEPS, SimError, SolverStats, Vect};
+use crate::physics::integrate::{MAX_STEPS, SimError, SolverStats, Vect, error_scale};
 
 /// The most simplified-Newton iterations of one stage solve.
 pub const NEWTON_ITERATIONS: usize = 12;
@@ -165,10 +165,6 @@ fn radau_step<const D: usize>(
         last_norm = norm;
     }
     None
-}
-
-fn error_scale<const D: usize>(y0: &Vect<D>, y1: &Vect<D>, rtol: f64, atol: &Vect<D>) -> Vect<D> {
-    Vect::<D>::from_fn(|i, _| atol[i] + rtol * y0[i].abs().max(y1[i].abs()))
 }
 
 /// [`crate::physics::simulate::integrate`]'s contract by Radau IIA: the

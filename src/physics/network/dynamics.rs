@@ -21,7 +21,7 @@
 //! coordinates, with W_in the work of the elements' forces on the handle.
 
 use crate::physics::excitation::{Excitation, HandleMotion};
-use crate::physics::modal::network_modes;
+use crate::physics::modal::{NetModes, network_modes};
 use crate::physics::simulate::{
     EnergyAccount, SimError, SimOptions, SolverStats, Vect, check_options, integrate_with,
     max_step_s, needs_implicit,
@@ -249,19 +249,7 @@ pub fn simulate_network(
     excitation: &Excitation,
     opts: &SimOptions,
 ) -> Result<NetTrajectory, SimError> {
-    let count = check_options(opts)?;
-    let modes = network_modes(lin)?;
-    let omega = modes
-        .undamped
-        .last()
-        .map_or(0.0, |m| m.omega_rad_s)
-        .max(1.0);
-    let rate = modes
-        .damped
-        .iter()
-        .map(|d| d.omega_n_rad_s)
-        .fold(omega, f64::max);
-    let implicit = needs_implicit(opts.duration_s, rate);
+    let (count, modes, omega, implicit) = time_scales(lin, opts)?;
     let dynamics = Dynamics::new(lin, opts.linear);
     let n = lin.dof();
     let mut y = Vect::<D>::zeros();
@@ -295,13 +283,13 @@ pub fn simulate_network(
     )
 }
 
-/// Simulates `lin` free (the handle at rest) from the deviation `dq` and
-/// velocity `qd` (coordinate order; a link's θ as a deviation from θ̃).
-pub fn simulate_network_free(
+/// The samples a run takes, the model's modes, its stiffest undamped
+/// frequency (the velocity tolerances' time scale, at least 1 rad/s), and
+/// whether its stiffest |λ| needs the implicit method.
+fn time_scales(
     lin: &NetLinear,
-    (dq, qd): (&[f64], &[f64]),
     opts: &SimOptions,
-) -> Result<NetTrajectory, SimError> {
+) -> Result<(usize, NetModes, f64, bool), SimError> {
     let count = check_options(opts)?;
     let modes = network_modes(lin)?;
     let omega = modes
@@ -314,7 +302,17 @@ pub fn simulate_network_free(
         .iter()
         .map(|d| d.omega_n_rad_s)
         .fold(omega, f64::max);
-    let implicit = needs_implicit(opts.duration_s, rate);
+    Ok((count, modes, omega, needs_implicit(opts.duration_s, rate)))
+}
+
+/// Simulates `lin` free (the handle at rest) from the deviation `dq` and
+/// velocity `qd` (coordinate order; a link's θ as a deviation from θ̃).
+pub fn simulate_network_free(
+    lin: &NetLinear,
+    (dq, qd): (&[f64], &[f64]),
+    opts: &SimOptions,
+) -> Result<NetTrajectory, SimError> {
+    let (count, _, omega, implicit) = time_scales(lin, opts)?;
     let dynamics = Dynamics::new(lin, opts.linear);
     let n = lin.dof();
     let mut y = Vect::<D>::zeros();

@@ -42,7 +42,7 @@ use toml::Spanned;
 
 use super::{
     Axis, Body, Element, Field, GROUND, HANDLE, Lines, Link, LinkValues, Network, NetworkError,
-    NetworkParts, Node, Rigid, link_value, readable,
+    NetworkParts, Node, Rigid, link_value, link_value_mut, readable,
 };
 use crate::physics::params::line_column;
 
@@ -179,9 +179,9 @@ impl Reader<'_> {
     /// A `[[link]]` table, every value read.
     fn link(&self, l: &RawLink, line: usize) -> Result<Link, NetworkError> {
         let name = l.name.get_ref().clone();
-        let mut values = [0.0; 11];
-        for (v, field) in values.iter_mut().zip(Field::LINK) {
-            *v = self.value(
+        let mut values = LinkValues::default();
+        for field in Field::LINK {
+            *link_value_mut(&mut values, field) = self.value(
                 l.value(field),
                 line,
                 format!("{name}.{}", field.name()),
@@ -189,35 +189,10 @@ impl Reader<'_> {
                 None,
             )?;
         }
-        let [
-            mass,
-            inertia,
-            length,
-            com,
-            rest_angle,
-            kx,
-            cx,
-            ky,
-            cy,
-            kt,
-            ct,
-        ] = values;
         Ok(Link {
             group: l.group.clone().unwrap_or_else(|| name.clone()),
             name,
-            values: LinkValues {
-                mass,
-                inertia,
-                length,
-                com,
-                rest_angle,
-                kx,
-                cx,
-                ky,
-                cy,
-                kt,
-                ct,
-            },
+            values,
         })
     }
 

@@ -137,7 +137,7 @@ pub struct Link {
 }
 
 /// The values of a [`Link`], SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LinkValues {
     /// Mass m3, kg.
     pub mass: f64,
@@ -1227,7 +1227,7 @@ pub fn link_value(v: &LinkValues, field: Field) -> f64 {
     }
 }
 
-fn link_value_mut(v: &mut LinkValues, field: Field) -> &mut f64 {
+pub(crate) fn link_value_mut(v: &mut LinkValues, field: Field) -> &mut f64 {
     match field {
         Field::LinkMass | Field::Mass | Field::RigidMass => &mut v.mass,
         Field::Inertia => &mut v.inertia,
