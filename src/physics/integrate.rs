@@ -251,9 +251,9 @@ impl<const D: usize> Dense<D> {
 /// padding: zero, with positive `atol`), error control by (rtol, atol).
 #[allow(
     clippy::too_many_arguments,
-    reason = "one private call site; a struct would only rename them"
+    reason = "the integrators' shared contract; a struct would only rename it"
 )]
-pub fn integrate<const D: usize>(
+pub(crate) fn integrate<const D: usize>(
     f: impl Fn(f64, &Vect<D>) -> Vect<D>,
     mut y: Vect<D>,
     t_end: f64,
