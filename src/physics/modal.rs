@@ -88,7 +88,7 @@ use crate::physics::tridiagonal::CHAIN;
 mod fast;
 mod tree;
 
-pub use tree::{NetModes, net_mass_mac, network_modes};
+pub use tree::{NetModes, complex_mass, net_mass_mac, net_mass_mac_complex, network_modes};
 
 /// One undamped normal mode; `S` is the shape's vector (five coordinates
 /// for the seed arm, any number for a network).

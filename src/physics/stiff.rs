@@ -167,7 +167,7 @@ fn radau_step<const D: usize>(
     None
 }
 
-/// [`crate::physics::simulate::integrate`]'s contract by Radau IIA: the
+/// The explicit integrator's contract (`physics::integrate::integrate`) by Radau IIA: the
 /// same state, samples (`count` at `rate` Hz from 0 to `t_end`), tolerances,
 /// longest step, recording and progress; the same bounds (at most
 /// [`MAX_STEPS`] steps, a step that collapses is an error).

@@ -31,7 +31,7 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::physics::modal::{
-    DampedMode, ModalError, Modes, UndampedMode, net_mass_mac, network_modes,
+    DampedMode, ModalError, Modes, UndampedMode, complex_mass, net_mass_mac_complex, network_modes,
 };
 pub use crate::physics::modal::{mass_mac, mass_mac_real};
 use crate::physics::model::Model;
@@ -315,8 +315,12 @@ impl NetSweep {
                 count: self.steps.len(),
                 error: Box::new(error),
             })?;
-        let m = NetLinear::new(&net).m;
-        Ok(self.pairing_by(|d, u| net_mass_mac(&m, &u.map(|x| Complex64::new(x, 0.0)), d)))
+        let mc = complex_mass(&NetLinear::new(&net).m);
+        Ok(
+            self.pairing_by(|d, u| {
+                net_mass_mac_complex(&mc, &u.map(|x| Complex64::new(x, 0.0)), d)
+            }),
+        )
     }
 }
 
@@ -369,7 +373,9 @@ pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSwee
         })
         .collect::<Result<_, _>>()?;
     let name = base.key_name(key);
-    type Solved = (DMatrix<f64>, Modes<DVector<f64>, DVector<Complex64>>);
+    // M made complex once per step: the tracker weighs every curve
+    // against every entry with it.
+    type Solved = (DMatrix<Complex64>, Modes<DVector<f64>, DVector<Complex64>>);
     let solved: Vec<Result<Solved, SweepError>> = nets
         .par_iter()
         .enumerate()
@@ -382,11 +388,11 @@ pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSwee
                 value: values[i],
                 error,
             })?;
-            Ok((lin.m, modes))
+            Ok((complex_mass(&lin.m), modes))
         })
         .collect();
     let solved: Vec<Solved> = solved.into_iter().collect::<Result<_, _>>()?;
-    let steps = tracked(values, solved, net_mass_mac);
+    let steps = tracked(values, solved, net_mass_mac_complex);
     Ok(ModeSweep {
         key: NetSweepKey { key, name },
         steps,

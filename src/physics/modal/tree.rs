@@ -61,10 +61,24 @@ pub fn network_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
 /// The mass-weighted MAC of two complex shapes of a network,
 /// |aᴴMb|² / ((aᴴMa)(bᴴMb)).
 pub fn net_mass_mac(m: &DMatrix<f64>, a: &DVector<Complex64>, b: &DVector<Complex64>) -> f64 {
-    let mc = m.map(|x| Complex64::new(x, 0.0));
-    let ab = a.dotc(&(&mc * b)).norm_sqr();
-    let aa = a.dotc(&(&mc * a)).re;
-    let bb = b.dotc(&(&mc * b)).re;
+    net_mass_mac_complex(&complex_mass(m), a, b)
+}
+
+/// M as a complex matrix, for [`net_mass_mac_complex`]: made once where
+/// many pairs are weighed with one M.
+pub fn complex_mass(m: &DMatrix<f64>) -> DMatrix<Complex64> {
+    m.map(|x| Complex64::new(x, 0.0))
+}
+
+/// [`net_mass_mac`] with M already complex ([`complex_mass`]).
+pub fn net_mass_mac_complex(
+    mc: &DMatrix<Complex64>,
+    a: &DVector<Complex64>,
+    b: &DVector<Complex64>,
+) -> f64 {
+    let ab = a.dotc(&(mc * b)).norm_sqr();
+    let aa = a.dotc(&(mc * a)).re;
+    let bb = b.dotc(&(mc * b)).re;
     if aa > 0.0 && bb > 0.0 {
         (ab / (aa * bb)).min(1.0)
     } else {
@@ -75,9 +89,10 @@ pub fn net_mass_mac(m: &DMatrix<f64>, a: &DVector<Complex64>, b: &DVector<Comple
 impl NetModes {
     /// The mass-weighted MAC matrix, rows undamped modes, columns damped.
     pub fn net_mac(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
+        let mc = complex_mass(m);
         DMatrix::from_fn(self.undamped.len(), self.damped.len(), |i, j| {
             let u = self.undamped[i].shape.map(|x| Complex64::new(x, 0.0));
-            net_mass_mac(m, &u, &self.damped[j].shape)
+            net_mass_mac_complex(&mc, &u, &self.damped[j].shape)
         })
     }
 }
