@@ -5,6 +5,7 @@ use std::f64::consts::TAU;
 use std::io::Write;
 
 use anyhow::Result;
+use handarm::hav::exposure::DAMPER_NAMES;
 use handarm::physics::modal::DampedMode;
 use handarm::physics::model::coord::NAMES;
 use handarm::physics::response::{Point, PowerBasis};
@@ -12,8 +13,6 @@ use handarm::physics::simulate::{SimOptions, Trajectory};
 use handarm::{Linear, Modes, Params};
 use nalgebra::Matrix5;
 use serde::Serialize;
-
-const DAMPER_NAMES: [&str; 6] = ["c1", "c2", "c3", "c4", "c5", "ct3"];
 
 /// Writes `value` as compact JSON and a newline (pipe through `jq` to read it).
 pub fn write_json(out: &mut Vec<u8>, value: &impl Serialize) -> Result<()> {

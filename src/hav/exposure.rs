@@ -29,6 +29,7 @@ use crate::physics::model::Model;
 use crate::physics::network::Node;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::response::NetHarmonic;
+use crate::physics::params::ParamKey;
 use crate::physics::response::{Harmonic, ResponseError};
 
 /// Exposure action value for hand-arm vibration, A(8), m/s²
@@ -363,8 +364,18 @@ pub const ARM_POINTS: [&str; 4] = ["palm", "forearm", "elbow", "shoulder"];
 /// weighting applied to arm motion, for comparison, not an exposure.
 pub const WEIGHTED_INFORMATIVE: [bool; 4] = [false, false, true, true];
 
-/// The dampers, in [`crate::physics::response::Point::damper_power_w`] order.
-pub const DAMPER_NAMES: [&str; 6] = ["c1", "c2", "c3", "c4", "c5", "ct3"];
+/// The seed arm's dampers by name, in
+/// [`crate::physics::response::Point::damper_power_w`] order
+/// ([`ParamKey::DAMPINGS`]).
+pub const DAMPER_NAMES: [&str; 6] = {
+    let mut names = [""; 6];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = ParamKey::DAMPINGS[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// The motion of one point of the arm under a tone.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

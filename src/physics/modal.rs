@@ -321,8 +321,8 @@ impl Chain {
                 ],
                 [dd(0.0), dd(0.0), -(a * s), a * c],
             ),
-            c: pattern([p.c1, p.c2, p.c3, p.c4, p.c5, p.ct3]),
-            k: pattern([p.k1, p.k2, p.k3, p.k4, p.k5, p.kt3]),
+            c: pattern(p.dampings()),
+            k: pattern(p.stiffnesses()),
         }
     }
 
@@ -742,8 +742,8 @@ struct FreeParts {
 
 impl FreeParts {
     fn of(p: &Params) -> FreeParts {
-        let k = [p.k1, p.k2, p.k3, p.k4, p.k5, p.kt3];
-        let c = [p.c1, p.c2, p.c3, p.c4, p.c5, p.ct3];
+        let k = p.stiffnesses();
+        let c = p.dampings();
         FreeParts {
             springs: free_parts(p, |e| k[e] > 0.0),
             both: free_parts(p, |e| k[e] > 0.0 || c[e] > 0.0),
@@ -1227,7 +1227,7 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
         None => damped_roots(&chain, zeros)?,
     };
 
-    let undamped = [p.c1, p.c2, p.c3, p.c4, p.c5, p.ct3] == [0.0; 6];
+    let undamped = p.dampings() == [0.0; 6];
     let lambdas = distinct_roots(roots, undamped)?;
 
     let mut modes = Vec::with_capacity(2 * DOF);

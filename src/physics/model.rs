@@ -110,16 +110,6 @@ impl Model {
         ]
     }
 
-    fn stiffnesses(&self) -> [f64; 6] {
-        let p = &self.p;
-        [p.k1, p.k2, p.k3, p.k4, p.k5, p.kt3]
-    }
-
-    fn dampings(&self) -> [f64; 6] {
-        let p = &self.p;
-        [p.c1, p.c2, p.c3, p.c4, p.c5, p.ct3]
-    }
-
     /// Kinetic energy T, J.
     pub fn kinetic_energy(&self, q: &Vector5<f64>, qd: &Vector5<f64>) -> f64 {
         0.5 * qd.dot(&(self.mass_matrix(q[coord::THETA3]) * qd))
@@ -128,7 +118,7 @@ impl Model {
     /// Potential energy V of the springs, J.
     pub fn potential_energy(&self, q: &Vector5<f64>, x0: f64) -> f64 {
         let e = self.deflections(q, x0);
-        let k = self.stiffnesses();
+        let k = self.p.stiffnesses();
         0.5 * (0..6).map(|i| k[i] * e[i] * e[i]).sum::<f64>()
     }
 
@@ -140,7 +130,7 @@ impl Model {
     /// Power dissipated in all dampers, 2D, W.
     pub fn dissipated_power(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> f64 {
         let v = self.stretch_rates(q, qd, x0d);
-        let c = self.dampings();
+        let c = self.p.dampings();
         (0..6).map(|i| c[i] * v[i] * v[i]).sum()
     }
 
@@ -151,7 +141,7 @@ impl Model {
 
     /// ∂V/∂q: the generalised spring forces (zero at q_eq with x0 = 0).
     pub fn grad_potential(&self, q: &Vector5<f64>, x0: f64) -> Vector5<f64> {
-        let k = self.stiffnesses();
+        let k = self.p.stiffnesses();
         let e = self.deflections(q, x0);
         let f: [f64; 6] = std::array::from_fn(|i| k[i] * e[i]);
         self.generalised(q, f)
@@ -159,7 +149,7 @@ impl Model {
 
     /// ∂D/∂q': the generalised damper forces.
     pub fn grad_dissipation(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> Vector5<f64> {
-        let c = self.dampings();
+        let c = self.p.dampings();
         let v = self.stretch_rates(q, qd, x0d);
         let f: [f64; 6] = std::array::from_fn(|i| c[i] * v[i]);
         self.generalised(q, f)
@@ -290,8 +280,8 @@ impl Linear {
         };
         Linear {
             m,
-            c: pattern([p.c1, p.c2, p.c3, p.c4, p.c5, p.ct3]),
-            k: pattern([p.k1, p.k2, p.k3, p.k4, p.k5, p.kt3]),
+            c: pattern(p.dampings()),
+            k: pattern(p.stiffnesses()),
             k1: p.k1,
             c1: p.c1,
             params: *p,

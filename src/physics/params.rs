@@ -156,7 +156,7 @@ impl ParamKey {
     ];
 
     /// The TOML key.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             ParamKey::M1 => "m1",
             ParamKey::M2 => "m2",
@@ -307,6 +307,16 @@ impl ParamValues {
     /// Sets one parameter (unchecked: validate with [`Params::new`]).
     pub fn set(&mut self, key: ParamKey, value: f64) {
         *self.field_mut(key) = value;
+    }
+
+    /// The six spring stiffnesses, in [`ParamKey::STIFFNESSES`] order.
+    pub fn stiffnesses(&self) -> [f64; 6] {
+        ParamKey::STIFFNESSES.map(|k| self.get(k))
+    }
+
+    /// The six damping coefficients, in [`ParamKey::DAMPINGS`] order.
+    pub fn dampings(&self) -> [f64; 6] {
+        ParamKey::DAMPINGS.map(|k| self.get(k))
     }
 
     fn field(&self, key: ParamKey) -> &f64 {

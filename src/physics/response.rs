@@ -242,7 +242,7 @@ impl Harmonic {
             l: p.l,
             sin_eq: p.theta_eq.sin(),
             cos_eq: p.theta_eq.cos(),
-            dampings: [p.c1, p.c2, p.c3, p.c4, p.c5, p.ct3],
+            dampings: p.dampings(),
         }
     }
 
