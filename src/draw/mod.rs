@@ -13,6 +13,7 @@ pub mod figure;
 pub mod font;
 pub mod movie;
 pub mod net_figure;
+pub mod net_scene;
 pub mod pdf;
 pub mod plot;
 pub mod render;

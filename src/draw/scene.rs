@@ -37,8 +37,13 @@ pub struct Palette {
     pub spring: Rgba,
     /// Dampers.
     pub damper: Rgba,
-    /// Palm and forearm blocks.
+    /// Palm and forearm blocks (a network's bodies of the top row's
+    /// groups).
     pub mass: Rgba,
+    /// A network's bodies of the other groups (the fingers beside the
+    /// palm): the spring colour at half opacity, so not a colour of its
+    /// own but one of the blends the GIF palette holds already.
+    pub branch: Rgba,
     /// The upper-arm link.
     pub arm: Rgba,
     /// The tool handle.
@@ -62,6 +67,10 @@ pub const PALETTE: Palette = Palette {
     spring: rgb(31, 119, 180),
     damper: rgb(90, 90, 90),
     mass: rgb(242, 193, 78),
+    branch: {
+        let c = rgb(31, 119, 180);
+        [c[0], c[1], c[2], 0.5]
+    },
     arm: rgb(214, 96, 40),
     handle: rgb(70, 70, 78),
     joint: rgb(255, 255, 255),
@@ -318,14 +327,14 @@ pub struct Frame<'a> {
 
 /// The world positions of one drawn configuration.
 #[derive(Debug, Clone, Copy)]
-struct Geometry {
-    handle: DVec2,
-    palm: DVec2,
-    forearm: DVec2,
-    elbow: DVec2,
-    shoulder: DVec2,
-    com: DVec2,
-    theta: f64,
+pub(crate) struct Geometry {
+    pub(crate) handle: DVec2,
+    pub(crate) palm: DVec2,
+    pub(crate) forearm: DVec2,
+    pub(crate) elbow: DVec2,
+    pub(crate) shoulder: DVec2,
+    pub(crate) com: DVec2,
+    pub(crate) theta: f64,
 }
 
 impl Geometry {
@@ -357,11 +366,11 @@ fn with_alpha(c: Rgba, a: f32) -> Rgba {
 
 /// Line widths and text sizes of one picture, m of the drawing.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Pens {
-    line: f32,
-    thin: f32,
-    label: f32,
-    caption: f32,
+pub(crate) struct Pens {
+    pub(crate) line: f32,
+    pub(crate) thin: f32,
+    pub(crate) label: f32,
+    pub(crate) caption: f32,
 }
 
 impl Pens {
@@ -387,27 +396,27 @@ impl Pens {
 /// How one configuration is coloured (the full palette, or everything in
 /// one faint colour) and the pens it is drawn with.
 #[derive(Debug, Clone, Copy)]
-struct Style {
-    tint: Option<Rgba>,
-    alpha: f32,
-    pens: Pens,
+pub(crate) struct Style {
+    pub(crate) tint: Option<Rgba>,
+    pub(crate) alpha: f32,
+    pub(crate) pens: Pens,
 }
 
 impl Style {
-    fn c(&self, c: Rgba) -> Rgba {
+    pub(crate) fn c(&self, c: Rgba) -> Rgba {
         with_alpha(self.tint.unwrap_or(c), self.alpha)
     }
-    fn fill(&self, c: Rgba) -> Rgba {
+    pub(crate) fn fill(&self, c: Rgba) -> Rgba {
         match self.tint {
             // Ghost bodies: a light wash of the tint, outlines carry the shape.
             Some(t) => with_alpha(t, self.alpha * 0.25),
             None => with_alpha(c, self.alpha),
         }
     }
-    fn line(&self) -> f32 {
+    pub(crate) fn line(&self) -> f32 {
         self.pens.line
     }
-    fn thin(&self) -> f32 {
+    pub(crate) fn thin(&self) -> f32 {
         self.pens.thin
     }
 }
@@ -420,19 +429,29 @@ const DAMPER_HALF_WIDTH: f64 = 0.007;
 /// view's width and the caption band on the pens: a few rounds settle it
 /// (the band is a small part of the height).
 fn view_and_pens(rest: &Geometry, frame: &Frame) -> (Rect, Pens) {
+    let (min, max) = drawing_extent(rest, frame.layout);
+    view_and_pens_for(min, max, frame.caption.len(), frame.view, frame.aspect)
+}
+
+/// The view and the pens of a drawing covering `min`..`max` at rest, with
+/// `caption_lines` of caption, for `view` at `aspect`.
+pub(crate) fn view_and_pens_for(
+    min: DVec2,
+    max: DVec2,
+    caption_lines: usize,
+    view: &ViewOptions,
+    aspect: f64,
+) -> (Rect, Pens) {
     let mut pens = Pens::SCREEN;
-    let mut view = fit_view(rest, frame, pens.caption);
-    if let Some(w_pt) = frame
-        .view
-        .print_width_pt
-        .filter(|w| w.is_finite() && *w > 0.0)
-    {
+    let fit = |caption_size: f32| fit_rect(min, max, caption_lines, view, aspect, caption_size);
+    let mut rect = fit(pens.caption);
+    if let Some(w_pt) = view.print_width_pt.filter(|w| w.is_finite() && *w > 0.0) {
         for _ in 0..4 {
-            pens = Pens::print(view.size().x / w_pt as f32);
-            view = fit_view(rest, frame, pens.caption);
+            pens = Pens::print(rect.size().x / w_pt as f32);
+            rect = fit(pens.caption);
         }
     }
-    (view, pens)
+    (rect, pens)
 }
 
 /// The scene step.
@@ -443,7 +462,7 @@ pub fn build(frame: &Frame) -> Scene {
     let mut prims = Vec::with_capacity(512);
 
     let (view, pens) = view_and_pens(&rest, frame);
-    draw_ground(&mut prims, &rest, layout, pens);
+    draw_link_ground(&mut prims, &rest, layout, pens);
     if frame.view.ghost {
         let ghost = Style {
             tint: Some(PALETTE.ghost),
@@ -471,9 +490,18 @@ pub fn build(frame: &Frame) -> Scene {
     if frame.view.labels {
         draw_labels(&mut prims, layout, &main, pens.label);
     }
-    let size = pens.caption;
+    push_caption(&mut prims, view, frame.caption, pens.caption);
+    Scene {
+        view,
+        background: (!frame.view.transparent).then_some(PALETTE.background),
+        primitives: prims,
+    }
+}
+
+/// The caption's lines in text of `size`, top-left in `view`.
+pub(crate) fn push_caption(prims: &mut Vec<Primitive>, view: Rect, caption: &[String], size: f32) {
     let mut y = view.max.y - 0.6 * size;
-    for line in frame.caption {
+    for line in caption {
         prims.push(Primitive::Text {
             pos: Vec2::new(view.min.x + 0.6 * size, y),
             text: line.clone(),
@@ -483,18 +511,10 @@ pub fn build(frame: &Frame) -> Scene {
         });
         y -= 1.35 * size;
     }
-    Scene {
-        view,
-        background: (!frame.view.transparent).then_some(PALETTE.background),
-        primitives: prims,
-    }
 }
 
-/// The world rectangle showing the whole drawing (and a band for the
-/// caption in text of `caption_size` m) at the target's aspect, then
-/// zoomed and panned.
-fn fit_view(rest: &Geometry, frame: &Frame, caption_size: f32) -> Rect {
-    let layout = frame.layout;
+/// The rectangle the seed arm's drawing covers at rest.
+fn drawing_extent(rest: &Geometry, layout: &Layout) -> (DVec2, DVec2) {
     let s0 = rest.shoulder;
     let xs = [
         layout.handle_x - 0.12,
@@ -510,7 +530,7 @@ fn fit_view(rest: &Geometry, frame: &Frame, caption_size: f32) -> Rect {
         s0.y - 0.08,
         0.0,
     ];
-    let (mut min, mut max) = (
+    (
         DVec2::new(
             xs.iter().copied().fold(f64::INFINITY, f64::min),
             ys.iter().copied().fold(f64::INFINITY, f64::min),
@@ -519,13 +539,26 @@ fn fit_view(rest: &Geometry, frame: &Frame, caption_size: f32) -> Rect {
             xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         ),
-    );
+    )
+}
+
+/// The world rectangle showing `min`..`max` (and a band for
+/// `caption_lines` of caption in text of `caption_size` m) at `aspect`,
+/// then zoomed and panned as `view` asks.
+fn fit_rect(
+    mut min: DVec2,
+    mut max: DVec2,
+    caption_lines: usize,
+    view: &ViewOptions,
+    aspect: f64,
+    caption_size: f32,
+) -> Rect {
     // Room for the caption above everything.
-    if !frame.caption.is_empty() || frame.view.print_width_pt.is_none() {
-        max.y += (frame.caption.len() as f64 * 1.35 + 0.6) * caption_size as f64;
+    if caption_lines > 0 || view.print_width_pt.is_none() {
+        max.y += (caption_lines as f64 * 1.35 + 0.6) * caption_size as f64;
     }
-    let aspect = if frame.aspect.is_finite() && frame.aspect > 0.0 {
-        frame.aspect
+    let aspect = if aspect.is_finite() && aspect > 0.0 {
+        aspect
     } else {
         1.0
     };
@@ -540,13 +573,12 @@ fn fit_view(rest: &Geometry, frame: &Frame, caption_size: f32) -> Rect {
         min.y -= grow;
     }
     size = max - min;
-    let zoom = if frame.view.zoom.is_finite() && frame.view.zoom > 0.0 {
-        frame.view.zoom
+    let zoom = if view.zoom.is_finite() && view.zoom > 0.0 {
+        view.zoom
     } else {
         1.0
     };
-    let centre =
-        (min + max) / 2.0 + DVec2::new(frame.view.pan[0] * size.x, frame.view.pan[1] * size.y);
+    let centre = (min + max) / 2.0 + DVec2::new(view.pan[0] * size.x, view.pan[1] * size.y);
     let half = size / (2.0 * zoom);
     Rect {
         min: v(centre - half),
@@ -556,7 +588,7 @@ fn fit_view(rest: &Geometry, frame: &Frame, caption_size: f32) -> Rect {
 
 /// Hatched ground: a line from `a` to `b` with ticks on the side `side`
 /// points to.
-fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2, pens: Pens) {
+pub(crate) fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2, pens: Pens) {
     let color = PALETTE.ink;
     prims.push(Primitive::Segment {
         a: v(a),
@@ -581,7 +613,12 @@ fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2, pens: Pens
 
 /// The body: the wall k4 pushes against and the ceiling k5 hangs from, with
 /// the anchor of the shoulder's spiral.
-fn draw_ground(prims: &mut Vec<Primitive>, rest: &Geometry, layout: &Layout, pens: Pens) {
+pub(crate) fn draw_link_ground(
+    prims: &mut Vec<Primitive>,
+    rest: &Geometry,
+    layout: &Layout,
+    pens: Pens,
+) {
     let s0 = rest.shoulder;
     let g = layout.anchor_gap;
     let wall = s0.x + g;
@@ -638,7 +675,7 @@ fn spring(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, points: u32, width: f3
     polyline(prims, &pts, width, color);
 }
 
-fn polyline(prims: &mut Vec<Primitive>, pts: &[DVec2], width: f32, color: Rgba) {
+pub(crate) fn polyline(prims: &mut Vec<Primitive>, pts: &[DVec2], width: f32, color: Rgba) {
     for w in pts.windows(2) {
         prims.push(Primitive::Segment {
             a: v(w[0]),
@@ -703,7 +740,13 @@ fn spring_damper(
     }
 }
 
-fn block(prims: &mut Vec<Primitive>, center: DVec2, half: [f64; 2], fill: Rgba, style: Style) {
+pub(crate) fn block(
+    prims: &mut Vec<Primitive>,
+    center: DVec2,
+    half: [f64; 2],
+    fill: Rgba,
+    style: Style,
+) {
     prims.push(Primitive::RoundedBox {
         center: v(center),
         half: Vec2::new(half[0] as f32, half[1] as f32),
@@ -735,21 +778,62 @@ fn draw_arm(
     g: &Geometry,
     style: Style,
 ) {
-    draw_tool(prims, layout, g, style);
+    draw_tool_at(prims, layout, g.handle, style);
     draw_chain(prims, layout, rest, g, style);
+    draw_link(prims, layout, p.theta_eq, rest, g, style);
+}
+
+/// The upper arm: its shoulder's springs and dampers, the spiral and the
+/// rotary damper, and the link itself; `rest` the link at rest (its angle
+/// `theta_eq`), `g` as drawn.
+pub(crate) fn draw_link(
+    prims: &mut Vec<Primitive>,
+    layout: &Layout,
+    theta_eq: f64,
+    rest: &Geometry,
+    g: &Geometry,
+    style: Style,
+) {
     draw_shoulder_springs(prims, layout, rest, g, style);
-    let twist = g.theta - p.theta_eq;
+    let twist = g.theta - theta_eq;
     let anchor = spiral_anchor(rest.shoulder);
     draw_spiral(prims, layout, g, twist, anchor, style);
-    draw_rotary_damper(prims, p.theta_eq, g.shoulder, twist, anchor, style);
+    draw_rotary_damper(prims, theta_eq, g.shoulder, twist, anchor, style);
     draw_upper_arm(prims, g, style);
 }
 
+/// A network's element from `a` to `b`: a spring and a damper in parallel
+/// (as the seed's), or whichever of the two it has, on the axis.
+pub(crate) fn element(
+    prims: &mut Vec<Primitive>,
+    a: DVec2,
+    b: DVec2,
+    rest_len: f64,
+    (has_spring, has_damper): (bool, bool),
+    style: Style,
+) {
+    let layout = Layout::default();
+    let w = style.line();
+    match (has_spring, has_damper) {
+        (true, true) => spring_damper(
+            prims,
+            a,
+            b,
+            rest_len,
+            layout.element_offset,
+            layout.coils[0],
+            style,
+        ),
+        (true, false) => spring(prims, a, b, layout.coils[0], w, style.c(PALETTE.spring)),
+        _ => dashpot(prims, a, b, rest_len, w, style.c(PALETTE.damper)),
+    }
+}
+
 /// The tool: the grip the hand holds and the housing behind it.
-fn draw_tool(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry, style: Style) {
+fn draw_tool_at(prims: &mut Vec<Primitive>, layout: &Layout, handle: DVec2, style: Style) {
     let hh = layout.handle_half;
     prims.push(Primitive::RoundedBox {
-        center: v(g.handle + DVec2::new(-hh[0] - 0.045, hh[1] * 0.55)),
+        center: v(handle + DVec2::new(-hh[0] - 0.045, hh[1] * 0.55)),
         half: Vec2::new(0.045, 0.026),
         angle: 0.0,
         corner: 0.01,
@@ -758,7 +842,7 @@ fn draw_tool(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry, style: S
         stroke_width: style.line(),
     });
     prims.push(Primitive::RoundedBox {
-        center: v(g.handle),
+        center: v(handle),
         half: Vec2::new(hh[0] as f32, hh[1] as f32),
         angle: 0.0,
         corner: 0.008,
@@ -921,7 +1005,13 @@ fn draw_upper_arm(prims: &mut Vec<Primitive>, g: &Geometry, style: Style) {
     joint(prims, g.shoulder, 0.0065, style);
 }
 
-fn label(prims: &mut Vec<Primitive>, at: DVec2, text: &str, anchor: [f32; 2], size: f32) {
+pub(crate) fn label(
+    prims: &mut Vec<Primitive>,
+    at: DVec2,
+    text: &str,
+    anchor: [f32; 2],
+    size: f32,
+) {
     prims.push(Primitive::Text {
         pos: v(at),
         text: text.to_owned(),
@@ -952,18 +1042,44 @@ fn draw_labels(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry, size: 
         put(DVec2::new(x, spring_top), &format!("k{n}"), above);
         put(DVec2::new(x, -damper_bottom), &format!("c{n}"), below);
     }
+    draw_link_labels(
+        prims,
+        layout,
+        g,
+        ["m3", "k4", "c4", "k5", "c5", "kt3", "ct3"],
+        size,
+    );
+}
+
+/// The labels of the upper arm `g`: `names` of the link, its shoulder's
+/// x spring and damper, its y pair, its rotational pair.
+pub(crate) fn draw_link_labels(
+    prims: &mut Vec<Primitive>,
+    layout: &Layout,
+    g: &Geometry,
+    names: [&str; 7],
+    size: f32,
+) {
+    let [link, kx, cx, ky, cy, kt, ct] = names;
+    let off = layout.element_offset;
+    let above = [0.5, 1.0];
+    let below = [0.5, 0.0];
+    let pad = 0.006;
+    let spring_top = off + SPRING_HALF_WIDTH + pad;
+    let damper_bottom = off + DAMPER_HALF_WIDTH + pad;
+    let mut put = |at: DVec2, text: &str, anchor: [f32; 2]| label(prims, at, text, anchor, size);
     let s = g.shoulder;
     let gap = layout.anchor_gap;
     let k4x = s.x + SHOULDER_YOKE + (gap - SHOULDER_YOKE) / 2.0;
-    put(DVec2::new(k4x, s.y + spring_top), "k4", above);
-    put(DVec2::new(k4x, s.y - damper_bottom), "c4", below);
+    put(DVec2::new(k4x, s.y + spring_top), kx, above);
+    put(DVec2::new(k4x, s.y - damper_bottom), cx, below);
     let k5y = s.y + SHOULDER_YOKE + (gap - SHOULDER_YOKE) / 2.0;
-    put(DVec2::new(s.x + spring_top, k5y), "k5", [0.0, 0.5]);
-    put(DVec2::new(s.x - damper_bottom, k5y), "c5", [1.0, 0.5]);
+    put(DVec2::new(s.x + spring_top, k5y), ky, [0.0, 0.5]);
+    put(DVec2::new(s.x - damper_bottom, k5y), cy, [1.0, 0.5]);
     let dir = (g.shoulder - g.elbow).normalize_or_zero();
-    put(g.com + dir.perp() * -0.016, "m3", [0.0, 0.5]);
-    put(s + DVec2::new(-0.03, -0.03), "kt3", [1.0, 0.0]);
-    put(s + DVec2::new(-0.045, 0.05), "ct3", [1.0, 1.0]);
+    put(g.com + dir.perp() * -0.016, link, [0.0, 0.5]);
+    put(s + DVec2::new(-0.03, -0.03), kt, [1.0, 0.0]);
+    put(s + DVec2::new(-0.045, 0.05), ct, [1.0, 1.0]);
 }
 
 #[cfg(test)]
