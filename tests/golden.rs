@@ -19,13 +19,17 @@
 
 use std::path::{Path, PathBuf};
 
-use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::animate::{ModeAnimation, ModeMotion, NetModeAnimation, UNIT_PEAK_M};
 use handarm::draw::export::GifPalette;
+use handarm::draw::net_scene::{NetFrame, NetLayout, build_network};
 use handarm::draw::render::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use handarm::draw::render::{Gpu, Offscreen};
 use handarm::draw::scene::{
     self, Frame, Layout, PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions,
 };
+use handarm::physics::modal::network_modes;
+use handarm::physics::network::builtin;
+use handarm::physics::network::linear::NetLinear;
 use handarm::{Model, Modes, Params};
 
 const SIZE: [u32; 2] = [320, 240];
@@ -562,4 +566,69 @@ fn text_too_big_for_the_glyph_atlas_grows_it() {
     assert!(first == second, "text drawn across a start-over differs");
     let inked = first.chunks_exact(4).filter(|p| p[0] < 128).count();
     assert!(inked > 100_000, "the letters show: {inked} dark pixels");
+}
+
+/// Mode `r` of a built-in network at phase 90°, with `nudge` (m, drawn)
+/// added to coordinate `c`'s displacement, at [`SIZE`].
+fn net_mode_scene(preset: &str, r: usize, nudge: Option<(usize, f64)>) -> Scene {
+    let n = builtin::load(preset).expect("built-in").network(preset);
+    let lin = NetLinear::new(&n);
+    let modes = network_modes(&lin).expect("solves");
+    let anim = NetModeAnimation::of_network(&lin, &modes, r, ModeMotion::Undamped).expect("mode");
+    let scale = 0.035 / UNIT_PEAK_M;
+    let mut pose = anim.pose_at(anim.period_s() / 4.0);
+    if let Some((c, drawn_m)) = nudge {
+        pose.q[c] += drawn_m / scale;
+    }
+    let caption = vec![format!("{preset} mode {r}, phase 90°")];
+    build_network(&NetFrame {
+        network: &n,
+        layout: &NetLayout::of(&n),
+        pose: &pose,
+        scale,
+        overlays: &[],
+        caption: &caption,
+        view: &ViewOptions::default(),
+        aspect: SIZE[0] as f64 / SIZE[1] as f64,
+    })
+}
+
+#[test]
+fn network_modes_match_their_golden_images() {
+    let Some(s) = setup() else { return };
+    for (preset, r) in [
+        ("iso10068-c2-zh", 1),
+        ("iso10068-c2-zh", 2),
+        ("report-fingers", 1),
+        ("report-fingers", 2),
+    ] {
+        let pixels = render(&s, &net_mode_scene(preset, r, None));
+        check(&format!("{preset}_mode{r}_phase90"), &pixels);
+    }
+}
+
+#[test]
+fn network_goldens_catch_a_wrong_colour_and_a_misplaced_body() {
+    let Some(s) = setup() else { return };
+    let reference = render(&s, &net_mode_scene("iso10068-c2-zh", 2, None));
+    // The fingers (coordinate 1) filled in the palm's colour.
+    let wrong = recolour(
+        net_mode_scene("iso10068-c2-zh", 2, None),
+        PALETTE.branch,
+        PALETTE.mass,
+    );
+    let v = Verdict::of(&reference, &render(&s, &wrong));
+    eprintln!(
+        "fingers in the palm's colour: {} pixels, bias {:.2}",
+        v.differing, v.bias
+    );
+    assert!(!v.passes(), "a wrong fill must fail");
+    // The fingers drawn 3 mm (about 1.5 px) off.
+    let moved = render(&s, &net_mode_scene("iso10068-c2-zh", 2, Some((1, 0.003))));
+    let v = Verdict::of(&reference, &moved);
+    eprintln!(
+        "fingers 3 mm off: {} pixels, bias {:.2}",
+        v.differing, v.bias
+    );
+    assert!(!v.passes(), "a misplaced body must fail");
 }

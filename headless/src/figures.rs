@@ -19,7 +19,7 @@ use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::movie::{Exporter, write_scene_png};
-use handarm::draw::net_figure::net_response_figures;
+use handarm::draw::net_figure::{net_mode_figures, net_response_figures};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, ViewOptions};
 use handarm::draw::table::{Table, modes_table, net_modes_table, net_params_table, params_table};
@@ -220,7 +220,8 @@ fn key_byte(b: u8) -> bool {
 struct Set {
     figures: Vec<Figure>,
     /// The seed arm's model and modes, for the mode GIFs (a network's
-    /// linkage is not drawn in this version).
+    /// GIFs are not drawn in this version; its stills and strobes are
+    /// among `figures`).
     linkage: Option<(Model, Modes)>,
     /// The modes and the values: stem, kind, table, caption.
     tables: [(&'static str, FigureKind, Table, String); 2],
@@ -369,7 +370,8 @@ fn build_net_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -
         band: iso_band(args, n.axis())?,
         data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
-    let mut figures = net_response_figures(&lin, &modes, set, size, &reference)?;
+    let mut figures = net_mode_figures(&lin, &modes, set, size)?;
+    figures.extend(net_response_figures(&lin, &modes, set, size, &reference)?);
     if let Some(text) = &args.sweep {
         let (key, from, to) = parse_sweep_with(text, |k| n.key(k).ok_or(()))?;
         let name = n.key_name(key);
@@ -564,8 +566,9 @@ pub fn run(
     write_set(&args, &set, names, out)
 }
 
-/// [`run`] on a network: the frequency-domain figures, the sweep asked
-/// for and the tables (no linkage pictures in this version).
+/// [`run`] on a network: the mode stills and strobes, the
+/// frequency-domain figures, the sweep asked for and the tables (no mode
+/// GIFs in this version).
 pub fn run_network(
     args: FiguresArgs,
     n: &Network,
@@ -634,7 +637,7 @@ fn write_set(
     let count = entries.len() + 2;
     dir.commit()?;
     let linkage = if set.linkage.is_none() {
-        "; the linkage pictures (mode stills, strobes, GIFs) are drawn for the seed arm only in this version"
+        "; the mode GIFs are drawn for the seed arm only in this version (a network's mode stills and strobes are in the set)"
     } else {
         ""
     };

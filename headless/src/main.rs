@@ -568,7 +568,7 @@ fn run_network(
         Command::Figures(args) => figures::run_network(args, n, (set, origin), out),
         Command::CheckLinear(args) => check_linear::run_network(args, n, origin, out),
         other => bail!(
-            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, sweep, figures (all but the linkage pictures), exposure, iso10068, fit, check-linear and model show take every model",
+            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, sweep, figures (all but the mode GIFs), exposure, iso10068, fit, check-linear and model show take every model",
             command_name(&other)
         ),
     }

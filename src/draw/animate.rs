@@ -13,9 +13,12 @@ use std::f64::consts::TAU;
 use nalgebra::Vector5;
 use num_complex::Complex64;
 
+use crate::draw::net_scene::NetPose;
 use crate::draw::scene::Pose;
-use crate::physics::modal::Modes;
+use crate::physics::modal::{Modes, NetModes};
 use crate::physics::model::Model;
+use crate::physics::network::dynamics::peak_point_displacement;
+use crate::physics::network::linear::NetLinear;
 use crate::physics::simulate::Trajectory;
 
 /// Peak point displacement of an animated mode, m (before display scaling).
@@ -61,9 +64,56 @@ pub enum ModeMotion {
     DampedDecaying,
 }
 
+/// What turns a mode's displacement into a pose: the seed arm's rest
+/// angle, or a network's rest angles by coordinate.
+pub trait Rest: Clone {
+    /// The pose drawn.
+    type Pose;
+    /// The pose of the displacement `dq` from rest.
+    fn pose(&self, dq: Vec<f64>) -> Self::Pose;
+}
+
+/// The seed arm at rest: θ3 = θ̃.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeedRest {
+    theta_eq: f64,
+}
+
+impl Rest for SeedRest {
+    type Pose = Pose;
+    fn pose(&self, dq: Vec<f64>) -> Pose {
+        let mut q = [0.0; 5];
+        q.copy_from_slice(&dq);
+        q[4] += self.theta_eq;
+        Pose { q, x0: 0.0 }
+    }
+}
+
+/// A network at rest: each link's θ at its rest angle (coordinate, angle).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetRest {
+    angles: Vec<(usize, f64)>,
+}
+
+impl Rest for NetRest {
+    type Pose = NetPose;
+    fn pose(&self, mut q: Vec<f64>) -> NetPose {
+        for &(i, a) in &self.angles {
+            q[i] += a;
+        }
+        NetPose { q, x0: 0.0 }
+    }
+}
+
+/// One mode of the seed arm, ready to be sampled at any time.
+pub type ModeAnimation = Animation<SeedRest>;
+
+/// One mode of a network, ready to be sampled at any time.
+pub type NetModeAnimation = Animation<NetRest>;
+
 /// One mode, ready to be sampled at any time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ModeAnimation {
+pub struct Animation<R: Rest> {
     /// Mode number, 1-based.
     pub mode: usize,
     /// Which motion.
@@ -73,10 +123,10 @@ pub struct ModeAnimation {
     /// ζ of a damped mode.
     pub zeta: Option<f64>,
     /// Shape scaled so the motion's peak point displacement is UNIT_PEAK_M.
-    shape: Vector5<Complex64>,
+    shape: Vec<Complex64>,
     /// The phase φ at which Re(shape e^{iφ}) moves the arm furthest.
     extreme_phase_rad: f64,
-    theta_eq: f64,
+    rest: R,
 }
 
 /// The phase φ in [0, 2π) at which `Re(shape e^{iφ})` moves the arm
@@ -87,10 +137,11 @@ pub struct ModeAnimation {
 /// Each point's displacement is smooth in φ, their maximum is not (where
 /// two points tie), so a scan of 720 phases brackets the peak and golden
 /// section search narrows it to rounding.
-fn furthest_phase(model: &Model, shape: &Vector5<Complex64>) -> (f64, f64) {
+fn furthest_phase(peak: impl Fn(&[f64]) -> f64, shape: &[Complex64]) -> (f64, f64) {
     let reach = |phi: f64| {
         let rot = Complex64::from_polar(1.0, phi);
-        model.peak_point_displacement(&shape.map(|z| (z * rot).re))
+        let q: Vec<f64> = shape.iter().map(|z| (z * rot).re).collect();
+        peak(&q)
     };
     const SCAN: usize = 720;
     let step = TAU / SCAN as f64;
@@ -127,6 +178,53 @@ fn furthest_phase(model: &Model, shape: &Vector5<Complex64>) -> (f64, f64) {
     }
 }
 
+/// The eigenvalue, ζ and complex shape of mode `mode` (1-based) of
+/// `modes` for `motion` (an undamped shape φ as −iφ: φ sin ωt).
+fn pick<R, C>(
+    modes: &Modes<R, C>,
+    mode: usize,
+    motion: ModeMotion,
+    real: impl Fn(&R) -> Vec<f64>,
+    complex: impl Fn(&C) -> Vec<Complex64>,
+) -> Result<(Complex64, Option<f64>, Vec<Complex64>), AnimationError> {
+    Ok(match motion {
+        ModeMotion::Undamped => {
+            let m = modes
+                .undamped
+                .get(mode.wrapping_sub(1))
+                .ok_or(AnimationError::NoSuchMode {
+                    mode,
+                    count: modes.undamped.len(),
+                })?;
+            if m.rigid_body {
+                return Err(AnimationError::RigidBody { mode });
+            }
+            // φ sin(ωt) = Re(−iφ e^{iωt}).
+            let shape = real(&m.shape)
+                .into_iter()
+                .map(|x| Complex64::new(0.0, -x))
+                .collect();
+            (Complex64::new(0.0, m.omega_rad_s), None, shape)
+        }
+        ModeMotion::DampedSteady | ModeMotion::DampedDecaying => {
+            let d = modes
+                .damped
+                .get(mode.wrapping_sub(1))
+                .ok_or(AnimationError::NoSuchMode {
+                    mode,
+                    count: modes.damped.len(),
+                })?;
+            if d.overdamped && motion == ModeMotion::DampedSteady {
+                return Err(AnimationError::DoesNotOscillate {
+                    mode,
+                    lambda: d.lambda.re,
+                });
+            }
+            (d.lambda, d.zeta, complex(&d.shape))
+        }
+    })
+}
+
 impl ModeAnimation {
     /// Mode `mode` (1-based) of `modes`, for `model`.
     pub fn new(
@@ -135,54 +233,74 @@ impl ModeAnimation {
         mode: usize,
         motion: ModeMotion,
     ) -> Result<ModeAnimation, AnimationError> {
-        let (lambda, zeta, shape) =
-            match motion {
-                ModeMotion::Undamped => {
-                    let m = modes.undamped.get(mode.wrapping_sub(1)).ok_or(
-                        AnimationError::NoSuchMode {
-                            mode,
-                            count: modes.undamped.len(),
-                        },
-                    )?;
-                    if m.rigid_body {
-                        return Err(AnimationError::RigidBody { mode });
-                    }
-                    // φ sin(ωt) = Re(−iφ e^{iωt}).
-                    let shape = m.shape.map(|x| Complex64::new(0.0, -x));
-                    (Complex64::new(0.0, m.omega_rad_s), None, shape)
-                }
-                ModeMotion::DampedSteady | ModeMotion::DampedDecaying => {
-                    let d = modes.damped.get(mode.wrapping_sub(1)).ok_or(
-                        AnimationError::NoSuchMode {
-                            mode,
-                            count: modes.damped.len(),
-                        },
-                    )?;
-                    if d.overdamped && motion == ModeMotion::DampedSteady {
-                        return Err(AnimationError::DoesNotOscillate {
-                            mode,
-                            lambda: d.lambda.re,
-                        });
-                    }
-                    (d.lambda, d.zeta, d.shape)
-                }
-            };
+        let picked = pick(
+            modes,
+            mode,
+            motion,
+            |v| v.as_slice().to_vec(),
+            |v| v.as_slice().to_vec(),
+        )?;
+        let peak = |q: &[f64]| model.peak_point_displacement(&Vector5::from_column_slice(q));
+        let rest = SeedRest {
+            theta_eq: model.params().theta_eq,
+        };
+        Ok(Animation::of(mode, motion, picked, peak, rest))
+    }
+}
+
+impl NetModeAnimation {
+    /// Mode `mode` (1-based) of `modes`, for the network `lin`.
+    pub fn of_network(
+        lin: &NetLinear,
+        modes: &NetModes,
+        mode: usize,
+        motion: ModeMotion,
+    ) -> Result<NetModeAnimation, AnimationError> {
+        let picked = pick(
+            modes,
+            mode,
+            motion,
+            |v| v.as_slice().to_vec(),
+            |v| v.as_slice().to_vec(),
+        )?;
+        let peak = |q: &[f64]| peak_point_displacement(lin, q);
+        let nb = lin.network.bodies().len();
+        let rest = NetRest {
+            angles: (lin.network.links().iter().enumerate())
+                .map(|(i, l)| (nb + 3 * i + 2, l.values.rest_angle))
+                .collect(),
+        };
+        Ok(Animation::of(mode, motion, picked, peak, rest))
+    }
+}
+
+impl<R: Rest> Animation<R> {
+    /// The animation of a picked mode, scaled on `peak`, the largest point
+    /// displacement of a displacement.
+    fn of(
+        mode: usize,
+        motion: ModeMotion,
+        (lambda, zeta, shape): (Complex64, Option<f64>, Vec<Complex64>),
+        peak: impl Fn(&[f64]) -> f64,
+        rest: R,
+    ) -> Animation<R> {
         // The largest point displacement over one cycle of the phase pattern.
-        let (extreme_phase_rad, peak) = furthest_phase(model, &shape);
-        let scale = if peak > 0.0 {
-            UNIT_PEAK_M / peak
+        let (extreme_phase_rad, reach) = furthest_phase(peak, &shape);
+        let scale = if reach > 0.0 {
+            UNIT_PEAK_M / reach
         } else {
             UNIT_PEAK_M
         };
-        Ok(ModeAnimation {
+        let scale = Complex64::new(scale, 0.0);
+        Animation {
             mode,
             motion,
             lambda,
             zeta,
-            shape: shape * Complex64::new(scale, 0.0),
+            shape: shape.into_iter().map(|z| z * scale).collect(),
             extreme_phase_rad,
-            theta_eq: model.params().theta_eq,
-        })
+            rest,
+        }
     }
 
     /// Period of the oscillation shown, s (for an overdamped decay: the time
@@ -213,28 +331,26 @@ impl ModeAnimation {
     }
 
     /// The pose at time `t_s`.
-    pub fn pose_at(&self, t_s: f64) -> Pose {
+    pub fn pose_at(&self, t_s: f64) -> R::Pose {
         let factor = match self.motion {
             ModeMotion::Undamped | ModeMotion::DampedSteady => {
                 Complex64::from_polar(1.0, self.lambda.im * t_s)
             }
             ModeMotion::DampedDecaying => (self.lambda * t_s).exp(),
         };
-        let dq = self.shape.map(|z| (z * factor).re);
-        let mut q: [f64; 5] = dq.into();
-        q[4] += self.theta_eq;
-        Pose { q, x0: 0.0 }
+        self.rest
+            .pose(self.shape.iter().map(|z| (z * factor).re).collect())
     }
 
     /// The two extremes of the motion: the poses where the arm moves
     /// furthest (its largest point displacement, in metres), one each way
     /// half a cycle apart. An overdamped decay: its start and its end.
-    pub fn extremes(&self) -> [Pose; 2] {
+    pub fn extremes(&self) -> [R::Pose; 2] {
         // The pose at t has the phase pattern Re(shape e^{iω t}).
         let w = self.lambda.im.max(f64::MIN_POSITIVE);
         let t_max = self.extreme_phase_rad / w;
         let t_min = t_max + std::f64::consts::PI / w;
-        let steady = ModeAnimation {
+        let steady = Animation {
             motion: match self.motion {
                 ModeMotion::DampedDecaying => ModeMotion::DampedSteady,
                 m => m,
@@ -249,13 +365,13 @@ impl ModeAnimation {
     }
 }
 
-impl ModeAnimation {
+impl<R: Rest> Animation<R> {
     /// `phases` poses (at least 2) evenly spaced over the half cycle from
-    /// one extreme ([`ModeAnimation::extremes`]' first) to the other, for a
+    /// one extreme ([`Animation::extremes`]' first) to the other, for a
     /// strobe picture. An overdamped decay: from its start to its end.
-    pub fn strobe(&self, phases: usize) -> Vec<Pose> {
+    pub fn strobe(&self, phases: usize) -> Vec<R::Pose> {
         let n = phases.max(2);
-        let steady = ModeAnimation {
+        let steady = Animation {
             motion: match self.motion {
                 ModeMotion::DampedDecaying => ModeMotion::DampedSteady,
                 m => m,

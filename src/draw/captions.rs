@@ -51,7 +51,7 @@ fn set_sentence(set: &str) -> String {
 
 /// A mode's numbers: "16.60 Hz undamped (ζ = 0.210, damped f_n 17.12 Hz)",
 /// or "(overdamped)" where its damped twin does not oscillate.
-pub fn mode_numbers(mode: &UndampedMode, damped: Option<&DampedMode>) -> String {
+pub fn mode_numbers<S, T>(mode: &UndampedMode<S>, damped: Option<&DampedMode<T>>) -> String {
     let mut s = format!("{:.2} Hz undamped", mode.freq_hz);
     match damped {
         Some(d) if d.overdamped => s += " (its damped twin is overdamped)",
@@ -74,11 +74,11 @@ fn scale_phrase(scale: f64) -> String {
 }
 
 /// A mode still: the two extremes of undamped mode `n`.
-pub fn mode_still(
+pub fn mode_still<S, T>(
     set: &str,
     n: usize,
-    mode: &UndampedMode,
-    damped: Option<&DampedMode>,
+    mode: &UndampedMode<S>,
+    damped: Option<&DampedMode<T>>,
     scale: f64,
 ) -> String {
     format!(
@@ -90,11 +90,11 @@ pub fn mode_still(
 }
 
 /// A mode GIF: undamped mode `n` looping over one period.
-pub fn mode_gif(
+pub fn mode_gif<S, T>(
     set: &str,
     n: usize,
-    mode: &UndampedMode,
-    damped: Option<&DampedMode>,
+    mode: &UndampedMode<S>,
+    damped: Option<&DampedMode<T>>,
     scale: f64,
 ) -> String {
     format!(
@@ -106,11 +106,11 @@ pub fn mode_gif(
 }
 
 /// A strobe still: `phases` phases of undamped mode `n` overlaid.
-pub fn mode_strobe(
+pub fn mode_strobe<S, T>(
     set: &str,
     n: usize,
-    mode: &UndampedMode,
-    damped: Option<&DampedMode>,
+    mode: &UndampedMode<S>,
+    damped: Option<&DampedMode<T>>,
     phases: usize,
     scale: f64,
 ) -> String {

@@ -324,7 +324,7 @@ pub fn mode_still(
 }
 
 /// sRGB blend of two colours, `t` in 0..1.
-fn blend(a: Rgba, b: Rgba, t: f32) -> Rgba {
+pub(crate) fn blend(a: Rgba, b: Rgba, t: f32) -> Rgba {
     std::array::from_fn(|i| a[i] + (b[i] - a[i]) * t)
 }
 

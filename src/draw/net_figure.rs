@@ -7,21 +7,26 @@
 //! resonance markers and printed sizes; the captions come from
 //! [`captions`].
 //!
-//! The linkage pictures of a network (mode stills, strobes, GIFs) are the
-//! seed arm's alone in this version.
+//! The mode stills and strobes of a network are drawn as the seed arm's,
+//! on the layout of [`crate::draw::net_scene`].
 
+use crate::draw::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
 use crate::draw::captions;
 use crate::draw::figure::{
     BAND_HZ, Figure, FigureError, FigureKind, ImpedanceReference, PrintSize, RESPONSE_POINTS,
     Resonance, Trace, curve, figure, frequency_plot, line, log_plot, magnitude_phase, moves,
     resonances, with_reference,
 };
+use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, blend};
+use crate::draw::net_scene::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
 use crate::draw::plot::{self, Plot, SERIES_COLOURS, Series, Style};
+use crate::draw::scene::{PALETTE, Scene, ViewOptions};
 use crate::hav::iso10068::compare_network;
 use crate::physics::modal::NetModes;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::response::{NetHarmonic, NetPoint};
 use crate::physics::response::{PowerBasis, log_spaced};
+use crate::physics::sweep::best_assignment;
 
 /// The harmonic response of `lin` on the figures' grid ([`BAND_HZ`],
 /// [`RESPONSE_POINTS`]); a point exactly on an undamped resonance (a
@@ -276,6 +281,94 @@ pub fn net_response_figures(
     ];
     for (kind, stem, caption, plot, size) in rest {
         out.push(figure(kind, stem.into(), caption, &plot, size));
+    }
+    Ok(out)
+}
+
+/// The network `lin` at `size` with `overlays` behind `pose`, as the seed
+/// arm's linkage pictures ([`crate::draw::figure::mode_still`]).
+fn net_linkage_scene(
+    lin: &NetLinear,
+    pose: &NetPose,
+    overlays: &[NetOverlay],
+    ghost: bool,
+    size: &PrintSize,
+) -> Scene {
+    let [w_pt, h_pt] = size.points();
+    let view = ViewOptions {
+        ghost,
+        print_width_pt: Some(w_pt),
+        ..ViewOptions::default()
+    };
+    build_network(&NetFrame {
+        network: &lin.network,
+        layout: &NetLayout::of(&lin.network),
+        pose,
+        scale: MODE_PEAK_DRAWN_M / UNIT_PEAK_M,
+        overlays,
+        caption: &[],
+        view: &view,
+        aspect: w_pt / h_pt,
+    })
+}
+
+/// Each oscillating undamped mode of `lin` as a still (both extremes, the
+/// second in green, over the network at rest: stem `mode-N`) and a strobe
+/// ([`STROBE_PHASES`] phases of half a cycle: stem `strobe-N`), as the
+/// seed arm's [`crate::draw::figure::mode_still`] and
+/// [`crate::draw::figure::mode_strobe`]. Rigid-body modes have none.
+pub fn net_mode_figures(
+    lin: &NetLinear,
+    modes: &NetModes,
+    set: &str,
+    size: &PrintSize,
+) -> Result<Vec<Figure>, FigureError> {
+    let twins = best_assignment(&modes.net_mac(&lin.m));
+    let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
+    let mut out = Vec::new();
+    for (i, u) in modes.undamped.iter().enumerate() {
+        if u.rigid_body {
+            continue;
+        }
+        let n = i + 1;
+        let d = twins
+            .get(i)
+            .copied()
+            .flatten()
+            .and_then(|j| modes.damped.get(j));
+        let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
+        let [a, b] = anim.extremes();
+        let overlay = [NetOverlay {
+            pose: b,
+            color: PALETTE.extreme_b,
+            alpha: 0.7,
+        }];
+        out.push(Figure {
+            kind: FigureKind::ModeStill,
+            stem: format!("mode-{n}"),
+            caption: captions::mode_still(set, n, u, d, scale),
+            size: *size,
+            scene: net_linkage_scene(lin, &a, &overlay, true, size),
+        });
+        let last = (STROBE_PHASES - 1) as f32;
+        let overlays: Vec<NetOverlay> = anim
+            .strobe(STROBE_PHASES)
+            .into_iter()
+            .enumerate()
+            .map(|(k, pose)| NetOverlay {
+                pose,
+                color: blend(PALETTE.extreme_a, PALETTE.extreme_b, k as f32 / last),
+                alpha: 0.8,
+            })
+            .collect();
+        let rest = NetPose::reference(&lin.network);
+        out.push(Figure {
+            kind: FigureKind::ModeStrobe,
+            stem: format!("strobe-{n}"),
+            caption: captions::mode_strobe(set, n, u, d, STROBE_PHASES, scale),
+            size: *size,
+            scene: net_linkage_scene(lin, &rest, &overlays, false, size),
+        });
     }
     Ok(out)
 }
