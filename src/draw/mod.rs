@@ -1,6 +1,7 @@
 //! From analyses to pictures: a pose ([`animate`]) becomes a scene of plain
-//! primitives in world units ([`scene`] for the linkage, [`plot`] for line
-//! plots; [`figure`] builds every figure of a report at its printed size,
+//! primitives in world units ([`scene`] for the seed arm's linkage,
+//! [`net_scene`] for any network's, [`plot`] for line plots; [`figure`]
+//! and [`net_figure`] build every figure of a report at its printed size,
 //! [`captions`] their captions, [`table`] the tables), which a backend turns
 //! into pixels ([`render`], on the GPU; [`export`]: PNG, GIF; [`movie`]: the
 //! frame loop of every raster export) or vectors ([`svg`], [`pdf`]; [`font`]:
