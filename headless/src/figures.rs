@@ -15,10 +15,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::animate::{
+    Animation, ModeAnimation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M,
+};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
-use handarm::draw::movie::{Exporter, write_scene_png};
+use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::net_figure::{net_mode_figures, net_response_figures};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, ViewOptions};
@@ -27,11 +29,11 @@ use handarm::draw::{captions, pdf, svg};
 use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::measured::DrivingPointData;
-use handarm::physics::modal::network_modes;
+use handarm::physics::modal::{NetModes, network_modes};
 use handarm::physics::network::Network;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::physics::sweep::{sweep_modes, sweep_network, sweep_values};
+use handarm::physics::sweep::{best_assignment, sweep_modes, sweep_network, sweep_values};
 use handarm::{Model, Modes, ParamKey, Params};
 use serde::Serialize;
 
@@ -216,13 +218,17 @@ fn key_byte(b: u8) -> bool {
     b.is_ascii_alphanumeric() || b"-_.".contains(&b)
 }
 
+/// A model and its modes, for the mode GIFs.
+enum Linkage {
+    Seed(Model, Modes),
+    Network(NetLinear, NetModes),
+}
+
 /// Everything of one set, computed before anything is written.
 struct Set {
     figures: Vec<Figure>,
-    /// The seed arm's model and modes, for the mode GIFs (a network's
-    /// GIFs are not drawn in this version; its stills and strobes are
-    /// among `figures`).
-    linkage: Option<(Model, Modes)>,
+    /// The model and its modes, for the mode GIFs.
+    linkage: Option<Linkage>,
     /// The modes and the values: stem, kind, table, caption.
     tables: [(&'static str, FigureKind, Table, String); 2],
     /// `index.md`'s sentence on what the model is.
@@ -313,7 +319,7 @@ fn build_set(
     ];
     Ok(Set {
         figures,
-        linkage: Some((model, modes)),
+        linkage: Some(Linkage::Seed(model, modes)),
         tables,
         about: "the model is the planar 5-degree-of-freedom hand-arm model of handarm's README \
                 (palm x1, forearm x2, upper arm x3, y3, θ3, driven by the handle's motion x0)"
@@ -395,7 +401,7 @@ fn build_net_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -
     ];
     Ok(Set {
         figures,
-        linkage: None,
+        linkage: Some(Linkage::Network(lin, modes)),
         tables,
         about: about_network(n),
     })
@@ -417,19 +423,16 @@ fn write_figure(dir: &Path, fig: &Figure, format: Format, gpu: Option<&Gpu>) -> 
     Ok(file)
 }
 
-/// Writes mode `n`'s GIF (one cycle of the undamped mode) into `dir`.
-fn write_gif(
+/// Writes mode `n`'s GIF (one cycle of `anim`, its undamped mode, drawn
+/// as `drawing`, captioned `caption` in the manifest) into `dir`.
+fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
     dir: &Path,
-    (model, modes): (&Model, &Modes),
-    n: usize,
-    names: (&str, &str),
+    (anim, drawing): (Animation<R>, D),
+    (n, caption): (usize, String),
+    origin: &str,
     gpu: &Gpu,
 ) -> Result<Entry> {
-    let (name, origin) = names;
-    let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
     let scale = GIF_AMPLITUDE_M / UNIT_PEAK_M;
-    let (u, d) = figure::mode_pair(model, modes, n)?;
-    let caption = captions::mode_gif(name, n, u, d, scale);
     let motion = Motion::Mode(anim);
     let lines = Captions::new(
         &motion,
@@ -438,14 +441,7 @@ fn write_gif(
         scale,
         GIF_FRAMES as f64 / 24.0,
     );
-    let mut exporter = Exporter::new(
-        gpu,
-        *model.params(),
-        Layout::default(),
-        ViewOptions::default(),
-        scale,
-        GIF_SIZE,
-    )?;
+    let mut exporter = Exporter::of(gpu, drawing, ViewOptions::default(), scale, GIF_SIZE)?;
     let file = format!("mode-{n}.gif");
     exporter.write_gif(
         &dir.join(&file),
@@ -463,6 +459,52 @@ fn write_gif(
         format: "gif",
         caption,
     })
+}
+
+/// Every mode GIF of `linkage` into `dir`: each undamped mode of the seed
+/// arm, each oscillating one of a network.
+fn write_gifs(
+    dir: &Path,
+    linkage: &Linkage,
+    (name, origin): (&str, &str),
+    gpu: &Gpu,
+) -> Result<Vec<Entry>> {
+    let scale = GIF_AMPLITUDE_M / UNIT_PEAK_M;
+    let mut entries = Vec::new();
+    match linkage {
+        Linkage::Seed(model, modes) => {
+            let drawing = SeedDrawing {
+                params: *model.params(),
+                layout: Layout::default(),
+            };
+            for n in 1..=modes.undamped.len() {
+                let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
+                let (u, d) = figure::mode_pair(model, modes, n)?;
+                let caption = captions::mode_gif(name, n, u, d, scale);
+                entries.push(write_gif(dir, (anim, drawing), (n, caption), origin, gpu)?);
+            }
+        }
+        Linkage::Network(lin, modes) => {
+            let drawing = NetDrawing::new(lin.network.clone());
+            let twins = best_assignment(&modes.net_mac(&lin.m));
+            for (i, u) in modes.undamped.iter().enumerate() {
+                if u.rigid_body {
+                    continue;
+                }
+                let n = i + 1;
+                let d = twins
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .and_then(|j| modes.damped.get(j));
+                let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
+                let caption = captions::mode_gif(name, n, u, d, scale);
+                let pair = (anim, drawing.clone());
+                entries.push(write_gif(dir, pair, (n, caption), origin, gpu)?);
+            }
+        }
+    }
+    Ok(entries)
 }
 
 /// Writes the modes and parameter tables into `dir`; returns their
@@ -566,9 +608,8 @@ pub fn run(
     write_set(&args, &set, names, out)
 }
 
-/// [`run`] on a network: the mode stills and strobes, the
-/// frequency-domain figures, the sweep asked for and the tables (no mode
-/// GIFs in this version).
+/// [`run`] on a network: the mode stills, strobes and GIFs, the
+/// frequency-domain figures, the sweep asked for and the tables.
 pub fn run_network(
     args: FiguresArgs,
     n: &Network,
@@ -615,16 +656,8 @@ fn write_set(
             });
         }
     }
-    if let (true, Some(gpu), Some((model, modes))) = (gifs, &gpu, &set.linkage) {
-        for n in 1..=modes.undamped.len() {
-            entries.push(write_gif(
-                dir.path(),
-                (model, modes),
-                n,
-                (name, origin),
-                gpu,
-            )?);
-        }
+    if let (true, Some(gpu), Some(linkage)) = (gifs, &gpu, &set.linkage) {
+        entries.extend(write_gifs(dir.path(), linkage, (name, origin), gpu)?);
     }
     let (table_entries, tables) = write_tables(dir.path(), set)?;
     entries.extend(table_entries);
@@ -636,14 +669,9 @@ fn write_set(
     write_bytes(&dir.path().join("figures.json"), manifest.as_bytes())?;
     let count = entries.len() + 2;
     dir.commit()?;
-    let linkage = if set.linkage.is_none() {
-        "; the mode GIFs are drawn for the seed arm only in this version (a network's mode stills and strobes are in the set)"
-    } else {
-        ""
-    };
     writeln!(
         out,
-        "wrote {count} files to {} ({} figures; index.md, figures.json){linkage}",
+        "wrote {count} files to {} ({} figures; index.md, figures.json)",
         args.out.display(),
         set.figures.len()
     )?;

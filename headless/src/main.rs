@@ -567,10 +567,8 @@ fn run_network(
         Command::Sweep(args) => sweep::run_network(args, n, origin, out),
         Command::Figures(args) => figures::run_network(args, n, (set, origin), out),
         Command::CheckLinear(args) => check_linear::run_network(args, n, origin, out),
-        other => bail!(
-            "`{}` takes the seed arm only in this version (presets report, undamped, iso10068-zh, or a seed-arm model file); {origin} is another model: modes, frf, simulate, sweep, figures (all but the mode GIFs), exposure, iso10068, fit, check-linear and model show take every model",
-            command_name(&other)
-        ),
+        Command::Render(args) => render::run_network(args, n, origin),
+        Command::Models { .. } => unreachable!("handled in main"),
     }
 }
 

@@ -6,14 +6,21 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
+use handarm::draw::animate::{
+    Animation, ModeAnimation, ModeMotion, NetModeAnimation, NetPlayback, NetRest, Playback, Rest,
+    SeedRest, UNIT_PEAK_M,
+};
 use handarm::draw::export::AtomicFile;
-use handarm::draw::movie::{Exporter, write_scene_png};
+use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Pose, Scene, ViewOptions};
+use handarm::draw::scene::{Layout, PALETTE, Scene, ViewOptions};
 use handarm::draw::{pdf, svg};
 use handarm::physics::excitation::Excitation;
-use handarm::physics::simulate::{SimOptions, Trajectory, simulate};
+use handarm::physics::modal::network_modes;
+use handarm::physics::network::Network;
+use handarm::physics::network::dynamics::simulate_network;
+use handarm::physics::network::linear::NetLinear;
+use handarm::physics::simulate::{SimOptions, simulate};
 use handarm::{Model, Modes, Params};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -126,12 +133,17 @@ pub fn parse_size(text: &str) -> Result<[u32; 2], String> {
     Ok([side(w)?, side(h)?])
 }
 
-/// What is animated.
-pub(crate) enum Motion {
-    Mode(ModeAnimation),
+/// What is animated: a mode, or a simulated run as poses.
+pub(crate) enum Motion<R: Rest> {
+    Mode(Animation<R>),
     Trajectory {
         spec: String,
-        trajectory: Trajectory,
+        poses: Vec<R::Pose>,
+        t: Vec<f64>,
+        /// The run's largest point displacement, m.
+        peak_m: f64,
+        /// The samples of its two extremes.
+        extremes: [usize; 2],
     },
 }
 
@@ -191,83 +203,132 @@ fn check_outputs(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-impl Motion {
-    fn new(args: &RenderArgs, model: &Model, modes: &Modes, frames: usize) -> Result<Motion> {
+/// The mode motion `--mode N [--damped [--decay]]` asks for.
+fn mode_motion(args: &RenderArgs) -> ModeMotion {
+    match (args.damped, args.decay) {
+        (false, _) => ModeMotion::Undamped,
+        (true, false) => ModeMotion::DampedSteady,
+        (true, true) => ModeMotion::DampedDecaying,
+    }
+}
+
+/// The run's options and handle motion for `--excitation` over `frames`.
+fn run_spec(args: &RenderArgs, spec: &str, frames: usize) -> Result<(Excitation, SimOptions)> {
+    let duration = args.duration.context("--excitation needs --duration")?;
+    let excitation = Excitation::parse(spec, duration)?;
+    let sample_hz = if frames > 1 {
+        (frames - 1) as f64 / duration
+    } else {
+        1.0 / duration
+    };
+    let opts = SimOptions {
+        duration_s: duration,
+        sample_hz,
+        linear: false,
+        rtol: 1e-9,
+    };
+    Ok((excitation, opts))
+}
+
+impl Motion<SeedRest> {
+    fn new(args: &RenderArgs, model: &Model, modes: &Modes, frames: usize) -> Result<Self> {
         Ok(match (&args.mode, &args.excitation) {
-            (Some(n), _) => {
-                let kind = match (args.damped, args.decay) {
-                    (false, _) => ModeMotion::Undamped,
-                    (true, false) => ModeMotion::DampedSteady,
-                    (true, true) => ModeMotion::DampedDecaying,
-                };
-                Motion::Mode(ModeAnimation::new(model, modes, *n, kind)?)
-            }
+            (Some(n), _) => Motion::Mode(ModeAnimation::new(model, modes, *n, mode_motion(args))?),
             (None, Some(spec)) => {
-                let duration = args.duration.context("--excitation needs --duration")?;
-                let excitation = Excitation::parse(spec, duration)?;
-                let sample_hz = if frames > 1 {
-                    (frames - 1) as f64 / duration
-                } else {
-                    1.0 / duration
-                };
-                let opts = SimOptions {
-                    duration_s: duration,
-                    sample_hz,
-                    linear: false,
-                    rtol: 1e-9,
-                };
+                let (excitation, opts) = run_spec(args, spec, frames)?;
+                let trajectory = simulate(model, &excitation, &opts)?;
+                let p = Playback::new(&trajectory);
                 Motion::Trajectory {
                     spec: spec.clone(),
-                    trajectory: simulate(model, &excitation, &opts)?,
+                    poses: (0..p.len()).map(|i| p.pose(i)).collect(),
+                    t: trajectory.t.clone(),
+                    peak_m: p.peak_m(model),
+                    extremes: p.extremes(),
                 }
             }
             (None, None) => bail!("give --mode N or --excitation SPEC"),
         })
     }
+}
 
+impl Motion<NetRest> {
+    fn of_network(
+        args: &RenderArgs,
+        lin: &NetLinear,
+        modes: &handarm::physics::modal::NetModes,
+        frames: usize,
+    ) -> Result<Self> {
+        Ok(match (&args.mode, &args.excitation) {
+            (Some(n), _) => Motion::Mode(NetModeAnimation::of_network(
+                lin,
+                modes,
+                *n,
+                mode_motion(args),
+            )?),
+            (None, Some(spec)) => {
+                let (excitation, opts) = run_spec(args, spec, frames)?;
+                let trajectory = simulate_network(lin, &excitation, &opts)?;
+                let p = NetPlayback::new(lin, &trajectory);
+                Motion::Trajectory {
+                    spec: spec.clone(),
+                    poses: (0..p.len()).map(|i| p.pose(i)).collect(),
+                    t: trajectory.t.clone(),
+                    peak_m: p.peak_m(),
+                    extremes: p.extremes(),
+                }
+            }
+            (None, None) => bail!("give --mode N or --excitation SPEC"),
+        })
+    }
+}
+
+impl<R: Rest> Motion<R> {
     /// Drawn displacement per physical displacement, so the largest drawn
     /// displacement is `amplitude` m.
-    fn scale(&self, model: &Model, amplitude: f64) -> f64 {
+    fn scale(&self, amplitude: f64) -> f64 {
         match self {
             Motion::Mode(_) => amplitude / UNIT_PEAK_M,
-            Motion::Trajectory { trajectory, .. } => {
-                let peak = Playback::new(trajectory).peak_m(model);
-                if peak > 0.0 { amplitude / peak } else { 1.0 }
+            Motion::Trajectory { peak_m, .. } => {
+                if *peak_m > 0.0 {
+                    amplitude / peak_m
+                } else {
+                    1.0
+                }
             }
         }
     }
 
     /// Pose and time of frame `k` of `frames`.
-    pub(crate) fn frame(&self, k: usize, frames: usize) -> (Pose, f64) {
+    pub(crate) fn frame(&self, k: usize, frames: usize) -> (R::Pose, f64) {
         match self {
             Motion::Mode(a) => {
                 let t = a.loop_s() * k as f64 / frames as f64;
                 (a.pose_at(t), t)
             }
-            Motion::Trajectory { trajectory, .. } => {
-                let p = Playback::new(trajectory);
-                let i = k.min(p.len() - 1);
-                (p.pose(i), p.time_s(i))
+            Motion::Trajectory { poses, t, .. } => {
+                let i = k.min(poses.len() - 1);
+                (poses[i].clone(), t[i])
             }
         }
     }
 
     /// The two extremes of the motion, and the time of the first.
-    fn extremes(&self) -> ([Pose; 2], f64) {
+    fn extremes(&self) -> ([R::Pose; 2], f64) {
         match self {
             Motion::Mode(m) => (m.extremes(), 0.0),
-            Motion::Trajectory { trajectory, .. } => {
-                let p = Playback::new(trajectory);
-                let [i, j] = p.extremes();
-                ([p.pose(i), p.pose(j)], p.time_s(i))
+            Motion::Trajectory {
+                poses, t, extremes, ..
+            } => {
+                let [i, j] = *extremes;
+                ([poses[i].clone(), poses[j].clone()], t[i])
             }
         }
     }
 }
 
 /// The caption lines of every frame and of the still.
-pub(crate) struct Captions<'a> {
-    motion: &'a Motion,
+pub(crate) struct Captions<'a, R: Rest> {
+    motion: &'a Motion<R>,
     title: String,
     /// A mode's frequencies and damping (empty for a trajectory).
     numbers: String,
@@ -276,9 +337,9 @@ pub(crate) struct Captions<'a> {
     playback_s: f64,
 }
 
-impl<'a> Captions<'a> {
+impl<'a, R: Rest> Captions<'a, R> {
     pub(crate) fn new(
-        motion: &'a Motion,
+        motion: &'a Motion<R>,
         origin: &str,
         amplitude: f64,
         scale: f64,
@@ -337,8 +398,8 @@ impl<'a> Captions<'a> {
                     fmt(t_s * 1e3, 2)
                 )
             }
-            Motion::Trajectory { trajectory, .. } => {
-                let duration = trajectory.t.last().copied().unwrap_or(0.0);
+            Motion::Trajectory { t, .. } => {
+                let duration = t.last().copied().unwrap_or(0.0);
                 format!(
                     "t = {} s of {} s, played {}× slower, displacements drawn ×{}",
                     fmt(t_s, 3),
@@ -377,11 +438,11 @@ impl<'a> Captions<'a> {
 }
 
 /// Everything one render draws from.
-struct Job<'a> {
+struct Job<'a, D: Drawing, R: Rest<Pose = D::Pose>> {
     args: &'a RenderArgs,
-    params: Params,
-    motion: &'a Motion,
-    captions: Captions<'a>,
+    drawing: D,
+    motion: &'a Motion<R>,
+    captions: Captions<'a, R>,
     view: ViewOptions,
     scale: f64,
     frames: usize,
@@ -393,18 +454,52 @@ pub fn run(args: RenderArgs, params: Params, origin: &str) -> Result<()> {
     let model = Model::new(params);
     let modes = Modes::of(&model.linearise())?;
     let motion = Motion::new(&args, &model, &modes, frames)?;
-    let scale = motion.scale(&model, args.amplitude);
-    let captions = Captions::new(
+    let layout = Layout::default();
+    draw(
+        &args,
+        SeedDrawing { params, layout },
         &motion,
+        origin,
+        frames,
+    )
+}
+
+/// [`run`] on a network, drawn on the layout of its topology.
+pub fn run_network(args: RenderArgs, network: &Network, origin: &str) -> Result<()> {
+    let frames = checked_frames(&args)?;
+    check_outputs(&args)?;
+    let lin = NetLinear::new(network);
+    let modes = network_modes(&lin)?;
+    let motion = Motion::of_network(&args, &lin, &modes, frames)?;
+    draw(
+        &args,
+        NetDrawing::new(network.clone()),
+        &motion,
+        origin,
+        frames,
+    )
+}
+
+/// Draws `motion` of `drawing` as `args` asks.
+fn draw<D: Drawing, R: Rest<Pose = D::Pose>>(
+    args: &RenderArgs,
+    drawing: D,
+    motion: &Motion<R>,
+    origin: &str,
+    frames: usize,
+) -> Result<()> {
+    let scale = motion.scale(args.amplitude);
+    let captions = Captions::new(
+        motion,
         origin,
         args.amplitude,
         scale,
         frames as f64 / args.fps,
     );
     let job = Job {
-        args: &args,
-        params,
-        motion: &motion,
+        args,
+        drawing,
+        motion,
         captions,
         view: ViewOptions {
             ghost: !args.no_ghost,
@@ -422,26 +517,19 @@ pub fn run(args: RenderArgs, params: Params, origin: &str) -> Result<()> {
     }
 }
 
-impl Job<'_> {
+impl<D: Drawing, R: Rest<Pose = D::Pose>> Job<'_, D, R> {
     /// The still: the motion at one extreme, the other extreme overlaid.
     fn still_scene(&self) -> Scene {
         let ([a, b], _) = self.motion.extremes();
-        let overlays = [Overlay {
-            pose: b,
-            color: PALETTE.extreme_b,
-            alpha: 0.7,
-        }];
+        let overlays = [D::overlay(b, PALETTE.extreme_b, 0.7)];
         let [w, h] = self.args.size;
-        scene::build(&Frame {
-            params: &self.params,
-            layout: &Layout::default(),
-            pose: a,
-            scale: self.scale,
-            overlays: &overlays,
-            caption: &self.captions.still(),
-            view: &self.view,
-            aspect: f64::from(w) / f64::from(h),
-        })
+        let aspect = f64::from(w) / f64::from(h);
+        self.drawing.scene(
+            &a,
+            &overlays,
+            &self.captions.still(),
+            (&self.view, self.scale, aspect),
+        )
     }
 
     /// Writes the still in each format asked for. What can fail without
@@ -468,27 +556,21 @@ impl Job<'_> {
         Ok(())
     }
 
-    fn write_animation(&self) -> Result<()> {
+    fn write_animation(self) -> Result<()> {
         let args = self.args;
         let gpu = Gpu::headless()?;
-        let mut exporter = Exporter::new(
-            &gpu,
-            self.params,
-            Layout::default(),
-            self.view,
-            self.scale,
-            args.size,
-        )?;
+        let mut exporter = Exporter::of(&gpu, self.drawing, self.view, self.scale, args.size)?;
         let bar = progress_bar(args.quiet || self.frames < 24, self.frames, "frames");
         bar.set_message("rendering");
+        let (motion, captions, frames) = (self.motion, &self.captions, self.frames);
         let frame_of = |k: usize| {
-            let (pose, t) = self.motion.frame(k, self.frames);
-            (pose, self.captions.frame(t))
+            let (pose, t) = motion.frame(k, frames);
+            (pose, captions.frame(t))
         };
         if let Some(dir) = &args.png_dir {
-            exporter.write_png_frames(dir, self.frames, frame_of, || bar.inc(1))?;
+            exporter.write_png_frames(dir, frames, frame_of, || bar.inc(1))?;
         } else if let Some(path) = &args.out {
-            exporter.write_gif(path, self.frames, args.fps, frame_of, || bar.inc(1))?;
+            exporter.write_gif(path, frames, args.fps, frame_of, || bar.inc(1))?;
         }
         bar.finish_and_clear();
         Ok(())

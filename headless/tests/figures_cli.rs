@@ -398,6 +398,7 @@ fn a_network_gets_its_frequency_figures_tables_and_sweep() {
         dir.to_str().expect("path"),
         "--formats",
         "svg,pdf",
+        "--no-gif",
         "--sweep",
         "palm-contact.k=1e4..1e5",
     ]);
@@ -407,13 +408,6 @@ fn a_network_gets_its_frequency_figures_tables_and_sweep() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = String::from_utf8(out.stdout).expect("utf-8");
-    assert!(
-        text.contains(
-            "the linkage pictures (mode stills, strobes, GIFs) are drawn for the seed arm only"
-        ),
-        "{text}"
-    );
     let manifest = json(&dir.join("figures.json"));
     let files: BTreeSet<&str> = manifest["figures"]
         .as_array()
@@ -422,6 +416,10 @@ fn a_network_gets_its_frequency_figures_tables_and_sweep() {
         .map(|f| f["file"].as_str().expect("file"))
         .collect();
     for stem in [
+        "mode-1",
+        "strobe-1",
+        "mode-2",
+        "strobe-2",
         "bode-hand",
         "bode-fingers",
         "impedance",
@@ -439,7 +437,10 @@ fn a_network_gets_its_frequency_figures_tables_and_sweep() {
             );
         }
     }
-    assert!(!files.iter().any(|f| f.starts_with("mode-")), "{files:?}");
+    // Two modes, two of each linkage picture, no GIF (--no-gif).
+    let count = |prefix: &str| files.iter().filter(|f| f.starts_with(prefix)).count();
+    assert_eq!((count("mode-"), count("strobe-")), (4, 4), "{files:?}");
+    assert!(!files.iter().any(|f| f.ends_with(".gif")), "{files:?}");
     // The modes table is `modes --json`'s numbers; the values table names
     // every key with its value.
     check_modes_csv(&dir, &model);

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{stdout, temp_file, user_error};
+use common::{run, stdout, temp_file, user_error};
 
 fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&stdout(args)).expect("json")
@@ -233,21 +233,38 @@ fn model_mistakes_are_one_line_and_exit_code_2() {
         e.starts_with("error: --free k1: unknown parameter; the keys are hand.mass, fingers.mass"),
         "{e}"
     );
-    let gif = std::env::temp_dir().join(format!("handarm-models-{}.gif", std::process::id()));
+    // `render` draws a network: its modes are its own (model 2 has two).
+    let svg = std::env::temp_dir().join(format!("handarm-models-{}.svg", std::process::id()));
     let e = user_error(&[
         "--preset",
         "iso10068-c2-zh",
         "render",
         "--mode",
-        "1",
-        "--out",
-        gif.to_str().expect("path"),
+        "3",
+        "--svg",
+        svg.to_str().expect("path"),
+    ]);
+    assert!(e.contains("mode 3: the model has modes 1 to 2"), "{e}");
+    assert!(!svg.exists());
+    let out = run(&[
+        "--preset",
+        "iso10068-c2-zh",
+        "render",
+        "--mode",
+        "2",
+        "--svg",
+        svg.to_str().expect("path"),
     ]);
     assert!(
-        e.contains("`render` takes the seed arm only in this version"),
-        "{e}"
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
-    assert!(!gif.exists());
+    let text = std::fs::read_to_string(&svg).expect("svg written");
+    for name in ["fingers", "finger-contact", "palm-skin", "undamped mode 2"] {
+        assert!(text.contains(name), "{name} not drawn");
+    }
+    std::fs::remove_file(&svg).expect("remove");
     let e = user_error(&["--preset", "elbow", "modes"]);
     assert!(
         e.starts_with("error: --preset: unknown model or preset `elbow`"),

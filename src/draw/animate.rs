@@ -17,7 +17,7 @@ use crate::draw::net_scene::NetPose;
 use crate::draw::scene::Pose;
 use crate::physics::modal::{Modes, NetModes};
 use crate::physics::model::Model;
-use crate::physics::network::dynamics::peak_point_displacement;
+use crate::physics::network::dynamics::{NetTrajectory, peak_point_displacement};
 use crate::physics::network::linear::NetLinear;
 use crate::physics::simulate::Trajectory;
 
@@ -68,7 +68,7 @@ pub enum ModeMotion {
 /// angle, or a network's rest angles by coordinate.
 pub trait Rest: Clone {
     /// The pose drawn.
-    type Pose;
+    type Pose: Clone;
     /// The pose of the displacement `dq` from rest.
     fn pose(&self, dq: Vec<f64>) -> Self::Pose;
 }
@@ -447,25 +447,103 @@ impl<'a> Playback<'a> {
     /// The samples where the largest-moving point is furthest out each way
     /// (by the elbow's x, the palm's x… whichever moves most).
     pub fn extremes(&self) -> [usize; 2] {
-        let q = &self.trajectory.q;
-        let range = |c: usize| {
-            let (lo, hi) = q
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-                    (lo.min(s[c]), hi.max(s[c]))
-                });
-            hi - lo
-        };
-        let c = (0..4)
-            .max_by(|&a, &b| range(a).total_cmp(&range(b)))
-            .unwrap_or(0);
-        let arg = |better: fn(f64, f64) -> bool| {
-            (0..q.len()).fold(
-                0,
-                |best, i| if better(q[i][c], q[best][c]) { i } else { best },
-            )
-        };
-        [arg(|a, b| a > b), arg(|a, b| a < b)]
+        extreme_samples(&self.trajectory.q, 0..4)
+    }
+}
+
+/// The samples of `q` where the coordinate of `coords` with the largest
+/// range is at its highest and at its lowest.
+fn extreme_samples<Q: AsRef<[f64]>>(q: &[Q], coords: impl Iterator<Item = usize>) -> [usize; 2] {
+    let at = |i: usize, c: usize| q[i].as_ref()[c];
+    let range = |c: usize| {
+        let (lo, hi) = (0..q.len()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+            (lo.min(at(i, c)), hi.max(at(i, c)))
+        });
+        hi - lo
+    };
+    let c = coords
+        .max_by(|&a, &b| range(a).total_cmp(&range(b)))
+        .unwrap_or(0);
+    let arg = |better: fn(f64, f64) -> bool| {
+        (0..q.len()).fold(0, |best, i| {
+            if better(at(i, c), at(best, c)) {
+                i
+            } else {
+                best
+            }
+        })
+    };
+    [arg(|a, b| a > b), arg(|a, b| a < b)]
+}
+
+/// A simulated run of a network as poses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetPlayback<'a> {
+    trajectory: &'a NetTrajectory,
+    lin: &'a NetLinear,
+}
+
+impl<'a> NetPlayback<'a> {
+    /// Plays `trajectory`, a run of `lin`.
+    pub fn new(lin: &'a NetLinear, trajectory: &'a NetTrajectory) -> NetPlayback<'a> {
+        NetPlayback { trajectory, lin }
+    }
+
+    /// Sample count.
+    pub fn len(&self) -> usize {
+        self.trajectory.t.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.trajectory.t.is_empty()
+    }
+
+    /// The pose at sample `i`.
+    pub fn pose(&self, i: usize) -> NetPose {
+        NetPose {
+            q: self.trajectory.q[i].clone(),
+            x0: self.trajectory.x0[i],
+        }
+    }
+
+    /// Time of sample `i`, s.
+    pub fn time_s(&self, i: usize) -> f64 {
+        self.trajectory.t[i]
+    }
+
+    /// The coordinates of the links' angles, and the angles at rest.
+    fn angles(&self) -> Vec<(usize, f64)> {
+        let nb = self.lin.network.bodies().len();
+        (self.lin.network.links().iter().enumerate())
+            .map(|(i, l)| (nb + 3 * i + 2, l.values.rest_angle))
+            .collect()
+    }
+
+    /// The largest point displacement (a body, an elbow or shoulder, or
+    /// the handle) over the run, m.
+    pub fn peak_m(&self) -> f64 {
+        let angles = self.angles();
+        (0..self.len())
+            .map(|i| {
+                let mut dq = self.trajectory.q[i].clone();
+                for &(c, rest) in &angles {
+                    dq[c] -= rest;
+                }
+                peak_point_displacement(self.lin, &dq).max(self.trajectory.x0[i].abs())
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The samples where the coordinate moving most (a body's x, an
+    /// elbow's x or y) is furthest out each way.
+    pub fn extremes(&self) -> [usize; 2] {
+        let angles = self.angles();
+        let n = self.lin.coordinates.len();
+        extreme_samples(
+            &self.trajectory.q,
+            (0..n).filter(|c| !angles.iter().any(|(a, _)| a == c)),
+        )
     }
 }
 

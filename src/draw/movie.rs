@@ -9,10 +9,112 @@
 use std::path::Path;
 
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
+use crate::draw::net_scene::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
-use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
+use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, Rgba, ViewOptions};
+use crate::physics::network::Network;
 use crate::physics::params::Params;
+
+/// What an export draws in each pose: the seed arm ([`SeedDrawing`]) or a
+/// network ([`NetDrawing`]).
+pub trait Drawing {
+    /// A configuration.
+    type Pose;
+    /// A faint configuration behind the main one.
+    type Overlay;
+    /// The scene of `pose` with `overlays` and `caption`, for `view`,
+    /// displacements multiplied by `scale`, at `aspect`.
+    fn scene(
+        &self,
+        pose: &Self::Pose,
+        overlays: &[Self::Overlay],
+        caption: &[String],
+        view_scale_aspect: (&ViewOptions, f64, f64),
+    ) -> scene::Scene;
+    /// `pose` as an overlay in `color` at opacity `alpha`.
+    fn overlay(pose: Self::Pose, color: Rgba, alpha: f32) -> Self::Overlay;
+}
+
+/// The seed arm with its parameters and drawing layout.
+#[derive(Debug, Clone, Copy)]
+pub struct SeedDrawing {
+    /// The parameters.
+    pub params: Params,
+    /// The layout.
+    pub layout: Layout,
+}
+
+impl Drawing for SeedDrawing {
+    type Pose = Pose;
+    type Overlay = Overlay;
+    fn scene(
+        &self,
+        pose: &Pose,
+        overlays: &[Overlay],
+        caption: &[String],
+        (view, scale, aspect): (&ViewOptions, f64, f64),
+    ) -> scene::Scene {
+        scene::build(&Frame {
+            params: &self.params,
+            layout: &self.layout,
+            pose: *pose,
+            scale,
+            overlays,
+            caption,
+            view,
+            aspect,
+        })
+    }
+    fn overlay(pose: Pose, color: Rgba, alpha: f32) -> Overlay {
+        Overlay { pose, color, alpha }
+    }
+}
+
+/// A network with its layout.
+#[derive(Debug, Clone)]
+pub struct NetDrawing {
+    /// The model.
+    pub network: Network,
+    /// Its layout.
+    pub layout: NetLayout,
+}
+
+impl NetDrawing {
+    /// `network` on its own layout ([`NetLayout::of`]).
+    pub fn new(network: Network) -> NetDrawing {
+        NetDrawing {
+            layout: NetLayout::of(&network),
+            network,
+        }
+    }
+}
+
+impl Drawing for NetDrawing {
+    type Pose = NetPose;
+    type Overlay = NetOverlay;
+    fn scene(
+        &self,
+        pose: &NetPose,
+        overlays: &[NetOverlay],
+        caption: &[String],
+        (view, scale, aspect): (&ViewOptions, f64, f64),
+    ) -> scene::Scene {
+        build_network(&NetFrame {
+            network: &self.network,
+            layout: &self.layout,
+            pose,
+            scale,
+            overlays,
+            caption,
+            view,
+            aspect,
+        })
+    }
+    fn overlay(pose: NetPose, color: Rgba, alpha: f32) -> NetOverlay {
+        NetOverlay { pose, color, alpha }
+    }
+}
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]
@@ -40,20 +142,19 @@ pub fn write_scene_png(
 }
 
 /// Renders frames of one export.
-pub struct Exporter<'a> {
+pub struct Exporter<'a, D: Drawing = SeedDrawing> {
     gpu: &'a Gpu,
     target: Offscreen,
     /// A second target for animations, made on first use: one frame is
     /// drawn into it while the other's pixels are read and written.
     second: Option<Offscreen>,
-    params: Params,
-    layout: Layout,
+    drawing: D,
     view: ViewOptions,
     scale: f64,
     pixels: Vec<u8>,
 }
 
-impl std::fmt::Debug for Exporter<'_> {
+impl<D: Drawing> std::fmt::Debug for Exporter<'_, D> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Exporter")
             .field("size", &self.target.size())
@@ -73,13 +174,27 @@ impl<'a> Exporter<'a> {
         scale: f64,
         size_px: [u32; 2],
     ) -> Result<Exporter<'a>, RenderError> {
+        Exporter::of(gpu, SeedDrawing { params, layout }, view, scale, size_px)
+    }
+}
+
+impl<'a, D: Drawing> Exporter<'a, D> {
+    /// An exporter of `size_px` images of `drawing`, with `view`,
+    /// displacements multiplied by `scale`, through `gpu`'s shared
+    /// renderer.
+    pub fn of(
+        gpu: &'a Gpu,
+        drawing: D,
+        view: ViewOptions,
+        scale: f64,
+        size_px: [u32; 2],
+    ) -> Result<Exporter<'a, D>, RenderError> {
         let target = Offscreen::new(gpu, size_px)?;
         Ok(Exporter {
             gpu,
             target,
             second: None,
-            params,
-            layout,
+            drawing,
             view,
             scale,
             pixels: Vec::new(),
@@ -94,27 +209,20 @@ impl<'a> Exporter<'a> {
     /// Renders one picture; returns its RGBA8 pixels (sRGB, straight alpha).
     pub fn frame(
         &mut self,
-        pose: Pose,
-        overlays: &[Overlay],
+        pose: D::Pose,
+        overlays: &[D::Overlay],
         caption: &[String],
     ) -> Result<&[u8], RenderError> {
-        let scene = self.scene(pose, overlays, caption);
+        let scene = self.scene(&pose, overlays, caption);
         self.target.render(self.gpu, &scene, &mut self.pixels)?;
         Ok(&self.pixels)
     }
 
-    fn scene(&self, pose: Pose, overlays: &[Overlay], caption: &[String]) -> scene::Scene {
+    fn scene(&self, pose: &D::Pose, overlays: &[D::Overlay], caption: &[String]) -> scene::Scene {
         let [w, h] = self.target.size();
-        scene::build(&Frame {
-            params: &self.params,
-            layout: &self.layout,
-            pose,
-            scale: self.scale,
-            overlays,
-            caption,
-            view: &self.view,
-            aspect: w as f64 / h as f64,
-        })
+        let aspect = w as f64 / h as f64;
+        self.drawing
+            .scene(pose, overlays, caption, (&self.view, self.scale, aspect))
     }
 
     /// Renders `count` frames (`frame_of(k)`: frame k's pose and caption)
@@ -124,7 +232,7 @@ impl<'a> Exporter<'a> {
     fn frames(
         &mut self,
         count: usize,
-        mut frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
+        mut frame_of: impl FnMut(usize) -> (D::Pose, Vec<String>),
         mut each: impl FnMut(usize, &mut Vec<u8>) -> Result<(), MovieError>,
     ) -> Result<(), MovieError> {
         if self.second.is_none() && count > 1 {
@@ -136,7 +244,7 @@ impl<'a> Exporter<'a> {
         for k in 0..=count {
             let next = (k < count).then(|| {
                 let (pose, caption) = frame_of(k);
-                targets[k % 2].submit(self.gpu, &self.scene(pose, &[], &caption))
+                targets[k % 2].submit(self.gpu, &self.scene(&pose, &[], &caption))
             });
             if let Some(frame) = pending.take() {
                 targets[(k - 1) % 2].read_frame(self.gpu, frame, &mut pixels)?;
@@ -152,8 +260,8 @@ impl<'a> Exporter<'a> {
     pub fn write_png(
         &mut self,
         path: &Path,
-        pose: Pose,
-        overlays: &[Overlay],
+        pose: D::Pose,
+        overlays: &[D::Overlay],
         caption: &[String],
     ) -> Result<(), MovieError> {
         let size = self.size();
@@ -169,7 +277,7 @@ impl<'a> Exporter<'a> {
         path: &Path,
         count: usize,
         fps: f64,
-        frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
+        frame_of: impl FnMut(usize) -> (D::Pose, Vec<String>),
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let mut gif = GifWriter::create(path, self.size(), fps)?;
@@ -193,7 +301,7 @@ impl<'a> Exporter<'a> {
         &mut self,
         dir: &Path,
         count: usize,
-        frame_of: impl FnMut(usize) -> (Pose, Vec<String>),
+        frame_of: impl FnMut(usize) -> (D::Pose, Vec<String>),
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let out = AtomicDir::create(dir, is_frame_name)?;

@@ -679,7 +679,19 @@ impl Moved<'_> {
 pub fn build_network(frame: &NetFrame) -> Scene {
     let mut prims = Vec::with_capacity(512);
     let rest_pose = NetPose::reference(frame.network);
-    let (min, max) = extent(frame.network, frame.layout);
+    let (min, mut max) = extent(frame.network, frame.layout);
+    if frame.view.print_width_pt.is_none() {
+        // On screen the caption's size is fixed in metres: the view is at
+        // least as wide as its longest line.
+        let font = font::font();
+        let size = Pens::SCREEN.caption;
+        let widest = frame
+            .caption
+            .iter()
+            .map(|l| f64::from(font::measure(&font, l, size)[0]))
+            .fold(0.0, f64::max);
+        max.x = max.x.max(min.x + widest + 1.2 * f64::from(size));
+    }
     let (view, pens) =
         scene::view_and_pens_for(min, max, frame.caption.len(), frame.view, frame.aspect);
     draw_ground(&mut prims, frame.network, frame.layout, pens);

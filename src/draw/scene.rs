@@ -375,7 +375,7 @@ pub(crate) struct Pens {
 
 impl Pens {
     /// The screen sizes: fixed in metres, so they scale with the window.
-    const SCREEN: Pens = Pens {
+    pub(crate) const SCREEN: Pens = Pens {
         line: 0.0022,
         thin: 0.0014,
         label: 0.017,
