@@ -20,6 +20,7 @@
 pub mod draw;
 pub mod hav;
 pub mod physics;
+pub mod runtime_dir;
 
 pub use physics::modal::{DampedMode, Modes, UndampedMode};
 pub use physics::model::{Linear, Model};

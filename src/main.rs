@@ -12,6 +12,12 @@ use app::window;
 fn main() -> ExitCode {
     // clap prints --help and its own errors (exit code 2) itself.
     let args = Args::parse();
+    // Without a valid XDG_RUNTIME_DIR (a container, Xvfb in CI) Mesa's
+    // Vulkan layer prints libwayland's complaint twice: run again with a
+    // private one (`handarm::runtime_dir`).
+    if let Some(code) = handarm::runtime_dir::rerun_with_private_dir() {
+        return code;
+    }
     match args.into_start() {
         Ok((state, chrome, opts)) => match window::run(state, chrome, opts) {
             Ok(()) => ExitCode::SUCCESS,

@@ -63,6 +63,7 @@ fn the_app_renders_a_playing_mode_and_saves_its_window() {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let shot = dir.join("window.png");
     let out = Command::new("xvfb-run")
+        .env_remove("XDG_RUNTIME_DIR")
         .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_handarm"))
         .args([
@@ -82,6 +83,9 @@ fn the_app_renders_a_playing_mode_and_saves_its_window() {
         return skip_or_fail(&stderr);
     }
     assert!(out.status.success(), "the app failed: {stderr}");
+    // Mesa's start-up noise stays off the terminal (xvfb-run sets no
+    // XDG_RUNTIME_DIR unless the caller has one).
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
     let img = image::open(&shot).expect("the screenshot").to_rgba8();
     assert_eq!(img.dimensions(), (1280, 800), "the window's size");
     // Not blank: the panels (dark egui theme) and the view (light

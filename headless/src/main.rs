@@ -13,7 +13,6 @@ mod figures;
 mod network;
 mod output;
 mod render;
-mod runtime_dir;
 mod sweep;
 
 use std::io::{self, Write};
@@ -231,7 +230,7 @@ enum ModelAction {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if draws(&cli.command)
-        && let Some(code) = runtime_dir::rerun_with_private_dir()
+        && let Some(code) = handarm::runtime_dir::rerun_with_private_dir()
     {
         return code;
     }
@@ -258,7 +257,7 @@ fn main() -> ExitCode {
 }
 
 /// Whether `command` creates a GPU instance (and so meets the Vulkan
-/// loader's start-up noise, see [`runtime_dir`]).
+/// loader's start-up noise, see [`handarm::runtime_dir`]).
 fn draws(command: &Command) -> bool {
     match command {
         Command::Render(_) => true,

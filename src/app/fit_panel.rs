@@ -7,8 +7,8 @@
 //! the impedance plot ([`super::plots`]).
 
 use egui::{Color32, RichText};
+use handarm::draw::number::sig;
 use handarm::hav::iso10068::{Axis, compare};
-use handarm::physics::params::readable_number;
 
 use super::calibration::FitSource;
 use super::state::AppState;
@@ -141,7 +141,7 @@ fn run_row(ui: &mut egui::Ui, state: &mut AppState) {
 fn result(ui: &mut egui::Ui, state: &mut AppState) -> bool {
     let mut changed = false;
     if let Some((report, what)) = &state.fit_result {
-        ui.label(format!(
+        ui.add(egui::Label::new(format!(
             "fit to {what}: r.m.s. ln|Z| {:.4} → {:.4}, phase {:.1}° → {:.1}°, {} after {} iterations",
             report.rms_ln_abs_before,
             report.rms_ln_abs,
@@ -149,26 +149,45 @@ fn result(ui: &mut egui::Ui, state: &mut AppState) -> bool {
             report.rms_phase_deg,
             if report.converged { "converged" } else { "NOT converged" },
             report.iterations
-        ));
+        )).wrap());
         egui::Grid::new("fit result").striped(true).show(ui, |ui| {
             for f in &report.free {
                 ui.label(f.key.name());
-                ui.label(readable_number(f.value));
+                // As `handarm-headless fit` prints them: the value to five
+                // significant digits, its standard error to three.
+                ui.label(sig(f.value, 5));
                 ui.label(if f.std_error.is_finite() {
-                    format!("± {}", readable_number(f.std_error))
+                    format!("± {}", sig(f.std_error, 3))
                 } else {
                     "± ∞".to_owned()
                 });
+                // Short in the grid (it must not widen the panel); what it
+                // means is said once below it, wrapped.
                 if f.at_bound {
                     ui.colored_label(WARN, "at a bound");
                 } else if !f.identifiable {
-                    ui.colored_label(WARN, "not identifiable from these data");
+                    ui.colored_label(WARN, "not identifiable");
                 } else {
                     ui.label("");
                 }
                 ui.end_row();
             }
         });
+        let note = |ui: &mut egui::Ui, text: &str| {
+            ui.add(egui::Label::new(RichText::new(text).color(WARN).small()).wrap());
+        };
+        if report.free.iter().any(|f| f.at_bound) {
+            note(
+                ui,
+                "at a bound: the data push it further; widen the bounds or hold it fixed",
+            );
+        }
+        if report.free.iter().any(|f| !f.at_bound && !f.identifiable) {
+            note(
+                ui,
+                "not identifiable: these data do not determine it; do not trust its value",
+            );
+        }
         ui.horizontal(|ui| {
             if ui.button("Accept").clicked() {
                 state.accept_fit();

@@ -15,6 +15,7 @@
 //! - [`window`]: the winit/wgpu event loop (and `--screenshot`);
 //!   [`canvas`]: the window's UI picture, repainted only where egui's
 //!   shapes changed.
+//! - [`fonts`]: egui's fonts with DejaVu Sans behind them;
 //! - [`cli`]: the command line of the binary; [`worker`]: a computation
 //!   on its own thread, polled once a frame (simulations, fits, GIFs).
 //!
@@ -26,6 +27,7 @@ pub mod calibration;
 pub mod canvas;
 pub mod cli;
 pub mod fit_panel;
+pub mod fonts;
 pub mod hav;
 pub mod plots;
 pub mod state;

@@ -30,6 +30,7 @@ use super::worker::Worker;
 use num_complex::Complex64;
 
 use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
+use handarm::draw::number::sig;
 use handarm::draw::scene::{Overlay, PALETTE, Pose, ViewOptions};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::FitReport;
@@ -57,9 +58,22 @@ pub fn param_range(key: ParamKey) -> (f64, f64, bool) {
     (lo, r.max, key != ParamKey::ThetaEq)
 }
 
-/// The text a value is shown as: the shortest that reads back exactly.
+/// The text a value's field shows: six significant digits, trailing zeros
+/// dropped (`1000`, `0.062331`, `1.5e-8`); the value itself keeps every
+/// digit.
 pub fn format_value(v: f64) -> String {
-    format!("{v}")
+    let text = sig(v, 6);
+    let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, ""));
+    let mantissa = if mantissa.contains('.') {
+        mantissa.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        mantissa
+    };
+    if exponent.is_empty() {
+        mantissa.to_owned()
+    } else {
+        format!("{mantissa}e{exponent}")
+    }
 }
 
 /// One parameter's text field: what the user typed, and why it was
@@ -631,6 +645,12 @@ impl AppState {
     pub fn commit_text(&mut self, key: ParamKey) -> bool {
         let i = key_index(key);
         let text = self.fields[i].text.clone();
+        // The field shows the value to six digits: left as shown, it keeps
+        // the value's full precision.
+        if text == format_value(self.params().get(key)) {
+            self.fields[i].error = None;
+            return false;
+        }
         match self.check_text(key, &text) {
             Ok(v) if v == self.params().get(key) => {
                 self.fields[i].error = None;

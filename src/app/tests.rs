@@ -263,6 +263,17 @@ fn a_fit_runs_off_the_thread_and_is_accepted_and_undone() {
         app.field(ParamKey::K1).text,
         super::state::format_value(report.params.k1)
     );
+    // Shown to six digits, as the CLI shows values; leaving the field as
+    // shown keeps every digit of the fitted value.
+    let digits = app
+        .field(ParamKey::K1)
+        .text
+        .chars()
+        .filter(char::is_ascii_digit)
+        .count();
+    assert!(digits <= 7, "{}", app.field(ParamKey::K1).text);
+    assert!(!app.commit_text(ParamKey::K1));
+    assert_eq!(app.params().k1, report.params.k1);
     assert!(
         app.origin.contains("fitted to the ISO 10068 zh mean"),
         "{}",
@@ -303,4 +314,16 @@ fn a_fit_without_data_or_parameters_is_a_message() {
         .load_data(std::path::Path::new("/no/such.csv"))
         .expect_err("missing");
     assert!(e.contains("/no/such.csv"), "{e}");
+}
+
+#[test]
+fn values_show_six_digits_without_trailing_zeros() {
+    use super::state::format_value;
+    assert_eq!(format_value(0.06233103508901379), "0.062331");
+    assert_eq!(format_value(1000.0), "1000");
+    assert_eq!(format_value(43635.0), "43635");
+    assert_eq!(format_value(1.5707963267948966), "1.5708");
+    assert_eq!(format_value(1.5e-8), "1.5e-8");
+    assert_eq!(format_value(2.0e12), "2e12");
+    assert_eq!(format_value(0.0), "0");
 }

@@ -126,8 +126,11 @@ pub fn draw(
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| parameters(ui, state, &mut out));
         });
+    // Its width is the user's: content wraps rather than widening it (a
+    // fit's notes once pushed it over the linkage view).
     egui::Panel::right("modes and trajectory")
         .default_size(380.0)
+        .size_range(300.0..=560.0)
         .resizable(true)
         .show(ui, |ui| {
             ui.horizontal(|ui| {

@@ -234,6 +234,7 @@ impl Gfx {
             eprintln!("handarm: GPU error: {e}")
         }));
         let egui_ctx = egui::Context::default();
+        egui_ctx.set_fonts(super::fonts::definitions());
         let egui_state = egui_winit::State::new(
             egui_ctx.clone(),
             egui::ViewportId::ROOT,

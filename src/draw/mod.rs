@@ -15,6 +15,7 @@ pub mod font;
 pub mod movie;
 pub mod net_figure;
 pub mod net_scene;
+pub mod number;
 pub mod pdf;
 pub mod plot;
 pub mod render;

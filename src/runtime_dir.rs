@@ -15,8 +15,9 @@
 //! edition 2024 and the workspace forbids unsafe code; redirecting stderr
 //! around the call needs unsafe `dup2` as well.
 //!
-//! So a command that draws, started without a valid `XDG_RUNTIME_DIR`,
-//! runs itself again as a child with a private, empty runtime directory
+//! So a command that draws (every `handarm-headless` command that renders,
+//! and the explorer), started without a valid `XDG_RUNTIME_DIR`, runs
+//! itself again as a child with a private, empty runtime directory
 //! (mode 0700, removed afterwards) and passes the child's exit status on.
 //! libwayland then finds no compositor socket there and returns quietly;
 //! the layer falls back to its other ways of choosing a device, as it does
