@@ -14,7 +14,7 @@ use handarm::draw::export::AtomicFile;
 use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, PALETTE, Scene, ViewOptions};
-use handarm::draw::{pdf, svg};
+use handarm::draw::{captions, pdf, svg};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::Network;
@@ -145,10 +145,6 @@ pub(crate) enum Motion<R: Rest> {
         /// The samples of its two extremes.
         extremes: [usize; 2],
     },
-}
-
-fn fmt(x: f64, digits: usize) -> String {
-    format!("{x:.digits$}")
 }
 
 /// The frame count, after the checks of the numeric options.
@@ -326,13 +322,12 @@ impl<R: Rest> Motion<R> {
     }
 }
 
-/// The caption lines of every frame and of the still.
+/// The caption lines of every frame and of the still
+/// ([`captions::mode_frame`] and its kin, the window's own words).
 pub(crate) struct Captions<'a, R: Rest> {
     motion: &'a Motion<R>,
-    title: String,
-    /// A mode's frequencies and damping (empty for a trajectory).
-    numbers: String,
-    amplitude_mm: f64,
+    origin: String,
+    amplitude_m: f64,
     scale: f64,
     playback_s: f64,
 }
@@ -345,95 +340,43 @@ impl<'a, R: Rest> Captions<'a, R> {
         scale: f64,
         playback_s: f64,
     ) -> Self {
-        let (title, numbers) = match motion {
-            Motion::Mode(a) => {
-                let kind = match a.motion {
-                    ModeMotion::Undamped => "undamped mode",
-                    ModeMotion::DampedSteady => "damped mode (steady phase loop)",
-                    ModeMotion::DampedDecaying => "damped mode (decaying)",
-                };
-                let w = a.lambda.norm();
-                let mut s = format!(
-                    "ω = {} rad/s, f = {} Hz",
-                    fmt(w, 2),
-                    fmt(w / std::f64::consts::TAU, 3)
-                );
-                if let Some(z) = a.zeta {
-                    s += &format!(", ζ = {}, ω_d = {} rad/s", fmt(z, 4), fmt(a.lambda.im, 2));
-                } else if a.motion != ModeMotion::Undamped {
-                    s += &format!(", overdamped, λ = {} 1/s", fmt(a.lambda.re, 2));
-                }
-                (format!("{origin}: {kind} {}", a.mode), s)
-            }
-            Motion::Trajectory { spec, .. } => (
-                format!("{origin}: nonlinear simulation, {spec}"),
-                String::new(),
-            ),
-        };
         Captions {
             motion,
-            title,
-            numbers,
-            amplitude_mm: amplitude * 1e3,
+            origin: origin.to_owned(),
+            amplitude_m: amplitude,
             scale,
             playback_s,
         }
     }
 
+    fn what(spec: &str) -> String {
+        format!("nonlinear simulation, {spec}")
+    }
+
     /// The lines of the frame at time `t_s`.
     pub(crate) fn frame(&self, t_s: f64) -> Vec<String> {
-        let last = match self.motion {
+        match self.motion {
             Motion::Mode(a) => {
-                let phase = if a.lambda.im > 0.0 {
-                    format!(
-                        ", phase {}°",
-                        fmt((a.lambda.im * t_s).to_degrees().rem_euclid(360.0), 0)
-                    )
-                } else {
-                    String::new()
-                };
-                format!(
-                    "shape scaled to {} mm peak{phase}, t = {} ms",
-                    fmt(self.amplitude_mm, 0),
-                    fmt(t_s * 1e3, 2)
-                )
+                let slower = self.playback_s / a.loop_s();
+                captions::mode_frame(&self.origin, a, self.amplitude_m, t_s, slower)
             }
-            Motion::Trajectory { t, .. } => {
+            Motion::Trajectory { spec, t, .. } => {
                 let duration = t.last().copied().unwrap_or(0.0);
-                format!(
-                    "t = {} s of {} s, played {}× slower, displacements drawn ×{}",
-                    fmt(t_s, 3),
-                    fmt(duration, 3),
-                    fmt(self.playback_s / duration.max(f64::MIN_POSITIVE), 1),
-                    fmt(self.scale, 0)
-                )
+                let slower = self.playback_s / duration.max(f64::MIN_POSITIVE);
+                let what = Self::what(spec);
+                captions::run_frame(&self.origin, &what, (t_s, duration), slower, self.scale)
             }
-        };
-        self.lines(last)
+        }
     }
 
     /// The lines of the still: both extremes of the motion.
     fn still(&self) -> Vec<String> {
-        let last = match self.motion {
-            Motion::Mode(_) => format!(
-                "shape scaled to {} mm peak; both extremes of the cycle (the second in green)",
-                fmt(self.amplitude_mm, 0)
-            ),
-            Motion::Trajectory { .. } => format!(
-                "the two extremes of the run (the second in green), displacements drawn ×{}",
-                fmt(self.scale, 0)
-            ),
-        };
-        self.lines(last)
-    }
-
-    fn lines(&self, last: String) -> Vec<String> {
-        let mut lines = vec![self.title.clone()];
-        if !self.numbers.is_empty() {
-            lines.push(self.numbers.clone());
+        match self.motion {
+            Motion::Mode(a) => captions::mode_extremes(&self.origin, a, self.amplitude_m),
+            Motion::Trajectory { spec, .. } => {
+                captions::run_extremes(&self.origin, &Self::what(spec), self.scale)
+            }
         }
-        lines.push(last);
-        lines
     }
 }
 

@@ -30,6 +30,7 @@ use super::worker::Worker;
 use num_complex::Complex64;
 
 use handarm::draw::animate::{ModeAnimation, ModeMotion, Playback, UNIT_PEAK_M};
+use handarm::draw::captions;
 use handarm::draw::number::sig;
 use handarm::draw::scene::{Overlay, PALETTE, Pose, ViewOptions};
 use handarm::physics::excitation::Excitation;
@@ -859,28 +860,8 @@ impl AppState {
     }
 
     fn mode_content(&self, a: &ModeAnimation, t: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
-        let kind = match a.motion {
-            ModeMotion::Undamped => "undamped mode",
-            ModeMotion::DampedSteady => "damped mode (steady phase loop)",
-            ModeMotion::DampedDecaying => "damped mode (decaying)",
-        };
-        let w = a.lambda.norm();
-        let mut line2 = format!("ω = {w:.2} rad/s, f = {:.3} Hz", w / std::f64::consts::TAU);
-        if let Some(z) = a.zeta {
-            line2 += &format!(", ζ = {z:.4}, ω_d = {:.2} rad/s", a.lambda.im);
-        } else if a.motion != ModeMotion::Undamped {
-            line2 += &format!(", overdamped, λ = {:.2} 1/s", a.lambda.re);
-        }
-        let caption = vec![
-            format!("{}: {kind} {}", self.origin, self.selected + 1),
-            line2,
-            format!(
-                "shape scaled to {:.0} mm peak, t = {:.2} ms, {:.0}× slower",
-                self.anim.amplitude_m * 1e3,
-                t * 1e3,
-                self.effective_slow_factor()
-            ),
-        ];
+        let slower = self.effective_slow_factor();
+        let caption = captions::mode_frame(&self.origin, a, self.anim.amplitude_m, t, slower);
         let overlays = match self.anim.extras {
             Extras::None => Vec::new(),
             Extras::Extremes => {
@@ -922,15 +903,13 @@ impl AppState {
             "nonlinear"
         };
         let duration = self.run_duration_s().unwrap_or(0.0);
-        let mut caption = vec![
-            format!("{}: {kind} simulation, {}", self.origin, run.spec),
-            format!(
-                "t = {:.4} s of {duration:.3} s, {:.0}× slower, displacements drawn ×{:.0}",
-                p.time_s(i),
-                self.effective_slow_factor(),
-                self.scale()
-            ),
-        ];
+        let mut caption = captions::run_frame(
+            &self.origin,
+            &format!("{kind} simulation, {}", run.spec),
+            (p.time_s(i), duration),
+            self.effective_slow_factor(),
+            self.scale(),
+        );
         if run.params != *self.params() {
             caption.push("(run with earlier parameters: run again to update)".to_string());
         }

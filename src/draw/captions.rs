@@ -8,6 +8,7 @@
 
 use std::f64::consts::TAU;
 
+use crate::draw::animate::{Animation, ModeMotion, Rest};
 use crate::physics::modal::{DampedMode, UndampedMode};
 use crate::physics::params::ParamKey;
 
@@ -424,6 +425,105 @@ pub fn table_params(set: &str) -> String {
         "Model parameters: masses, inertia, lengths, stiffnesses and damping coefficients in SI units. {}",
         set_sentence(set)
     )
+}
+
+/// How many times slower than real time a motion plays, as "25× slower"
+/// (two significant digits: "0.5× slower" plays faster).
+fn slower_phrase(slower: f64) -> String {
+    let e = slower.abs().log10().floor() as i32;
+    let places = (1 - e).max(0) as usize;
+    let s = format!("{slower:.places$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    };
+    format!("{s}× slower")
+}
+
+/// The first two lines of a mode's frame: which mode of which model, and
+/// its numbers (ω, f; ζ and ω_d of a damped one; λ of an overdamped one).
+fn mode_head<R: Rest>(origin: &str, a: &Animation<R>) -> Vec<String> {
+    let kind = match a.motion {
+        ModeMotion::Undamped => "undamped mode",
+        ModeMotion::DampedSteady => "damped mode (steady phase loop)",
+        ModeMotion::DampedDecaying => "damped mode (decaying)",
+    };
+    let w = a.lambda.norm();
+    let mut numbers = format!("ω = {w:.2} rad/s, f = {:.3} Hz", w / TAU);
+    if let Some(z) = a.zeta {
+        numbers += &format!(", ζ = {z:.4}, ω_d = {:.2} rad/s", a.lambda.im);
+    } else if a.motion != ModeMotion::Undamped {
+        numbers += &format!(", overdamped, λ = {:.2} 1/s", a.lambda.re);
+    }
+    vec![format!("{origin}: {kind} {}", a.mode), numbers]
+}
+
+/// The caption of a mode's frame at time `t_s`, the shape scaled to
+/// `amplitude_m` and played `slower` times slower than real time: the
+/// window, its GIF export and `render` all say this.
+pub fn mode_frame<R: Rest>(
+    origin: &str,
+    a: &Animation<R>,
+    amplitude_m: f64,
+    t_s: f64,
+    slower: f64,
+) -> Vec<String> {
+    let phase = if a.lambda.im > 0.0 {
+        format!(
+            ", phase {:.0}°",
+            (a.lambda.im * t_s).to_degrees().rem_euclid(360.0)
+        )
+    } else {
+        String::new()
+    };
+    let mut lines = mode_head(origin, a);
+    lines.push(format!(
+        "shape scaled to {:.0} mm peak{phase}, t = {:.2} ms, {}",
+        amplitude_m * 1e3,
+        t_s * 1e3,
+        slower_phrase(slower)
+    ));
+    lines
+}
+
+/// The caption of a mode's still: both extremes of its cycle.
+pub fn mode_extremes<R: Rest>(origin: &str, a: &Animation<R>, amplitude_m: f64) -> Vec<String> {
+    let mut lines = mode_head(origin, a);
+    lines.push(format!(
+        "shape scaled to {:.0} mm peak; both extremes of the cycle (the second in green)",
+        amplitude_m * 1e3
+    ));
+    lines
+}
+
+/// The caption of a simulated run's frame: `what` ran (`nonlinear
+/// simulation, SPEC`), at `t_s` of `duration_s`, played `slower` times
+/// slower, displacements drawn ×`scale`.
+pub fn run_frame(
+    origin: &str,
+    what: &str,
+    (t_s, duration_s): (f64, f64),
+    slower: f64,
+    scale: f64,
+) -> Vec<String> {
+    vec![
+        format!("{origin}: {what}"),
+        format!(
+            "t = {t_s:.4} s of {duration_s:.3} s, {}, displacements drawn ×{scale:.0}",
+            slower_phrase(slower)
+        ),
+    ]
+}
+
+/// The caption of a run's still: its two extremes.
+pub fn run_extremes(origin: &str, what: &str, scale: f64) -> Vec<String> {
+    vec![
+        format!("{origin}: {what}"),
+        format!(
+            "the two extremes of the run (the second in green), displacements drawn ×{scale:.0}"
+        ),
+    ]
 }
 
 #[cfg(test)]
