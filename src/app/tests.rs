@@ -322,7 +322,7 @@ fn values_show_six_digits_without_trailing_zeros() {
     assert_eq!(format_value(0.06233103508901379), "0.062331");
     assert_eq!(format_value(1000.0), "1000");
     assert_eq!(format_value(43635.0), "43635");
-    assert_eq!(format_value(1.5707963267948966), "1.5708");
+    assert_eq!(format_value(std::f64::consts::FRAC_PI_2), "1.5708");
     assert_eq!(format_value(1.5e-8), "1.5e-8");
     assert_eq!(format_value(2.0e12), "2e12");
     assert_eq!(format_value(0.0), "0");
