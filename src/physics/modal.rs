@@ -466,6 +466,22 @@ impl Scalar for Dd {
     }
 }
 
+impl Scalar for f64 {
+    const NUDGE: f64 = 1e-15;
+    fn real(x: f64) -> f64 {
+        x
+    }
+    fn quot(self, rhs: f64) -> f64 {
+        self / rhs
+    }
+    fn size(self) -> f64 {
+        self.abs()
+    }
+    fn scaled(self, f: f64) -> f64 {
+        self * f
+    }
+}
+
 impl Scalar for Cdd {
     const NUDGE: f64 = 1e-28;
     fn real(x: f64) -> Cdd {

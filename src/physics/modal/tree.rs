@@ -28,7 +28,10 @@
 //! refined by Newton steps on det(K − σM) and proven by two Sturm counts
 //! bracketing it to the bisection's own width (the seed's
 //! `fast::prove_sigmas`; bisection where the proof fails); the damped
-//! roots by Aberth in complex f64, then polished by the double-double
+//! roots by Aberth in complex f64 (first on the determinant's f64
+//! coefficients by Horner's rule, then through the tree's continuant in
+//! f64), proven to disjoint discs (p in double-double, p' in f64, each
+//! with a bound on its rounding), else polished by the double-double
 //! iteration from there to the same stopping rule as from the Newton
 //! polygon (which is the start where the f64 iteration does not settle).
 
@@ -97,36 +100,31 @@ impl NetModes {
     }
 }
 
-/// A stretch in double-double: stiffness, damping, coordinates and gains.
-type DdStretch = (f64, f64, Vec<(usize, Dd)>);
-
 /// M, C and K in double-double, dense (coordinate order) and as a forest:
 /// positions in elimination order (children before parents), each
 /// position's diagonal entries and the entries that couple it to its
-/// parent.
+/// parent. Held in fixed arrays ([`MAX_DOF`]): a modal analysis makes one.
 struct Tree {
     n: usize,
     /// Position → coordinate.
-    order: Vec<usize>,
-    /// Position → its children's positions.
-    children: Vec<Vec<usize>>,
-    /// Positions of the roots.
-    roots: Vec<usize>,
+    order: [usize; MAX_DOF],
+    /// Position v's children are `kids[kid_start[v]..kid_start[v + 1]]`.
+    kid_start: [usize; MAX_DOF + 1],
+    kids: [usize; MAX_DOF],
+    /// Positions of the roots: the first `root_count`.
+    roots: [usize; MAX_DOF],
+    root_count: usize,
     /// Dense M, C, K (row-major, coordinate order).
-    dense: [Vec<Dd>; 3],
+    dense: [[Dd; MAX_DOF * MAX_DOF]; 3],
     /// The same rounded to f64, for the f64 iteration.
-    dense64: [Vec<f64>; 3],
+    dense64: [[f64; MAX_DOF * MAX_DOF]; 3],
 }
 
 impl Tree {
     fn of(lin: &NetLinear) -> Tree {
         let n = lin.dof();
-        let mut dense = [
-            vec![dd(0.0); n * n],
-            vec![dd(0.0); n * n],
-            vec![dd(0.0); n * n],
-        ];
-        let mut adjacent = vec![vec![false; n]; n];
+        let mut dense = [[dd(0.0); MAX_DOF * MAX_DOF]; 3];
+        let mut adjacent = [[false; MAX_DOF]; MAX_DOF];
         for (i, b) in lin.network.bodies().iter().enumerate() {
             dense[0][i * n + i] = dd(b.mass);
         }
@@ -153,11 +151,25 @@ impl Tree {
         // Σ k g gᵀ over the stretches (`NetLinear::stretches`), the gains
         // in double-double: ±1 for an element, the link's ∓L sin θ̃ and
         // L cos θ̃ as exact products.
-        let mut stretches: Vec<DdStretch> = Vec::new();
+        let mut add = |k: f64, c: f64, terms: &[(usize, Dd)]| {
+            for &(i, gi) in terms {
+                for &(j, gj) in terms {
+                    let g = gi * gj;
+                    dense[1][i * n + j] += dd(c) * g;
+                    dense[2][i * n + j] += dd(k) * g;
+                    if i != j {
+                        adjacent[i][j] = true;
+                    }
+                }
+            }
+        };
         for (e, st) in lin.network.elements().iter().zip(&lin.stretches) {
             debug_assert_eq!(e.name, st.name);
-            let terms = st.terms.iter().map(|&(j, g)| (j, dd(g))).collect();
-            stretches.push((st.k, st.c, terms));
+            let mut terms = [(0, dd(0.0)); 2];
+            for (t, &(j, g)) in terms.iter_mut().zip(&st.terms) {
+                *t = (j, dd(g));
+            }
+            add(st.k, st.c, &terms[..st.terms.len()]);
         }
         for (i, l) in lin.network.links().iter().enumerate() {
             let v = &l.values;
@@ -165,68 +177,59 @@ impl Tree {
             let (s, c) = v.rest_angle.sin_cos();
             let lever_x = -(dd(v.length) * dd(s));
             let lever_y = dd(v.length) * dd(c);
-            stretches.push((v.kx, v.cx, vec![(x, dd(1.0)), (t, lever_x)]));
-            stretches.push((v.ky, v.cy, vec![(y, dd(1.0)), (t, lever_y)]));
-            stretches.push((v.kt, v.ct, vec![(t, dd(1.0))]));
+            add(v.kx, v.cx, &[(x, dd(1.0)), (t, lever_x)]);
+            add(v.ky, v.cy, &[(y, dd(1.0)), (t, lever_y)]);
+            add(v.kt, v.ct, &[(t, dd(1.0))]);
         }
-        for (k, c, terms) in &stretches {
-            for &(i, gi) in terms {
-                for &(j, gj) in terms {
-                    let g = gi * gj;
-                    dense[1][i * n + j] += dd(*c) * g;
-                    dense[2][i * n + j] += dd(*k) * g;
-                    if i != j {
-                        adjacent[i][j] = true;
-                    }
-                }
-            }
-        }
-        // Post-order of each tree of the forest, rooted at its first
-        // coordinate.
-        let mut order = Vec::with_capacity(n);
-        let mut parent_coord = vec![usize::MAX; n];
-        let mut visited = vec![false; n];
-        let mut root_coords = Vec::new();
-        for start in 0..n {
-            if visited[start] {
-                continue;
-            }
-            root_coords.push(start);
-            visited[start] = true;
-            // (coordinate, next neighbour to look at)
-            let mut stack = vec![(start, 0usize)];
-            while let Some(&mut (v, ref mut next)) = stack.last_mut() {
-                if let Some(w) = (*next..n).find(|&w| adjacent[v][w] && !visited[w]) {
-                    *next = w + 1;
-                    visited[w] = true;
-                    parent_coord[w] = v;
-                    stack.push((w, 0));
-                } else {
-                    order.push(v);
-                    stack.pop();
-                }
-            }
-        }
-        let mut position = vec![0; n];
-        for (p, &v) in order.iter().enumerate() {
+        let (order, parent_coord, root_coords, root_count) = post_order(n, &adjacent);
+        let mut position = [0; MAX_DOF];
+        for (p, &v) in order[..n].iter().enumerate() {
             position[v] = p;
         }
-        let mut children = vec![Vec::new(); n];
-        for (p, &v) in order.iter().enumerate() {
+        // Children grouped by parent, each group in elimination order.
+        let mut kid_start = [0; MAX_DOF + 1];
+        for &v in &order[..n] {
             if parent_coord[v] != usize::MAX {
-                children[position[parent_coord[v]]].push(p);
+                kid_start[position[parent_coord[v]] + 1] += 1;
             }
         }
-        let roots = root_coords.iter().map(|&r| position[r]).collect();
-        let dense64 = dense.clone().map(|m| m.iter().map(|x| x.hi()).collect());
+        for p in 0..n {
+            kid_start[p + 1] += kid_start[p];
+        }
+        let mut filled = kid_start;
+        let mut kids = [0; MAX_DOF];
+        for (p, &v) in order[..n].iter().enumerate() {
+            if parent_coord[v] != usize::MAX {
+                let parent = position[parent_coord[v]];
+                kids[filled[parent]] = p;
+                filled[parent] += 1;
+            }
+        }
+        let mut roots = [0; MAX_DOF];
+        for (r, &c) in roots.iter_mut().zip(&root_coords[..root_count]) {
+            *r = position[c];
+        }
+        let dense64 = dense.map(|m| m.map(|x| x.hi()));
         Tree {
             n,
             order,
-            children,
+            kid_start,
+            kids,
             roots,
+            root_count,
             dense,
             dense64,
         }
+    }
+
+    /// The children of position v, in elimination order.
+    fn children(&self, v: usize) -> &[usize] {
+        &self.kids[self.kid_start[v]..self.kid_start[v + 1]]
+    }
+
+    /// The positions of the forest's roots.
+    fn roots(&self) -> &[usize] {
+        &self.roots[..self.root_count]
     }
 
     /// Entry (i, j) of M, C, K by positions.
@@ -244,7 +247,7 @@ impl Tree {
             let (m, _, k) = self.entries(v, v);
             let mut a = k - sigma * m;
             let mut scale = k.hi().abs() + (sigma * m).hi().abs();
-            for &c in &self.children[v] {
+            for &c in self.children(v) {
                 let (mo, _, ko) = self.entries(c, v);
                 let b = ko - sigma * mo;
                 scale += b.hi().abs();
@@ -280,9 +283,12 @@ impl Tree {
         (p.re.hi() != 0.0 || p.im.hi() != 0.0).then(|| cdiv(pp, p))
     }
 
-    /// `p(z)` and `p'(z)` from [`Tree::continuant`] with bounds on their
-    /// rounding on the same scale: [`TREE_ROUNDING`] times the same
-    /// recurrence run on the magnitudes (each entry bounded by
+    /// `p(z)` in double-double and `p'(z)` in f64 (from the entries
+    /// rounded to f64: the proof needs p' only to bound the disc and for
+    /// a Newton step that is itself about 1e-16 of z), both on p's scale
+    /// (times `2^shift`), with bounds on their rounding on the same scale:
+    /// [`TREE_ROUNDING`] (for p) and [`TREE_ROUNDING64`] (for p') times
+    /// the same recurrence run on the magnitudes (each entry bounded by
     /// `|z|²|m| + |z||c| + |k|`, every difference by the sum), in f64.
     fn continuant_bounded(&self, z: Cdd) -> Bounded {
         let r = cnorm(z);
@@ -295,18 +301,26 @@ impl Tree {
             }
         };
         let (bound, bound_shift) = tree_det(self, entry);
-        let (p, pp, p_shift) = self.continuant(z);
+        let value = |i: usize, j: usize| {
+            let (m, c, k) = self.entries(i, j);
+            Value((z * m + c) * z + k)
+        };
+        let (Value(p), p_shift) = tree_det(self, value);
+        let (dual, dual_shift) = self.continuant64(to_c64(z));
         let to_values = 2f64.powi(p_shift - bound_shift);
+        let to_p = 2f64.powi(p_shift - dual_shift);
+        let pp = Cdd::new(dd(dual.d.re * to_p), dd(dual.d.im * to_p));
         let (e, ep) = (
             TREE_ROUNDING * bound.v * to_values,
-            TREE_ROUNDING * bound.d * to_values,
+            TREE_ROUNDING64 * bound.d * to_values,
         );
         (e.is_finite() && ep.is_finite() && cnorm(p).is_finite() && cnorm(pp).is_finite())
             .then_some((p, pp, e, ep))
     }
 
-    /// [`Tree::log_derivative`] in f64, from the rounded entries.
-    fn log_derivative64(&self, z: Complex64) -> Option<Complex64> {
+    /// `p(z)` and `p'(z)` (times `2^shift`) in f64, from the entries
+    /// rounded to f64.
+    fn continuant64(&self, z: Complex64) -> (Dual<Complex64>, i32) {
         let entry = |i: usize, j: usize| {
             let at = self.order[i] * self.n + self.order[j];
             let (m, c, k) = (
@@ -319,7 +333,12 @@ impl Tree {
                 d: z * (2.0 * m) + c,
             }
         };
-        let (p, _) = tree_det(self, entry);
+        tree_det(self, entry)
+    }
+
+    /// [`Tree::log_derivative`] in f64, from the rounded entries.
+    fn log_derivative64(&self, z: Complex64) -> Option<Complex64> {
+        let (p, _) = self.continuant64(z);
         let ld = p.d / p.v;
         (ld.re.is_finite() && ld.im.is_finite() && ld != Complex64::new(0.0, 0.0)).then_some(ld)
     }
@@ -340,6 +359,23 @@ impl Tree {
         }
         let step = ddiv(f.v, f.d);
         step.hi().is_finite().then_some(step)
+    }
+
+    /// The coefficients of det(λ²M + λC + K) from the entries rounded to
+    /// f64, lowest power first: where the f64 iteration starts.
+    fn det_coefficients64(&self) -> Vec<f64> {
+        let entry = |i: usize, j: usize| {
+            let at = self.order[i] * self.n + self.order[j];
+            Poly::of(&[
+                self.dense64[2][at],
+                self.dense64[1][at],
+                self.dense64[0][at],
+            ])
+        };
+        let (p, _) = tree_det(self, entry);
+        let mut out = p.c[..p.len].to_vec();
+        out.resize(2 * self.n + 1, 0.0);
+        out
     }
 
     /// The coefficients of det(λ²M + λC + K), lowest power first.
@@ -366,6 +402,48 @@ impl Tree {
         }
         out
     }
+}
+
+/// A post-order of each tree of the forest `adjacent` over n coordinates,
+/// rooted at its first coordinate: the order, each coordinate's parent
+/// (`usize::MAX` for a root), the roots and their number.
+fn post_order(
+    n: usize,
+    adjacent: &[[bool; MAX_DOF]; MAX_DOF],
+) -> ([usize; MAX_DOF], [usize; MAX_DOF], [usize; MAX_DOF], usize) {
+    let mut order = [0; MAX_DOF];
+    let mut placed = 0;
+    let mut parent = [usize::MAX; MAX_DOF];
+    let mut visited = [false; MAX_DOF];
+    let mut roots = [0; MAX_DOF];
+    let mut root_count = 0;
+    // (coordinate, next neighbour to look at); a path is at most n long.
+    let mut stack = [(0usize, 0usize); MAX_DOF];
+    for start in 0..n {
+        if visited[start] {
+            continue;
+        }
+        roots[root_count] = start;
+        root_count += 1;
+        visited[start] = true;
+        stack[0] = (start, 0);
+        let mut depth = 1;
+        while depth > 0 {
+            let (v, next) = stack[depth - 1];
+            if let Some(w) = (next..n).find(|&w| adjacent[v][w] && !visited[w]) {
+                stack[depth - 1].1 = w + 1;
+                visited[w] = true;
+                parent[w] = v;
+                stack[depth] = (w, 0);
+                depth += 1;
+            } else {
+                order[placed] = v;
+                placed += 1;
+                depth -= 1;
+            }
+        }
+    }
+    (order, parent, roots, root_count)
 }
 
 /// What the tree's continuant runs over: a value with its derivative, or a
@@ -467,21 +545,56 @@ impl Ring for Magnitude {
 /// fewer operations a step, uses 1e-28).
 const TREE_ROUNDING: f64 = 1e-27;
 
-/// A polynomial in double-double of degree below [`POLY_LEN`], lowest
-/// power first: `len` coefficients are in use.
+/// The same bound for the recurrence in f64 (unit roundoff 1.1e-16
+/// against double-double's 5e-32, the entries and z rounded to f64 once
+/// more): about 11 · 50 · 1.1e-16 ≈ 6e-14; 2e-12 leaves the same factor
+/// 30.
+const TREE_ROUNDING64: f64 = 2e-12;
+
+/// A value alone.
 #[derive(Debug, Clone, Copy)]
-struct Poly {
-    c: [Dd; POLY_LEN],
+struct Value<T>(T);
+
+impl<T: Scalar> Ring for Value<T> {
+    fn one() -> Self {
+        Value(T::real(1.0))
+    }
+    fn times(&self, o: &Self) -> Self {
+        Value(self.0 * o.0)
+    }
+    fn minus(&self, o: &Self) -> Self {
+        Value(self.0 - o.0)
+    }
+    fn rescale(a: &mut Self, b: &mut Self) -> i32 {
+        let size = a.0.size().max(b.0.size());
+        if size > 1e20 || (size < 1e-20 && size > 0.0) {
+            let f = inverse_binade(size);
+            for x in [&mut a.0, &mut b.0] {
+                *x = x.scaled(f);
+            }
+            binade(size)
+        } else {
+            0
+        }
+    }
+}
+
+/// A polynomial of degree below [`POLY_LEN`] in double-double (or f64,
+/// for the f64 iteration's start), lowest power first: `len`
+/// coefficients are in use.
+#[derive(Debug, Clone, Copy)]
+struct Poly<T> {
+    c: [T; POLY_LEN],
     len: usize,
 }
 
 /// Coefficients of det(λ²M + λC + K) at most: degree 2 · [`MAX_DOF`].
 const POLY_LEN: usize = 2 * MAX_DOF + 1;
 
-impl Poly {
-    fn of(c: &[Dd]) -> Poly {
+impl<T: Scalar> Poly<T> {
+    fn of(c: &[T]) -> Poly<T> {
         let mut out = Poly {
-            c: [dd(0.0); POLY_LEN],
+            c: [T::real(0.0); POLY_LEN],
             len: c.len(),
         };
         out.c[..c.len()].copy_from_slice(c);
@@ -489,19 +602,19 @@ impl Poly {
     }
 }
 
-impl Ring for Poly {
+impl<T: Scalar> Ring for Poly<T> {
     fn one() -> Self {
-        Poly::of(&[dd(1.0)])
+        Poly::of(&[T::real(1.0)])
     }
     fn times(&self, o: &Self) -> Self {
         let len = (self.len + o.len - 1).min(POLY_LEN);
         let mut out = Poly {
-            c: [dd(0.0); POLY_LEN],
+            c: [T::real(0.0); POLY_LEN],
             len,
         };
         for (i, x) in self.c[..self.len].iter().enumerate() {
             for (j, y) in o.c[..o.len].iter().enumerate().take(len - i) {
-                out.c[i + j] += *x * *y;
+                out.c[i + j] = out.c[i + j] + *x * *y;
             }
         }
         out
@@ -528,7 +641,7 @@ fn tree_det<R: Ring>(tree: &Tree, entry: impl Fn(usize, usize) -> R) -> (R, i32)
     let mut q = [R::one(); MAX_DOF];
     let mut shift = [0i32; MAX_DOF];
     for v in 0..n {
-        let kids = &tree.children[v];
+        let kids = tree.children(v);
         let mut qv = R::one();
         let mut s = 0;
         for &c in kids {
@@ -553,7 +666,7 @@ fn tree_det<R: Ring>(tree: &Tree, entry: impl Fn(usize, usize) -> R) -> (R, i32)
     }
     let mut det = R::one();
     let mut total = 0;
-    for &r in &tree.roots {
+    for &r in tree.roots() {
         det = det.times(&p[r]);
         total += shift[r];
         let mut copy = det;
@@ -899,17 +1012,22 @@ fn damped(
     tree: &Tree,
     free: &Free,
 ) -> Result<Vec<DampedMode<DVector<Complex64>>>, ModalError> {
-    let n = lin.dof();
     let zeros = free.springs.len() + free.both.len();
-    let coeffs = tree.det_coefficients();
-    // Found in f64 and proven to disjoint discs (the seed's fast path);
+    // Found in f64 and proven to disjoint discs (the seed's fast path):
+    // first by Horner's rule on the coefficients (cheap, and enough where
+    // they are well conditioned), then through the tree's continuant;
     // else polished by the double-double iteration to its own stopping
     // rule; from the Newton polygon where the f64 iteration fails.
     let undamped = lin.stretches.iter().all(|s| s.c == 0.0);
+    let prove = |a: &[Complex64]| prove_roots(|z| tree.continuant_bounded(z), zeros, a);
+    let coeffs64 = tree.det_coefficients64();
+    let cheap = aberth_f64(|z| horner_log_derivative(&coeffs64, z), &coeffs64, zeros);
+    if let Some(roots) = cheap.as_deref().and_then(prove) {
+        return damped_modes_at(lin, tree, free, distinct_roots(roots, undamped)?);
+    }
+    let coeffs = tree.det_coefficients();
     let approx = aberth_f64(|z| tree.log_derivative64(z), &coeffs, zeros);
-    let proven = approx
-        .as_deref()
-        .and_then(|a| prove_roots(|z| tree.continuant_bounded(z), zeros, a));
+    let proven = approx.as_deref().and_then(prove);
     // Not without dampers: there every root is ±iω, and an f64 iteration
     // that put a slow pair on the real axis (a 1000 kg body on 0.01 N/m
     // beside a free part) is polished into a wrong real root rather than
@@ -924,7 +1042,18 @@ fn damped(
         Some(r) => r,
         None => aberth_roots(|z| tree.log_derivative(z), &coeffs, zeros)?,
     };
-    let lambdas = distinct_roots(roots, undamped)?;
+    damped_modes_at(lin, tree, free, distinct_roots(roots, undamped)?)
+}
+
+/// The damped modes at the distinct nonzero roots `lambdas`, with the
+/// rigid-body ones, ascending in |λ|.
+fn damped_modes_at(
+    lin: &NetLinear,
+    tree: &Tree,
+    free: &Free,
+    lambdas: Vec<Complex64>,
+) -> Result<Vec<DampedMode<DVector<Complex64>>>, ModalError> {
+    let n = lin.dof();
     let mut modes = Vec::with_capacity(2 * n);
     for v in free.springs.iter().chain(&free.both) {
         modes.push(DampedMode {
@@ -975,6 +1104,19 @@ fn damped(
             .then(a.lambda.re.total_cmp(&b.lambda.re))
     });
     Ok(modes)
+}
+
+/// p'(z)/p(z) for the polynomial with the coefficients `coeffs` (lowest
+/// power first), by Horner's rule in f64.
+fn horner_log_derivative(coeffs: &[f64], z: Complex64) -> Option<Complex64> {
+    let mut p = Complex64::new(0.0, 0.0);
+    let mut d = Complex64::new(0.0, 0.0);
+    for &a in coeffs.iter().rev() {
+        d = d * z + p;
+        p = p * z + a;
+    }
+    let ld = d / p;
+    (ld.re.is_finite() && ld.im.is_finite() && ld != Complex64::new(0.0, 0.0)).then_some(ld)
 }
 
 fn cluster_vectors(tree: &Tree, z: Cdd, size: usize) -> Vec<DVector<Complex64>> {
