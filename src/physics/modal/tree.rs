@@ -1227,4 +1227,70 @@ mod tests {
             .fold(Complex64::new(0.0, 0.0), |acc, c| acc * z + c);
         assert!((from_coeffs - dense).norm() < 1e-9 * dense.norm());
     }
+
+    /// The proof's f64 p' is within its stated bound of the
+    /// double-double one, and a root moved by 1e-3 of itself is not
+    /// proven as it was (so the bound is not so loose that anything
+    /// passes), while one moved by 1e-9 is brought back by the Newton step.
+    #[test]
+    fn the_proofs_f64_derivative_is_within_its_bound_and_a_wrong_root_fails() {
+        for name in ["iso10068-c2-zh", "report-fingers", "report"] {
+            let network = crate::physics::network::builtin::load(name)
+                .expect("built-in")
+                .network(name);
+            let lin = NetLinear::new(&network);
+            let tree = Tree::of(&lin);
+            let free = free_parts(&lin);
+            let zeros = free.springs.len() + free.both.len();
+            let modes = network_modes(&lin).expect("solves");
+            let mut roots = Vec::new();
+            for m in modes.damped.iter().filter(|m| !m.rigid_body) {
+                roots.push(m.lambda);
+                if m.lambda.im != 0.0 {
+                    roots.push(m.lambda.conj());
+                }
+            }
+            for &z in &roots {
+                let zz = Complex::new(dd(z.re), dd(z.im));
+                let (p, pp, e, ep) = tree.continuant_bounded(zz).expect("finite");
+                let (p_dd, pp_dd, shift) = tree.continuant(zz);
+                // Both on p's scale: the double-double pair has its own.
+                let (_, p_shift) = tree_det(&tree, |i, j| {
+                    let (m, c, k) = tree.entries(i, j);
+                    Value((zz * m + c) * zz + k)
+                });
+                let to_p = 2f64.powi(p_shift - shift);
+                let pp_dd = to_c64(pp_dd) * to_p;
+                let gap = (to_c64(pp) - pp_dd).norm();
+                assert!(
+                    gap <= ep,
+                    "{name} at {z}: |p' f64 − p' dd| {gap:e} > bound {ep:e}"
+                );
+                assert!(
+                    ep < 1e-6 * pp_dd.norm(),
+                    "{name} at {z}: bound {ep:e} too loose"
+                );
+                let p_gap = (to_c64(p) - to_c64(p_dd) * to_p).norm();
+                assert!(p_gap <= e, "{name} at {z}: p {p_gap:e} > {e:e}");
+            }
+            let prove = |a: &[Complex64]| prove_roots(|z| tree.continuant_bounded(z), zeros, a);
+            let moved = |by: f64| {
+                let mut a = roots.clone();
+                a[0] *= 1.0 + by;
+                if a[0].im != 0.0 {
+                    a[1] = a[0].conj();
+                }
+                a
+            };
+            // 1e-9 off: the Newton step (with the f64 p') brings it back.
+            let back = prove(&moved(1e-9)).expect("proven after a Newton step");
+            let near = |a: Complex64, b: Complex64| (a - b).norm() <= 1e-14 * b.norm();
+            assert!(back.iter().any(|&b| near(b, roots[0])), "{name}: {back:?}");
+            // 1e-3 off: out of the proof's reach.
+            assert!(
+                prove(&moved(1e-3)).is_none(),
+                "{name}: a root moved by 1e-3 of itself was proven"
+            );
+        }
+    }
 }
