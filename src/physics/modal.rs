@@ -83,7 +83,7 @@ use twofloat::TwoFloat;
 
 use crate::physics::model::{DOF, Linear};
 use crate::physics::params::Params;
-use crate::physics::tridiagonal::CHAIN;
+use crate::physics::tridiagonal::{CHAIN, ChainLu, Scalar};
 
 mod fast;
 mod tree;
@@ -427,29 +427,6 @@ impl Chain {
     }
 }
 
-/// The arithmetic the chain's continuant, pivoted solve and inverse
-/// iteration run in: real or complex double-double, complex f64. Pivoting and rescaling look at
-/// the leading (f64) parts only.
-trait Scalar:
-    Copy
-    + std::ops::Add<Output = Self>
-    + std::ops::Sub<Output = Self>
-    + std::ops::Mul<Output = Self>
-    + std::ops::Neg<Output = Self>
-    + std::ops::SubAssign
-{
-    /// Relative size of the nudge that steps a pencil off an exact
-    /// eigenvalue: a few units of the arithmetic's last place.
-    const NUDGE: f64;
-    fn real(x: f64) -> Self;
-    /// `self / rhs` to the arithmetic's accuracy.
-    fn quot(self, rhs: Self) -> Self;
-    /// `|re| + |im|` of the leading parts: 0 exactly where the value is 0.
-    fn size(self) -> f64;
-    /// The value times `f` (a power of two: exact).
-    fn scaled(self, f: f64) -> Self;
-}
-
 impl Scalar for Dd {
     const NUDGE: f64 = 1e-28;
     fn real(x: f64) -> Dd {
@@ -462,22 +439,6 @@ impl Scalar for Dd {
         self.hi().abs()
     }
     fn scaled(self, f: f64) -> Dd {
-        self * f
-    }
-}
-
-impl Scalar for f64 {
-    const NUDGE: f64 = 1e-15;
-    fn real(x: f64) -> f64 {
-        x
-    }
-    fn quot(self, rhs: f64) -> f64 {
-        self / rhs
-    }
-    fn size(self) -> f64 {
-        self.abs()
-    }
-    fn scaled(self, f: f64) -> f64 {
         self * f
     }
 }
@@ -495,35 +456,6 @@ impl Scalar for Cdd {
     }
     fn scaled(self, f: f64) -> Cdd {
         Cdd::new(self.re * f, self.im * f)
-    }
-}
-
-impl Scalar for Complex64 {
-    const NUDGE: f64 = 1e-15;
-    fn real(x: f64) -> Complex64 {
-        Complex64::new(x, 0.0)
-    }
-    /// The divisor first scaled by a power of two, so that |rhs|² neither
-    /// overflows nor underflows.
-    fn quot(self, rhs: Complex64) -> Complex64 {
-        let big = rhs.re.abs().max(rhs.im.abs());
-        let f = if big > 0.0 && big.is_finite() {
-            inverse_binade(big)
-        } else {
-            1.0
-        };
-        let (br, bi) = (rhs.re * f, rhs.im * f);
-        let r = f / (br * br + bi * bi);
-        Complex64::new(
-            (self.re * br + self.im * bi) * r,
-            (self.im * br - self.re * bi) * r,
-        )
-    }
-    fn size(self) -> f64 {
-        self.re.abs() + self.im.abs()
-    }
-    fn scaled(self, f: f64) -> Complex64 {
-        self * f
     }
 }
 
@@ -561,84 +493,6 @@ fn continuant<T: Scalar>(entry: impl Fn(usize, bool) -> (T, T)) -> (T, T, i32) {
         }
     }
     (current.0, current.1, shift)
-}
-
-/// The pivoted LU factors of a symmetric tridiagonal matrix in chain
-/// order, by Gaussian elimination with partial pivoting (LAPACK's zgttrf,
-/// as [`crate::physics::tridiagonal::Tridiagonal::solve`]): factored once
-/// and solved with at every step of an inverse iteration, the divisions
-/// done once as reciprocals of the pivots.
-struct ChainLu<T> {
-    /// The multiplier of each elimination step (0 where there was nothing
-    /// to eliminate), and whether its rows were interchanged first.
-    mult: [T; 4],
-    swap: [bool; 4],
-    /// The reciprocals of U's diagonal, its first and second
-    /// superdiagonals.
-    inv_d: [T; 5],
-    du: [T; 4],
-    du2: [T; 3],
-}
-
-impl<T: Scalar> ChainLu<T> {
-    /// The factors of the matrix of diagonal `diag` and sub-diagonal `off`;
-    /// `None` where a pivot is exactly zero.
-    fn new(diag: [T; 5], off: [T; 4]) -> Option<ChainLu<T>> {
-        let zero = T::real(0.0);
-        let (mut d, mut du, dl) = (diag, off, off);
-        let mut du2 = [zero; 3];
-        let mut mult = [zero; 4];
-        let mut swap = [false; 4];
-        for k in 0..4 {
-            if dl[k].size() == 0.0 {
-                if d[k].size() == 0.0 {
-                    return None;
-                }
-            } else if d[k].size() >= dl[k].size() {
-                mult[k] = dl[k].quot(d[k]);
-                d[k + 1] -= mult[k] * du[k];
-            } else {
-                mult[k] = d[k].quot(dl[k]);
-                swap[k] = true;
-                d[k] = dl[k];
-                let temp = d[k + 1];
-                d[k + 1] = du[k] - mult[k] * temp;
-                if k < 3 {
-                    du2[k] = du[k + 1];
-                    du[k + 1] = -(mult[k] * du2[k]);
-                }
-                du[k] = temp;
-            }
-        }
-        if d[4].size() == 0.0 {
-            return None;
-        }
-        let one = T::real(1.0);
-        Some(ChainLu {
-            mult,
-            swap,
-            inv_d: d.map(|p| one.quot(p)),
-            du,
-            du2,
-        })
-    }
-
-    /// The solution of `A x = b`, chain order.
-    fn solve(&self, mut x: [T; 5]) -> [T; 5] {
-        for k in 0..4 {
-            if self.swap[k] {
-                x.swap(k, k + 1);
-            }
-            let xk = x[k];
-            x[k + 1] -= self.mult[k] * xk;
-        }
-        x[4] = x[4] * self.inv_d[4];
-        x[3] = (x[3] - self.du[3] * x[4]) * self.inv_d[3];
-        for k in (0..3).rev() {
-            x[k] = (x[k] - self.du[k] * x[k + 1] - self.du2[k] * x[k + 2]) * self.inv_d[k];
-        }
-        x
-    }
 }
 
 /// The null vector of the tridiagonal pencil (diagonal, sub-diagonal; chain

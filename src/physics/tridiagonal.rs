@@ -136,51 +136,9 @@ impl Tridiagonal {
     /// elimination with partial pivoting; `None` where a pivot is exactly
     /// zero (A singular) or the result is not finite.
     pub fn solve(&self, b: &Vector5<Complex64>) -> Option<Vector5<Complex64>> {
-        let zero = Complex64::new(0.0, 0.0);
-        let mut d = self.diag;
-        let mut du = self.off;
-        let mut dl = self.off; // becomes the second superdiagonal
-        let mut x: [Complex64; 5] = std::array::from_fn(|i| b[CHAIN[i]]);
-        let n = 5;
-        for k in 0..n - 1 {
-            let l1 = |z: Complex64| z.re.abs() + z.im.abs();
-            if dl[k] == zero {
-                if d[k] == zero {
-                    return None;
-                }
-            } else if l1(d[k]) >= l1(dl[k]) {
-                let mult = dl[k] * inv(d[k]);
-                d[k + 1] -= mult * du[k];
-                let xk = x[k];
-                x[k + 1] -= mult * xk;
-                if k < n - 2 {
-                    dl[k] = zero;
-                }
-            } else {
-                let mult = d[k] * inv(dl[k]);
-                d[k] = dl[k];
-                let temp = d[k + 1];
-                d[k + 1] = du[k] - mult * temp;
-                if k < n - 2 {
-                    dl[k] = du[k + 1];
-                    du[k + 1] = -mult * dl[k];
-                }
-                du[k] = temp;
-                let temp = x[k];
-                x[k] = x[k + 1];
-                x[k + 1] = temp - mult * x[k + 1];
-            }
-        }
-        if d[n - 1] == zero {
-            return None;
-        }
-        x[n - 1] *= inv(d[n - 1]);
-        x[n - 2] = (x[n - 2] - du[n - 2] * x[n - 1]) * inv(d[n - 2]);
-        for k in (0..n - 2).rev() {
-            x[k] = (x[k] - du[k] * x[k + 1] - dl[k] * x[k + 2]) * inv(d[k]);
-        }
+        let x = ChainLu::new(self.diag, self.off)?.solve(std::array::from_fn(|i| b[CHAIN[i]]));
         let mut out = Vector5::zeros();
-        for i in 0..n {
+        for i in 0..5 {
             out[CHAIN[i]] = x[i];
         }
         out.iter()
@@ -201,6 +159,144 @@ const GUARD: f64 = 1e-3;
 fn inv(z: Complex64) -> Complex64 {
     let r = 1.0 / z.norm_sqr();
     Complex64::new(z.re * r, -z.im * r)
+}
+
+/// The arithmetic the chain's pivoted solve runs in, and the modal
+/// solvers' continuants and inverse iterations: real or complex
+/// double-double (their impls are in [`crate::physics::modal`]), f64 and
+/// complex f64. Pivoting and rescaling look at the leading (f64) parts
+/// only.
+pub(crate) trait Scalar:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::SubAssign
+{
+    /// Relative size of the nudge that steps a pencil off an exact
+    /// eigenvalue: a few units of the arithmetic's last place.
+    const NUDGE: f64;
+    fn real(x: f64) -> Self;
+    /// `self / rhs` to the arithmetic's accuracy.
+    fn quot(self, rhs: Self) -> Self;
+    /// `|re| + |im|` of the leading parts: 0 exactly where the value is 0.
+    fn size(self) -> f64;
+    /// The value times `f` (a power of two: exact).
+    fn scaled(self, f: f64) -> Self;
+}
+
+impl Scalar for f64 {
+    const NUDGE: f64 = 1e-15;
+    fn real(x: f64) -> f64 {
+        x
+    }
+    fn quot(self, rhs: f64) -> f64 {
+        self / rhs
+    }
+    fn size(self) -> f64 {
+        self.abs()
+    }
+    fn scaled(self, f: f64) -> f64 {
+        self * f
+    }
+}
+
+impl Scalar for Complex64 {
+    const NUDGE: f64 = 1e-15;
+    fn real(x: f64) -> Complex64 {
+        Complex64::new(x, 0.0)
+    }
+    /// `self` times [`inv`]`(rhs)`: one division, as the frequency
+    /// response needs it (its pivots are sums of stiffnesses and masses
+    /// times Ω², far from under- and overflow).
+    fn quot(self, rhs: Complex64) -> Complex64 {
+        self * inv(rhs)
+    }
+    fn size(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    fn scaled(self, f: f64) -> Complex64 {
+        self * f
+    }
+}
+
+/// The pivoted LU factors of a symmetric tridiagonal matrix in chain
+/// order, by Gaussian elimination with partial pivoting (LAPACK's
+/// zgttrf): what [`Tridiagonal::solve`] and the modal solvers' inverse
+/// iterations (which factor once and solve at every step) both solve
+/// with, the divisions done once, as reciprocals of the pivots.
+pub(crate) struct ChainLu<T> {
+    /// The multiplier of each elimination step (0 where there was nothing
+    /// to eliminate), and whether its rows were interchanged first.
+    mult: [T; 4],
+    swap: [bool; 4],
+    /// The reciprocals of U's diagonal, its first and second
+    /// superdiagonals.
+    inv_d: [T; 5],
+    du: [T; 4],
+    du2: [T; 3],
+}
+
+impl<T: Scalar> ChainLu<T> {
+    /// The factors of the matrix of diagonal `diag` and sub-diagonal `off`;
+    /// `None` where a pivot is exactly zero.
+    pub(crate) fn new(diag: [T; 5], off: [T; 4]) -> Option<ChainLu<T>> {
+        let zero = T::real(0.0);
+        let (mut d, mut du, dl) = (diag, off, off);
+        let mut du2 = [zero; 3];
+        let mut mult = [zero; 4];
+        let mut swap = [false; 4];
+        for k in 0..4 {
+            if dl[k].size() == 0.0 {
+                if d[k].size() == 0.0 {
+                    return None;
+                }
+            } else if d[k].size() >= dl[k].size() {
+                mult[k] = dl[k].quot(d[k]);
+                d[k + 1] -= mult[k] * du[k];
+            } else {
+                mult[k] = d[k].quot(dl[k]);
+                swap[k] = true;
+                d[k] = dl[k];
+                let temp = d[k + 1];
+                d[k + 1] = du[k] - mult[k] * temp;
+                if k < 3 {
+                    du2[k] = du[k + 1];
+                    du[k + 1] = -(mult[k] * du2[k]);
+                }
+                du[k] = temp;
+            }
+        }
+        if d[4].size() == 0.0 {
+            return None;
+        }
+        let one = T::real(1.0);
+        Some(ChainLu {
+            mult,
+            swap,
+            inv_d: d.map(|p| one.quot(p)),
+            du,
+            du2,
+        })
+    }
+
+    /// The solution of `A x = b`, chain order.
+    pub(crate) fn solve(&self, mut x: [T; 5]) -> [T; 5] {
+        for k in 0..4 {
+            if self.swap[k] {
+                x.swap(k, k + 1);
+            }
+            let xk = x[k];
+            x[k + 1] -= self.mult[k] * xk;
+        }
+        x[4] = x[4] * self.inv_d[4];
+        x[3] = (x[3] - self.du[3] * x[4]) * self.inv_d[3];
+        for k in (0..3).rev() {
+            x[k] = (x[k] - self.du[k] * x[k + 1] - self.du2[k] * x[k + 2]) * self.inv_d[k];
+        }
+        x
+    }
 }
 
 #[cfg(test)]
