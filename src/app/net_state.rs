@@ -11,21 +11,18 @@
 
 use std::time::Instant;
 
-use nalgebra::DVector;
-use num_complex::Complex64;
-
 use super::analyses::{SweepCache, SweepInputs};
 use super::calibration::FitJob;
-use super::shared::{ParamField, SimJob, format_value, plot_hz, reorder};
+use super::shared::{ParamField, SimJob, format_value, plot_hz};
 use handarm::draw::animate::ModeMotion;
 use handarm::draw::net_scene::NetLayout;
 use handarm::physics::fit::FitReport;
-use handarm::physics::modal::{NetModes, net_mass_mac, network_modes};
+use handarm::physics::modal::{NetModes, complex_mass, net_mass_mac_complex, network_modes};
 use handarm::physics::network::dynamics::NetTrajectory;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::network::response::{NetHarmonic, NetPoint};
 use handarm::physics::network::{Key, Network};
-use handarm::physics::sweep::NetSweep;
+use handarm::physics::sweep::{NetSweep, retrack};
 
 /// Everything solved from one network.
 #[derive(Debug, Clone)]
@@ -101,27 +98,13 @@ impl NetSolution {
     }
 }
 
-fn complex(v: &DVector<f64>) -> DVector<Complex64> {
-    v.map(|x| Complex64::new(x, 0.0))
-}
-
 /// New track orders: each old track matched to a new mode by mass MAC.
 fn track(prev: &NetSolution, lin: &NetLinear, modes: &NetModes) -> (Vec<usize>, Vec<usize>) {
-    let old_u: Vec<DVector<Complex64>> = (prev.undamped_track.iter())
-        .map(|&i| complex(&prev.modes.undamped[i].shape))
-        .collect();
-    let new_u: Vec<DVector<Complex64>> =
-        (modes.undamped.iter()).map(|m| complex(&m.shape)).collect();
-    let undamped = reorder(old_u.len(), new_u.len(), |r, c| {
-        net_mass_mac(&lin.m, &old_u[r], &new_u[c])
-    });
-    let old_d: Vec<&DVector<Complex64>> = (prev.damped_track.iter())
-        .map(|&i| &prev.modes.damped[i].shape)
-        .collect();
-    let damped = reorder(old_d.len(), modes.damped.len(), |r, c| {
-        net_mass_mac(&lin.m, old_d[r], &modes.damped[c].shape)
-    });
-    (undamped, damped)
+    let order = (&prev.undamped_track[..], &prev.damped_track[..]);
+    let mc = complex_mass(&lin.m);
+    retrack(&prev.modes, order, modes, |a, b| {
+        net_mass_mac_complex(&mc, a, b)
+    })
 }
 
 /// A finished run of a network.

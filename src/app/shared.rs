@@ -1,20 +1,16 @@
 //! What the seed arm's state ([`super::state`]) and a network's
 //! ([`super::net_state`]) share: a value's text field and its digits, the
-//! plots' frequencies, the reordering of mode tracks by the mass MAC, and
-//! a simulation on its own thread.
+//! plots' frequencies and a simulation on its own thread.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
-
-use nalgebra::DMatrix;
 
 use super::worker::Worker;
 use handarm::draw::number::trimmed;
 use handarm::physics::params::Params;
 use handarm::physics::response::log_spaced;
 use handarm::physics::simulate::{SimError, Trajectory};
-use handarm::physics::sweep::best_assignment;
 
 /// Frequency range of the plots, Hz.
 pub const PLOT_FROM_HZ: f64 = 1.0;
@@ -45,23 +41,6 @@ pub fn plot_hz() -> Vec<f64> {
     // The constants are a valid range, so this cannot fail; an empty grid
     // would only leave the plots blank.
     log_spaced(PLOT_FROM_HZ, PLOT_TO_HZ, PLOT_POINTS).unwrap_or_default()
-}
-
-/// Tracks in their old order, each given its best new entry; entries no
-/// track took are appended in sorted order, tracks that lost theirs drop.
-pub fn reorder(rows: usize, cols: usize, weight: impl Fn(usize, usize) -> f64) -> Vec<usize> {
-    if cols > 20 {
-        return (0..cols).collect();
-    }
-    let w = DMatrix::from_fn(rows, cols, weight);
-    let assignment = best_assignment(&w);
-    let mut order: Vec<usize> = assignment.iter().flatten().copied().collect();
-    for c in 0..cols {
-        if !order.contains(&c) {
-            order.push(c);
-        }
-    }
-    order
 }
 
 /// A simulation running on its own [`Worker`] thread, with progress and

@@ -27,13 +27,10 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use nalgebra::Vector5;
-
 use super::calibration::{FitInputs, FitJob};
-use num_complex::Complex64;
 
 use super::net_state::{NetRun, NetSession, NetSolution};
-use super::shared::{ParamField, SimJob, format_value, plot_hz, reorder};
+use super::shared::{ParamField, SimJob, format_value, plot_hz};
 use handarm::draw::animate::{
     ModeAnimation, ModeMotion, NetModeAnimation, NetPlayback, Playback, UNIT_PEAK_M,
 };
@@ -53,7 +50,7 @@ use handarm::physics::network::{Key, Network};
 use handarm::physics::params::{ParamKey, ParamValues, Params};
 use handarm::physics::response::{Harmonic, Point, PowerBasis};
 use handarm::physics::simulate::{EnergyAccount, SimOptions, Trajectory, simulate_with_progress};
-use handarm::physics::sweep::{mass_mac, mass_mac_real};
+use handarm::physics::sweep::{mass_mac, retrack};
 
 /// A parameter's slider range: (low, high, logarithmic).
 pub fn param_range(key: ParamKey) -> (f64, f64, bool) {
@@ -139,25 +136,8 @@ impl Solution {
 
 /// New track orders: each old track matched to a new mode by mass MAC.
 fn track(prev: &Solution, lin: &Linear, modes: &Modes) -> (Vec<usize>, Vec<usize>) {
-    let old_u: Vec<Vector5<f64>> = prev
-        .undamped_track
-        .iter()
-        .map(|&i| prev.modes.undamped[i].shape)
-        .collect();
-    let new_u: Vec<Vector5<f64>> = modes.undamped.iter().map(|m| m.shape).collect();
-    let undamped = reorder(old_u.len(), new_u.len(), |r, c| {
-        mass_mac_real(&lin.m, &old_u[r], &new_u[c])
-    });
-    let old_d: Vec<Vector5<Complex64>> = prev
-        .damped_track
-        .iter()
-        .map(|&i| prev.modes.damped[i].shape)
-        .collect();
-    let new_d: Vec<Vector5<Complex64>> = modes.damped.iter().map(|m| m.shape).collect();
-    let damped = reorder(old_d.len(), new_d.len(), |r, c| {
-        mass_mac(&lin.m, &old_d[r], &new_d[c])
-    });
-    (undamped, damped)
+    let order = (&prev.undamped_track[..], &prev.damped_track[..]);
+    retrack(&prev.modes, order, modes, |a, b| mass_mac(&lin.m, a, b))
 }
 
 /// What the extra configurations behind the arm show.

@@ -400,7 +400,8 @@ pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSwee
 }
 
 /// A real shape as a complex one, component by component.
-trait ToComplex<C> {
+pub trait ToComplex<C> {
+    /// The same components with zero imaginary parts.
     fn to_complex(&self) -> C;
 }
 
@@ -456,6 +457,45 @@ fn tracked<M, R: ToComplex<C>, C: Clone>(
         });
     }
     steps
+}
+
+/// New track orders after a re-solve (the explorer's mode numbers):
+/// `order.0[t]` (`order.1[t]`) is the index in `prev.undamped`
+/// (`prev.damped`) of track t; each track is matched to a mode of `modes`
+/// as a sweep's curves are ([`track`], by the largest total `mac`), the
+/// modes no track took are appended in sorted order, and a track that
+/// lost its mode drops.
+pub fn retrack<R: ToComplex<C>, C: Clone>(
+    prev: &Modes<R, C>,
+    order: (&[usize], &[usize]),
+    modes: &Modes<R, C>,
+    mac: impl Fn(&C, &C) -> f64,
+) -> (Vec<usize>, Vec<usize>) {
+    let follow = |last: Vec<C>, shapes: Vec<C>| {
+        let mut last: Vec<Option<C>> = last.into_iter().map(Some).collect();
+        let (taken, _) = track(&mut last, &shapes, &mac);
+        let mut out: Vec<usize> = taken.into_iter().flatten().collect();
+        for j in 0..shapes.len() {
+            if !out.contains(&j) {
+                out.push(j);
+            }
+        }
+        out
+    };
+    let real = |m: &Modes<R, C>, i: usize| m.undamped[i].shape.to_complex();
+    let undamped = follow(
+        order.0.iter().map(|&i| real(prev, i)).collect(),
+        (0..modes.undamped.len()).map(|i| real(modes, i)).collect(),
+    );
+    let damped = follow(
+        order
+            .1
+            .iter()
+            .map(|&i| prev.damped[i].shape.clone())
+            .collect(),
+        modes.damped.iter().map(|d| d.shape.clone()).collect(),
+    );
+    (undamped, damped)
 }
 
 /// Matches the curves (their last shapes, `None` before a curve's first
@@ -687,6 +727,26 @@ mod tests {
             }
         }
         out
+    }
+
+    #[test]
+    fn retracking_keeps_each_track_on_its_mode() {
+        // Tracks in any order over the same modes come back in that order;
+        // a mode no track held is appended, and a track whose mode is gone
+        // drops.
+        let p = Params::preset("report").expect("report");
+        let lin = Model::new(p).linearise();
+        let modes = Modes::of(&lin).expect("solves");
+        let mac = |a: &Vector5<Complex64>, b: &Vector5<Complex64>| mass_mac(&lin.m, a, b);
+        let order = ([3, 0, 4, 1, 2], [1, 0, 2, 3, 4]);
+        let (u, d) = retrack(&modes, (&order.0, &order.1), &modes, mac);
+        assert_eq!((u, d), (order.0.to_vec(), order.1.to_vec()));
+        let (u, _) = retrack(&modes, (&[4, 2], &[]), &modes, mac);
+        assert_eq!(u, vec![4, 2, 0, 1, 3]);
+        let mut fewer = modes.clone();
+        fewer.undamped.truncate(2);
+        let (u, _) = retrack(&modes, (&[3, 1, 0], &[]), &fewer, mac);
+        assert_eq!(u, vec![1, 0]);
     }
 
     #[test]
