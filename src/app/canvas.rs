@@ -17,7 +17,7 @@ use egui::epaint::{ClippedPrimitive, ClippedShape, Shape};
 use egui::{Color32, Rect};
 
 use handarm::draw::export::write_png;
-use handarm::draw::render::Gpu;
+use handarm::draw::render::{Gpu, Readback};
 
 /// Pixels around a changed shape's bounds that are repainted with it: the
 /// tessellator's feathering reaches half a pixel beyond a shape's
@@ -588,9 +588,8 @@ pub fn copy_whole(
 pub struct Capture {
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
-    buffer: wgpu::Buffer,
+    readback: Readback,
     size: [u32; 2],
-    padded_row: u32,
     bgra: bool,
 }
 
@@ -600,20 +599,11 @@ impl Capture {
             | wgpu::TextureUsages::COPY_SRC
             | wgpu::TextureUsages::COPY_DST;
         let texture = target_texture(gpu, "handarm screenshot", format, size, usage);
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_row = (size[0] * 4).div_ceil(align) * align;
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("handarm screenshot readback"),
-            size: padded_row as u64 * size[1] as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
         Capture {
             view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
             texture,
-            buffer,
+            readback: Readback::new(gpu, size, "handarm screenshot readback"),
             size,
-            padded_row,
             bgra: matches!(
                 format,
                 wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
@@ -622,53 +612,14 @@ impl Capture {
     }
 
     pub fn copy(&self, encoder: &mut wgpu::CommandEncoder) {
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.size[1]),
-                },
-            },
-            wgpu::Extent3d {
-                width: self.size[0],
-                height: self.size[1],
-                depth_or_array_layers: 1,
-            },
-        );
+        self.readback.copy_from(encoder, &self.texture);
     }
 
     /// The copied pixels, RGBA with opaque alpha (after [`Capture::copy`] was
     /// submitted).
     pub fn read(&self, gpu: &Gpu) -> Result<Vec<u8>, String> {
-        let slice = self.buffer.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| e.to_string())?;
-        rx.recv()
-            .map_err(|e| e.to_string())?
-            .map_err(|e| e.to_string())?;
-        let mut pixels = Vec::with_capacity((self.size[0] * self.size[1] * 4) as usize);
-        {
-            let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
-            let row = (self.size[0] * 4) as usize;
-            for y in 0..self.size[1] as usize {
-                let start = y * self.padded_row as usize;
-                pixels.extend_from_slice(&data[start..start + row]);
-            }
-        }
-        self.buffer.unmap();
+        let mut pixels = Vec::new();
+        (self.readback.read(gpu, None, &mut pixels)).map_err(|e| e.to_string())?;
         for px in pixels.chunks_exact_mut(4) {
             if self.bgra {
                 px.swap(0, 2);

@@ -36,7 +36,7 @@ use std::sync::OnceLock;
 pub use colour::{clear_color, premultiplied_linear};
 pub use pipelines::{Renderer, SHADERS};
 pub use prepare::PreparedScene;
-pub use target::{Offscreen, Target};
+pub use target::{Offscreen, Readback, Target};
 
 /// The colour format of offscreen targets.
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;

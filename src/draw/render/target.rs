@@ -1,6 +1,7 @@
 //! Textures the renderer draws into: a [`Target`] (the window's view draws
 //! through one) and an [`Offscreen`] target with read-back (what every
-//! export renders into).
+//! export renders into); [`Readback`], the one copy-and-map of a texture's
+//! pixels (the offscreen target's and the window's screenshot).
 
 use super::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use super::prepare::PreparedScene;
@@ -102,8 +103,7 @@ impl Target {
 /// An offscreen target with read-back: what the exporter renders into.
 pub struct Offscreen {
     target: Target,
-    readback: wgpu::Buffer,
-    padded_bytes_per_row: u32,
+    readback: Readback,
 }
 
 impl std::fmt::Debug for Offscreen {
@@ -118,20 +118,8 @@ impl Offscreen {
     /// A target of `size_px`.
     pub fn new(gpu: &Gpu, size_px: [u32; 2]) -> Result<Offscreen, RenderError> {
         let target = Target::new(gpu, size_px, wgpu::TextureUsages::COPY_SRC)?;
-        let [width, height] = size_px;
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_bytes_per_row = (width * 4).div_ceil(align) * align;
-        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("handarm readback"),
-            size: padded_bytes_per_row as u64 * height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        Ok(Offscreen {
-            target,
-            readback,
-            padded_bytes_per_row,
-        })
+        let readback = Readback::new(gpu, size_px, "handarm readback");
+        Ok(Offscreen { target, readback })
     }
 
     /// Size, px.
@@ -190,23 +178,7 @@ impl Offscreen {
     pub fn encode(&self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, prepared: &PreparedScene) {
         debug_assert_eq!(prepared.size_px(), self.size(), "prepared for this size");
         gpu.renderer().render(encoder, self.view(), prepared);
-        let [width, height] = self.target.size;
-        encoder.copy_texture_to_buffer(
-            self.target.texture.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_bytes_per_row),
-                    rows_per_image: Some(height),
-                },
-            },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-        );
+        self.readback.copy_from(encoder, &self.target.texture);
     }
 
     /// Waits for the submitted [`Offscreen::encode`] of `prepared` and
@@ -229,7 +201,79 @@ impl Offscreen {
         index: Option<wgpu::SubmissionIndex>,
         pixels: &mut Vec<u8>,
     ) -> Result<(), RenderError> {
-        let slice = self.readback.slice(..);
+        self.readback.read(gpu, index, pixels)?;
+        if prepared.is_transparent() {
+            unpremultiply(pixels);
+        }
+        Ok(())
+    }
+}
+
+/// A read-back buffer for a texture of one size: rows padded to wgpu's
+/// copy alignment, read back as tight RGBA8 rows, top to bottom, in the
+/// texture's own channel order.
+pub struct Readback {
+    buffer: wgpu::Buffer,
+    size: [u32; 2],
+    padded_row: u32,
+}
+
+impl std::fmt::Debug for Readback {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Readback")
+            .field("size", &self.size)
+            .finish()
+    }
+}
+
+impl Readback {
+    /// A buffer for a 4-byte-per-pixel texture of `size_px`.
+    pub fn new(gpu: &Gpu, size_px: [u32; 2], label: &str) -> Readback {
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row = (size_px[0] * 4).div_ceil(align) * align;
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: padded_row as u64 * size_px[1] as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Readback {
+            buffer,
+            size: size_px,
+            padded_row,
+        }
+    }
+
+    /// Records copying `texture` (of this buffer's size) into the buffer.
+    pub fn copy_from(&self, encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture) {
+        let [width, height] = self.size;
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+
+    /// Waits for submission `index` (`None`: the latest) and reads the
+    /// copied pixels into `pixels` (resized to width·height·4).
+    pub fn read(
+        &self,
+        gpu: &Gpu,
+        index: Option<wgpu::SubmissionIndex>,
+        pixels: &mut Vec<u8>,
+    ) -> Result<(), RenderError> {
+        let slice = self.buffer.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
@@ -244,19 +288,16 @@ impl Offscreen {
         rx.recv().map_err(|e| failed(&e))?.map_err(|e| failed(&e))?;
         {
             let data = slice.get_mapped_range().map_err(|e| failed(&e))?;
-            let [width, height] = self.target.size;
+            let [width, height] = self.size;
             let row = (width * 4) as usize;
             pixels.clear();
             pixels.reserve(row * height as usize);
             for y in 0..height as usize {
-                let start = y * self.padded_bytes_per_row as usize;
+                let start = y * self.padded_row as usize;
                 pixels.extend_from_slice(&data[start..start + row]);
             }
         }
-        self.readback.unmap();
-        if prepared.is_transparent() {
-            unpremultiply(pixels);
-        }
+        self.buffer.unmap();
         Ok(())
     }
 }
