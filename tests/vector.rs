@@ -21,7 +21,7 @@ use handarm::draw::movie::write_scene_png;
 use handarm::draw::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Primitive, Scene, ViewOptions};
-use handarm::draw::{pdf, svg};
+use handarm::draw::vector::{pdf, svg};
 use handarm::{Model, Modes, Params};
 
 fn gpu() -> Option<Gpu> {

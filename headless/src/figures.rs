@@ -18,6 +18,7 @@ use clap::Args;
 use handarm::draw::animate::{
     Animation, ModeAnimation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M,
 };
+use handarm::draw::captions;
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::glove_figure::{glove_figure, glove_table};
@@ -27,7 +28,7 @@ use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, ViewOptions};
 use handarm::draw::table::{Table, modes_table, net_modes_table, net_params_table, params_table};
-use handarm::draw::{captions, pdf, svg};
+use handarm::draw::vector::{pdf, svg};
 use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::iso10819;

@@ -10,11 +10,12 @@ use handarm::draw::animate::{
     Animation, ModeAnimation, ModeMotion, NetModeAnimation, NetPlayback, NetRest, Playback, Rest,
     SeedRest, UNIT_PEAK_M,
 };
+use handarm::draw::captions;
 use handarm::draw::export::AtomicFile;
 use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, PALETTE, Scene, ViewOptions};
-use handarm::draw::{captions, pdf, svg};
+use handarm::draw::vector::{pdf, svg};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::Network;

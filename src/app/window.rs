@@ -53,7 +53,7 @@ use super::worker::Worker;
 use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, Scene, ViewOptions};
-use handarm::draw::{pdf, svg};
+use handarm::draw::vector::{pdf, svg};
 
 /// How the app is started.
 #[derive(Debug, Clone)]

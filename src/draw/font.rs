@@ -1,6 +1,6 @@
 //! The bundled font and its metrics, shared by every backend: the GPU
 //! renderer lays text out with them ([`render::text`](crate::draw::render::text)),
-//! the vector writers ([`svg`](crate::draw::svg), [`pdf`](crate::draw::pdf))
+//! the vector writers ([`svg`](crate::draw::vector::svg), [`pdf`](crate::draw::vector::pdf))
 //! place their text so its box is the same box.
 //!
 //! The font is DejaVu Sans (`assets/fonts`, Bitstream Vera licence),

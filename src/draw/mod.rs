@@ -1,12 +1,16 @@
-//! From analyses to pictures: a pose ([`animate`]) becomes a scene of plain
-//! primitives in world units ([`scene`] for the seed arm's linkage,
-//! [`net_scene`] for any network's, [`plot`] for line plots; [`figure`]
-//! and [`net_figure`] build every figure of a report at its printed size
-//! ([`glove_figure`]: a glove's, ISO 10819),
-//! [`captions`] their captions, [`table`] the tables), which a backend turns
-//! into pixels ([`render`], on the GPU; [`export`]: PNG, GIF; [`movie`]: the
-//! frame loop of every raster export) or vectors ([`svg`], [`pdf`]; [`font`]:
-//! the text metrics every backend shares).
+//! From analyses to pictures, grouped by stage.
+//!
+//! - Scenes and figures (no GPU, no files): a pose ([`animate`]) becomes a
+//!   scene of plain primitives in world units ([`scene`] for the seed
+//!   arm's linkage, [`net_scene`] for any network's, [`plot`] for line
+//!   plots); [`figure`], [`net_figure`] and [`glove_figure`] build every
+//!   figure of a report at its printed size, [`captions`] their captions,
+//!   [`table`] the tables, [`number`] the digits; [`font`] holds the text
+//!   metrics every backend shares.
+//! - GPU rendering: [`render`].
+//! - Vector writers: [`vector`] (SVG, PDF).
+//! - Files: [`export`] (atomic files, PNG, GIF); [`movie`], the frame loop
+//!   of every raster export.
 
 pub mod animate;
 pub mod captions;
@@ -18,9 +22,8 @@ pub mod movie;
 pub mod net_figure;
 pub mod net_scene;
 pub mod number;
-pub mod pdf;
 pub mod plot;
 pub mod render;
 pub mod scene;
-pub mod svg;
 pub mod table;
+pub mod vector;

@@ -462,7 +462,7 @@ fn tracked<M, R: ToComplex<C>, C: Clone>(
 /// New track orders after a re-solve (the explorer's mode numbers):
 /// `order.0[t]` (`order.1[t]`) is the index in `prev.undamped`
 /// (`prev.damped`) of track t; each track is matched to a mode of `modes`
-/// as a sweep's curves are ([`track`], by the largest total `mac`), the
+/// as a sweep's curves are (by the largest total `mac`), the
 /// modes no track took are appended in sorted order, and a track that
 /// lost its mode drops.
 pub fn retrack<R: ToComplex<C>, C: Clone>(

@@ -20,7 +20,7 @@ use svg2pdf::usvg;
 use crate::draw::export::ExportError;
 use crate::draw::font;
 use crate::draw::scene::Scene;
-use crate::draw::svg;
+use crate::draw::vector::svg;
 
 /// The usvg options our documents are read with: 72 dpi (a user unit is a
 /// point) and a font database holding the bundled DejaVu Sans only, which

@@ -1,0 +1,10 @@
+//! Writing rendered frames to files: PNG stills, directories of PNG
+//! frames and looping GIFs, always atomically ([`files`]: a temporary file
+//! or directory beside the target, renamed when complete; [`gif`]: the
+//! GIF encoder).
+
+pub mod files;
+pub mod gif;
+
+pub use files::{AtomicDir, AtomicFile, ExportError, check_replaceable_dir, write_file, write_png};
+pub use gif::{GifPalette, GifWriter, gif_delay_cs};
