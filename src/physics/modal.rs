@@ -76,7 +76,8 @@
 //!
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
-use nalgebra::{DMatrix, Matrix5, Vector5};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix5, OVector, Vector5};
 use num_complex::Complex;
 use num_complex::Complex64;
 use twofloat::TwoFloat;
@@ -882,7 +883,10 @@ fn m_orthonormal(
 const NOISE_REL: f64 = 1e-28;
 
 /// Largest component positive; rounding noise set to zero.
-fn sign_fixed(mut shape: Vector5<f64>) -> Vector5<f64> {
+fn sign_fixed<D: Dim>(mut shape: OVector<f64, D>) -> OVector<f64, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     let k = dominant(shape.iter().map(|x| x.abs()));
     let noise = NOISE_REL * shape[k].abs();
     shape
@@ -1099,11 +1103,38 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
 
     let undamped = p.dampings() == [0.0; 6];
     let lambdas = distinct_roots(roots, undamped)?;
+    damped_modes_at(
+        free.springs.iter().chain(&free.both),
+        &lambdas,
+        |centre, size| {
+            let z = Cdd::new(dd(centre.re), dd(centre.im));
+            let vectors = cluster_vectors(&chain, z, size);
+            if vectors.is_empty() {
+                null_vectors(lin, centre, size)
+            } else {
+                vectors
+            }
+        },
+    )
+}
 
-    let mut modes = Vec::with_capacity(2 * DOF);
-    // λ = 0: one entry per part no spring holds, and a second (a double
-    // root, defective: the same shape) per part no damper holds either.
-    for v in free.springs.iter().chain(&free.both) {
+/// The damped modes of either solver, ascending in |λ|: λ = 0 once per
+/// part no spring holds and a second time (a double root, defective: the
+/// same shape) per part no damper holds either (`rigid`, their real
+/// shapes), then the distinct nonzero roots `lambdas`, each cluster of
+/// equal ones with the shapes of its null space that `vectors_at(centre,
+/// size)` finds (a defective eigenvalue, critical damping, has fewer
+/// shapes than its multiplicity: its entries share the shape it has).
+fn damped_modes_at<'a, D: Dim>(
+    rigid: impl Iterator<Item = &'a OVector<f64, D>>,
+    lambdas: &[Complex64],
+    mut vectors_at: impl FnMut(Complex64, usize) -> Vec<OVector<Complex64, D>>,
+) -> Result<Vec<DampedMode<OVector<Complex64, D>>>, ModalError>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let mut modes = Vec::with_capacity(2 * lambdas.len());
+    for v in rigid {
         modes.push(DampedMode {
             lambda: Complex64::new(0.0, 0.0),
             omega_n_rad_s: 0.0,
@@ -1123,18 +1154,12 @@ pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
         }
         let size = j - i;
         let centre = lambdas[i..j].iter().sum::<Complex64>() / size as f64;
-        let z = Cdd::new(dd(centre.re), dd(centre.im));
-        let mut vectors = cluster_vectors(&chain, z, size);
-        if vectors.is_empty() {
-            vectors = null_vectors(lin, centre, size);
-        }
+        let vectors = vectors_at(centre, size);
         if vectors.is_empty() {
             return Err(ModalError::Shape { lambda: centre });
         }
         for k in 0..size {
-            // A defective eigenvalue (critical damping) has fewer shapes
-            // than its multiplicity: its entries share the shape it has.
-            let v = vectors[k.min(vectors.len() - 1)];
+            let v = vectors[k.min(vectors.len() - 1)].clone();
             modes.push(damped_mode(lambdas[i + k], v));
         }
         i = j;
@@ -1235,7 +1260,13 @@ fn null_vectors(lin: &Linear, lambda: Complex64, count: usize) -> Vec<Vector5<Co
         .collect()
 }
 
-fn damped_mode(lambda: Complex64, shape: Vector5<Complex64>) -> DampedMode {
+fn damped_mode<D: Dim>(
+    lambda: Complex64,
+    shape: OVector<Complex64, D>,
+) -> DampedMode<OVector<Complex64, D>>
+where
+    DefaultAllocator: Allocator<D>,
+{
     let overdamped = lambda.im == 0.0;
     let omega_n = lambda.norm();
     DampedMode {
@@ -1249,7 +1280,10 @@ fn damped_mode(lambda: Complex64, shape: Vector5<Complex64>) -> DampedMode {
 }
 
 /// Unit 2-norm, largest component rotated onto the positive real axis.
-fn phase_fixed(v: Vector5<Complex64>) -> Vector5<Complex64> {
+fn phase_fixed<D: Dim>(v: OVector<Complex64, D>) -> OVector<Complex64, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     let norm = v.norm();
     if norm == 0.0 {
         return v;

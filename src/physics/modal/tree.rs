@@ -40,9 +40,9 @@ use num_complex::{Complex, Complex64};
 
 use super::fast::{Bounded, aberth_f64, prove_roots, prove_sigmas};
 use super::{
-    CLUSTER_REL, Cdd, DampedMode, Dd, ModalError, Modes, NEAR_REL, NOISE_REL, NULL_REL, Scalar,
-    UndampedMode, aberth_from, aberth_roots, binade, bisect_eigenvalues, cdiv, cnorm, dd, ddiv,
-    distinct_roots, dominant, inverse_binade, to_c64,
+    CLUSTER_REL, Cdd, DampedMode, Dd, ModalError, Modes, NEAR_REL, NULL_REL, Scalar, UndampedMode,
+    aberth_from, aberth_roots, binade, bisect_eigenvalues, cdiv, cnorm, damped_modes_at, dd, ddiv,
+    distinct_roots, inverse_binade, sign_fixed, to_c64,
 };
 use crate::physics::network::MAX_DOF;
 use crate::physics::network::linear::NetLinear;
@@ -887,37 +887,6 @@ fn m_orthonormal(
     Some(w / n2.sqrt())
 }
 
-fn sign_fixed(mut shape: DVector<f64>) -> DVector<f64> {
-    let k = dominant(shape.iter().map(|x| x.abs()));
-    let noise = NOISE_REL * shape[k].abs();
-    shape
-        .iter_mut()
-        .filter(|x| x.abs() < noise)
-        .for_each(|x| *x = 0.0);
-    if shape[k] < 0.0 {
-        shape = -shape;
-    }
-    shape
-}
-
-fn phase_fixed(v: DVector<Complex64>) -> DVector<Complex64> {
-    let norm = v.norm();
-    if norm == 0.0 {
-        return v;
-    }
-    let v = v / Complex64::new(norm, 0.0);
-    let k = dominant(v.iter().map(|z| z.norm_sqr()));
-    let phase = v[k] / v[k].norm();
-    let noise = NOISE_REL * v[k].norm();
-    let clean = |x: f64| if x.abs() < noise { 0.0 } else { x };
-    let mut out = v.map(|z| {
-        let z = z / phase;
-        Complex64::new(clean(z.re), clean(z.im))
-    });
-    out[k] = Complex64::new(out[k].norm(), 0.0);
-    out
-}
-
 /// Estimates of every σ = ω² of (K, M) in f64: the eigenvalues of
 /// L⁻¹ K L⁻ᵀ (M = L Lᵀ), ascending.
 fn f64_sigmas(lin: &NetLinear) -> Option<Vec<f64>> {
@@ -1023,7 +992,7 @@ fn damped(
     let coeffs64 = tree.det_coefficients64();
     let cheap = aberth_f64(|z| horner_log_derivative(&coeffs64, z), &coeffs64, zeros);
     if let Some(roots) = cheap.as_deref().and_then(prove) {
-        return damped_modes_at(lin, tree, free, distinct_roots(roots, undamped)?);
+        return damped_modes_of(lin, tree, free, distinct_roots(roots, undamped)?);
     }
     let coeffs = tree.det_coefficients();
     let approx = aberth_f64(|z| tree.log_derivative64(z), &coeffs, zeros);
@@ -1042,68 +1011,30 @@ fn damped(
         Some(r) => r,
         None => aberth_roots(|z| tree.log_derivative(z), &coeffs, zeros)?,
     };
-    damped_modes_at(lin, tree, free, distinct_roots(roots, undamped)?)
+    damped_modes_of(lin, tree, free, distinct_roots(roots, undamped)?)
 }
 
 /// The damped modes at the distinct nonzero roots `lambdas`, with the
 /// rigid-body ones, ascending in |λ|.
-fn damped_modes_at(
+fn damped_modes_of(
     lin: &NetLinear,
     tree: &Tree,
     free: &Free,
     lambdas: Vec<Complex64>,
 ) -> Result<Vec<DampedMode<DVector<Complex64>>>, ModalError> {
-    let n = lin.dof();
-    let mut modes = Vec::with_capacity(2 * n);
-    for v in free.springs.iter().chain(&free.both) {
-        modes.push(DampedMode {
-            lambda: Complex64::new(0.0, 0.0),
-            omega_n_rad_s: 0.0,
-            zeta: None,
-            overdamped: false,
-            rigid_body: true,
-            shape: phase_fixed(v.map(|x| Complex64::new(x, 0.0))),
-        });
-    }
-    let mut i = 0;
-    while i < lambdas.len() {
-        let near = |a: Complex64, b: Complex64| (a - b).norm() <= CLUSTER_REL * a.norm();
-        let mut j = i + 1;
-        while j < lambdas.len() && near(lambdas[i], lambdas[j]) {
-            j += 1;
-        }
-        let size = j - i;
-        let centre = lambdas[i..j].iter().sum::<Complex64>() / size as f64;
-        let z = Complex::new(dd(centre.re), dd(centre.im));
-        let mut vectors = cluster_vectors(tree, z, size);
-        if vectors.is_empty() {
-            vectors = null_vectors(lin, centre, size);
-        }
-        if vectors.is_empty() {
-            return Err(ModalError::Shape { lambda: centre });
-        }
-        for k in 0..size {
-            let v = vectors[k.min(vectors.len() - 1)].clone();
-            let lambda = lambdas[i + k];
-            let overdamped = lambda.im == 0.0;
-            let omega_n = lambda.norm();
-            modes.push(DampedMode {
-                lambda,
-                omega_n_rad_s: omega_n,
-                zeta: (!overdamped).then(|| -lambda.re / omega_n),
-                overdamped,
-                rigid_body: false,
-                shape: phase_fixed(v),
-            });
-        }
-        i = j;
-    }
-    modes.sort_by(|a, b| {
-        a.omega_n_rad_s
-            .total_cmp(&b.omega_n_rad_s)
-            .then(a.lambda.re.total_cmp(&b.lambda.re))
-    });
-    Ok(modes)
+    damped_modes_at(
+        free.springs.iter().chain(&free.both),
+        &lambdas,
+        |centre, size| {
+            let z = Complex::new(dd(centre.re), dd(centre.im));
+            let vectors = cluster_vectors(tree, z, size);
+            if vectors.is_empty() {
+                null_vectors(lin, centre, size)
+            } else {
+                vectors
+            }
+        },
+    )
 }
 
 /// p'(z)/p(z) for the polynomial with the coefficients `coeffs` (lowest
