@@ -13,8 +13,7 @@ use std::time::Instant;
 
 use super::analyses::{SweepCache, SweepInputs};
 use super::calibration::FitJob;
-use super::shared::{ParamField, SimJob, format_value, plot_hz};
-use handarm::draw::animate::ModeMotion;
+use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::net_scene::NetLayout;
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{NetModes, complex_mass, net_mass_mac_complex, network_modes};
@@ -22,7 +21,7 @@ use handarm::physics::network::dynamics::NetTrajectory;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::network::response::{NetHarmonic, NetPoint};
 use handarm::physics::network::{Key, Network};
-use handarm::physics::sweep::{NetSweep, retrack};
+use handarm::physics::sweep::NetSweep;
 
 /// Everything solved from one network.
 #[derive(Debug, Clone)]
@@ -31,10 +30,8 @@ pub struct NetSolution {
     pub lin: NetLinear,
     /// Undamped and damped modes, sorted as `modal` sorts them.
     pub modes: NetModes,
-    /// `undamped_track[n]`: the index in `modes.undamped` of mode n + 1.
-    pub undamped_track: Vec<usize>,
-    /// The same for `modes.damped`.
-    pub damped_track: Vec<usize>,
+    /// The mode numbers shown.
+    pub tracks: Tracks,
     /// The harmonic response on the plots' frequencies ([`plot_hz`]).
     pub response: Vec<NetPoint>,
     /// Its drawing's layout (body sizes follow the masses).
@@ -50,13 +47,10 @@ impl NetSolution {
         let start = Instant::now();
         let lin = NetLinear::new(network);
         let modes = network_modes(&lin).map_err(|e| e.to_string())?;
-        let (undamped_track, damped_track) = match previous {
-            Some(prev) if prev.lin.dof() == lin.dof() => track(prev, &lin, &modes),
-            _ => (
-                (0..modes.undamped.len()).collect(),
-                (0..modes.damped.len()).collect(),
-            ),
-        };
+        let previous =
+            (previous.filter(|p| p.lin.dof() == lin.dof())).map(|p| (&p.tracks, &p.modes));
+        let mc = complex_mass(&lin.m);
+        let tracks = Tracks::of(&modes, previous, |a, b| net_mass_mac_complex(&mc, a, b));
         let harmonic = NetHarmonic::new(&lin);
         // A point on an undamped resonance hit exactly is skipped, as the
         // seed arm's.
@@ -68,8 +62,7 @@ impl NetSolution {
             layout: NetLayout::of(network),
             lin,
             modes,
-            undamped_track,
-            damped_track,
+            tracks,
             response,
             solve_s: start.elapsed().as_secs_f64(),
         })
@@ -79,32 +72,6 @@ impl NetSolution {
     pub fn network(&self) -> &Network {
         &self.lin.network
     }
-
-    /// Number of mode tracks of `motion`.
-    pub fn track_count(&self, motion: ModeMotion) -> usize {
-        match motion {
-            ModeMotion::Undamped => self.undamped_track.len(),
-            _ => self.damped_track.len(),
-        }
-    }
-
-    /// The 1-based index into the sorted modes of track `track` (0-based).
-    pub fn sorted_mode(&self, track: usize, motion: ModeMotion) -> Option<usize> {
-        let order = match motion {
-            ModeMotion::Undamped => &self.undamped_track,
-            _ => &self.damped_track,
-        };
-        order.get(track).map(|i| i + 1)
-    }
-}
-
-/// New track orders: each old track matched to a new mode by mass MAC.
-fn track(prev: &NetSolution, lin: &NetLinear, modes: &NetModes) -> (Vec<usize>, Vec<usize>) {
-    let order = (&prev.undamped_track[..], &prev.damped_track[..]);
-    let mc = complex_mass(&lin.m);
-    retrack(&prev.modes, order, modes, |a, b| {
-        net_mass_mac_complex(&mc, a, b)
-    })
 }
 
 /// A finished run of a network.

@@ -24,7 +24,7 @@ fn key(app: &AppState, name: &str) -> handarm::physics::network::Key {
 /// Frequency (Hz) of undamped track `n`.
 fn track_hz(app: &AppState, n: usize) -> f64 {
     let s = &app.net.as_ref().expect("a network").solution;
-    s.modes.undamped[s.undamped_track[n]].freq_hz
+    s.modes.undamped[s.tracks.undamped[n]].freq_hz
 }
 
 #[test]

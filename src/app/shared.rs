@@ -1,16 +1,20 @@
 //! What the seed arm's state ([`super::state`]) and a network's
 //! ([`super::net_state`]) share: a value's text field and its digits, the
-//! plots' frequencies and a simulation on its own thread.
+//! plots' frequencies, the mode numbers shown ([`Tracks`]) and a
+//! simulation on its own thread.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
 
 use super::worker::Worker;
+use handarm::draw::animate::ModeMotion;
 use handarm::draw::number::trimmed;
+use handarm::physics::modal::Modes;
 use handarm::physics::params::Params;
 use handarm::physics::response::log_spaced;
 use handarm::physics::simulate::{SimError, Trajectory};
+use handarm::physics::sweep::{ToComplex, retrack};
 
 /// Frequency range of the plots, Hz.
 pub const PLOT_FROM_HZ: f64 = 1.0;
@@ -41,6 +45,61 @@ pub fn plot_hz() -> Vec<f64> {
     // The constants are a valid range, so this cannot fail; an empty grid
     // would only leave the plots blank.
     log_spaced(PLOT_FROM_HZ, PLOT_TO_HZ, PLOT_POINTS).unwrap_or_default()
+}
+
+/// The mode numbers shown: `undamped[n]` is the index in the modes'
+/// undamped list (sorted as `modal` sorts them) of the mode shown as
+/// number n + 1, `damped[n]` the same for the damped list. After each
+/// re-solve every track follows its mode by the mass MAC
+/// ([`retrack`]), so a number stays on one physical mode when two
+/// frequencies cross.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Tracks {
+    /// Into the undamped modes.
+    pub undamped: Vec<usize>,
+    /// Into the damped modes.
+    pub damped: Vec<usize>,
+}
+
+impl Tracks {
+    /// The tracks of `modes` solved afresh (`previous` `None`: in sorted
+    /// order), else each of `previous`'s tracks (over `previous_modes`)
+    /// followed to `modes` by `mac`.
+    pub fn of<R: ToComplex<C>, C: Clone>(
+        modes: &Modes<R, C>,
+        previous: Option<(&Tracks, &Modes<R, C>)>,
+        mac: impl Fn(&C, &C) -> f64,
+    ) -> Tracks {
+        match previous {
+            Some((tracks, prev)) => {
+                let order = (&tracks.undamped[..], &tracks.damped[..]);
+                let (undamped, damped) = retrack(prev, order, modes, mac);
+                Tracks { undamped, damped }
+            }
+            None => Tracks {
+                undamped: (0..modes.undamped.len()).collect(),
+                damped: (0..modes.damped.len()).collect(),
+            },
+        }
+    }
+
+    /// Number of tracks of `motion`.
+    pub fn count(&self, motion: ModeMotion) -> usize {
+        self.order(motion).len()
+    }
+
+    /// The 1-based index into the sorted modes of track `track` (0-based).
+    pub fn sorted_mode(&self, track: usize, motion: ModeMotion) -> Option<usize> {
+        self.order(motion).get(track).map(|i| i + 1)
+    }
+
+    /// The tracks of `motion`'s list.
+    pub fn order(&self, motion: ModeMotion) -> &[usize] {
+        match motion {
+            ModeMotion::Undamped => &self.undamped,
+            _ => &self.damped,
+        }
+    }
 }
 
 /// A simulation running on its own [`Worker`] thread, with progress and

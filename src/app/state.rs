@@ -30,7 +30,7 @@ use std::time::Instant;
 use super::calibration::{FitInputs, FitJob};
 
 use super::net_state::{NetRun, NetSession, NetSolution};
-use super::shared::{ParamField, SimJob, format_value, plot_hz};
+use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::animate::{
     ModeAnimation, ModeMotion, NetModeAnimation, NetPlayback, Playback, UNIT_PEAK_M,
 };
@@ -42,7 +42,7 @@ use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Pose, Rgba, Sc
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitModel, FitReport};
 use handarm::physics::modal::{ModalError, Modes};
-use handarm::physics::model::{Linear, Model, coord};
+use handarm::physics::model::{Model, coord};
 use handarm::physics::network::builtin::{self, Preset};
 use handarm::physics::network::dynamics::simulate_network_with_progress;
 use handarm::physics::network::linear::NetLinear;
@@ -50,7 +50,7 @@ use handarm::physics::network::{Key, Network};
 use handarm::physics::params::{ParamKey, ParamValues, Params};
 use handarm::physics::response::{Harmonic, Point, PowerBasis};
 use handarm::physics::simulate::{EnergyAccount, SimOptions, Trajectory, simulate_with_progress};
-use handarm::physics::sweep::{mass_mac, retrack};
+use handarm::physics::sweep::mass_mac;
 
 /// A parameter's slider range: (low, high, logarithmic).
 pub fn param_range(key: ParamKey) -> (f64, f64, bool) {
@@ -69,11 +69,8 @@ pub struct Solution {
     pub model: Model,
     /// Undamped and damped modes, sorted as `modal` sorts them.
     pub modes: Modes,
-    /// Track order: `undamped_track[n]` is the index in `modes.undamped`
-    /// of the mode shown as number n + 1.
-    pub undamped_track: Vec<usize>,
-    /// The same for `modes.damped`.
-    pub damped_track: Vec<usize>,
+    /// The mode numbers shown.
+    pub tracks: Tracks,
     /// The harmonic response on the plots' frequencies ([`plot_hz`]).
     pub response: Vec<Point>,
     /// Wall time the solve took, s.
@@ -87,13 +84,8 @@ impl Solution {
         let model = Model::new(params);
         let lin = model.linearise();
         let modes = Modes::of(&lin)?;
-        let (undamped_track, damped_track) = match previous {
-            Some(prev) => track(prev, &lin, &modes),
-            None => (
-                (0..modes.undamped.len()).collect(),
-                (0..modes.damped.len()).collect(),
-            ),
-        };
+        let previous = previous.map(|p| (&p.tracks, &p.modes));
+        let tracks = Tracks::of(&modes, previous, |a, b| mass_mac(&lin.m, a, b));
         let harmonic = Harmonic::new(&model);
         // Frequencies are positive and finite, and the pencil is singular
         // only on an undamped resonance hit exactly: skip such a point.
@@ -104,8 +96,7 @@ impl Solution {
         Ok(Solution {
             model,
             modes,
-            undamped_track,
-            damped_track,
+            tracks,
             response,
             solve_s: start.elapsed().as_secs_f64(),
         })
@@ -115,29 +106,6 @@ impl Solution {
     pub fn params(&self) -> &Params {
         self.model.params()
     }
-
-    /// Number of mode tracks shown (undamped and damped alike: the larger).
-    pub fn track_count(&self, motion: ModeMotion) -> usize {
-        match motion {
-            ModeMotion::Undamped => self.undamped_track.len(),
-            _ => self.damped_track.len(),
-        }
-    }
-
-    /// The 1-based index into the sorted modes of track `track` (0-based).
-    pub fn sorted_mode(&self, track: usize, motion: ModeMotion) -> Option<usize> {
-        let order = match motion {
-            ModeMotion::Undamped => &self.undamped_track,
-            _ => &self.damped_track,
-        };
-        order.get(track).map(|i| i + 1)
-    }
-}
-
-/// New track orders: each old track matched to a new mode by mass MAC.
-fn track(prev: &Solution, lin: &Linear, modes: &Modes) -> (Vec<usize>, Vec<usize>) {
-    let order = (&prev.undamped_track[..], &prev.damped_track[..]);
-    retrack(&prev.modes, order, modes, |a, b| mass_mac(&lin.m, a, b))
 }
 
 /// What the extra configurations behind the arm show.
@@ -801,16 +769,16 @@ impl AppState {
     /// Number of mode tracks of the current motion in the model shown.
     pub fn track_count(&self) -> usize {
         match &self.net {
-            Some(net) => net.solution.track_count(self.motion),
-            None => self.solution.track_count(self.motion),
+            Some(net) => net.solution.tracks.count(self.motion),
+            None => self.solution.tracks.count(self.motion),
         }
     }
 
     /// The 1-based index into the sorted modes of `track` (0-based).
     pub fn sorted_mode(&self, track: usize, motion: ModeMotion) -> Option<usize> {
         match &self.net {
-            Some(net) => net.solution.sorted_mode(track, motion),
-            None => self.solution.sorted_mode(track, motion),
+            Some(net) => net.solution.tracks.sorted_mode(track, motion),
+            None => self.solution.tracks.sorted_mode(track, motion),
         }
     }
 
@@ -860,11 +828,11 @@ impl AppState {
         match &self.net {
             Some(net) => {
                 let s = &net.solution;
-                rows(&s.modes, &s.undamped_track, &s.damped_track)
+                rows(&s.modes, &s.tracks.undamped, &s.tracks.damped)
             }
             None => {
                 let s = &self.solution;
-                rows(&s.modes, &s.undamped_track, &s.damped_track)
+                rows(&s.modes, &s.tracks.undamped, &s.tracks.damped)
             }
         }
     }
@@ -875,7 +843,7 @@ impl AppState {
         match &self.net {
             Some(net) => {
                 let s = &net.solution;
-                let Some(&i) = s.undamped_track.get(self.selected) else {
+                let Some(&i) = s.tracks.undamped.get(self.selected) else {
                     return Vec::new();
                 };
                 (s.lin.coordinates.iter())
@@ -885,7 +853,7 @@ impl AppState {
             }
             None => {
                 let s = &self.solution;
-                let Some(&i) = s.undamped_track.get(self.selected) else {
+                let Some(&i) = s.tracks.undamped.get(self.selected) else {
                     return Vec::new();
                 };
                 (0..5)
@@ -946,6 +914,7 @@ impl AppState {
     pub fn net_animation(&self, net: &NetSession) -> Result<NetModeAnimation, String> {
         let s = &net.solution;
         let mode = s
+            .tracks
             .sorted_mode(self.selected, self.motion)
             .ok_or_else(|| "no mode selected".to_string())?;
         NetModeAnimation::of_network(&s.lin, &s.modes, mode, self.motion).map_err(|e| e.to_string())
@@ -969,6 +938,7 @@ impl AppState {
     pub fn animation(&self) -> Result<ModeAnimation, String> {
         let s = &self.solution;
         let mode = s
+            .tracks
             .sorted_mode(self.selected, self.motion)
             .ok_or_else(|| "no mode selected".to_string())?;
         ModeAnimation::new(&s.model, &s.modes, mode, self.motion).map_err(|e| e.to_string())

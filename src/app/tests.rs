@@ -14,13 +14,13 @@ fn app() -> AppState {
 /// Frequency (Hz) of undamped mode track `n` (0-based).
 fn track_hz(app: &AppState, n: usize) -> f64 {
     let s = &app.solution;
-    s.modes.undamped[s.undamped_track[n]].freq_hz
+    s.modes.undamped[s.tracks.undamped[n]].freq_hz
 }
 
 /// The y3 component of track `n`'s undamped shape.
 fn track_y3(app: &AppState, n: usize) -> f64 {
     let s = &app.solution;
-    s.modes.undamped[s.undamped_track[n]].shape[3]
+    s.modes.undamped[s.tracks.undamped[n]].shape[3]
 }
 
 #[test]
@@ -98,9 +98,9 @@ fn the_selected_mode_is_tracked_through_a_frequency_crossing() {
     assert_eq!(app.selected, 1);
     assert!(track_y3(&app, 1).abs() > 0.5);
     assert!(track_hz(&app, 1) < track_hz(&app, 0));
-    assert_eq!(s.sorted_mode(1, ModeMotion::Undamped), Some(1));
+    assert_eq!(s.tracks.sorted_mode(1, ModeMotion::Undamped), Some(1));
     // The damped modes are tracked the same way.
-    let d = &s.modes.damped[s.damped_track[1]];
+    let d = &s.modes.damped[s.tracks.damped[1]];
     assert!(d.shape[3].norm() > 0.9, "damped track 2 is the y3 mode");
     // The animation shows the tracked mode.
     let a = app.animation().expect("mode");
@@ -112,7 +112,7 @@ fn the_selected_mode_is_tracked_through_a_frequency_crossing() {
     assert!(track_y3(&jump, 1).abs() > 0.5);
     // Loading a preset starts the tracks afresh in frequency order.
     app.load_preset("report");
-    assert_eq!(app.solution.undamped_track, vec![0, 1, 2, 3, 4]);
+    assert_eq!(app.solution.tracks.undamped, vec![0, 1, 2, 3, 4]);
 }
 
 #[test]
