@@ -16,8 +16,8 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::output::{
-    Digits, EnergyJson, PowerSpec, SHAPE_FLOOR, cell, damped_table, energy_summary, fixed,
-    write_json,
+    DampedJson, Digits, EnergyJson, PowerSpec, SHAPE_FLOOR, UndampedJson, cell, damped_table,
+    energy_summary, fixed, modes_json, write_json,
 };
 use handarm::physics::excitation::Excitation;
 use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
@@ -96,34 +96,13 @@ struct ModesJson {
     mac: Vec<Vec<f64>>,
 }
 
-#[derive(Serialize)]
-struct UndampedJson {
-    omega_rad_s: f64,
-    freq_hz: f64,
-    rigid_body: bool,
-    shape: Vec<f64>,
-}
-
-#[derive(Serialize)]
-struct DampedJson {
-    re: f64,
-    im: f64,
-    sigma_1_s: f64,
-    omega_d_rad_s: f64,
-    omega_n_rad_s: f64,
-    zeta: Option<f64>,
-    overdamped: bool,
-    rigid_body: bool,
-    shape_re: Vec<f64>,
-    shape_im: Vec<f64>,
-}
-
 /// `modes` of a network.
 pub fn modes(out: &mut Vec<u8>, origin: &str, network: &Network, json: bool) -> Result<()> {
     let lin = NetLinear::new(network);
     let modes = network_modes(&lin)?;
     if json {
         let mac = modes.net_mac(&lin.m);
+        let (undamped, damped) = modes_json(&modes);
         let value = ModesJson {
             model: network.name().map(str::to_owned),
             coordinates: lin.coordinates.iter().map(|c| c.name.clone()).collect(),
@@ -134,32 +113,8 @@ pub fn modes(out: &mut Vec<u8>, origin: &str, network: &Network, json: bool) -> 
                 ("c", rows(&lin.c)),
                 ("k", rows(&lin.k)),
             ]),
-            undamped: modes
-                .undamped
-                .iter()
-                .map(|m| UndampedJson {
-                    omega_rad_s: m.omega_rad_s,
-                    freq_hz: m.freq_hz,
-                    rigid_body: m.rigid_body,
-                    shape: m.shape.iter().copied().collect(),
-                })
-                .collect(),
-            damped: modes
-                .damped
-                .iter()
-                .map(|d| DampedJson {
-                    re: d.lambda.re,
-                    im: d.lambda.im,
-                    sigma_1_s: d.lambda.re,
-                    omega_d_rad_s: d.lambda.im,
-                    omega_n_rad_s: d.omega_n_rad_s,
-                    zeta: d.zeta,
-                    overdamped: d.overdamped,
-                    rigid_body: d.rigid_body,
-                    shape_re: d.shape.iter().map(|z| z.re).collect(),
-                    shape_im: d.shape.iter().map(|z| z.im).collect(),
-                })
-                .collect(),
+            undamped,
+            damped,
             mac: rows(&mac),
         };
         return write_json(out, &value);

@@ -11,7 +11,9 @@ use handarm::physics::model::coord::NAMES;
 use handarm::physics::response::{Point, PowerBasis};
 use handarm::physics::simulate::{SimOptions, Trajectory};
 use handarm::{Linear, Modes, Params};
-use nalgebra::Matrix5;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix5, OVector};
+use num_complex::Complex64;
 use serde::Serialize;
 
 /// Writes `value` as compact JSON and a newline (pipe through `jq` to read it).
@@ -46,16 +48,18 @@ struct Matrices {
     k: Vec<[f64; 5]>,
 }
 
+/// One undamped mode in `modes --json`, of the seed arm or a network.
 #[derive(Serialize)]
-struct UndampedJson {
+pub struct UndampedJson {
     omega_rad_s: f64,
     freq_hz: f64,
     rigid_body: bool,
-    shape: [f64; 5],
+    shape: Vec<f64>,
 }
 
+/// One damped mode in `modes --json`, of the seed arm or a network.
 #[derive(Serialize)]
-struct DampedJson {
+pub struct DampedJson {
     re: f64,
     im: f64,
     /// σ = Re λ (the name of the figures' modes table).
@@ -67,13 +71,46 @@ struct DampedJson {
     zeta: Option<f64>,
     overdamped: bool,
     rigid_body: bool,
-    shape_re: [f64; 5],
-    shape_im: [f64; 5],
+    shape_re: Vec<f64>,
+    shape_im: Vec<f64>,
+}
+
+/// The modes of `modes --json` (shapes in the coordinates' order).
+pub fn modes_json<D: Dim>(
+    modes: &handarm::physics::modal::Modes<OVector<f64, D>, OVector<Complex64, D>>,
+) -> (Vec<UndampedJson>, Vec<DampedJson>)
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let undamped = (modes.undamped.iter())
+        .map(|m| UndampedJson {
+            omega_rad_s: m.omega_rad_s,
+            freq_hz: m.freq_hz,
+            rigid_body: m.rigid_body,
+            shape: m.shape.iter().copied().collect(),
+        })
+        .collect();
+    let damped = (modes.damped.iter())
+        .map(|d| DampedJson {
+            re: d.lambda.re,
+            im: d.lambda.im,
+            sigma_1_s: d.lambda.re,
+            omega_d_rad_s: d.lambda.im,
+            omega_n_rad_s: d.omega_n_rad_s,
+            zeta: d.zeta,
+            overdamped: d.overdamped,
+            rigid_body: d.rigid_body,
+            shape_re: d.shape.iter().map(|z| z.re).collect(),
+            shape_im: d.shape.iter().map(|z| z.im).collect(),
+        })
+        .collect();
+    (undamped, damped)
 }
 
 impl ModesJson {
     pub fn new(params: &Params, lin: &Linear, modes: &Modes) -> ModesJson {
         let mac = modes.mac(&lin.m);
+        let (undamped, damped) = modes_json(modes);
         ModesJson {
             params: *params,
             coordinates: NAMES,
@@ -82,32 +119,8 @@ impl ModesJson {
                 c: rows(&lin.c),
                 k: rows(&lin.k),
             },
-            undamped: modes
-                .undamped
-                .iter()
-                .map(|m| UndampedJson {
-                    omega_rad_s: m.omega_rad_s,
-                    freq_hz: m.freq_hz,
-                    rigid_body: m.rigid_body,
-                    shape: m.shape.into(),
-                })
-                .collect(),
-            damped: modes
-                .damped
-                .iter()
-                .map(|d| DampedJson {
-                    re: d.lambda.re,
-                    im: d.lambda.im,
-                    sigma_1_s: d.lambda.re,
-                    omega_d_rad_s: d.lambda.im,
-                    omega_n_rad_s: d.omega_n_rad_s,
-                    zeta: d.zeta,
-                    overdamped: d.overdamped,
-                    rigid_body: d.rigid_body,
-                    shape_re: std::array::from_fn(|i| d.shape[i].re),
-                    shape_im: std::array::from_fn(|i| d.shape[i].im),
-                })
-                .collect(),
+            undamped,
+            damped,
             mac: (0..mac.nrows())
                 .map(|i| mac.row(i).iter().copied().collect())
                 .collect(),
