@@ -5,7 +5,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::movie::Exporter;
+use handarm::draw::movie::{Exporter, Shown};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, ViewOptions};
 use handarm::{Model, Modes, Params};
@@ -58,7 +58,7 @@ fn gif_export(c: &mut Criterion) {
                                 t * 1e3
                             ),
                         ];
-                        (anim.pose_at(t), caption)
+                        Shown::plain(anim.pose_at(t), caption)
                     },
                     || {},
                 )

@@ -22,7 +22,7 @@ use handarm::draw::captions;
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::glove_figure::{glove_figure, glove_table};
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, Shown, write_scene_png};
 use handarm::draw::net_figure::{net_mode_figures, net_response_figures};
 use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
@@ -455,7 +455,7 @@ fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
         24.0,
         |k| {
             let (pose, t) = motion.frame(k, GIF_FRAMES);
-            (pose, lines.frame(t))
+            Shown::plain(pose, lines.frame(t))
         },
         || {},
     )?;

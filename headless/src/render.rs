@@ -12,7 +12,7 @@ use handarm::draw::animate::{
 };
 use handarm::draw::captions;
 use handarm::draw::export::AtomicFile;
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, Shown, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, PALETTE, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
@@ -509,7 +509,7 @@ impl<D: Drawing, R: Rest<Pose = D::Pose>> Job<'_, D, R> {
         let (motion, captions, frames) = (self.motion, &self.captions, self.frames);
         let frame_of = |k: usize| {
             let (pose, t) = motion.frame(k, frames);
-            (pose, captions.frame(t))
+            Shown::plain(pose, captions.frame(t))
         };
         if let Some(dir) = &args.png_dir {
             exporter.write_png_frames(dir, frames, frame_of, || bar.inc(1))?;

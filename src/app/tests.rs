@@ -3,7 +3,7 @@
 //! mode keeps its identity while frequencies cross, simulations run off
 //! the calling thread, and parameter files round-trip.
 use super::shared::SimJob;
-use super::state::{AppState, ExcitationKind, Level, Source};
+use super::state::{AppState, ExcitationKind, Extras, Level, Movie, Source};
 use handarm::draw::animate::ModeMotion;
 use handarm::{ParamKey, Params};
 
@@ -327,4 +327,24 @@ fn values_show_six_digits_without_trailing_zeros() {
     assert_eq!(format_value(1.5e-8), "1.5e-8");
     assert_eq!(format_value(2.0e12), "2e12");
     assert_eq!(format_value(0.0), "0");
+}
+
+#[test]
+fn the_gif_export_shows_what_the_window_shows() {
+    // With the extremes on, every frame of the movie carries the window's
+    // two faint extremes at the same time, and the same caption.
+    let mut app = app();
+    app.anim.extras = Extras::Extremes;
+    let Movie::Seed(_, frames) = app.export_movie(6) else {
+        panic!("the seed arm's movie")
+    };
+    assert_eq!(frames.len(), 6);
+    let loop_s = app.animation().expect("mode 1 animates").loop_s();
+    for (k, shown) in frames.iter().enumerate() {
+        let (pose, overlays, caption) = app.frame_at(loop_s * k as f64 / 6.0);
+        assert_eq!(shown.overlays.len(), 2, "frame {k}: the two extremes");
+        assert_eq!(shown.overlays, overlays, "frame {k}");
+        assert_eq!(shown.pose, pose, "frame {k}");
+        assert_eq!(shown.caption, caption, "frame {k}");
+    }
 }

@@ -50,7 +50,7 @@ use super::state::{AnyKey, AppState, Level, Movie, Source};
 use super::ui::{self, Chrome, StillFormat};
 use super::view::LinkView;
 use super::worker::Worker;
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, Shown, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
@@ -799,11 +799,12 @@ fn write_gif<D: Drawing>(
     drawing: D,
     (view, scale, size): (ViewOptions, f64, [u32; 2]),
     path: &std::path::Path,
-    frames: &[(D::Pose, Vec<String>)],
+    frames: &[Shown<D::Pose, D::Overlay>],
     tick: impl FnMut(),
 ) -> Result<(), String>
 where
     D::Pose: Clone,
+    D::Overlay: Clone,
 {
     let mut ex = Exporter::of(gpu, drawing, view, scale, size).map_err(|e| e.to_string())?;
     ex.write_gif(path, frames.len(), 24.0, |k| frames[k].clone(), tick)

@@ -1,7 +1,8 @@
 //! Frames to files: the loop shared by every export (the headless command,
 //! the benchmark, the desktop app's export). One [`Exporter`] holds what
 //! stays fixed over an export (device, target, parameters, view, display
-//! scale; the pipelines are the device's shared ones); each frame is a pose and its caption, turned into pixels
+//! scale; the pipelines are the device's shared ones); each frame is what it shows ([`Shown`]: a pose, the overlays behind it,
+//! its caption), turned into pixels
 //! by the scene step and the renderer, then streamed to a GIF or a PNG.
 //! Animations keep two frames in flight, in two targets: the GPU draws
 //! frame k + 1 while frame k is read back and written.
@@ -116,6 +117,30 @@ impl Drawing for NetDrawing {
     }
 }
 
+/// What one frame shows: the pose, the faint configurations behind it
+/// (a motion's extremes, a trail) and the caption. The explorer's window
+/// and its GIF export draw the same `Shown`, so they show the same thing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shown<P, O> {
+    /// The configuration.
+    pub pose: P,
+    /// The faint configurations behind it.
+    pub overlays: Vec<O>,
+    /// The caption lines.
+    pub caption: Vec<String>,
+}
+
+impl<P, O> Shown<P, O> {
+    /// `pose` with `caption` and nothing behind it.
+    pub fn plain(pose: P, caption: Vec<String>) -> Shown<P, O> {
+        Shown {
+            pose,
+            overlays: Vec::new(),
+            caption,
+        }
+    }
+}
+
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]
 pub enum MovieError {
@@ -225,14 +250,14 @@ impl<'a, D: Drawing> Exporter<'a, D> {
             .scene(pose, overlays, caption, (&self.view, self.scale, aspect))
     }
 
-    /// Renders `count` frames (`frame_of(k)`: frame k's pose and caption)
+    /// Renders `count` frames (`frame_of(k)`: what frame k shows)
     /// and hands each one's pixels to `each`, in order. Two frames are in
     /// flight: frame k + 1 is drawn on the GPU while frame k's pixels are
     /// read back and written. `each` may swap the buffer for another.
     fn frames(
         &mut self,
         count: usize,
-        mut frame_of: impl FnMut(usize) -> (D::Pose, Vec<String>),
+        mut frame_of: impl FnMut(usize) -> Shown<D::Pose, D::Overlay>,
         mut each: impl FnMut(usize, &mut Vec<u8>) -> Result<(), MovieError>,
     ) -> Result<(), MovieError> {
         if self.second.is_none() && count > 1 {
@@ -243,8 +268,9 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         let mut pending: Option<SubmittedFrame> = None;
         for k in 0..=count {
             let next = (k < count).then(|| {
-                let (pose, caption) = frame_of(k);
-                targets[k % 2].submit(self.gpu, &self.scene(&pose, &[], &caption))
+                let shown = frame_of(k);
+                let scene = self.scene(&shown.pose, &shown.overlays, &shown.caption);
+                targets[k % 2].submit(self.gpu, &scene)
             });
             if let Some(frame) = pending.take() {
                 targets[(k - 1) % 2].read_frame(self.gpu, frame, &mut pixels)?;
@@ -271,13 +297,13 @@ impl<'a, D: Drawing> Exporter<'a, D> {
     }
 
     /// Writes `count` frames as a looping GIF at `fps`; `frame_of(k)` gives
-    /// frame k's pose and caption, `on_frame` is called after each frame.
+    /// what frame k shows, `on_frame` is called after each frame.
     pub fn write_gif(
         &mut self,
         path: &Path,
         count: usize,
         fps: f64,
-        frame_of: impl FnMut(usize) -> (D::Pose, Vec<String>),
+        frame_of: impl FnMut(usize) -> Shown<D::Pose, D::Overlay>,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let mut gif = GifWriter::create(path, self.size(), fps)?;
@@ -301,7 +327,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         &mut self,
         dir: &Path,
         count: usize,
-        frame_of: impl FnMut(usize) -> (D::Pose, Vec<String>),
+        frame_of: impl FnMut(usize) -> Shown<D::Pose, D::Overlay>,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let out = AtomicDir::create(dir, is_frame_name)?;

@@ -5,6 +5,7 @@
 use crate::app::net_state::NetSession;
 use handarm::draw::animate::{ModeAnimation, NetPlayback, Playback, UNIT_PEAK_M};
 use handarm::draw::captions;
+use handarm::draw::movie::Shown;
 use handarm::draw::net_scene::{NetFrame, NetOverlay, NetPose, build_network};
 use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Pose, Rgba, Scene};
 use handarm::physics::network::linear::NetLinear;
@@ -175,7 +176,8 @@ impl AppState {
     }
 
     /// What a GIF of what is shown holds: the drawing and `count` frames
-    /// of one loop (a mode's cycle or the whole run), poses and captions.
+    /// of one loop (a mode's cycle or the whole run), each as the window
+    /// shows it (pose, overlays, caption).
     pub fn export_movie(&self, count: usize) -> Movie {
         let times = self.export_times(count);
         match &self.net {
@@ -183,8 +185,12 @@ impl AppState {
                 net.network().clone(),
                 (times.iter())
                     .map(|&t| {
-                        let (pose, _, caption) = self.net_frame_at(net, t);
-                        (pose, caption)
+                        let (pose, overlays, caption) = self.net_frame_at(net, t);
+                        Shown {
+                            pose,
+                            overlays,
+                            caption,
+                        }
                     })
                     .collect(),
             ),
@@ -192,8 +198,12 @@ impl AppState {
                 *self.params(),
                 (times.iter())
                     .map(|&t| {
-                        let (pose, _, caption) = self.frame_at(t);
-                        (pose, caption)
+                        let (pose, overlays, caption) = self.frame_at(t);
+                        Shown {
+                            pose,
+                            overlays,
+                            caption,
+                        }
                     })
                     .collect(),
             ),

@@ -34,8 +34,9 @@ use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::animate::{ModeAnimation, ModeMotion, NetModeAnimation};
 use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
-use handarm::draw::net_scene::NetPose;
-use handarm::draw::scene::{Pose, ViewOptions};
+use handarm::draw::movie::Shown;
+use handarm::draw::net_scene::{NetOverlay, NetPose};
+use handarm::draw::scene::{Overlay, Pose, ViewOptions};
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{ModalError, Modes};
 use handarm::physics::model::{Model, coord};
@@ -1062,7 +1063,7 @@ pub enum AnyKey {
 #[derive(Debug, Clone)]
 pub enum Movie {
     /// The seed arm with these parameters.
-    Seed(Params, Vec<(Pose, Vec<String>)>),
+    Seed(Params, Vec<Shown<Pose, Overlay>>),
     /// A network.
-    Net(Network, Vec<(NetPose, Vec<String>)>),
+    Net(Network, Vec<Shown<NetPose, NetOverlay>>),
 }
