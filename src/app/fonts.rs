@@ -60,16 +60,23 @@ mod tests {
     /// the parameters' and elements' units and descriptions, the
     /// standards' messages.
     fn shown_sources() -> Vec<std::path::PathBuf> {
+        fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+            for entry in std::fs::read_dir(dir).expect("source dir") {
+                let path = entry.expect("entry").path();
+                if path.is_dir() {
+                    walk(&path, out);
+                } else if path.extension().is_some_and(|x| x == "rs") {
+                    out.push(path);
+                }
+            }
+        }
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-        let mut files: Vec<std::path::PathBuf> = ["app", "hav"]
-            .iter()
-            .flat_map(|d| std::fs::read_dir(root.join(d)).expect("source dir"))
-            .map(|e| e.expect("entry").path())
-            .filter(|p| p.extension().is_some_and(|x| x == "rs"))
-            .collect();
+        let mut files = Vec::new();
+        for dir in ["app", "hav", "draw/figure"] {
+            walk(&root.join(dir), &mut files);
+        }
         for f in [
             "draw/captions.rs",
-            "draw/figure.rs",
             "draw/plot.rs",
             "draw/net_figure.rs",
             "draw/glove_figure.rs",
@@ -81,6 +88,7 @@ mod tests {
         ] {
             files.push(root.join(f));
         }
+        assert!(files.iter().all(|f| f.exists()), "a listed file moved");
         files
     }
 
