@@ -6,7 +6,8 @@
 //!   plots); [`figure`], [`net_figure`] and [`glove_figure`] build every
 //!   figure of a report at its printed size, [`captions`] their captions,
 //!   [`table`] the tables, [`number`] the digits; [`font`] holds the text
-//!   metrics every backend shares.
+//!   metrics every backend shares, [`colour`] the sRGB ↔ linear
+//!   conversions and blends (the renderer's and the GIF palette's).
 //! - GPU rendering: [`render`].
 //! - Vector writers: [`vector`] (SVG, PDF).
 //! - Files: [`export`] (atomic files, PNG, GIF); [`movie`], the frame loop
@@ -14,6 +15,7 @@
 
 pub mod animate;
 pub mod captions;
+pub mod colour;
 pub mod export;
 pub mod figure;
 pub mod font;

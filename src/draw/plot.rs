@@ -18,9 +18,10 @@
 //! Like the arm's scene step, it is pure: data in, `Scene` out. There are
 //! no fills (the scene has no polygon primitive): a band is two lines.
 
+use ab_glyph::FontRef;
 use glam::Vec2;
 
-use crate::draw::render::text::GlyphAtlas;
+use crate::draw::font;
 use crate::draw::scene::{Primitive, Rect, Rgba, Scene};
 
 /// Distinct colours for up to eight series (Tableau 10), sRGB.
@@ -401,12 +402,13 @@ struct Layout {
     xs: Axis,
 }
 
-/// Text measurement in points (the renderer's font and metrics).
-struct Measure(GlyphAtlas);
+/// Text measurement in points: the bundled font's metrics, as every
+/// backend lays text out ([`font::measure`]), with no glyph atlas.
+struct Measure(FontRef<'static>);
 
 impl Measure {
     fn width(&self, s: &str, size: f32) -> f32 {
-        self.0.measure(s, size)[0]
+        font::measure(&self.0, s, size)[0]
     }
 }
 
@@ -889,7 +891,7 @@ fn arrange(
 pub fn build(plot: &Plot, size_pt: [f64; 2]) -> Scene {
     let ok = |v: f64, d: f64| if v.is_finite() && v > 10.0 { v } else { d };
     let size = Vec2::new(ok(size_pt[0], 360.0) as f32, ok(size_pt[1], 240.0) as f32);
-    let measure = Measure(GlyphAtlas::new());
+    let measure = Measure(font::font());
     let entries = legend_entries(plot);
     let (lay, spot) = arrange(plot, size, &entries, &measure);
     let mut prims = Vec::new();

@@ -26,7 +26,7 @@ use std::sync::mpsc;
 use std::thread::JoinHandle;
 
 use super::files::{AtomicFile, ExportError, io_error};
-use crate::draw::render::colour::{blend_over, to_u8};
+use crate::draw::colour::{blend_over, to_u8};
 use crate::draw::scene::{PALETTE, Palette};
 
 /// Steps of alpha from the background to each drawing colour in the GIF's
@@ -544,12 +544,8 @@ mod tests {
         // byte average (145) would be a visibly darker edge.
         assert!(has([189; 3]) && !has([145; 3]));
         // The spring blue half over white.
-        let lin = |b: f32| crate::draw::render::colour::linear_from_srgb(b / 255.0);
-        let mid = |b: f32| {
-            to_u8(crate::draw::render::colour::srgb_from_linear(
-                0.5 * lin(b) + 0.5,
-            ))
-        };
+        let lin = |b: f32| crate::draw::colour::linear_from_srgb(b / 255.0);
+        let mid = |b: f32| to_u8(crate::draw::colour::srgb_from_linear(0.5 * lin(b) + 0.5));
         assert!(has([mid(31.0), mid(119.0), mid(180.0)]));
         assert_eq!([mid(31.0), mid(119.0), mid(180.0)], [189, 202, 222]);
     }

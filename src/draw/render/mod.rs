@@ -24,7 +24,6 @@
 //! and the headless exporter are two callers of the same code
 //! ([`Offscreen`] is the exporter's target).
 
-pub mod colour;
 mod instances;
 pub mod pipelines;
 pub mod prepare;
@@ -33,9 +32,9 @@ pub mod text;
 
 use std::sync::OnceLock;
 
-pub use colour::{clear_color, premultiplied_linear};
 pub use pipelines::{Renderer, SHADERS};
 pub use prepare::PreparedScene;
+pub use prepare::clear_color;
 pub use target::{Offscreen, Readback, Target};
 
 /// The colour format of offscreen targets.

@@ -14,11 +14,11 @@ use glam::Vec2;
 use wgpu::util::DeviceExt;
 
 use super::Gpu;
-use super::colour::{clear_color, premultiplied_linear};
 use super::instances::{Globals, ShapeInstance};
 use super::pipelines::{AtlasPage, Renderer};
 use super::text::{GlyphAtlas, GlyphInstance};
-use crate::draw::scene::{Primitive, Scene};
+use crate::draw::colour::premultiplied_linear;
+use crate::draw::scene::{Primitive, Rgba, Scene};
 
 const KIND_CAPSULE: u32 = 0;
 const KIND_DISC: u32 = 1;
@@ -297,6 +297,23 @@ impl Renderer {
             multiview_mask: None,
         });
         self.draw(&mut pass, scene);
+    }
+}
+
+/// The clear colour for a scene's background (linear, premultiplied), or
+/// transparent.
+pub fn clear_color(background: Option<Rgba>) -> wgpu::Color {
+    match background {
+        Some(c) => {
+            let [r, g, b, a] = premultiplied_linear(c);
+            wgpu::Color {
+                r: r as f64,
+                g: g as f64,
+                b: b as f64,
+                a: a as f64,
+            }
+        }
+        None => wgpu::Color::TRANSPARENT,
     }
 }
 

@@ -3,9 +3,9 @@
 //! export renders into); [`Readback`], the one copy-and-map of a texture's
 //! pixels (the offscreen target's and the window's screenshot).
 
-use super::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use super::prepare::PreparedScene;
 use super::{Gpu, MAX_SIDE, OFFSCREEN_FORMAT, RenderError, UNORM_FORMAT};
+use crate::draw::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use crate::draw::scene::Scene;
 
 /// A colour texture of the renderer's format.

@@ -1,4 +1,5 @@
-//! Colour conversions the renderer and the GIF palette share.
+//! Colour conversions on the CPU that the renderer and the GIF palette
+//! share.
 //!
 //! Scene colours are straight (not premultiplied) sRGB. The shaders take
 //! them linear and premultiplied, blend in linear light, and the sRGB target
@@ -51,23 +52,6 @@ pub fn blend_over(fill: Rgba, alpha: f32, background: Rgba) -> [u8; 3] {
     let src = premultiplied_linear([fill[0], fill[1], fill[2], fill[3] * alpha]);
     let dst = premultiplied_linear(background);
     std::array::from_fn(|i| to_u8(srgb_from_linear(src[i] + dst[i] * (1.0 - src[3]))))
-}
-
-/// The clear colour for a scene's background (linear, premultiplied), or
-/// transparent.
-pub fn clear_color(background: Option<Rgba>) -> wgpu::Color {
-    match background {
-        Some(c) => {
-            let [r, g, b, a] = premultiplied_linear(c);
-            wgpu::Color {
-                r: r as f64,
-                g: g as f64,
-                b: b as f64,
-                a: a as f64,
-            }
-        }
-        None => wgpu::Color::TRANSPARENT,
-    }
 }
 
 #[cfg(test)]
