@@ -22,7 +22,7 @@ use handarm::draw::captions;
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::glove_figure::{glove_figure, glove_table};
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, Shown, write_scene_png};
+use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::net_figure::{net_mode_figures, net_response_figures};
 use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
@@ -42,7 +42,8 @@ use handarm::physics::sweep::{best_assignment, sweep_modes, sweep_network, sweep
 use handarm::{Model, Modes, ParamKey, Params};
 use serde::Serialize;
 
-use crate::render::{Captions, Motion, write_bytes};
+use crate::render::{reading, write_bytes};
+use handarm::draw::shown::{Extras, Motion};
 
 /// Options of `figures`.
 #[derive(Debug, Args)]
@@ -438,15 +439,9 @@ fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
     origin: &str,
     gpu: &Gpu,
 ) -> Result<Entry> {
-    let scale = GIF_AMPLITUDE_M / UNIT_PEAK_M;
     let motion = Motion::Mode(anim);
-    let lines = Captions::new(
-        &motion,
-        origin,
-        GIF_AMPLITUDE_M,
-        scale,
-        GIF_FRAMES as f64 / 24.0,
-    );
+    let reading = reading(&motion, origin, GIF_AMPLITUDE_M, GIF_FRAMES as f64 / 24.0);
+    let scale = reading.scale;
     let mut exporter = Exporter::of(gpu, drawing, ViewOptions::default(), scale, GIF_SIZE)?;
     let file = format!("mode-{n}.gif");
     exporter.write_gif(
@@ -454,8 +449,8 @@ fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
         GIF_FRAMES,
         24.0,
         |k| {
-            let (pose, t) = motion.frame(k, GIF_FRAMES);
-            Shown::plain(pose, lines.frame(t))
+            let t = motion.frame_time(k, GIF_FRAMES);
+            motion.shown(t, Extras::None, &reading, D::overlay)
         },
         || {},
     )?;

@@ -7,14 +7,13 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::draw::animate::{
-    Animation, ModeAnimation, ModeMotion, NetModeAnimation, NetPlayback, NetRest, Playback, Rest,
-    SeedRest, UNIT_PEAK_M,
+    ModeAnimation, ModeMotion, NetModeAnimation, NetPlayback, NetRest, Playback, Rest, SeedRest,
 };
-use handarm::draw::captions;
 use handarm::draw::export::AtomicFile;
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, Shown, write_scene_png};
+use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::{Layout, PALETTE, Scene, ViewOptions};
+use handarm::draw::scene::{Layout, Scene, ViewOptions};
+use handarm::draw::shown::{Extras, Motion, Reading, Run};
 use handarm::draw::vector::{pdf, svg};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::network_modes;
@@ -134,20 +133,6 @@ pub fn parse_size(text: &str) -> Result<[u32; 2], String> {
     Ok([side(w)?, side(h)?])
 }
 
-/// What is animated: a mode, or a simulated run as poses.
-pub(crate) enum Motion<R: Rest> {
-    Mode(Animation<R>),
-    Trajectory {
-        spec: String,
-        poses: Vec<R::Pose>,
-        t: Vec<f64>,
-        /// The run's largest point displacement, m.
-        peak_m: f64,
-        /// The samples of its two extremes.
-        extremes: [usize; 2],
-    },
-}
-
 /// The frame count, after the checks of the numeric options.
 fn checked_frames(args: &RenderArgs) -> Result<usize> {
     let mut frames = args.frames;
@@ -227,157 +212,88 @@ fn run_spec(args: &RenderArgs, spec: &str, frames: usize) -> Result<(Excitation,
     Ok((excitation, opts))
 }
 
-impl Motion<SeedRest> {
-    fn new(args: &RenderArgs, model: &Model, modes: &Modes, frames: usize) -> Result<Self> {
-        Ok(match (&args.mode, &args.excitation) {
-            (Some(n), _) => Motion::Mode(ModeAnimation::new(model, modes, *n, mode_motion(args))?),
-            (None, Some(spec)) => {
-                let (excitation, opts) = run_spec(args, spec, frames)?;
-                let trajectory = simulate(model, &excitation, &opts)?;
-                let p = Playback::new(&trajectory);
-                Motion::Trajectory {
-                    spec: spec.clone(),
-                    poses: (0..p.len()).map(|i| p.pose(i)).collect(),
-                    t: trajectory.t.clone(),
-                    peak_m: p.peak_m(model),
-                    extremes: p.extremes(),
-                }
-            }
-            (None, None) => bail!("give --mode N or --excitation SPEC"),
-        })
-    }
+/// The motion `args` asks of the seed arm: a mode, or a run as poses.
+fn seed_motion(
+    args: &RenderArgs,
+    model: &Model,
+    modes: &Modes,
+    frames: usize,
+) -> Result<Motion<SeedRest>> {
+    Ok(match (&args.mode, &args.excitation) {
+        (Some(n), _) => Motion::Mode(ModeAnimation::new(model, modes, *n, mode_motion(args))?),
+        (None, Some(spec)) => {
+            let (excitation, opts) = run_spec(args, spec, frames)?;
+            let trajectory = simulate(model, &excitation, &opts)?;
+            let p = Playback::new(&trajectory);
+            let poses = (0..p.len()).map(|i| p.pose(i)).collect();
+            Motion::Run(run_of(
+                spec,
+                poses,
+                &trajectory.t,
+                p.peak_m(model),
+                p.extremes(),
+            )?)
+        }
+        (None, None) => bail!("give --mode N or --excitation SPEC"),
+    })
 }
 
-impl Motion<NetRest> {
-    fn of_network(
-        args: &RenderArgs,
-        lin: &NetLinear,
-        modes: &handarm::physics::modal::NetModes,
-        frames: usize,
-    ) -> Result<Self> {
-        Ok(match (&args.mode, &args.excitation) {
-            (Some(n), _) => Motion::Mode(NetModeAnimation::of_network(
-                lin,
-                modes,
-                *n,
-                mode_motion(args),
-            )?),
-            (None, Some(spec)) => {
-                let (excitation, opts) = run_spec(args, spec, frames)?;
-                let trajectory = simulate_network(lin, &excitation, &opts)?;
-                let p = NetPlayback::new(lin, &trajectory);
-                Motion::Trajectory {
-                    spec: spec.clone(),
-                    poses: (0..p.len()).map(|i| p.pose(i)).collect(),
-                    t: trajectory.t.clone(),
-                    peak_m: p.peak_m(),
-                    extremes: p.extremes(),
-                }
-            }
-            (None, None) => bail!("give --mode N or --excitation SPEC"),
-        })
-    }
+/// The motion `args` asks of a network.
+fn net_motion(
+    args: &RenderArgs,
+    lin: &NetLinear,
+    modes: &handarm::physics::modal::NetModes,
+    frames: usize,
+) -> Result<Motion<NetRest>> {
+    Ok(match (&args.mode, &args.excitation) {
+        (Some(n), _) => Motion::Mode(NetModeAnimation::of_network(
+            lin,
+            modes,
+            *n,
+            mode_motion(args),
+        )?),
+        (None, Some(spec)) => {
+            let (excitation, opts) = run_spec(args, spec, frames)?;
+            let trajectory = simulate_network(lin, &excitation, &opts)?;
+            let p = NetPlayback::new(lin, &trajectory);
+            let poses = (0..p.len()).map(|i| p.pose(i)).collect();
+            Motion::Run(run_of(
+                spec,
+                poses,
+                &trajectory.t,
+                p.peak_m(),
+                p.extremes(),
+            )?)
+        }
+        (None, None) => bail!("give --mode N or --excitation SPEC"),
+    })
 }
 
-impl<R: Rest> Motion<R> {
-    /// Drawn displacement per physical displacement, so the largest drawn
-    /// displacement is `amplitude` m.
-    fn scale(&self, amplitude: f64) -> f64 {
-        match self {
-            Motion::Mode(_) => amplitude / UNIT_PEAK_M,
-            Motion::Trajectory { peak_m, .. } => {
-                if *peak_m > 0.0 {
-                    amplitude / peak_m
-                } else {
-                    1.0
-                }
-            }
-        }
-    }
-
-    /// Pose and time of frame `k` of `frames`.
-    pub(crate) fn frame(&self, k: usize, frames: usize) -> (R::Pose, f64) {
-        match self {
-            Motion::Mode(a) => {
-                let t = a.loop_s() * k as f64 / frames as f64;
-                (a.pose_at(t), t)
-            }
-            Motion::Trajectory { poses, t, .. } => {
-                let i = k.min(poses.len() - 1);
-                (poses[i].clone(), t[i])
-            }
-        }
-    }
-
-    /// The two extremes of the motion, and the time of the first.
-    fn extremes(&self) -> ([R::Pose; 2], f64) {
-        match self {
-            Motion::Mode(m) => (m.extremes(), 0.0),
-            Motion::Trajectory {
-                poses, t, extremes, ..
-            } => {
-                let [i, j] = *extremes;
-                ([poses[i].clone(), poses[j].clone()], t[i])
-            }
-        }
-    }
+/// A run of `spec` as drawn.
+fn run_of<P>(
+    spec: &str,
+    poses: Vec<P>,
+    t: &[f64],
+    peak_m: f64,
+    extremes: [usize; 2],
+) -> Result<Run<P>> {
+    let what = format!("nonlinear simulation, {spec}");
+    Run::new(what, poses, t.to_vec(), peak_m, extremes)
+        .with_context(|| format!("the run of {spec} gave no samples"))
 }
 
-/// The caption lines of every frame and of the still
-/// ([`captions::mode_frame`] and its kin, the window's own words).
-pub(crate) struct Captions<'a, R: Rest> {
-    motion: &'a Motion<R>,
-    origin: String,
+/// How the captions of `motion` read: over `playback_s` of wall time.
+pub(crate) fn reading<'a, R: Rest>(
+    motion: &Motion<R>,
+    origin: &'a str,
     amplitude_m: f64,
-    scale: f64,
     playback_s: f64,
-}
-
-impl<'a, R: Rest> Captions<'a, R> {
-    pub(crate) fn new(
-        motion: &'a Motion<R>,
-        origin: &str,
-        amplitude: f64,
-        scale: f64,
-        playback_s: f64,
-    ) -> Self {
-        Captions {
-            motion,
-            origin: origin.to_owned(),
-            amplitude_m: amplitude,
-            scale,
-            playback_s,
-        }
-    }
-
-    fn what(spec: &str) -> String {
-        format!("nonlinear simulation, {spec}")
-    }
-
-    /// The lines of the frame at time `t_s`.
-    pub(crate) fn frame(&self, t_s: f64) -> Vec<String> {
-        match self.motion {
-            Motion::Mode(a) => {
-                let slower = self.playback_s / a.loop_s();
-                captions::mode_frame(&self.origin, a, self.amplitude_m, t_s, slower)
-            }
-            Motion::Trajectory { spec, t, .. } => {
-                let duration = t.last().copied().unwrap_or(0.0);
-                let slower = self.playback_s / duration.max(f64::MIN_POSITIVE);
-                let what = Self::what(spec);
-                captions::run_frame(&self.origin, &what, (t_s, duration), slower, self.scale)
-            }
-        }
-    }
-
-    /// The lines of the still: both extremes of the motion.
-    fn still(&self) -> Vec<String> {
-        match self.motion {
-            Motion::Mode(a) => captions::mode_extremes(&self.origin, a, self.amplitude_m),
-            Motion::Trajectory { spec, .. } => {
-                captions::run_extremes(&self.origin, &Self::what(spec), self.scale)
-            }
-        }
+) -> Reading<'a> {
+    Reading {
+        origin,
+        amplitude_m,
+        slower: playback_s / motion.loop_s().max(f64::MIN_POSITIVE),
+        scale: motion.scale(amplitude_m),
     }
 }
 
@@ -386,7 +302,7 @@ struct Job<'a, D: Drawing, R: Rest<Pose = D::Pose>> {
     args: &'a RenderArgs,
     drawing: D,
     motion: &'a Motion<R>,
-    captions: Captions<'a, R>,
+    reading: Reading<'a>,
     view: ViewOptions,
     scale: f64,
     frames: usize,
@@ -397,7 +313,7 @@ pub fn run(args: RenderArgs, params: Params, origin: &str) -> Result<()> {
     check_outputs(&args)?;
     let model = Model::new(params);
     let modes = Modes::of(&model.linearise())?;
-    let motion = Motion::new(&args, &model, &modes, frames)?;
+    let motion = seed_motion(&args, &model, &modes, frames)?;
     let layout = Layout::default();
     draw(
         &args,
@@ -414,7 +330,7 @@ pub fn run_network(args: RenderArgs, network: &Network, origin: &str) -> Result<
     check_outputs(&args)?;
     let lin = NetLinear::new(network);
     let modes = network_modes(&lin)?;
-    let motion = Motion::of_network(&args, &lin, &modes, frames)?;
+    let motion = net_motion(&args, &lin, &modes, frames)?;
     draw(
         &args,
         NetDrawing::new(network.clone()),
@@ -433,18 +349,12 @@ fn draw<D: Drawing, R: Rest<Pose = D::Pose>>(
     frames: usize,
 ) -> Result<()> {
     let scale = motion.scale(args.amplitude);
-    let captions = Captions::new(
-        motion,
-        origin,
-        args.amplitude,
-        scale,
-        frames as f64 / args.fps,
-    );
+    let reading = reading(motion, origin, args.amplitude, frames as f64 / args.fps);
     let job = Job {
         args,
         drawing,
         motion,
-        captions,
+        reading,
         view: ViewOptions {
             ghost: !args.no_ghost,
             labels: !args.no_labels,
@@ -464,14 +374,13 @@ fn draw<D: Drawing, R: Rest<Pose = D::Pose>>(
 impl<D: Drawing, R: Rest<Pose = D::Pose>> Job<'_, D, R> {
     /// The still: the motion at one extreme, the other extreme overlaid.
     fn still_scene(&self) -> Scene {
-        let ([a, b], _) = self.motion.extremes();
-        let overlays = [D::overlay(b, PALETTE.extreme_b, 0.7)];
+        let still = self.motion.still(&self.reading, D::overlay);
         let [w, h] = self.args.size;
         let aspect = f64::from(w) / f64::from(h);
         self.drawing.scene(
-            &a,
-            &overlays,
-            &self.captions.still(),
+            &still.pose,
+            &still.overlays,
+            &still.caption,
             (&self.view, self.scale, aspect),
         )
     }
@@ -506,10 +415,10 @@ impl<D: Drawing, R: Rest<Pose = D::Pose>> Job<'_, D, R> {
         let mut exporter = Exporter::of(&gpu, self.drawing, self.view, self.scale, args.size)?;
         let bar = progress_bar(args.quiet || self.frames < 24, self.frames, "frames");
         bar.set_message("rendering");
-        let (motion, captions, frames) = (self.motion, &self.captions, self.frames);
+        let (motion, reading, frames) = (self.motion, &self.reading, self.frames);
         let frame_of = |k: usize| {
-            let (pose, t) = motion.frame(k, frames);
-            Shown::plain(pose, captions.frame(t))
+            let t = motion.frame_time(k, frames);
+            motion.shown(t, Extras::None, reading, D::overlay)
         };
         if let Some(dir) = &args.png_dir {
             exporter.write_png_frames(dir, frames, frame_of, || bar.inc(1))?;

@@ -1,6 +1,7 @@
 //! From analyses to pictures, grouped by stage.
 //!
-//! - Scenes and figures (no GPU, no files): a pose ([`animate`]) becomes a
+//! - Scenes and figures (no GPU, no files): what a frame shows ([`shown`]:
+//!   a pose of a mode or a run, what is behind it, its caption) becomes a
 //!   scene of plain primitives in world units ([`scene`] for the seed
 //!   arm's linkage, [`net_scene`] for any network's, [`plot`] for line
 //!   plots); [`figure`], [`net_figure`] and [`glove_figure`] build every
@@ -27,5 +28,6 @@ pub mod number;
 pub mod plot;
 pub mod render;
 pub mod scene;
+pub mod shown;
 pub mod table;
 pub mod vector;

@@ -14,6 +14,7 @@ use crate::draw::net_scene::{NetFrame, NetLayout, NetOverlay, NetPose, build_net
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
 use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, Rgba, ViewOptions};
+use crate::draw::shown::Shown;
 use crate::physics::network::Network;
 use crate::physics::params::Params;
 
@@ -114,30 +115,6 @@ impl Drawing for NetDrawing {
     }
     fn overlay(pose: NetPose, color: Rgba, alpha: f32) -> NetOverlay {
         NetOverlay { pose, color, alpha }
-    }
-}
-
-/// What one frame shows: the pose, the faint configurations behind it
-/// (a motion's extremes, a trail) and the caption. The explorer's window
-/// and its GIF export draw the same `Shown`, so they show the same thing.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Shown<P, O> {
-    /// The configuration.
-    pub pose: P,
-    /// The faint configurations behind it.
-    pub overlays: Vec<O>,
-    /// The caption lines.
-    pub caption: Vec<String>,
-}
-
-impl<P, O> Shown<P, O> {
-    /// `pose` with `caption` and nothing behind it.
-    pub fn plain(pose: P, caption: Vec<String>) -> Shown<P, O> {
-        Shown {
-            pose,
-            overlays: Vec::new(),
-            caption,
-        }
     }
 }
 

@@ -5,9 +5,9 @@
 use crate::app::net_state::NetSession;
 use handarm::draw::animate::{ModeAnimation, NetPlayback, Playback, UNIT_PEAK_M};
 use handarm::draw::captions;
-use handarm::draw::movie::Shown;
 use handarm::draw::net_scene::{NetFrame, NetOverlay, NetPose, build_network};
 use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Pose, Rgba, Scene};
+use handarm::draw::shown::Shown;
 use handarm::physics::network::linear::NetLinear;
 
 use super::{AppState, Extras, Movie, SimRun, Source};

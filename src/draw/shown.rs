@@ -1,0 +1,254 @@
+//! What a frame shows, decided in one place for the explorer's window,
+//! its GIF export and `handarm-headless render`: a [`Motion`] (one mode's
+//! animation, or a run's poses) at a time, with the faint configurations
+//! behind it ([`Extras`]) and its caption ([`captions`]), as a [`Shown`].
+
+use crate::draw::animate::{Animation, Rest, UNIT_PEAK_M};
+use crate::draw::captions;
+use crate::draw::scene::{PALETTE, Rgba};
+
+/// What one frame shows: the pose, the faint configurations behind it
+/// (a motion's extremes, a trail) and the caption. The explorer's window
+/// and its GIF export draw the same `Shown`, so they show the same thing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shown<P, O> {
+    /// The configuration.
+    pub pose: P,
+    /// The faint configurations behind it.
+    pub overlays: Vec<O>,
+    /// The caption lines.
+    pub caption: Vec<String>,
+}
+
+impl<P, O> Shown<P, O> {
+    /// `pose` with `caption` and nothing behind it.
+    pub fn plain(pose: P, caption: Vec<String>) -> Shown<P, O> {
+        Shown {
+            pose,
+            overlays: Vec::new(),
+            caption,
+        }
+    }
+}
+
+/// What the faint configurations behind the pose show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extras {
+    /// Nothing.
+    None,
+    /// The two extremes of the motion.
+    Extremes,
+    /// A fading trail of the last moments.
+    Trail,
+}
+
+/// What is animated: one mode, or the poses of a run.
+#[derive(Debug, Clone)]
+pub enum Motion<R: Rest> {
+    /// One mode.
+    Mode(Animation<R>),
+    /// A run.
+    Run(Run<R::Pose>),
+}
+
+/// A run's poses, as drawn: at least one sample.
+#[derive(Debug, Clone)]
+pub struct Run<P> {
+    what: String,
+    poses: Vec<P>,
+    t: Vec<f64>,
+    peak_m: f64,
+    extremes: [usize; 2],
+}
+
+impl<P> Run<P> {
+    /// What ran, in words (`what`: "nonlinear simulation, sine:…"), a
+    /// pose per sample at the times `t` (s, increasing), its largest point
+    /// displacement `peak_m` (m) and the samples of its two extremes;
+    /// `None` without samples, with as many poses as times, or with an
+    /// extreme that is no sample.
+    pub fn new(
+        what: String,
+        poses: Vec<P>,
+        t: Vec<f64>,
+        peak_m: f64,
+        extremes: [usize; 2],
+    ) -> Option<Run<P>> {
+        let ok =
+            !poses.is_empty() && poses.len() == t.len() && extremes.iter().all(|&i| i < t.len());
+        ok.then_some(Run {
+            what,
+            poses,
+            t,
+            peak_m,
+            extremes,
+        })
+    }
+}
+
+/// How the caption reads: who is shown (`origin`), the mode's drawn peak
+/// (`amplitude_m`, m), how much slower than real time it plays
+/// (`slower`), and the run's display scale (`scale`).
+#[derive(Debug, Clone, Copy)]
+pub struct Reading<'a> {
+    /// The model and where it came from.
+    pub origin: &'a str,
+    /// A mode's largest drawn displacement, m.
+    pub amplitude_m: f64,
+    /// Wall seconds per model second.
+    pub slower: f64,
+    /// Drawn displacement per physical displacement.
+    pub scale: f64,
+}
+
+impl<R: Rest> Motion<R> {
+    /// Drawn displacement per physical displacement, so that the largest
+    /// drawn displacement is `amplitude_m`.
+    pub fn scale(&self, amplitude_m: f64) -> f64 {
+        match self {
+            Motion::Mode(_) => amplitude_m / UNIT_PEAK_M,
+            Motion::Run(run) if run.peak_m > 0.0 => amplitude_m / run.peak_m,
+            Motion::Run(_) => 1.0,
+        }
+    }
+
+    /// What one loop lasts, s: a mode's loop, or the whole run.
+    pub fn loop_s(&self) -> f64 {
+        match self {
+            Motion::Mode(a) => a.loop_s(),
+            Motion::Run(run) => run.t.last().copied().unwrap_or(0.0),
+        }
+    }
+
+    /// The time of frame `k` of `frames` over one loop: a mode's loop
+    /// divided evenly, a run's samples in turn.
+    pub fn frame_time(&self, k: usize, frames: usize) -> f64 {
+        match self {
+            Motion::Mode(a) => a.loop_s() * k as f64 / frames.max(1) as f64,
+            Motion::Run(run) => run.t[k.min(run.t.len() - 1)],
+        }
+    }
+
+    /// The sample of a run shown at `t_s`: the first at or after it.
+    fn sample_at(run: &Run<R::Pose>, t_s: f64) -> usize {
+        let i = run.t.partition_point(|&ti| ti < t_s);
+        i.min(run.t.len() - 1)
+    }
+
+    /// What the frame at `t_s` shows, `overlay` making the faint
+    /// configurations of `extras` (a pose, its colour and opacity).
+    pub fn shown<O>(
+        &self,
+        t_s: f64,
+        extras: Extras,
+        reading: &Reading<'_>,
+        overlay: impl Fn(R::Pose, Rgba, f32) -> O,
+    ) -> Shown<R::Pose, O> {
+        let made = |list: Vec<(R::Pose, Rgba, f32)>| {
+            list.into_iter()
+                .map(|(p, c, a)| overlay(p, c, a))
+                .collect::<Vec<O>>()
+        };
+        match self {
+            Motion::Mode(a) => Shown {
+                pose: a.pose_at(t_s),
+                overlays: made(mode_overlays(extras, a, t_s)),
+                caption: captions::mode_frame(
+                    reading.origin,
+                    a,
+                    reading.amplitude_m,
+                    t_s,
+                    reading.slower,
+                ),
+            },
+            Motion::Run(run) => {
+                let i = Self::sample_at(run, t_s);
+                Shown {
+                    pose: run.poses[i].clone(),
+                    overlays: made(run_overlays(extras, run, i)),
+                    caption: captions::run_frame(
+                        reading.origin,
+                        &run.what,
+                        (run.t[i], self.loop_s()),
+                        reading.slower,
+                        reading.scale,
+                    ),
+                }
+            }
+        }
+    }
+
+    /// The still of the motion: one extreme, the other behind it.
+    pub fn still<O>(
+        &self,
+        reading: &Reading<'_>,
+        overlay: impl Fn(R::Pose, Rgba, f32) -> O,
+    ) -> Shown<R::Pose, O> {
+        let ([a, b], caption) = match self {
+            Motion::Mode(m) => (
+                m.extremes(),
+                captions::mode_extremes(reading.origin, m, reading.amplitude_m),
+            ),
+            Motion::Run(run) => {
+                let [i, j] = run.extremes;
+                (
+                    [run.poses[i].clone(), run.poses[j].clone()],
+                    captions::run_extremes(reading.origin, &run.what, reading.scale),
+                )
+            }
+        };
+        Shown {
+            pose: a,
+            overlays: vec![overlay(b, PALETTE.extreme_b, 0.7)],
+            caption,
+        }
+    }
+}
+
+/// The faint configurations behind a mode's pose at `t`: its two extremes,
+/// or a trail of the last quarter period.
+fn mode_overlays<R: Rest>(extras: Extras, a: &Animation<R>, t: f64) -> Vec<(R::Pose, Rgba, f32)> {
+    match extras {
+        Extras::None => Vec::new(),
+        Extras::Extremes => {
+            let [hi, lo] = a.extremes();
+            vec![(hi, PALETTE.extreme_a, 0.55), (lo, PALETTE.extreme_b, 0.55)]
+        }
+        Extras::Trail => {
+            let step = a.period_s() / 24.0;
+            (1..=6)
+                .rev()
+                .map(|k| {
+                    let alpha = 0.5 * (1.0 - k as f32 / 7.0);
+                    (a.pose_at(t - step * k as f64), PALETTE.extreme_a, alpha)
+                })
+                .collect()
+        }
+    }
+}
+
+/// The faint configurations behind sample `i` of a run: its two extreme
+/// samples, or a trail of earlier ones.
+fn run_overlays<P: Clone>(extras: Extras, run: &Run<P>, i: usize) -> Vec<(P, Rgba, f32)> {
+    match extras {
+        Extras::None => Vec::new(),
+        Extras::Extremes => {
+            let [a, b] = run.extremes;
+            vec![
+                (run.poses[a].clone(), PALETTE.extreme_a, 0.55),
+                (run.poses[b].clone(), PALETTE.extreme_b, 0.55),
+            ]
+        }
+        Extras::Trail => {
+            let stride = (run.poses.len() / 200).max(1);
+            (1..=6)
+                .rev()
+                .filter(|k| i >= k * stride)
+                .map(|k| {
+                    let alpha = 0.5 * (1.0 - k as f32 / 7.0);
+                    (run.poses[i - k * stride].clone(), PALETTE.extreme_a, alpha)
+                })
+                .collect()
+        }
+    }
+}
