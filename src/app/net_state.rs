@@ -15,6 +15,8 @@ use super::analyses::{SweepCache, SweepInputs};
 use super::calibration::FitJob;
 use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::net_scene::NetLayout;
+use handarm::draw::net_scene::NetPose;
+use handarm::draw::shown::Run;
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{NetModes, complex_mass, net_mass_mac_complex, network_modes};
 use handarm::physics::network::dynamics::NetTrajectory;
@@ -81,10 +83,10 @@ pub struct NetRun {
     pub spec: String,
     /// The equations it ran (the network as it was).
     pub lin: NetLinear,
-    /// Linearised equations?
-    pub linear: bool,
     /// The result.
     pub trajectory: NetTrajectory,
+    /// Its poses as drawn.
+    pub drawn: Run<NetPose>,
     /// Its largest point displacement, m.
     pub peak_m: f64,
     /// Wall time, s.

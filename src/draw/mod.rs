@@ -1,7 +1,8 @@
 //! From analyses to pictures, grouped by stage.
 //!
 //! - Scenes and figures (no GPU, no files): what a frame shows ([`shown`]:
-//!   a pose of a mode or a run, what is behind it, its caption) becomes a
+//!   a pose of a mode ([`animate`]) or a run, what is behind it, its
+//!   caption) becomes a
 //!   scene of plain primitives in world units ([`scene`] for the seed
 //!   arm's linkage, [`net_scene`] for any network's, [`plot`] for line
 //!   plots); [`figure`], [`net_figure`] and [`glove_figure`] build every

@@ -86,6 +86,61 @@ impl<P> Run<P> {
     }
 }
 
+impl<P: Clone> Run<P> {
+    /// The sample shown at `t_s`: the first at or after it.
+    pub fn sample_at(&self, t_s: f64) -> usize {
+        let i = self.t.partition_point(|&ti| ti < t_s);
+        i.min(self.t.len() - 1)
+    }
+
+    /// The run's duration, s.
+    pub fn duration_s(&self) -> f64 {
+        self.t[self.t.len() - 1]
+    }
+
+    /// What the frame at `t_s` shows ([`Motion::shown`]).
+    pub fn shown<O>(
+        &self,
+        t_s: f64,
+        extras: Extras,
+        reading: &Reading<'_>,
+        overlay: impl Fn(P, Rgba, f32) -> O,
+    ) -> Shown<P, O> {
+        let i = self.sample_at(t_s);
+        Shown {
+            pose: self.poses[i].clone(),
+            overlays: (run_overlays(extras, self, i).into_iter())
+                .map(|(p, c, a)| overlay(p, c, a))
+                .collect(),
+            caption: captions::run_frame(
+                reading.origin,
+                &self.what,
+                (self.t[i], self.duration_s()),
+                reading.slower,
+                reading.scale,
+            ),
+        }
+    }
+}
+
+/// What the frame of mode animation `a` at `t_s` shows
+/// ([`Motion::shown`]).
+pub fn mode_shown<R: Rest, O>(
+    a: &Animation<R>,
+    t_s: f64,
+    extras: Extras,
+    reading: &Reading<'_>,
+    overlay: impl Fn(R::Pose, Rgba, f32) -> O,
+) -> Shown<R::Pose, O> {
+    Shown {
+        pose: a.pose_at(t_s),
+        overlays: (mode_overlays(extras, a, t_s).into_iter())
+            .map(|(p, c, a)| overlay(p, c, a))
+            .collect(),
+        caption: captions::mode_frame(reading.origin, a, reading.amplitude_m, t_s, reading.slower),
+    }
+}
+
 /// How the caption reads: who is shown (`origin`), the mode's drawn peak
 /// (`amplitude_m`, m), how much slower than real time it plays
 /// (`slower`), and the run's display scale (`scale`).
@@ -116,7 +171,7 @@ impl<R: Rest> Motion<R> {
     pub fn loop_s(&self) -> f64 {
         match self {
             Motion::Mode(a) => a.loop_s(),
-            Motion::Run(run) => run.t.last().copied().unwrap_or(0.0),
+            Motion::Run(run) => run.duration_s(),
         }
     }
 
@@ -129,12 +184,6 @@ impl<R: Rest> Motion<R> {
         }
     }
 
-    /// The sample of a run shown at `t_s`: the first at or after it.
-    fn sample_at(run: &Run<R::Pose>, t_s: f64) -> usize {
-        let i = run.t.partition_point(|&ti| ti < t_s);
-        i.min(run.t.len() - 1)
-    }
-
     /// What the frame at `t_s` shows, `overlay` making the faint
     /// configurations of `extras` (a pose, its colour and opacity).
     pub fn shown<O>(
@@ -144,37 +193,9 @@ impl<R: Rest> Motion<R> {
         reading: &Reading<'_>,
         overlay: impl Fn(R::Pose, Rgba, f32) -> O,
     ) -> Shown<R::Pose, O> {
-        let made = |list: Vec<(R::Pose, Rgba, f32)>| {
-            list.into_iter()
-                .map(|(p, c, a)| overlay(p, c, a))
-                .collect::<Vec<O>>()
-        };
         match self {
-            Motion::Mode(a) => Shown {
-                pose: a.pose_at(t_s),
-                overlays: made(mode_overlays(extras, a, t_s)),
-                caption: captions::mode_frame(
-                    reading.origin,
-                    a,
-                    reading.amplitude_m,
-                    t_s,
-                    reading.slower,
-                ),
-            },
-            Motion::Run(run) => {
-                let i = Self::sample_at(run, t_s);
-                Shown {
-                    pose: run.poses[i].clone(),
-                    overlays: made(run_overlays(extras, run, i)),
-                    caption: captions::run_frame(
-                        reading.origin,
-                        &run.what,
-                        (run.t[i], self.loop_s()),
-                        reading.slower,
-                        reading.scale,
-                    ),
-                }
-            }
+            Motion::Mode(a) => mode_shown(a, t_s, extras, reading, overlay),
+            Motion::Run(run) => run.shown(t_s, extras, reading, overlay),
         }
     }
 

@@ -3,14 +3,16 @@
 //! the movie its GIF export renders.
 
 use crate::app::net_state::NetSession;
-use handarm::draw::animate::{ModeAnimation, NetPlayback, Playback, UNIT_PEAK_M};
-use handarm::draw::captions;
+use handarm::draw::animate::UNIT_PEAK_M;
 use handarm::draw::net_scene::{NetFrame, NetOverlay, NetPose, build_network};
-use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Pose, Rgba, Scene};
-use handarm::draw::shown::Shown;
+use handarm::draw::scene::{self, Frame, Layout, Overlay, Pose, Scene};
+use handarm::draw::shown::{Reading, Shown, mode_shown};
+
+/// The caption's line under a run made with other values than those shown.
+const EARLIER_RUN: &str = "(run with earlier parameters: run again to update)";
 use handarm::physics::network::linear::NetLinear;
 
-use super::{AppState, Extras, Movie, SimRun, Source};
+use super::{AppState, Movie, Source};
 
 impl AppState {
     /// Display scale (drawn per physical displacement) of what is shown.
@@ -31,58 +33,36 @@ impl AppState {
         self.frame_at(self.anim.t_s)
     }
 
+    /// How the captions read now.
+    fn reading(&self) -> Reading<'_> {
+        Reading {
+            origin: &self.origin,
+            amplitude_m: self.anim.amplitude_m,
+            slower: self.effective_slow_factor(),
+            scale: self.scale(),
+        }
+    }
+
     /// What to draw at animation time `t_s`.
     pub fn frame_at(&self, t_s: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
-        let rest = Pose::reference(self.params());
-        match (self.source, &self.run) {
-            (Source::Trajectory, Some(run)) => self.trajectory_content(run, t_s),
+        let overlay = |pose, color, alpha| Overlay { pose, color, alpha };
+        let extras = self.anim.extras;
+        let shown = match (self.source, &self.run) {
+            (Source::Trajectory, Some(run)) => {
+                let mut shown = run.drawn.shown(t_s, extras, &self.reading(), overlay);
+                if run.params != *self.params() {
+                    shown.caption.push(EARLIER_RUN.to_string());
+                }
+                shown
+            }
             _ => match self.animation() {
-                Ok(a) => self.mode_content(&a, t_s),
-                Err(e) => (rest, Vec::new(), vec![self.origin.clone(), e]),
+                Ok(a) => mode_shown(&a, t_s, extras, &self.reading(), overlay),
+                Err(e) => {
+                    Shown::plain(Pose::reference(self.params()), vec![self.origin.clone(), e])
+                }
             },
-        }
-    }
-
-    fn mode_content(&self, a: &ModeAnimation, t: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
-        let slower = self.effective_slow_factor();
-        let caption = captions::mode_frame(&self.origin, a, self.anim.amplitude_m, t, slower);
-        let overlays = mode_overlays(
-            self.anim.extras,
-            || a.extremes(),
-            |t| a.pose_at(t),
-            a.period_s(),
-            t,
-        )
-        .into_iter()
-        .map(|(pose, color, alpha)| Overlay { pose, color, alpha })
-        .collect();
-        (a.pose_at(t), overlays, caption)
-    }
-
-    fn trajectory_content(&self, run: &SimRun, t_s: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
-        let p = Playback::new(&run.trajectory);
-        let i = self.run_index_at(t_s).unwrap_or(0);
-        let duration = self.run_duration_s().unwrap_or(0.0);
-        let mut caption = captions::run_frame(
-            &self.origin,
-            &format!("{} simulation, {}", run_kind(run.linear), run.spec),
-            (p.time_s(i), duration),
-            self.effective_slow_factor(),
-            self.scale(),
-        );
-        if run.params != *self.params() {
-            caption.push("(run with earlier parameters: run again to update)".to_string());
-        }
-        let overlays = run_overlays(self.anim.extras, || p.extremes(), |k| p.pose(k), p.len(), i)
-            .into_iter()
-            .map(|(pose, color, alpha)| Overlay { pose, color, alpha })
-            .collect();
-        let pose = if p.is_empty() {
-            Pose::reference(self.params())
-        } else {
-            p.pose(i)
         };
-        (pose, overlays, caption)
+        (shown.pose, shown.overlays, shown.caption)
     }
 
     /// The scene the view shows now, `aspect` its width over its height
@@ -129,50 +109,23 @@ impl AppState {
         net: &NetSession,
         t_s: f64,
     ) -> (NetPose, Vec<NetOverlay>, Vec<String>) {
-        let overlay = |(pose, color, alpha)| NetOverlay { pose, color, alpha };
+        let overlay = |pose, color, alpha| NetOverlay { pose, color, alpha };
         let lin = &net.solution.lin;
-        if let (Source::Trajectory, Some(run)) = (self.source, &net.run) {
-            let p = NetPlayback::new(&run.lin, &run.trajectory);
-            let i = self.run_index_at(t_s).unwrap_or(0);
-            let mut caption = captions::run_frame(
-                &self.origin,
-                &format!("{} simulation, {}", run_kind(run.linear), run.spec),
-                (p.time_s(i), self.run_duration_s().unwrap_or(0.0)),
-                self.effective_slow_factor(),
-                self.scale(),
-            );
-            if run.lin.network != lin.network {
-                caption.push("(run with earlier parameters: run again to update)".to_string());
+        let extras = self.anim.extras;
+        let shown = match (self.source, &net.run) {
+            (Source::Trajectory, Some(run)) => {
+                let mut shown = run.drawn.shown(t_s, extras, &self.reading(), overlay);
+                if run.lin.network != lin.network {
+                    shown.caption.push(EARLIER_RUN.to_string());
+                }
+                shown
             }
-            let overlays =
-                run_overlays(self.anim.extras, || p.extremes(), |k| p.pose(k), p.len(), i);
-            let pose = if p.is_empty() {
-                rest_pose(lin)
-            } else {
-                p.pose(i)
-            };
-            return (pose, overlays.into_iter().map(overlay).collect(), caption);
-        }
-        match self.net_animation(net) {
-            Ok(a) => {
-                let slower = self.effective_slow_factor();
-                let caption =
-                    captions::mode_frame(&self.origin, &a, self.anim.amplitude_m, t_s, slower);
-                let overlays = mode_overlays(
-                    self.anim.extras,
-                    || a.extremes(),
-                    |t| a.pose_at(t),
-                    a.period_s(),
-                    t_s,
-                );
-                (
-                    a.pose_at(t_s),
-                    overlays.into_iter().map(overlay).collect(),
-                    caption,
-                )
-            }
-            Err(e) => (rest_pose(lin), Vec::new(), vec![self.origin.clone(), e]),
-        }
+            _ => match self.net_animation(net) {
+                Ok(a) => mode_shown(&a, t_s, extras, &self.reading(), overlay),
+                Err(e) => Shown::plain(rest_pose(lin), vec![self.origin.clone(), e]),
+            },
+        };
+        (shown.pose, shown.overlays, shown.caption)
     }
 
     /// What a GIF of what is shown holds: the drawing and `count` frames
@@ -234,69 +187,4 @@ fn rest_pose(lin: &NetLinear) -> NetPose {
         q[i] = a;
     }
     NetPose { q, x0: 0.0 }
-}
-
-/// The faint configurations behind a mode's pose at `t`: its two extremes
-/// (`extremes`), or a trail of the last quarter period (`at`).
-fn mode_overlays<P>(
-    extras: Extras,
-    extremes: impl FnOnce() -> [P; 2],
-    at: impl Fn(f64) -> P,
-    period_s: f64,
-    t: f64,
-) -> Vec<(P, Rgba, f32)> {
-    match extras {
-        Extras::None => Vec::new(),
-        Extras::Extremes => {
-            let [hi, lo] = extremes();
-            vec![(hi, PALETTE.extreme_a, 0.55), (lo, PALETTE.extreme_b, 0.55)]
-        }
-        Extras::Trail => {
-            let step = period_s / 24.0;
-            (1..=6)
-                .rev()
-                .map(|k| {
-                    let alpha = 0.5 * (1.0 - k as f32 / 7.0);
-                    (at(t - step * k as f64), PALETTE.extreme_a, alpha)
-                })
-                .collect()
-        }
-    }
-}
-
-/// The faint configurations behind sample `i` of a run of `len` samples:
-/// its two extreme samples, or a trail of earlier ones.
-fn run_overlays<P>(
-    extras: Extras,
-    extremes: impl FnOnce() -> [usize; 2],
-    pose: impl Fn(usize) -> P,
-    len: usize,
-    i: usize,
-) -> Vec<(P, Rgba, f32)> {
-    match extras {
-        Extras::None => Vec::new(),
-        Extras::Extremes => {
-            let [a, b] = extremes();
-            vec![
-                (pose(a), PALETTE.extreme_a, 0.55),
-                (pose(b), PALETTE.extreme_b, 0.55),
-            ]
-        }
-        Extras::Trail => {
-            let stride = (len / 200).max(1);
-            (1..=6)
-                .rev()
-                .filter(|k| i >= k * stride)
-                .map(|k| {
-                    let alpha = 0.5 * (1.0 - k as f32 / 7.0);
-                    (pose(i - k * stride), PALETTE.extreme_a, alpha)
-                })
-                .collect()
-        }
-    }
-}
-
-/// A run's equations in words.
-fn run_kind(linear: bool) -> &'static str {
-    if linear { "linearised" } else { "nonlinear" }
 }

@@ -8,6 +8,7 @@ use crate::app::calibration::FitJob;
 use crate::app::net_state::NetRun;
 use crate::app::shared::SimJob;
 use handarm::draw::animate::{ModeMotion, NetPlayback, Playback};
+use handarm::draw::shown::Run;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitModel, FitReport};
 use handarm::physics::model::Model;
@@ -295,7 +296,18 @@ impl AppState {
         match outcome {
             Ok(trajectory) => {
                 let model = Model::new(job.params);
-                let peak_m = Playback::new(&trajectory).peak_m(&model);
+                let p = Playback::new(&trajectory);
+                let peak_m = p.peak_m(&model);
+                let poses = (0..p.len()).map(|i| p.pose(i)).collect();
+                let what = format!("{} simulation, {}", run_kind(job.linear), job.spec);
+                let Some(drawn) = Run::new(what, poses, trajectory.t.clone(), peak_m, p.extremes())
+                else {
+                    self.message(
+                        Level::Error,
+                        format!("{}: the run gave no samples", job.spec),
+                    );
+                    return true;
+                };
                 let wall_s = job.started.elapsed().as_secs_f64();
                 let line = run_summary(
                     &job.spec,
@@ -307,8 +319,8 @@ impl AppState {
                 self.run = Some(SimRun {
                     spec: job.spec,
                     params: job.params,
-                    linear: job.linear,
                     trajectory,
+                    drawn,
                     peak_m,
                     wall_s,
                 });
@@ -327,8 +339,16 @@ impl AppState {
             return false;
         };
         let line = match outcome {
-            Ok(trajectory) => {
-                let peak_m = NetPlayback::new(&job.params, &trajectory).peak_m();
+            Ok(trajectory) => 'run: {
+                let p = NetPlayback::new(&job.params, &trajectory);
+                let peak_m = p.peak_m();
+                let poses = (0..p.len()).map(|i| p.pose(i)).collect();
+                let what = format!("{} simulation, {}", run_kind(job.linear), job.spec);
+                let extremes = p.extremes();
+                let Some(drawn) = Run::new(what, poses, trajectory.t.clone(), peak_m, extremes)
+                else {
+                    break 'run Err(format!("{}: the run gave no samples", job.spec));
+                };
                 let line = run_summary(
                     &job.spec,
                     trajectory.t.len(),
@@ -338,8 +358,8 @@ impl AppState {
                 net.run = Some(NetRun {
                     spec: job.spec,
                     lin: job.params,
-                    linear: job.linear,
                     trajectory,
+                    drawn,
                     peak_m,
                     wall_s: job.started.elapsed().as_secs_f64(),
                 });
@@ -431,4 +451,9 @@ fn fit_summary<M: FitModel>(what: &str, report: &FitReport<M>) -> String {
             " (not converged)"
         }
     )
+}
+
+/// A run's equations in words.
+fn run_kind(linear: bool) -> &'static str {
+    if linear { "linearised" } else { "nonlinear" }
 }

@@ -36,7 +36,7 @@ use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
 use handarm::draw::net_scene::{NetOverlay, NetPose};
 use handarm::draw::scene::{Overlay, Pose, ViewOptions};
-use handarm::draw::shown::Shown;
+use handarm::draw::shown::{Run, Shown};
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{ModalError, Modes};
 use handarm::physics::model::{Model, coord};
@@ -106,16 +106,7 @@ impl Solution {
     }
 }
 
-/// What the extra configurations behind the arm show.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Extras {
-    /// Nothing.
-    None,
-    /// The two extremes of the motion.
-    Extremes,
-    /// A fading trail of the last moments.
-    Trail,
-}
+pub use handarm::draw::shown::Extras;
 
 /// The animation's settings and its clock value.
 #[derive(Debug, Clone, PartialEq)]
@@ -254,10 +245,10 @@ pub struct SimRun {
     pub spec: String,
     /// The parameters it ran with.
     pub params: Params,
-    /// Linearised equations?
-    pub linear: bool,
     /// The result.
     pub trajectory: Trajectory,
+    /// Its poses as drawn.
+    pub drawn: Run<Pose>,
     /// Its largest point displacement, m.
     pub peak_m: f64,
     /// Wall time, s.
@@ -992,15 +983,6 @@ impl AppState {
             Some(net) => net.run.as_ref().map(|r| r.trajectory.t.as_slice()),
             None => self.run.as_ref().map(|r| r.trajectory.t.as_slice()),
         }
-    }
-
-    fn run_index_at(&self, t_s: f64) -> Option<usize> {
-        let t = self.run_times()?;
-        if t.is_empty() {
-            return None;
-        }
-        let i = t.partition_point(|&ti| ti < t_s);
-        Some(i.min(t.len() - 1))
     }
 
     /// The load/save path as a path.
