@@ -22,10 +22,6 @@ pub mod coord {
     pub const UNITS: [&str; 5] = ["m", "m", "m", "m", "rad"];
 }
 
-/// The dampers (and their springs) in the order of the
-/// [element table](crate::physics::model#elements).
-pub const ELEMENT_NAMES: [&str; 6] = ["1", "2", "3", "4", "5", "t3"];
-
 /// Number of degrees of freedom.
 pub const DOF: usize = 5;
 
@@ -35,8 +31,9 @@ pub struct Model {
     p: Params,
 }
 
-/// Linear stretches (or rotation) of the six elements, in
-/// [`ELEMENT_NAMES`] order: handle–palm, palm–forearm, forearm–elbow,
+/// Linear stretches (or rotation) of the six elements, in the order of
+/// the [element table](crate::physics::model#elements) and of
+/// [`ParamKey::DAMPINGS`](crate::physics::params::ParamKey::DAMPINGS): handle–palm, palm–forearm, forearm–elbow,
 /// shoulder x, shoulder y (all m), shoulder rotation (rad).
 pub type Stretches = [f64; 6];
 

@@ -13,7 +13,8 @@ use crate::draw::scene::Rgba;
 use crate::hav::iso10068::{Axis, Band, compare, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::modal::Modes;
-use crate::physics::model::{ELEMENT_NAMES, Model};
+use crate::physics::model::Model;
+use crate::physics::params::ParamKey;
 use crate::physics::response::{Harmonic, Point, PowerBasis, log_spaced};
 
 use super::{BAND_HZ, Figure, FigureError, FigureKind, PrintSize, RESPONSE_POINTS};
@@ -513,8 +514,8 @@ pub fn damper_power_plot(
     let mut series: Vec<Series> = (0..6)
         .filter(|&e| moves(pts, total, |p| dampers(p)[e]))
         .map(|e| {
-            let name = format!("c{}", ELEMENT_NAMES[e]);
-            line(&name, curve(pts, |p| dampers(p)[e]), SERIES_COLOURS[e])
+            let name = ParamKey::DAMPINGS[e].name();
+            line(name, curve(pts, |p| dampers(p)[e]), SERIES_COLOURS[e])
         })
         .collect();
     series.push(Series {
