@@ -9,6 +9,7 @@
 use std::f64::consts::TAU;
 
 use crate::draw::animate::{Animation, ModeMotion, Rest};
+use crate::draw::number::trimmed;
 use crate::physics::modal::{DampedMode, UndampedMode};
 use crate::physics::params::ParamKey;
 
@@ -23,28 +24,6 @@ pub const COORD_WORDS: [&str; 5] = [
 
 /// The coordinates as written in captions and plot labels.
 pub const COORD_SYMBOLS: [&str; 5] = ["x1", "x2", "x3", "y3", "θ3"];
-
-/// A number to six significant digits, trailing zeros dropped: 35, 0.21,
-/// 195810, 2.5e-7.
-pub fn short(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let e = v.abs().log10().floor() as i32;
-    if !(-3..6).contains(&e) {
-        let s = format!("{v:.5e}");
-        let (m, x) = s.split_once('e').unwrap_or((&s, "0"));
-        let m = m.trim_end_matches('0').trim_end_matches('.');
-        return format!("{m}e{x}");
-    }
-    let places = (5 - e).max(0) as usize;
-    let s = format!("{v:.places$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        s
-    }
-}
 
 fn set_sentence(set: &str) -> String {
     format!("Parameter set: {set}.")
@@ -69,8 +48,8 @@ pub fn mode_numbers<S, T>(mode: &UndampedMode<S>, damped: Option<&DampedMode<T>>
 fn scale_phrase(scale: f64) -> String {
     format!(
         "displacements drawn ×{} (the largest point displacement drawn {} mm on the arm's scale)",
-        short(scale),
-        short(scale * crate::draw::animate::UNIT_PEAK_M * 1e3)
+        trimmed(scale, 6),
+        trimmed(scale * crate::draw::animate::UNIT_PEAK_M * 1e3, 6)
     )
 }
 
@@ -118,7 +97,7 @@ pub fn mode_strobe<S, T>(
     format!(
         "Mode {n} of the arm: {}; {phases} phases of half a cycle, from one extreme (red) to the other (green) in steps of {}°, behind the undeformed arm in full colour; {}. {}",
         mode_numbers(mode, damped),
-        short(180.0 / (phases.max(2) - 1) as f64),
+        trimmed(180.0 / (phases.max(2) - 1) as f64, 6),
         scale_phrase(scale),
         set_sentence(set)
     )
@@ -141,7 +120,7 @@ fn markers_phrase(resonances: &[usize]) -> String {
 }
 
 fn band(from_hz: f64, to_hz: f64) -> String {
-    format!("{}–{} Hz", short(from_hz), short(to_hz))
+    format!("{}–{} Hz", trimmed(from_hz, 6), trimmed(to_hz, 6))
 }
 
 /// A Bode plot of coordinate `coord` (0..5) over `from_hz`–`to_hz`, with
@@ -380,9 +359,9 @@ pub fn net_sweep(
 ) -> String {
     format!(
         "Natural frequencies as {name} ({description}) varies from {} to {} {unit}: undamped f (lines) and damped f_n = |λ|/2π (markers) of each mode, Hz, each curve following one mode by the mass-weighted MAC and numbered as the modes of the set's own value; dashed: the set's own value {name} = {} {unit}. {}",
-        short(from),
-        short(to),
-        short(current),
+        trimmed(from, 6),
+        trimmed(to, 6),
+        trimmed(current, 6),
         set_sentence(set)
     )
 }
@@ -588,11 +567,11 @@ mod tests {
 
     #[test]
     fn short_numbers() {
-        assert_eq!(short(0.035 / 1e-3), "35");
-        assert_eq!(short(195810.0), "195810");
-        assert_eq!(short(0.21), "0.21");
-        assert_eq!(short(2.5e-7), "2.5e-7");
-        assert_eq!(short(1000.0), "1000");
+        assert_eq!(trimmed(0.035 / 1e-3, 6), "35");
+        assert_eq!(trimmed(195810.0, 6), "195810");
+        assert_eq!(trimmed(0.21, 6), "0.21");
+        assert_eq!(trimmed(2.5e-7, 6), "2.5e-7");
+        assert_eq!(trimmed(1000.0, 6), "1000");
     }
 
     #[test]

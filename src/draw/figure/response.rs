@@ -8,6 +8,7 @@ use std::f64::consts::TAU;
 use num_complex::Complex64;
 
 use crate::draw::captions::{self, COORD_SYMBOLS};
+use crate::draw::number::trimmed;
 use crate::draw::plot::{self, MARKER_GREY, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use crate::draw::scene::Rgba;
 use crate::hav::iso10068::{Axis, Band, compare, reference};
@@ -483,10 +484,7 @@ pub(crate) fn log_plot(y_label: &str, series: Vec<Series>, res: &[Resonance]) ->
 /// handle displacement amplitude `amplitude_m`.
 pub(crate) fn power_label(basis: PowerBasis, amplitude_m: Option<f64>) -> String {
     match (amplitude_m, basis) {
-        (Some(a), _) => format!(
-            "power at {} mm handle amplitude, W",
-            captions::short(a * 1e3)
-        ),
+        (Some(a), _) => format!("power at {} mm handle amplitude, W", trimmed(a * 1e3, 6)),
         (None, PowerBasis::Acceleration) => "power per unit acceleration, W/(m/s²)²".to_owned(),
         (None, PowerBasis::Velocity) => "power per unit velocity, W/(m/s)²".to_owned(),
         (None, PowerBasis::Displacement) => "power per unit displacement, W/m²".to_owned(),

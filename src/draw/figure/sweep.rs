@@ -4,6 +4,7 @@
 use std::f64::consts::TAU;
 
 use crate::draw::captions;
+use crate::draw::number::trimmed;
 use crate::draw::plot::{
     self, LegendEntry, MARKER_GREY, Marker, Panel, Plot, SERIES_COLOURS, Series, Style,
 };
@@ -136,7 +137,7 @@ pub(super) fn sweep_plot_of<K: SweptKey, R, C>(
         }],
         markers: vec![Marker {
             x: current,
-            label: format!("{} = {}", key.key_name(), captions::short(current)),
+            label: format!("{} = {}", key.key_name(), trimmed(current, 6)),
             color: MARKER_GREY,
         }],
         legend_extra: vec![
