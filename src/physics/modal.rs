@@ -77,7 +77,7 @@
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix5, OVector, Vector5};
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix5, OMatrix, OVector, Vector5};
 use num_complex::Complex;
 use num_complex::Complex64;
 use twofloat::TwoFloat;
@@ -773,18 +773,42 @@ pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
         None => undamped_eigenvalues(&chain, rigid)?,
     };
 
-    let mut shapes: Vec<Vector5<f64>> = Vec::with_capacity(DOF);
-    for v in &free.springs {
-        shapes.push(m_orthonormal(&lin.m, *v, &shapes).ok_or(ModalError::Shape {
-            lambda: Complex64::new(0.0, 0.0),
-        })?);
+    undamped_modes_at(&lin.m, &free.springs, &sigmas, |shift, cluster, against| {
+        START_VECTORS.iter().skip(cluster).find_map(|start| {
+            real_null_vector(&chain, shift, start).and_then(|x| m_orthonormal(&lin.m, x, against))
+        })
+    })
+}
+
+/// The undamped modes of either solver, ascending: ω = 0 once per part no
+/// spring holds (`rigid`, their shapes, M-orthonormalised in turn), then
+/// one per σ of `sigmas` (nonzero, ascending) with the shape
+/// `shape_at(ω², cluster, against)` finds: the null vector of K − ω²M
+/// from the start vector after the `cluster` ones that gave the equal σ
+/// before it, M-orthonormalised against `against`.
+fn undamped_modes_at<D: Dim>(
+    m: &OMatrix<f64, D, D>,
+    rigid: &[OVector<f64, D>],
+    sigmas: &[f64],
+    mut shape_at: impl FnMut(Dd, usize, &[OVector<f64, D>]) -> Option<OVector<f64, D>>,
+) -> Result<Vec<UndampedMode<OVector<f64, D>>>, ModalError>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let mut shapes: Vec<OVector<f64, D>> = Vec::with_capacity(rigid.len());
+    for v in rigid {
+        shapes.push(
+            m_orthonormal(m, v.clone(), &shapes).ok_or(ModalError::Shape {
+                lambda: Complex64::new(0.0, 0.0),
+            })?,
+        );
     }
-    let mut modes: Vec<UndampedMode> = shapes
-        .iter()
+    let mut modes: Vec<UndampedMode<OVector<f64, D>>> = shapes
+        .into_iter()
         .map(|v| UndampedMode {
             omega_rad_s: 0.0,
             freq_hz: 0.0,
-            shape: sign_fixed(*v),
+            shape: sign_fixed(v),
             rigid_body: true,
         })
         .collect();
@@ -795,7 +819,7 @@ pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
     // projecting a stiff mode out of a soft one in f64 would put ε times
     // the stiff mode's forces into the soft one's residual.
     let mut cluster = 0;
-    let mut near: Vec<(f64, Vector5<f64>)> = Vec::new();
+    let mut near: Vec<(f64, OVector<f64, D>)> = Vec::new();
     for (j, &sigma) in sigmas.iter().enumerate() {
         let omega = sigma.sqrt();
         let repeated = j > 0 && (sigma - sigmas[j - 1]).abs() <= CLUSTER_REL * sigma;
@@ -803,24 +827,14 @@ pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
             cluster = 0;
         }
         near.retain(|(s, _)| (sigma - s).abs() <= NEAR_REL * sigma);
-        let against: Vec<Vector5<f64>> = near.iter().map(|(_, v)| *v).collect();
+        let against: Vec<OVector<f64, D>> = near.iter().map(|(_, v)| v.clone()).collect();
         // The shift ω² of the f64 ω, exact in double-double.
         let shift = dd(omega) * dd(omega);
-        let mut found = None;
-        for start in START_VECTORS.iter().skip(cluster) {
-            let Some(x) = real_null_vector(&chain, shift, start) else {
-                continue;
-            };
-            if let Some(v) = m_orthonormal(&lin.m, x, &against) {
-                found = Some(v);
-                break;
-            }
-        }
-        let shape = found.ok_or(ModalError::Shape {
+        let shape = shape_at(shift, cluster, &against).ok_or(ModalError::Shape {
             lambda: Complex64::new(0.0, omega),
         })?;
         cluster += 1;
-        near.push((sigma, shape));
+        near.push((sigma, shape.clone()));
         modes.push(UndampedMode {
             omega_rad_s: omega,
             freq_hz: omega / std::f64::consts::TAU,
@@ -851,9 +865,16 @@ const START_VECTORS: [[f64; 5]; 5] = [
 ];
 
 /// `v` less its M-projection on the (M-orthonormal) `basis`.
-fn project_out(m: &Matrix5<f64>, mut v: Vector5<f64>, basis: &[Vector5<f64>]) -> Vector5<f64> {
+fn project_out<D: Dim>(
+    m: &OMatrix<f64, D, D>,
+    mut v: OVector<f64, D>,
+    basis: &[OVector<f64, D>],
+) -> OVector<f64, D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     for b in basis {
-        let c = b.dot(&(m * v));
+        let c = b.dot(&(m * &v));
         v -= b * c;
     }
     v
@@ -861,15 +882,18 @@ fn project_out(m: &Matrix5<f64>, mut v: Vector5<f64>, basis: &[Vector5<f64>]) ->
 
 /// `v` M-orthogonalised against `basis` and M-normalised; `None` where
 /// little of it is left (it lay in the span of `basis`).
-fn m_orthonormal(
-    m: &Matrix5<f64>,
-    v: Vector5<f64>,
-    basis: &[Vector5<f64>],
-) -> Option<Vector5<f64>> {
-    let before = v.dot(&(m * v)).sqrt();
+fn m_orthonormal<D: Dim>(
+    m: &OMatrix<f64, D, D>,
+    v: OVector<f64, D>,
+    basis: &[OVector<f64, D>],
+) -> Option<OVector<f64, D>>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let before = v.dot(&(m * &v)).sqrt();
     let mut w = project_out(m, v, basis);
     w = project_out(m, w, basis);
-    let n2 = w.dot(&(m * w));
+    let n2 = w.dot(&(m * &w));
     if !(n2.is_finite() && n2 > 0.0) || n2.sqrt() < 1e-6 * before {
         return None;
     }

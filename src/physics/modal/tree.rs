@@ -40,9 +40,9 @@ use num_complex::{Complex, Complex64};
 
 use super::fast::{Bounded, aberth_f64, prove_roots, prove_sigmas};
 use super::{
-    CLUSTER_REL, Cdd, DampedMode, Dd, ModalError, Modes, NEAR_REL, NULL_REL, Scalar, UndampedMode,
-    aberth_from, aberth_roots, binade, bisect_eigenvalues, cdiv, cnorm, damped_modes_at, dd, ddiv,
-    distinct_roots, inverse_binade, sign_fixed, to_c64,
+    Cdd, DampedMode, Dd, ModalError, Modes, NULL_REL, Scalar, UndampedMode, aberth_from,
+    aberth_roots, binade, bisect_eigenvalues, cdiv, cnorm, damped_modes_at, dd, ddiv,
+    distinct_roots, inverse_binade, m_orthonormal, to_c64, undamped_modes_at,
 };
 use crate::physics::network::MAX_DOF;
 use crate::physics::network::linear::NetLinear;
@@ -865,28 +865,6 @@ fn free_parts(lin: &NetLinear) -> Free {
     }
 }
 
-fn project_out(m: &DMatrix<f64>, mut v: DVector<f64>, basis: &[DVector<f64>]) -> DVector<f64> {
-    for b in basis {
-        let c = b.dot(&(m * &v));
-        v -= b * c;
-    }
-    v
-}
-
-fn m_orthonormal(
-    m: &DMatrix<f64>,
-    v: DVector<f64>,
-    basis: &[DVector<f64>],
-) -> Option<DVector<f64>> {
-    let before = v.dot(&(m * &v)).sqrt();
-    let w = project_out(m, project_out(m, v, basis), basis);
-    let n2 = w.dot(&(m * &w));
-    if !(n2.is_finite() && n2 > 0.0) || n2.sqrt() < 1e-6 * before {
-        return None;
-    }
-    Some(w / n2.sqrt())
-}
-
 /// Estimates of every σ = ω² of (K, M) in f64: the eigenvalues of
 /// L⁻¹ K L⁻ᵀ (M = L Lᵀ), ascending.
 fn f64_sigmas(lin: &NetLinear) -> Option<Vec<f64>> {
@@ -927,53 +905,12 @@ fn undamped(
         Some(s) => s,
         None => bisect_eigenvalues(|s| tree.count_below(s), n, guess, rigid)?,
     };
-    let mut shapes: Vec<DVector<f64>> = Vec::with_capacity(n);
-    for v in &free.springs {
-        shapes.push(
-            m_orthonormal(&lin.m, v.clone(), &shapes).ok_or(ModalError::Shape {
-                lambda: Complex64::new(0.0, 0.0),
-            })?,
-        );
-    }
-    let mut modes: Vec<UndampedMode<DVector<f64>>> = shapes
-        .into_iter()
-        .map(|v| UndampedMode {
-            omega_rad_s: 0.0,
-            freq_hz: 0.0,
-            shape: sign_fixed(v),
-            rigid_body: true,
-        })
-        .collect();
-    // As the seed's `undamped_modes`: shapes M-orthogonalised against
-    // those of near frequencies only.
-    let mut cluster = 0;
-    let mut near: Vec<(f64, DVector<f64>)> = Vec::new();
-    for (j, &sigma) in sigmas.iter().enumerate() {
-        let omega = sigma.sqrt();
-        let repeated = j > 0 && (sigma - sigmas[j - 1]).abs() <= CLUSTER_REL * sigma;
-        if !repeated {
-            cluster = 0;
-        }
-        near.retain(|(s, _)| (sigma - s).abs() <= NEAR_REL * sigma);
-        let against: Vec<DVector<f64>> = near.iter().map(|(_, v)| v.clone()).collect();
-        let shift = dd(omega) * dd(omega);
-        let found = (cluster..cluster + n + 1).find_map(|w| {
+    undamped_modes_at(&lin.m, &free.springs, &sigmas, |shift, cluster, against| {
+        (cluster..cluster + n + 1).find_map(|w| {
             real_null_vector(tree, shift, &start_vector(n, w))
-                .and_then(|x| m_orthonormal(&lin.m, x, &against))
-        });
-        let shape = found.ok_or(ModalError::Shape {
-            lambda: Complex64::new(0.0, omega),
-        })?;
-        cluster += 1;
-        near.push((sigma, shape.clone()));
-        modes.push(UndampedMode {
-            omega_rad_s: omega,
-            freq_hz: omega / std::f64::consts::TAU,
-            shape: sign_fixed(shape),
-            rigid_body: false,
-        });
-    }
-    Ok(modes)
+                .and_then(|x| m_orthonormal(&lin.m, x, against))
+        })
+    })
 }
 
 fn damped(
