@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::draw::animate::{
-    ModeAnimation, ModeMotion, NetModeAnimation, NetPlayback, NetRest, Playback, Rest, SeedRest,
+    ModeAnimation, ModeMotion, NetModeAnimation, NetRest, Rest, SeedRest,
 };
 use handarm::draw::export::AtomicFile;
 use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
@@ -224,14 +224,9 @@ fn seed_motion(
         (None, Some(spec)) => {
             let (excitation, opts) = run_spec(args, spec, frames)?;
             let trajectory = simulate(model, &excitation, &opts)?;
-            let p = Playback::new(&trajectory);
-            let poses = (0..p.len()).map(|i| p.pose(i)).collect();
-            Motion::Run(run_of(
+            Motion::Run(drawn(
                 spec,
-                poses,
-                &trajectory.t,
-                p.peak_m(model),
-                p.extremes(),
+                Run::of_trajectory(what(spec), &trajectory, model),
             )?)
         }
         (None, None) => bail!("give --mode N or --excitation SPEC"),
@@ -255,31 +250,20 @@ fn net_motion(
         (None, Some(spec)) => {
             let (excitation, opts) = run_spec(args, spec, frames)?;
             let trajectory = simulate_network(lin, &excitation, &opts)?;
-            let p = NetPlayback::new(lin, &trajectory);
-            let poses = (0..p.len()).map(|i| p.pose(i)).collect();
-            Motion::Run(run_of(
-                spec,
-                poses,
-                &trajectory.t,
-                p.peak_m(),
-                p.extremes(),
-            )?)
+            Motion::Run(drawn(spec, Run::of_network(what(spec), lin, &trajectory))?)
         }
         (None, None) => bail!("give --mode N or --excitation SPEC"),
     })
 }
 
-/// A run of `spec` as drawn.
-fn run_of<P>(
-    spec: &str,
-    poses: Vec<P>,
-    t: &[f64],
-    peak_m: f64,
-    extremes: [usize; 2],
-) -> Result<Run<P>> {
-    let what = format!("nonlinear simulation, {spec}");
-    Run::new(what, poses, t.to_vec(), peak_m, extremes)
-        .with_context(|| format!("the run of {spec} gave no samples"))
+/// What a run of `spec` is, in words.
+fn what(spec: &str) -> String {
+    format!("nonlinear simulation, {spec}")
+}
+
+/// The run of `spec` as drawn, or why there is none.
+fn drawn<P>(spec: &str, run: Option<Run<P>>) -> Result<Run<P>> {
+    run.with_context(|| format!("the run of {spec} gave no samples"))
 }
 
 /// How the captions of `motion` read: over `playback_s` of wall time.

@@ -87,8 +87,6 @@ pub struct NetRun {
     pub trajectory: NetTrajectory,
     /// Its poses as drawn.
     pub drawn: Run<NetPose>,
-    /// Its largest point displacement, m.
-    pub peak_m: f64,
     /// Wall time, s.
     pub wall_s: f64,
 }

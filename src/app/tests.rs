@@ -155,7 +155,7 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
     let run = app.run.as_ref().expect("a run");
     assert_eq!(run.spec, "sine:amp=0.001,hz=50");
     assert_eq!(run.trajectory.t.len(), 51);
-    assert!(run.peak_m > 0.0);
+    assert!(run.drawn.peak_m() > 0.0);
     assert_eq!(app.source, Source::Trajectory);
     assert_eq!(app.plot, super::state::PlotTab::Coordinates);
     // A tab the command line chose stays for its run, and only that one.

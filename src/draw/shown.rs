@@ -3,9 +3,14 @@
 //! animation, or a run's poses) at a time, with the faint configurations
 //! behind it ([`Extras`]) and its caption ([`captions`]), as a [`Shown`].
 
-use crate::draw::animate::{Animation, Rest, UNIT_PEAK_M};
+use crate::draw::animate::{Animation, NetPlayback, Playback, Rest, UNIT_PEAK_M};
 use crate::draw::captions;
-use crate::draw::scene::{PALETTE, Rgba};
+use crate::draw::net_scene::NetPose;
+use crate::draw::scene::{PALETTE, Pose, Rgba};
+use crate::physics::model::Model;
+use crate::physics::network::dynamics::NetTrajectory;
+use crate::physics::network::linear::NetLinear;
+use crate::physics::simulate::Trajectory;
 
 /// What one frame shows: the pose, the faint configurations behind it
 /// (a motion's extremes, a trail) and the caption. The explorer's window
@@ -86,7 +91,46 @@ impl<P> Run<P> {
     }
 }
 
+impl Run<Pose> {
+    /// A run of the seed arm `model` (`what`: in words) as drawn; `None`
+    /// without samples.
+    pub fn of_trajectory(
+        what: String,
+        trajectory: &Trajectory,
+        model: &Model,
+    ) -> Option<Run<Pose>> {
+        let p = Playback::new(trajectory);
+        let poses = (0..p.len()).map(|i| p.pose(i)).collect();
+        Run::new(
+            what,
+            poses,
+            trajectory.t.clone(),
+            p.peak_m(model),
+            p.extremes(),
+        )
+    }
+}
+
+impl Run<NetPose> {
+    /// A run of the network `lin` (`what`: in words) as drawn; `None`
+    /// without samples.
+    pub fn of_network(
+        what: String,
+        lin: &NetLinear,
+        trajectory: &NetTrajectory,
+    ) -> Option<Run<NetPose>> {
+        let p = NetPlayback::new(lin, trajectory);
+        let poses = (0..p.len()).map(|i| p.pose(i)).collect();
+        Run::new(what, poses, trajectory.t.clone(), p.peak_m(), p.extremes())
+    }
+}
+
 impl<P: Clone> Run<P> {
+    /// The largest point displacement, m.
+    pub fn peak_m(&self) -> f64 {
+        self.peak_m
+    }
+
     /// The sample shown at `t_s`: the first at or after it.
     pub fn sample_at(&self, t_s: f64) -> usize {
         let i = self.t.partition_point(|&ti| ti < t_s);

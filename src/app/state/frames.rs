@@ -18,8 +18,8 @@ impl AppState {
     /// Display scale (drawn per physical displacement) of what is shown.
     pub fn scale(&self) -> f64 {
         let peak = match &self.net {
-            Some(net) => net.run.as_ref().map(|r| r.peak_m),
-            None => self.run.as_ref().map(|r| r.peak_m),
+            Some(net) => net.run.as_ref().map(|r| r.drawn.peak_m()),
+            None => self.run.as_ref().map(|r| r.drawn.peak_m()),
         };
         match (self.source, peak) {
             (Source::Trajectory, Some(peak_m)) if peak_m > 0.0 => self.anim.amplitude_m / peak_m,

@@ -7,7 +7,7 @@ use std::time::Instant;
 use crate::app::calibration::FitJob;
 use crate::app::net_state::NetRun;
 use crate::app::shared::SimJob;
-use handarm::draw::animate::{ModeMotion, NetPlayback, Playback};
+use handarm::draw::animate::ModeMotion;
 use handarm::draw::shown::Run;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitModel, FitReport};
@@ -296,12 +296,8 @@ impl AppState {
         match outcome {
             Ok(trajectory) => {
                 let model = Model::new(job.params);
-                let p = Playback::new(&trajectory);
-                let peak_m = p.peak_m(&model);
-                let poses = (0..p.len()).map(|i| p.pose(i)).collect();
                 let what = format!("{} simulation, {}", run_kind(job.linear), job.spec);
-                let Some(drawn) = Run::new(what, poses, trajectory.t.clone(), peak_m, p.extremes())
-                else {
+                let Some(drawn) = Run::of_trajectory(what, &trajectory, &model) else {
                     self.message(
                         Level::Error,
                         format!("{}: the run gave no samples", job.spec),
@@ -321,7 +317,6 @@ impl AppState {
                     params: job.params,
                     trajectory,
                     drawn,
-                    peak_m,
                     wall_s,
                 });
                 self.show_new_run();
@@ -340,13 +335,8 @@ impl AppState {
         };
         let line = match outcome {
             Ok(trajectory) => 'run: {
-                let p = NetPlayback::new(&job.params, &trajectory);
-                let peak_m = p.peak_m();
-                let poses = (0..p.len()).map(|i| p.pose(i)).collect();
                 let what = format!("{} simulation, {}", run_kind(job.linear), job.spec);
-                let extremes = p.extremes();
-                let Some(drawn) = Run::new(what, poses, trajectory.t.clone(), peak_m, extremes)
-                else {
+                let Some(drawn) = Run::of_network(what, &job.params, &trajectory) else {
                     break 'run Err(format!("{}: the run gave no samples", job.spec));
                 };
                 let line = run_summary(
@@ -360,7 +350,6 @@ impl AppState {
                     lin: job.params,
                     trajectory,
                     drawn,
-                    peak_m,
                     wall_s: job.started.elapsed().as_secs_f64(),
                 });
                 Ok(line)

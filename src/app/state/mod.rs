@@ -249,8 +249,6 @@ pub struct SimRun {
     pub trajectory: Trajectory,
     /// Its poses as drawn.
     pub drawn: Run<Pose>,
-    /// Its largest point displacement, m.
-    pub peak_m: f64,
     /// Wall time, s.
     pub wall_s: f64,
 }
