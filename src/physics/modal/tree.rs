@@ -458,6 +458,21 @@ trait Ring: Copy {
     }
 }
 
+/// The values `xs` of one recurrence step rescaled by one power of two
+/// where their largest size leaves [1e-20, 1e20]; the exponent removed.
+fn rescaled<T: Scalar, const N: usize>(xs: [&mut T; N]) -> i32 {
+    let size = xs.iter().map(|x| x.size()).fold(0.0, f64::max);
+    if size > 1e20 || (size < 1e-20 && size > 0.0) {
+        let f = inverse_binade(size);
+        for x in xs {
+            *x = x.scaled(f);
+        }
+        binade(size)
+    } else {
+        0
+    }
+}
+
 /// A value and its derivative.
 #[derive(Debug, Clone, Copy)]
 struct Dual<T> {
@@ -485,16 +500,7 @@ impl<T: Scalar> Ring for Dual<T> {
         }
     }
     fn rescale(a: &mut Self, b: &mut Self) -> i32 {
-        let size = a.v.size().max(a.d.size()).max(b.v.size()).max(b.d.size());
-        if size > 1e20 || (size < 1e-20 && size > 0.0) {
-            let f = inverse_binade(size);
-            for x in [&mut a.v, &mut a.d, &mut b.v, &mut b.d] {
-                *x = x.scaled(f);
-            }
-            binade(size)
-        } else {
-            0
-        }
+        rescaled([&mut a.v, &mut a.d, &mut b.v, &mut b.d])
     }
 }
 
@@ -523,16 +529,7 @@ impl Ring for Magnitude {
         }
     }
     fn rescale(a: &mut Self, b: &mut Self) -> i32 {
-        let size = a.v.max(a.d).max(b.v).max(b.d);
-        if size > 1e20 || (size < 1e-20 && size > 0.0) {
-            let f = inverse_binade(size);
-            for x in [&mut a.v, &mut a.d, &mut b.v, &mut b.d] {
-                *x *= f;
-            }
-            binade(size)
-        } else {
-            0
-        }
+        rescaled([&mut a.v, &mut a.d, &mut b.v, &mut b.d])
     }
 }
 
@@ -566,16 +563,7 @@ impl<T: Scalar> Ring for Value<T> {
         Value(self.0 - o.0)
     }
     fn rescale(a: &mut Self, b: &mut Self) -> i32 {
-        let size = a.0.size().max(b.0.size());
-        if size > 1e20 || (size < 1e-20 && size > 0.0) {
-            let f = inverse_binade(size);
-            for x in [&mut a.0, &mut b.0] {
-                *x = x.scaled(f);
-            }
-            binade(size)
-        } else {
-            0
-        }
+        rescaled([&mut a.0, &mut b.0])
     }
 }
 
