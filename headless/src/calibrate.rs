@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use handarm::draw::captions;
 use handarm::hav::iso10068::{Axis, Comparison, compare, compare_network};
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Target, fit};
 use handarm::physics::iso10819::{self, GloveFit, GloveKey};
@@ -18,7 +19,7 @@ use handarm::physics::params::readable_number;
 use handarm::{Model, ParamKey, Params};
 use serde::Serialize;
 
-use crate::output::{Digits, cell, write_json};
+use crate::output::{Digits, cell, fixed, sig, write_json};
 use crate::render::{progress_bar, write_bytes};
 
 /// The axis named `text`, for `flag`.
@@ -170,35 +171,25 @@ fn write_iso(
         let r = &b.band;
         writeln!(
             out,
-            "{:>6}  {:>9.1} {:>7} {:>7} {:>7} {} {:>8.1} {:>6} {:>6} {:>6} {}",
+            "{:>6}  {} {:>7} {:>7} {:>7} {} {:>8} {:>6} {:>6} {:>6} {}",
             readable_number(r.hz),
-            b.model_abs,
+            cell(b.model_abs, 9, Digits::Places(1)),
             r.abs_mean,
             r.abs_lower,
             r.abs_upper,
             mark(b.inside_abs),
-            b.model_deg,
+            fixed(b.model_deg, 1),
             r.deg_mean,
             r.deg_lower,
             r.deg_upper,
             mark(b.inside_deg),
         )?;
     }
-    let n = c.bands.len() as f64;
     writeln!(
         out,
-        "\ninside the band: |Z| in {:.0} of {n} bands ({:.0} %), phase in {:.0} of {n} ({:.0} %)",
-        c.inside_fraction_abs * n,
-        100.0 * c.inside_fraction_abs,
-        c.inside_fraction_deg * n,
-        100.0 * c.inside_fraction_deg
-    )?;
-    writeln!(
-        out,
-        "r.m.s. misfit against the mean: ln|Z| {:.3} (a factor {:.2}), phase {:.1}°",
-        c.rms_ln_abs,
-        c.rms_ln_abs.exp(),
-        c.rms_phase_deg
+        "\ninside the band: {}\nr.m.s. misfit against the mean: {}",
+        captions::band_inside(c),
+        captions::band_misfit(c)
     )?;
     Ok(())
 }
@@ -533,7 +524,7 @@ fn write_correlation<M: FitOutput>(out: &mut Vec<u8>, r: &FitReport<M>, w: usize
         for k in 0..r.free.len() {
             let c = r.correlation[(i, k)];
             if c.is_finite() {
-                write!(out, " {c:>cw$.3}")?;
+                write!(out, " {:>cw$}", fixed(c, 3))?;
             } else {
                 write!(out, " {:>cw$}", "–")?;
             }
@@ -581,7 +572,7 @@ fn write_report<M: FitOutput>(
         let (se, rel) = if f.std_error.is_finite() {
             (
                 cell(f.std_error, 11, Digits::Significant(3)),
-                format!("{:>6.1}%", 100.0 * f.std_error / f.value),
+                format!("{:>6}%", fixed(100.0 * f.std_error / f.value, 1)),
             )
         } else {
             (format!("{:>11}", "∞"), format!("{:>7}", "–"))
@@ -597,22 +588,15 @@ fn write_report<M: FitOutput>(
         )?;
     }
     write_correlation(out, r, w)?;
-    let phase = if r.params.phase() {
-        format!(
-            ", phase {:.2}° → {:.2}°",
-            r.rms_phase_deg_before, r.rms_phase_deg
-        )
-    } else {
-        String::new()
-    };
+    let phase = (r.params.phase()).then_some((r.rms_phase_deg_before, r.rms_phase_deg));
     writeln!(
         out,
-        "\nr.m.s. misfit: {q} {:.4} → {:.4}{phase}",
-        r.rms_ln_abs_before, r.rms_ln_abs
+        "\nr.m.s. misfit: {}",
+        captions::fit_misfit(q, (r.rms_ln_abs_before, r.rms_ln_abs), phase)
     )?;
     writeln!(
         out,
-        "{} after {} iterations (best of {} starts); Jacobian condition {:.3}",
+        "{} after {} iterations (best of {} starts); Jacobian condition {}",
         if r.converged {
             "converged"
         } else {
@@ -620,7 +604,7 @@ fn write_report<M: FitOutput>(
         },
         r.iterations,
         r.starts,
-        r.condition
+        sig(r.condition, 4)
     )?;
     let phase_head = if r.params.phase() { "phase °" } else { "" };
     writeln!(
@@ -699,14 +683,14 @@ pub fn run_fit<M: FitOutput>(
     bar.finish_and_clear();
     if let Some(path) = &args.out {
         let phase = if report.params.phase() {
-            format!(", phase {:.2} deg", report.rms_phase_deg)
+            format!(", phase {} deg", fixed(report.rms_phase_deg, 2))
         } else {
             String::new()
         };
         let mut text = format!(
-            "# fitted by handarm-headless fit to {what} from {origin}: r.m.s. {} {:.4}{phase}\n",
+            "# fitted by handarm-headless fit to {what} from {origin}: r.m.s. {} {}{phase}\n",
             report.params.ln_quantity(),
-            report.rms_ln_abs,
+            sig(report.rms_ln_abs, 4),
         );
         text += &report.params.file_text();
         write_bytes(path, text.as_bytes())?;

@@ -15,7 +15,7 @@ use handarm::physics::network::linear::NetLinear;
 use handarm::physics::params::readable_number;
 use serde::Serialize;
 
-use crate::output::{Digits, cell, six_digits, write_json};
+use crate::output::{Digits, cell, fixed, sci, six_digits, write_json};
 
 /// Options of `check-linear`.
 #[derive(Debug, Args)]
@@ -111,8 +111,11 @@ fn table(out: &mut Vec<u8>, origin: &str, c: &LinearityCheck) -> Result<()> {
     )?;
     let periods = if c.linear.omega_d_rad_s > 0.0 {
         format!(
-            " ({:.2} damped periods)",
-            c.window_s * c.linear.omega_d_rad_s / std::f64::consts::TAU
+            " ({} damped periods)",
+            fixed(
+                c.window_s * c.linear.omega_d_rad_s / std::f64::consts::TAU,
+                2
+            )
         )
     } else {
         String::new()
@@ -169,30 +172,30 @@ fn table(out: &mut Vec<u8>, origin: &str, c: &LinearityCheck) -> Result<()> {
     for (name, lin, meas, diff, p) in rows {
         writeln!(
             out,
-            "{name:<12} {} {} {:>13.4e} {}",
+            "{name:<12} {} {} {:>13} {}",
             sig(lin),
             sig(meas),
-            diff,
+            sci(diff, 4),
             pct_text(p)
         )?;
     }
     if let (Some(zl), Some(zm), Some(dz)) = (c.linear.zeta, c.measured.zeta, d.zeta) {
         writeln!(
             out,
-            "{:<12} {} {} {:>13.4e} {}",
+            "{:<12} {} {} {:>13} {}",
             "zeta",
             sig(zl),
             sig(zm),
-            dz,
+            sci(dz, 4),
             pct_text(pct.zeta)
         )?;
     }
     writeln!(
         out,
-        "\n|lambda_measured - lambda| / |lambda| = {:.4e}; fit residuals (r.m.s.): ln|z| {:.3e}, arg z {:.3e} rad",
-        c.relative_distance(),
-        c.fit_rms_ln_abs,
-        c.fit_rms_arg_rad
+        "\n|lambda_measured - lambda| / |lambda| = {}; fit residuals (r.m.s.): ln|z| {}, arg z {} rad",
+        sci(c.relative_distance(), 4),
+        sci(c.fit_rms_ln_abs, 3),
+        sci(c.fit_rms_arg_rad, 3)
     )?;
     Ok(())
 }

@@ -12,15 +12,16 @@ use clap::Args;
 use handarm::Model;
 use handarm::hav::exposure::{
     ACTION_VALUE_MS2, ArmResponse, DailyExposure, LIMIT_VALUE_MS2, PointMotion, Task, ToneMotion,
-    Verdict, short_number,
+    Verdict,
 };
 use handarm::hav::tools::{Tool, parse_task};
 use handarm::physics::network::Network;
 use handarm::physics::network::linear::NetLinear;
+use handarm::physics::params::readable_number;
 use serde::Serialize;
 use serde::ser::SerializeMap;
 
-use crate::output::{Digits, cell, number, sig, write_json};
+use crate::output::{Digits, cell, fixed, hours_minutes, places, sig, write_json};
 
 /// Options of `exposure`.
 #[derive(Debug, Args)]
@@ -124,30 +125,17 @@ fn tasks(args: &ExposureArgs) -> Result<Vec<Task>> {
     let task = match (&args.tool, args.accel_ms2, args.hz) {
         (Some(name), _, _) => Tool::preset(name)?.task(hours)?,
         (None, Some(accel), Some(hz)) => {
-            let label = format!("{} m/s² at {} Hz", short_number(accel), short_number(hz));
+            let label = format!(
+                "{} m/s² at {} Hz",
+                readable_number(accel),
+                readable_number(hz)
+            );
             Task::new(label, accel, hours)?.with_freq_hz(hz)?
         }
         // clap's groups leave no other case; say so rather than panic.
         _ => bail!("give --tool NAME, --accel-ms2 A --hz F, or --task TOOL:HOURS"),
     };
     Ok(vec![task])
-}
-
-/// Hours as "2 h 28 min" (rounded down to the minute: the time is a limit);
-/// from 1000 h on as hours in exponent form where long.
-fn duration_text(hours: f64) -> String {
-    if !hours.is_finite() {
-        return "never".to_owned();
-    }
-    if hours >= 1000.0 {
-        return format!("{} h", number(hours.floor(), 8, Digits::Places(0)));
-    }
-    let minutes = (hours * 60.0 + 1e-9).floor() as u64;
-    match (minutes / 60, minutes % 60) {
-        (0, m) => format!("{m} min"),
-        (h, 0) => format!("{h} h"),
-        (h, m) => format!("{h} h {m:02} min"),
-    }
 }
 
 /// Which direction the model's x is, in the standard's terms.
@@ -203,8 +191,8 @@ fn write_day(out: &mut Vec<u8>, day: &DailyExposure) -> Result<()> {
             cell(task.hours, 7, Digits::Places(2)),
             cell(part.a8_ms2, 10, Digits::Places(2)),
             cell(part.points, 7, Digits::Places(0)),
-            duration_text(part.hours_to_action),
-            duration_text(part.hours_to_limit)
+            hours_minutes(part.hours_to_action),
+            hours_minutes(part.hours_to_limit)
         )?;
     }
     if day.tasks.len() > 1 {
@@ -230,15 +218,15 @@ fn write_verdict(out: &mut Vec<u8>, day: &DailyExposure) -> Result<()> {
     writeln!(
         out,
         "\nVerdict (Directive 2002/44/EC): A(8) = {} m/s², {} points: {}",
-        number(day.a8_ms2, usize::MAX, Digits::Places(2)),
-        number(day.points, usize::MAX, Digits::Places(0)),
+        places(day.a8_ms2, 2),
+        places(day.points, 0),
         day.verdict.describe()
     )?;
     if let Some(years) = day.vwf_years {
         writeln!(
             out,
             "Informative (ISO 5349-1 Annex C): {} years of such days to 10 % prevalence of vibration white finger (D_y = 31.8 A(8)^-1.06)",
-            number(years, usize::MAX, Digits::Places(1))
+            places(years, 1)
         )?;
     }
     Ok(())
@@ -281,7 +269,7 @@ fn write_arm(
     writeln!(
         out,
         "\nArm of {origin} under {label}: one tone at {} Hz; |Wh| = {}, so the handle moves with {} m/s² r.m.s. unweighted, {} mm peak",
-        short_number(m.freq_hz),
+        readable_number(m.freq_hz),
         sig(m.wh_magnitude, 4),
         sig(m.accel_ms2, 4),
         sig(m.amplitude_m * 1e3, 4)
@@ -326,10 +314,10 @@ fn write_arm(
     }
     writeln!(
         out,
-        "Absorbed power 1/2 |V|^2 Re Z = {} W (Z = {} N s/m at {:.1}°); per damper:",
+        "Absorbed power 1/2 |V|^2 Re Z = {} W (Z = {} N s/m at {}°); per damper:",
         sig(r.absorbed_power_w, 6),
         sig(r.impedance.norm(), 4),
-        r.impedance.arg().to_degrees()
+        fixed(r.impedance.arg().to_degrees(), 1)
     )?;
     let total = r.damper_power_sum_w();
     // A damper that does not work (c5 at theta_eq = pi/2) shows
@@ -343,7 +331,7 @@ fn write_arm(
                 // No damper at all (the `undamped` preset): no shares.
                 return format!("{name} 0 W");
             }
-            format!("{name} {} W ({:.1} %)", sig(w, 4), 100.0 * w / total)
+            format!("{name} {} W ({} %)", sig(w, 4), fixed(100.0 * w / total, 1))
         })
         .collect();
     writeln!(out, "  {}", parts.join(", "))?;
@@ -480,18 +468,5 @@ impl<'a> ExposureJson<'a> {
                 })
                 .collect(),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::duration_text;
-
-    #[test]
-    fn durations_round_down_to_the_minute() {
-        assert_eq!(duration_text(8.0 * (2.5f64 / 9.0).powi(2)), "37 min");
-        assert_eq!(duration_text(8.0 * (5.0f64 / 9.0).powi(2)), "2 h 28 min");
-        assert_eq!(duration_text(2.0), "2 h");
-        assert_eq!(duration_text(f64::INFINITY), "never");
     }
 }

@@ -11,7 +11,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
 
-use handarm::draw::number::{sig, trimmed};
+use handarm::draw::number::{fixed, sig, trimmed};
 use handarm::hav::exposure::ToneMotion;
 use handarm::hav::tools::Tool;
 use handarm::physics::iso10819::{self, BANDS_HZ, TR_H_LIMIT, TR_M_LIMIT, Transmissibility};
@@ -307,7 +307,7 @@ fn table(out: &mut Vec<u8>, j: &GloveJson, t: &Transmissibility) -> Result<()> {
     for (i, band) in j.bands.iter().enumerate() {
         write!(s, "{:>8}", band.hz)?;
         for b in &t.branches {
-            write!(s, " {:>10.4}", b.tr[i])?;
+            write!(s, " {:>10}", fixed(b.tr[i], 4))?;
         }
         writeln!(s)?;
     }
@@ -317,8 +317,10 @@ fn table(out: &mut Vec<u8>, j: &GloveJson, t: &Transmissibility) -> Result<()> {
         let palm = if i == 0 { " (the ISO quantity)" } else { "" };
         writeln!(
             s,
-            "{:<10} TR_M {:.3} (25-200 Hz), TR_H {:.3} (200-1250 Hz){palm}",
-            b.group, b.tr_m, b.tr_h
+            "{:<10} TR_M {} (25-200 Hz), TR_H {} (200-1250 Hz){palm}",
+            b.group,
+            fixed(b.tr_m, 3),
+            fixed(b.tr_h, 3)
         )?;
     }
     let verdict = if t.passes {
@@ -331,12 +333,12 @@ fn table(out: &mut Vec<u8>, j: &GloveJson, t: &Transmissibility) -> Result<()> {
     if let Some(e) = &j.exposure {
         writeln!(
             s,
-            "\n{} at {} Hz: handle a_hv {} m/s², palm a_hw {} m/s² (TR {:.3}; {})",
+            "\n{} at {} Hz: handle a_hv {} m/s², palm a_hw {} m/s² (TR {}; {})",
             e.tool,
             e.hz,
             sig(e.handle_a_hv_ms2, 3),
             sig(e.palm_a_hw_ms2, 3),
-            e.palm_ratio,
+            fixed(e.palm_ratio, 3),
             e.informative
         )?;
         let line = |m: &BTreeMap<String, f64>| {

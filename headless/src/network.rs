@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::output::{
     DampedJson, Digits, EnergyJson, PowerSpec, SHAPE_FLOOR, UndampedJson, cell, damped_table,
-    energy_summary, fixed, modes_json, write_json,
+    displacement_head, displacement_row, energy_summary, fixed, modes_json, sci, write_json,
 };
 use handarm::physics::excitation::Excitation;
 use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
@@ -435,15 +435,15 @@ fn frf_table(
             line += &format!(" {}", cell(h.norm(), w, Digits::Places(4)));
         }
         line += &format!(
-            " {} {:>6.1}°",
+            " {} {:>6}°",
             cell(p.impedance.norm(), 10, Digits::Places(2)),
-            p.impedance.arg().to_degrees()
+            fixed(p.impedance.arg().to_degrees(), 1)
         );
         for s in touching.iter().map(|&g| p.share[g]) {
             line += &format!(" {}", cell(s.norm(), gw, Digits::Places(2)));
         }
         let total: f64 = spec.elements(p).iter().sum();
-        line += &format!(" {total:>11.4e}");
+        line += &format!(" {:>11}", sci(total, 4));
         writeln!(out, "{line}")?;
     }
     Ok(())
@@ -546,11 +546,8 @@ fn trajectory_summary(
         .max()
         .unwrap_or(0)
         .max(8);
-    writeln!(
-        out,
-        "Displacement from the reference configuration:\n{:>w$} {:>13} {:>13} {:>13}",
-        "coord", "min", "max", "final"
-    )?;
+    writeln!(out, "Displacement from the reference configuration:")?;
+    displacement_head(out, w)?;
     // A link's θ relative to its rest angle.
     let rest: Vec<f64> = (0..lin.dof())
         .map(|i| {
@@ -563,15 +560,8 @@ fn trajectory_summary(
         })
         .collect();
     for (i, c) in lin.coordinates.iter().enumerate() {
-        let vals = tr.q.iter().map(|q| q[i] - rest[i]);
-        let min = vals.clone().fold(f64::INFINITY, f64::min);
-        let max = vals.fold(f64::NEG_INFINITY, f64::max);
-        let last = tr.q.last().map_or(0.0, |q| q[i] - rest[i]);
-        writeln!(
-            out,
-            "{:>w$} {min:>13.5e} {max:>13.5e} {last:>13.5e}  {}",
-            c.name, c.unit
-        )?;
+        let moved: Vec<f64> = tr.q.iter().map(|q| q[i] - rest[i]).collect();
+        displacement_row(out, w, &c.name, &moved, c.unit)?;
     }
     energy_summary(out, &tr.t, &tr.energy, &tr.stats, opts)
 }

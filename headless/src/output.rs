@@ -23,7 +23,9 @@ pub fn write_json(out: &mut Vec<u8>, value: &impl Serialize) -> Result<()> {
     Ok(())
 }
 
-pub use handarm::draw::number::{Digits, cell, fixed, number, sig, six_digits};
+pub use handarm::draw::number::{
+    Digits, cell, fixed, hours_minutes, number, places, sci, sig, six_digits,
+};
 
 fn rows(m: &Matrix5<f64>) -> Vec<[f64; 5]> {
     (0..5).map(|i| std::array::from_fn(|j| m[(i, j)])).collect()
@@ -143,8 +145,8 @@ pub fn modes_table(
 ) -> Result<()> {
     writeln!(
         out,
-        "handarm modes of {origin} (upper arm at theta_eq = {:.2} deg)\n",
-        params.theta_eq.to_degrees()
+        "handarm modes of {origin} (upper arm at theta_eq = {} deg)\n",
+        fixed(params.theta_eq.to_degrees(), 2)
     )?;
     undamped_table(out, modes)?;
     damped_table(out, &modes.damped)?;
@@ -584,7 +586,7 @@ pub fn frf_table(
         let total: f64 = power.dampers(p).iter().sum();
         writeln!(
             out,
-            "{} {} {} {} {} {} {} {} {:>6.1}° {:>11.4e}",
+            "{} {} {} {} {} {} {} {} {:>6}° {:>11}",
             cell(p.hz, 10, Digits::Places(3)),
             cell(h(0), 8, Digits::Places(4)),
             cell(h(1), 8, Digits::Places(4)),
@@ -593,8 +595,8 @@ pub fn frf_table(
             cell(h(4), 9, Digits::Places(4)),
             cell(shoulder, 10, Digits::Places(4)),
             cell(p.impedance.norm(), 10, Digits::Places(2)),
-            p.impedance.arg().to_degrees(),
-            total
+            fixed(p.impedance.arg().to_degrees(), 1),
+            sci(total, 4)
         )?;
     }
     Ok(())
@@ -691,29 +693,53 @@ pub fn trajectory_summary(
         tr.t.len(),
         opts.sample_hz
     )?;
-    writeln!(
-        out,
-        "Displacement from the reference configuration q_eq:\n{:>8} {:>13} {:>13} {:>13}",
-        "coord", "min", "max", "final"
-    )?;
+    writeln!(out, "Displacement from the reference configuration q_eq:")?;
+    displacement_head(out, 8)?;
     let rest = [0.0, 0.0, 0.0, 0.0, theta_eq];
     for (i, name) in NAMES.iter().enumerate() {
-        let vals = tr.q.iter().map(|q| q[i] - rest[i]);
-        let min = vals.clone().fold(f64::INFINITY, f64::min);
-        let max = vals.fold(f64::NEG_INFINITY, f64::max);
-        let last = tr.q.last().map_or(0.0, |q| q[i] - rest[i]);
+        let moved: Vec<f64> = tr.q.iter().map(|q| q[i] - rest[i]).collect();
         let unit = if i == 4 { "rad" } else { "m" };
-        writeln!(
-            out,
-            "{name:>8} {min:>13.5e} {max:>13.5e} {last:>13.5e}  {unit}"
-        )?;
+        displacement_row(out, 8, name, &moved, unit)?;
     }
     writeln!(
         out,
-        "{:>8} (theta3 relative to theta_eq = {theta_eq:.6} rad)",
-        ""
+        "{:>8} (theta3 relative to theta_eq = {} rad)",
+        "",
+        fixed(theta_eq, 6)
     )?;
     energy_summary(out, &tr.t, &tr.energy, &tr.stats, opts)
+}
+
+/// The head of a simulation's displacement table, its names `width` wide.
+pub fn displacement_head(out: &mut Vec<u8>, width: usize) -> Result<()> {
+    writeln!(
+        out,
+        "{:>width$} {:>13} {:>13} {:>13}",
+        "coord", "min", "max", "final"
+    )?;
+    Ok(())
+}
+
+/// One coordinate's row of that table: the least, greatest and last of its
+/// displacements `moved` over the run.
+pub fn displacement_row(
+    out: &mut Vec<u8>,
+    width: usize,
+    name: &str,
+    moved: &[f64],
+    unit: &str,
+) -> Result<()> {
+    let min = moved.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = moved.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let last = moved.last().copied().unwrap_or(0.0);
+    writeln!(
+        out,
+        "{name:>width$} {:>13} {:>13} {:>13}  {unit}",
+        sci(min, 5),
+        sci(max, 5),
+        sci(last, 5)
+    )?;
+    Ok(())
 }
 
 /// The energy account and the integrator's work, closing a simulation's
@@ -727,21 +753,23 @@ pub fn energy_summary(
 ) -> Result<()> {
     let n = t.len() - 1;
     writeln!(out, "\nEnergy at t = {} s (J):", t[n])?;
-    writeln!(out, "  kinetic      {:>13.6e}", e.kinetic[n])?;
-    writeln!(out, "  potential    {:>13.6e}", e.potential[n])?;
-    writeln!(out, "  dissipated   {:>13.6e}", e.dissipated[n])?;
-    writeln!(out, "  handle work  {:>13.6e}", e.input[n])?;
-    writeln!(
-        out,
-        "  initial      {:>13.6e}",
-        e.kinetic[0] + e.potential[0]
-    )?;
+    let rows = [
+        ("kinetic", e.kinetic[n]),
+        ("potential", e.potential[n]),
+        ("dissipated", e.dissipated[n]),
+        ("handle work", e.input[n]),
+        ("initial", e.kinetic[0] + e.potential[0]),
+    ];
+    for (name, joules) in rows {
+        writeln!(out, "  {name:<12} {:>13}", sci(joules, 6))?;
+    }
     let worst = (0..t.len())
         .map(|i| e.imbalance(i).abs())
         .fold(0.0, f64::max);
     writeln!(
         out,
-        "  largest |T + V + E_diss - W_in - E_0| over the run: {worst:.3e}"
+        "  largest |T + V + E_diss - W_in - E_0| over the run: {}",
+        sci(worst, 3)
     )?;
     writeln!(
         out,
@@ -753,57 +781,4 @@ pub fn energy_summary(
         stats.evaluations
     )?;
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cells_keep_their_width_from_tiny_to_huge() {
-        assert_eq!(cell(1.5, 8, Digits::Places(4)), "  1.5000");
-        assert_eq!(cell(0.0, 8, Digits::Places(4)), "  0.0000");
-        assert_eq!(cell(-0.00001, 9, Digits::Places(2)), "-1.000e-5");
-        assert_eq!(cell(-1e-7, 8, Digits::Places(4)), "-1.00e-7");
-        assert_eq!(cell(1e12, 9, Digits::Places(2)), "1.0000e12");
-        assert_eq!(cell(99999.99, 11, Digits::Places(2)), "   99999.99");
-        // Below two significant digits, and from 1e6 on: exponent form.
-        assert_eq!(cell(0.0005, 8, Digits::Places(4)), "5.000e-4");
-        assert_eq!(cell(0.001, 8, Digits::Places(4)), "  0.0010");
-        assert_eq!(cell(2.5e6, 11, Digits::Places(2)), "   2.5000e6");
-        assert_eq!(cell(0.4, 7, Digits::Places(0)), "4.00e-1");
-        assert_eq!(cell(324.0, 7, Digits::Places(0)), "    324");
-        for width in [7, 8, 9, 11] {
-            for v in [
-                1e-300, 1e-20, 3.3e-5, 0.0123, 1.0, 123.456, 99999.99, 1e6, 7.3e12, 1e300,
-            ] {
-                for v in [v, -v] {
-                    let text = cell(v, width, Digits::Places(4));
-                    assert_eq!(text.len(), width, "{v} in {width}: {text:?}");
-                    // Read back to within the digits shown (at worst one
-                    // mantissa digit: 5 %).
-                    let back: f64 = text.trim().parse().expect("a number");
-                    assert!((back - v).abs() <= 0.05 * v.abs(), "{v}: {text:?}");
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn significant_digits_are_the_old_six_digit_text() {
-        assert_eq!(six_digits(107.552_01), "107.552");
-        assert_eq!(six_digits(-46.600_33), "-46.6003");
-        assert_eq!(six_digits(0.433_281), "0.433281");
-        assert_eq!(six_digits(1.234_567_89e8), "1.23457e8");
-        assert_eq!(six_digits(4.2e-5), "4.20000e-5");
-        assert_eq!(six_digits(0.0), "0");
-        assert_eq!(
-            cell(-1.234_567_89e-10, 12, Digits::Significant(6)),
-            "-1.23457e-10"
-        );
-        assert_eq!(
-            cell(-1.234_567_89e-10, 10, Digits::Significant(6)),
-            "-1.235e-10"
-        );
-    }
 }

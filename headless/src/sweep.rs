@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::output::six_digits as value_text;
 use crate::output::write_json;
-use crate::output::{Digits, cell, number};
+use crate::output::{Digits, cell, fixed, number};
 
 /// Options of `sweep`.
 #[derive(Debug, Args)]
@@ -186,7 +186,7 @@ fn order_text(order: impl Iterator<Item = Option<usize>>) -> String {
 fn min_mac(macs: &[Option<f64>]) -> String {
     let min = macs.iter().flatten().copied().fold(f64::INFINITY, f64::min);
     if min.is_finite() {
-        format!("{min:.4}")
+        fixed(min, 4)
     } else {
         "-".to_owned()
     }

@@ -8,6 +8,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
+use handarm::draw::captions;
 use handarm::hav::iso10068::Axis;
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Progress, Target, fit};
 use handarm::physics::measured::DrivingPointData;
@@ -178,6 +179,16 @@ fn free<K: Copy>(rows: &[FreeRow<K>]) -> Vec<FreeParam<K>> {
             upper: r.upper,
         })
         .collect()
+}
+
+/// A fit's r.m.s. misfit before and after, as the Fit tab and the status
+/// line say it (the explorer fits the impedance, magnitude and phase).
+pub fn misfit<M: FitModel>(report: &FitReport<M>) -> String {
+    captions::fit_misfit(
+        "ln|Z|",
+        (report.rms_ln_abs_before, report.rms_ln_abs),
+        Some((report.rms_phase_deg_before, report.rms_phase_deg)),
+    )
 }
 
 /// A fit running on its own [`Worker`] thread, with progress and cancel.

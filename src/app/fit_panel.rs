@@ -7,11 +7,12 @@
 //! the impedance plot ([`super::plots`]).
 
 use egui::{Color32, RichText};
+use handarm::draw::captions;
 use handarm::draw::number::sig;
 use handarm::hav::iso10068::{Axis, compare, compare_network};
 use handarm::physics::fit::{FitModel, FitReport};
 
-use super::calibration::{FitSource, FreeRow};
+use super::calibration::{FitSource, FreeRow, misfit};
 use super::state::AppState;
 
 const WARN: Color32 = Color32::from_rgb(230, 150, 60);
@@ -47,14 +48,11 @@ fn band_row(ui: &mut egui::Ui, state: &mut AppState) {
     };
     match compared {
         Ok(c) => {
-            let n = c.bands.len() as f64;
             ui.label(format!(
-                "inside the {} band: |Z| {:.0} of {n:.0} bands, phase {:.0} of {n:.0}; r.m.s. ln|Z| {:.3}, phase {:.1}°",
+                "inside the {} band: {}; r.m.s. misfit against the mean: {}",
                 c.axis.name(),
-                c.inside_fraction_abs * n,
-                c.inside_fraction_deg * n,
-                c.rms_ln_abs,
-                c.rms_phase_deg
+                captions::band_inside(&c),
+                captions::band_misfit(&c)
             ));
         }
         Err(e) => {
@@ -198,15 +196,19 @@ fn result(ui: &mut egui::Ui, state: &mut AppState) -> bool {
 
 /// A fit's summary, its values with their standard errors, and its notes.
 fn report_rows<M: FitModel>(ui: &mut egui::Ui, report: &FitReport<M>, what: &str) {
-    ui.add(egui::Label::new(format!(
-        "fit to {what}: r.m.s. ln|Z| {:.4} → {:.4}, phase {:.1}° → {:.1}°, {} after {} iterations",
-        report.rms_ln_abs_before,
-        report.rms_ln_abs,
-        report.rms_phase_deg_before,
-        report.rms_phase_deg,
-        if report.converged { "converged" } else { "NOT converged" },
-        report.iterations
-    )).wrap());
+    ui.add(
+        egui::Label::new(format!(
+            "fit to {what}: r.m.s. {}, {} after {} iterations",
+            misfit(report),
+            if report.converged {
+                "converged"
+            } else {
+                "NOT converged"
+            },
+            report.iterations
+        ))
+        .wrap(),
+    );
     egui::Grid::new("fit result").striped(true).show(ui, |ui| {
         for f in &report.free {
             ui.label(report.params.key_name(f.key));

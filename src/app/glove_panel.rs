@@ -7,7 +7,7 @@
 
 use egui::{Color32, RichText};
 use handarm::draw::glove_figure::glove_tr_plot;
-use handarm::draw::number::sig;
+use handarm::draw::number::{fixed, sig};
 use handarm::physics::network::glove::Glove;
 
 use super::analyses::evaluate_glove;
@@ -55,8 +55,8 @@ pub fn show(ui: &mut egui::Ui, state: &mut AppState) -> bool {
                     b.group.clone()
                 };
                 ui.label(name);
-                ui.monospace(format!("{:.3}", b.tr_m));
-                ui.monospace(format!("{:.3}", b.tr_h));
+                ui.monospace(fixed(b.tr_m, 3));
+                ui.monospace(fixed(b.tr_h, 3));
                 ui.end_row();
             }
         });

@@ -3,9 +3,11 @@
 //! [`super::analyses`]; this only draws them. On a network it adds the
 //! absorbed power by group.
 
+use handarm::draw::number::{fixed, hours_minutes, places, sig};
 use handarm::hav::exposure::{ACTION_VALUE_MS2, LIMIT_VALUE_MS2, Verdict};
 use handarm::hav::tools::tool_names;
 use handarm::physics::network::linear::NetLinear;
+use handarm::physics::params::readable_number;
 
 use super::analyses::{ExposureInputs, ExposureView, evaluate, evaluate_network};
 use super::state::AppState;
@@ -53,7 +55,7 @@ fn groups(ui: &mut egui::Ui, view: &ExposureView, lin: &NetLinear) {
                 .filter(|(s, _)| &s.group == g)
                 .map(|(_, (_, w))| w)
                 .sum();
-            format!("{g} {:.4} W ({:.1} %)", w, 100.0 * w / total)
+            format!("{g} {} W ({} %)", sig(w, 4), fixed(100.0 * w / total, 1))
         })
         .collect();
     ui.label(format!("by group: {}", split.join(", ")));
@@ -122,22 +124,23 @@ fn day(ui: &mut egui::Ui, view: &ExposureView) {
         .num_columns(2)
         .show(ui, |ui| {
             ui.label("A(8)");
-            ui.colored_label(colour, format!("{:.2} m/s²", view.day.a8_ms2));
+            ui.colored_label(colour, format!("{} m/s²", places(view.day.a8_ms2, 2)));
             ui.end_row();
             ui.label("HSE points");
-            ui.label(format!("{:.0}", view.day.points));
+            ui.label(places(view.day.points, 0));
             ui.end_row();
             ui.label(format!("to the action value {ACTION_VALUE_MS2} m/s²"));
-            ui.label(hours_text(part.hours_to_action));
+            ui.label(hours_minutes(part.hours_to_action));
             ui.end_row();
             ui.label(format!("to the limit value {LIMIT_VALUE_MS2} m/s²"));
-            ui.label(hours_text(part.hours_to_limit));
+            ui.label(hours_minutes(part.hours_to_limit));
             ui.end_row();
         });
     ui.colored_label(colour, view.day.verdict.describe());
     if let Some(years) = view.day.vwf_years {
         ui.small(format!(
-            "ISO 5349-1 Annex C (informative): {years:.1} years to 10 % vibration white finger"
+            "ISO 5349-1 Annex C (informative): {} years to 10 % vibration white finger",
+            places(years, 1)
         ));
     }
 }
@@ -147,11 +150,11 @@ fn arm(ui: &mut egui::Ui, view: &ExposureView, axis: &str) {
     ui.separator();
     let m = &view.arm.motion;
     ui.label(format!(
-        "The arm under one tone at {:.1} Hz: |Wh| = {:.4}, handle {:.2} m/s² r.m.s. unweighted, {:.3} mm peak",
-        m.freq_hz,
-        m.wh_magnitude,
-        m.accel_ms2,
-        m.amplitude_m * 1e3
+        "The arm under one tone at {} Hz: |Wh| = {}, handle {} m/s² r.m.s. unweighted, {} mm peak",
+        readable_number(m.freq_hz),
+        sig(m.wh_magnitude, 4),
+        sig(m.accel_ms2, 4),
+        sig(m.amplitude_m * 1e3, 4)
     ));
     ui.small(axis);
     egui::Grid::new("exposure arm")
@@ -165,21 +168,21 @@ fn arm(ui: &mut egui::Ui, view: &ExposureView, axis: &str) {
             for point in &view.arm.points {
                 let (p, informative) = (&point.motion, point.informative);
                 ui.label(&point.name);
-                ui.monospace(format!("{:.4}", p.transmissibility));
-                ui.monospace(format!("{:.3}", p.accel_ms2));
+                ui.monospace(places(p.transmissibility, 4));
+                ui.monospace(places(p.accel_ms2, 3));
+                let a_hw = places(p.weighted_accel_ms2, 3);
                 if informative {
-                    ui.monospace(format!("{:.3}*", p.weighted_accel_ms2))
-                        .on_hover_text(INFORMATIVE);
+                    ui.monospace(format!("{a_hw}*")).on_hover_text(INFORMATIVE);
                 } else {
-                    ui.monospace(format!("{:.3} ", p.weighted_accel_ms2));
+                    ui.monospace(format!("{a_hw} "));
                 }
                 ui.end_row();
             }
         });
     ui.small(format!("* {INFORMATIVE}"));
     ui.label(format!(
-        "absorbed power ½|V|² Re Z = {:.4} W",
-        view.arm.absorbed_power_w
+        "absorbed power ½|V|² Re Z = {} W",
+        sig(view.arm.absorbed_power_w, 4)
     ));
     let split: Vec<String> = view
         .arm
@@ -187,8 +190,11 @@ fn arm(ui: &mut egui::Ui, view: &ExposureView, axis: &str) {
         .iter()
         .map(|(n, w)| {
             format!(
-                "{n} {:.1} %",
-                100.0 * w / view.arm.absorbed_power_w.max(f64::MIN_POSITIVE)
+                "{n} {} %",
+                fixed(
+                    100.0 * w / view.arm.absorbed_power_w.max(f64::MIN_POSITIVE),
+                    1
+                )
             )
         })
         .collect();
@@ -197,17 +203,3 @@ fn arm(ui: &mut egui::Ui, view: &ExposureView, axis: &str) {
 
 /// Why the elbow's and shoulder's weighted values are marked.
 const INFORMATIVE: &str = "informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at the elbow and shoulder a_hw is the hand weighting applied to arm motion";
-
-fn hours_text(hours: f64) -> String {
-    if !hours.is_finite() {
-        "never".to_owned()
-    } else if hours >= 1.0 {
-        format!(
-            "{} h {:02} min",
-            hours.floor(),
-            ((hours - hours.floor()) * 60.0).round()
-        )
-    } else {
-        format!("{:.0} min", hours * 60.0)
-    }
-}

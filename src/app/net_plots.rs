@@ -164,11 +164,8 @@ fn impedance_with_references(
         data: state.fit.data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
     let mut spec = net_impedance_plot(&net.solution.response, res, &reference);
-    let band = reference.band.and_then(|axis| {
-        let c = compare_network(lin, axis).ok()?;
-        let inside = c.bands.iter().filter(|b| b.inside_abs).count();
-        Some((axis.name(), inside, c.bands.len()))
-    });
+    let band =
+        (reference.band).and_then(|axis| Some(compare_network(lin, axis).ok()?.magnitude_count()));
     let mut caption = captions::net_impedance_with(
         &state.origin,
         BAND_HZ,

@@ -23,6 +23,7 @@ use super::shared::{PLOT_FROM_HZ, PLOT_TO_HZ};
 use super::state::{AppState, PlotTab};
 use handarm::draw::captions;
 use handarm::draw::figure::{self, ImpedanceReference};
+use handarm::draw::number::{fixed, places};
 use handarm::draw::plot::{Marker, Plot, Style};
 use handarm::draw::scene::Rgba;
 use handarm::hav::iso10068::compare;
@@ -111,14 +112,17 @@ fn frequency_hover(h: &HoverPosition, y_log: bool, marks: &[figure::Resonance]) 
         .iter()
         .find(|r| (r.freq_hz.log10() - p.x).abs() < 0.0043);
     let y = if y_log { 10f64.powf(p.y) } else { p.y };
+    let reading = format!("f = {} Hz\ny = {}", fixed(f, 3), places(y, 4));
     let mut text = match name {
-        "" => format!("f = {f:.3} Hz\ny = {y:.4}"),
-        _ => format!("{name}\nf = {f:.3} Hz\ny = {y:.4}"),
+        "" => reading,
+        _ => format!("{name}\n{reading}"),
     };
     if let Some(r) = near {
         text += &format!(
-            "\nresonance of damped mode {}: f_n = |λ|/2π = {:.3} Hz, ζ = {:.3}",
-            r.mode, r.freq_hz, r.zeta
+            "\nresonance of damped mode {}: f_n = |λ|/2π = {} Hz, ζ = {}",
+            r.mode,
+            fixed(r.freq_hz, 3),
+            fixed(r.zeta, 3)
         );
     }
     Some(text)
@@ -295,11 +299,8 @@ fn impedance_with_references(
         data: state.fit.data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
     let mut spec = figure::impedance_plot_with(&state.solution.response, res, &reference);
-    let band = reference.band.and_then(|axis| {
-        let c = compare(&state.solution.model, axis).ok()?;
-        let inside = c.bands.iter().filter(|b| b.inside_abs).count();
-        Some((axis.name(), inside, c.bands.len()))
-    });
+    let band = (reference.band)
+        .and_then(|axis| Some(compare(&state.solution.model, axis).ok()?.magnitude_count()));
     let mut caption = captions::impedance_with(
         &state.origin,
         figure::BAND_HZ,

@@ -14,6 +14,7 @@ use super::state::{
     AppState, ExcitationKind, Extras, Level, PlotTab, SimInputs, Source, param_range,
 };
 use handarm::draw::animate::ModeMotion;
+use handarm::draw::number::{Digits, cell, fixed, places, sci};
 use handarm::physics::network::builtin;
 use handarm::physics::network::{Field, Key, Network, Part};
 use handarm::physics::params::ParamKey;
@@ -263,9 +264,9 @@ fn top_bar(ui: &mut egui::Ui, state: &mut AppState, chrome: &mut Chrome, out: &m
     ui.horizontal(|ui| {
         ui.label(
             RichText::new(format!(
-                "{} · solve {:.0} µs · {}",
+                "{} · solve {} µs · {}",
                 state.origin,
-                state.solve_s() * 1e6,
+                fixed(state.solve_s() * 1e6, 0),
                 chrome.frame_stats
             ))
             .small(),
@@ -314,7 +315,7 @@ fn parameters(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
             for key in ParamKey::ALL {
                 let (lo, hi, log) = param_range(key);
                 let unit = if key == ParamKey::ThetaEq {
-                    format!("rad ({:.1}°)", state.params().theta_eq.to_degrees())
+                    format!("rad ({}°)", fixed(state.params().theta_eq.to_degrees(), 1))
                 } else {
                     key.unit().to_string()
                 };
@@ -421,7 +422,7 @@ fn net_row(
     let r = key.field.range();
     let value = network.get(key);
     let unit = if key.field == Field::RestAngle {
-        format!("rad ({:.1}°)", value.to_degrees())
+        format!("rad ({}°)", fixed(value.to_degrees(), 1))
     } else {
         key.field.unit().to_owned()
     };
@@ -538,7 +539,9 @@ fn modes(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
         ui.label(RichText::new("Undamped shape (m, rad per √kg):").small());
         ui.horizontal_wrapped(|ui| {
             for (name, v) in shape {
-                ui.monospace(format!("{name} {v:+.4}"));
+                let text = fixed(v, 4);
+                let sign = if text.starts_with('-') { "" } else { "+" };
+                ui.monospace(format!("{name} {sign}{text}"));
             }
         });
     }
@@ -582,8 +585,8 @@ fn modes_table(ui: &mut egui::Ui, state: &AppState) -> Option<usize> {
                 }
                 match row.undamped {
                     Some((omega, f)) => {
-                        ui.monospace(format!("{omega:9.2}"));
-                        ui.monospace(format!("{f:8.3}"));
+                        ui.monospace(cell(omega, 9, Digits::Places(2)));
+                        ui.monospace(cell(f, 8, Digits::Places(3)));
                     }
                     None => {
                         ui.label("");
@@ -592,10 +595,10 @@ fn modes_table(ui: &mut egui::Ui, state: &AppState) -> Option<usize> {
                 }
                 match row.damped {
                     Some((omega_n, zeta, overdamped)) => {
-                        ui.monospace(format!("{omega_n:9.2}"));
-                        ui.monospace(format!("{:8.3}", omega_n / std::f64::consts::TAU));
+                        ui.monospace(cell(omega_n, 9, Digits::Places(2)));
+                        ui.monospace(cell(omega_n / std::f64::consts::TAU, 8, Digits::Places(3)));
                         match zeta {
-                            Some(z) => ui.monospace(format!("{z:.4}")),
+                            Some(z) => ui.monospace(places(z, 4)),
                             None => ui.monospace("—"),
                         };
                         ui.label(if overdamped { "overdamped" } else { "" });
@@ -647,7 +650,7 @@ fn animation(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
         changed |= ui
             .add(
                 egui::Slider::new(&mut a.amplitude_m, 0.002..=0.15)
-                    .custom_formatter(|v, _| format!("{:.0} mm", v * 1e3))
+                    .custom_formatter(|v, _| format!("{} mm", fixed(v * 1e3, 0)))
                     .custom_parser(|s| {
                         s.trim_end_matches("mm")
                             .trim()
@@ -671,7 +674,7 @@ fn animation(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
         }
     });
     ui.horizontal(|ui| {
-        ui.label(format!("zoom {:.2}×", a.view.zoom));
+        ui.label(format!("zoom {}×", fixed(a.view.zoom, 2)));
         if ui.button("reset view").clicked() {
             a.view.zoom = 1.0;
             a.view.pan = [0.0, 0.0];
@@ -758,12 +761,12 @@ fn run_summary(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
     };
     let duration = run.duration_s;
     ui.label(format!(
-        "{}: {} samples in {:.0} ms, {} steps; energy balance error ≤ {:.2e} J",
+        "{}: {} samples in {} ms, {} steps; energy balance error ≤ {} J",
         run.spec,
         run.samples,
-        run.wall_s * 1e3,
+        fixed(run.wall_s * 1e3, 0),
         run.steps,
-        run.imbalance_j
+        sci(run.imbalance_j, 2)
     ));
     ui.horizontal(|ui| {
         if ui
@@ -777,7 +780,7 @@ fn run_summary(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
         let mut t = state.anim.t_s.clamp(0.0, duration);
         let r = ui.add(
             egui::Slider::new(&mut t, 0.0..=duration.max(1e-9))
-                .custom_formatter(|v, _| format!("{:.4} s", v)),
+                .custom_formatter(|v, _| format!("{} s", fixed(v, 4))),
         );
         if r.changed() {
             state.anim.t_s = t;

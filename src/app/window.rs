@@ -51,6 +51,7 @@ use super::ui::{self, Chrome, StillFormat};
 use super::view::LinkView;
 use super::worker::Worker;
 use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::number::fixed;
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::{Layout, Scene, ViewOptions};
 use handarm::draw::shown::Shown;
@@ -563,14 +564,14 @@ impl Painted {
         let (pixels, rects) = self.repainted;
         let screen = f64::from(self.size_px[0]) * f64::from(self.size_px[1]);
         eprintln!(
-            "ui {:.1} view {:.1} tess {:.1} upd {:.1} submit {:.1} present {:.1} ms; repainted {:.1} % in {rects} rectangle(s)",
-            t_ui.as_secs_f64() * 1e3,
-            t_view.as_secs_f64() * 1e3,
-            ms(self.t_tess),
-            ms(self.t_upd),
-            ms(self.t_submit),
-            start.elapsed().as_secs_f64() * 1e3,
-            100.0 * pixels as f64 / screen,
+            "ui {} view {} tess {} upd {} submit {} present {} ms; repainted {} % in {rects} rectangle(s)",
+            fixed(t_ui.as_secs_f64() * 1e3, 1),
+            fixed(t_view.as_secs_f64() * 1e3, 1),
+            fixed(ms(self.t_tess), 1),
+            fixed(ms(self.t_upd), 1),
+            fixed(ms(self.t_submit), 1),
+            fixed(start.elapsed().as_secs_f64() * 1e3, 1),
+            fixed(100.0 * pixels as f64 / screen, 1),
         );
     }
 }
@@ -840,8 +841,10 @@ impl FrameLog {
             self.intervals_ms.push(i_ms);
             if print {
                 eprintln!(
-                    "frame {}: interval {i_ms:.2} ms, work {work_ms:.2} ms",
-                    self.work_ms.len()
+                    "frame {}: interval {} ms, work {} ms",
+                    self.work_ms.len(),
+                    fixed(i_ms, 2),
+                    fixed(work_ms, 2)
                 );
             }
         }
@@ -858,10 +861,11 @@ impl FrameLog {
             let mean = s.iter().sum::<f64>() / s.len() as f64;
             let pct = |p: f64| s[((s.len() - 1) as f64 * p).round() as usize];
             format!(
-                "mean {mean:.2} ms, median {:.2}, p95 {:.2}, max {:.2} ({} frames)",
-                pct(0.5),
-                pct(0.95),
-                pct(1.0),
+                "mean {} ms, median {}, p95 {}, max {} ({} frames)",
+                fixed(mean, 2),
+                fixed(pct(0.5), 2),
+                fixed(pct(0.95), 2),
+                fixed(pct(1.0), 2),
                 s.len()
             )
         };
@@ -874,15 +878,16 @@ impl FrameLog {
             }
         };
         eprintln!(
-            "handarm frame times: interval {}; {fps:.1} fps",
-            stats(&self.intervals_ms)
+            "handarm frame times: interval {}; {} fps",
+            stats(&self.intervals_ms),
+            fixed(fps, 1)
         );
         eprintln!("handarm frame times: work {}", stats(&self.work_ms));
         let shown = self.repainted_percent.iter().skip(5);
         let n = shown.len().max(1) as f64;
         eprintln!(
-            "handarm frame times: repainted {:.1} % of the window on average",
-            shown.sum::<f64>() / n
+            "handarm frame times: repainted {} % of the window on average",
+            fixed(shown.sum::<f64>() / n, 1)
         );
     }
 }

@@ -37,7 +37,8 @@ pub enum AnimationError {
     },
     /// A steady loop of a mode that does not oscillate.
     #[error(
-        "damped mode {mode} is overdamped (λ = {lambda:.4} 1/s is real): it does not oscillate; animate its decay instead"
+        "damped mode {mode} is overdamped (λ = {} 1/s is real): it does not oscillate; animate its decay instead",
+        crate::draw::number::fixed(*.lambda, 4)
     )]
     DoesNotOscillate {
         /// The mode.

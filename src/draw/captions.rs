@@ -9,7 +9,8 @@
 use std::f64::consts::TAU;
 
 use crate::draw::animate::{Animation, ModeMotion, Rest};
-use crate::draw::number::trimmed;
+use crate::draw::number::{fixed, sig, trimmed};
+use crate::physics::iso10068::Comparison;
 use crate::physics::modal::{DampedMode, UndampedMode};
 use crate::physics::params::ParamKey;
 
@@ -32,12 +33,16 @@ fn set_sentence(set: &str) -> String {
 /// A mode's numbers: "16.60 Hz undamped (ζ = 0.210, damped f_n 17.12 Hz)",
 /// or "(overdamped)" where its damped twin does not oscillate.
 pub fn mode_numbers<S, T>(mode: &UndampedMode<S>, damped: Option<&DampedMode<T>>) -> String {
-    let mut s = format!("{:.2} Hz undamped", mode.freq_hz);
+    let mut s = format!("{} Hz undamped", fixed(mode.freq_hz, 2));
     match damped {
         Some(d) if d.overdamped => s += " (its damped twin is overdamped)",
         Some(d) => {
             if let Some(z) = d.zeta {
-                s += &format!(" (ζ = {z:.3}, damped f_n {:.2} Hz)", d.omega_n_rad_s / TAU);
+                s += &format!(
+                    " (ζ = {}, damped f_n {} Hz)",
+                    fixed(z, 3),
+                    fixed(d.omega_n_rad_s / TAU, 2)
+                );
             }
         }
         None => {}
@@ -403,7 +408,9 @@ pub fn glove_tr(
         format!(" beside it the {}'s", listed(others))
     };
     format!(
-        "Glove transmissibility TR = |X_node/X0| to the hand's side of the glove ({glove}) in the one-third-octave bands 25–1250 Hz (ISO 10819:2013): the palm's (at the adapter){beside}; red dashed: the criteria TR_M ≤ 0.90 over 25–200 Hz and TR_H ≤ 0.60 over 200–1250 Hz; black: the palm's averages TR_M = {tr_m:.3} and TR_H = {tr_h:.3} ({}). {}",
+        "Glove transmissibility TR = |X_node/X0| to the hand's side of the glove ({glove}) in the one-third-octave bands 25–1250 Hz (ISO 10819:2013): the palm's (at the adapter){beside}; red dashed: the criteria TR_M ≤ 0.90 over 25–200 Hz and TR_H ≤ 0.60 over 200–1250 Hz; black: the palm's averages TR_M = {} and TR_H = {} ({}). {}",
+        fixed(tr_m, 3),
+        fixed(tr_h, 3),
         if passes {
             "an anti-vibration glove"
         } else {
@@ -445,6 +452,41 @@ pub fn net_table_params(set: &str) -> String {
     )
 }
 
+/// How a model's impedance meets an ISO 10068 band: "|Z| in 14 of 18
+/// bands (78 %), phase in 9 of 18 (50 %)".
+pub fn band_inside(c: &Comparison) -> String {
+    let (abs, deg) = c.inside();
+    let n = c.bands.len();
+    let percent = |k: usize| fixed(100.0 * k as f64 / n.max(1) as f64, 0);
+    format!(
+        "|Z| in {abs} of {n} bands ({} %), phase in {deg} of {n} ({} %)",
+        percent(abs),
+        percent(deg)
+    )
+}
+
+/// Its r.m.s. misfit against the band's mean: "ln|Z| 0.123 (a factor
+/// 1.13), phase 8.2°".
+pub fn band_misfit(c: &Comparison) -> String {
+    format!(
+        "ln|Z| {} (a factor {}), phase {}°",
+        sig(c.rms_ln_abs, 3),
+        sig(c.rms_ln_abs.exp(), 3),
+        fixed(c.rms_phase_deg, 1)
+    )
+}
+
+/// A fit's r.m.s. misfit before and after: "ln|Z| 0.2345 → 0.08231,
+/// phase 12.00° → 3.21°", `quantity` the logarithm fitted, `phase_deg` the
+/// phase misfit where the phase was fitted too.
+pub fn fit_misfit(quantity: &str, ln: (f64, f64), phase_deg: Option<(f64, f64)>) -> String {
+    let mut s = format!("{quantity} {} → {}", sig(ln.0, 4), sig(ln.1, 4));
+    if let Some((before, after)) = phase_deg {
+        s += &format!(", phase {}° → {}°", fixed(before, 2), fixed(after, 2));
+    }
+    s
+}
+
 /// The parameter table.
 pub fn table_params(set: &str) -> String {
     format!(
@@ -456,15 +498,7 @@ pub fn table_params(set: &str) -> String {
 /// How many times slower than real time a motion plays, as "25× slower"
 /// (two significant digits: "0.5× slower" plays faster).
 fn slower_phrase(slower: f64) -> String {
-    let e = slower.abs().log10().floor() as i32;
-    let places = (1 - e).max(0) as usize;
-    let s = format!("{slower:.places$}");
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        s
-    };
-    format!("{s}× slower")
+    format!("{}× slower", trimmed(slower, 2))
 }
 
 /// The first two lines of a mode's frame: which mode of which model, and
@@ -476,11 +510,15 @@ fn mode_head<R: Rest>(origin: &str, a: &Animation<R>) -> Vec<String> {
         ModeMotion::DampedDecaying => "damped mode (decaying)",
     };
     let w = a.lambda.norm();
-    let mut numbers = format!("ω = {w:.2} rad/s, f = {:.3} Hz", w / TAU);
+    let mut numbers = format!("ω = {} rad/s, f = {} Hz", fixed(w, 2), fixed(w / TAU, 3));
     if let Some(z) = a.zeta {
-        numbers += &format!(", ζ = {z:.4}, ω_d = {:.2} rad/s", a.lambda.im);
+        numbers += &format!(
+            ", ζ = {}, ω_d = {} rad/s",
+            fixed(z, 4),
+            fixed(a.lambda.im, 2)
+        );
     } else if a.motion != ModeMotion::Undamped {
-        numbers += &format!(", overdamped, λ = {:.2} 1/s", a.lambda.re);
+        numbers += &format!(", overdamped, λ = {} 1/s", fixed(a.lambda.re, 2));
     }
     vec![format!("{origin}: {kind} {}", a.mode), numbers]
 }
@@ -497,17 +535,17 @@ pub fn mode_frame<R: Rest>(
 ) -> Vec<String> {
     let phase = if a.lambda.im > 0.0 {
         format!(
-            ", phase {:.0}°",
-            (a.lambda.im * t_s).to_degrees().rem_euclid(360.0)
+            ", phase {}°",
+            fixed((a.lambda.im * t_s).to_degrees().rem_euclid(360.0), 0)
         )
     } else {
         String::new()
     };
     let mut lines = mode_head(origin, a);
     lines.push(format!(
-        "shape scaled to {:.0} mm peak{phase}, t = {:.2} ms, {}",
-        amplitude_m * 1e3,
-        t_s * 1e3,
+        "shape scaled to {} mm peak{phase}, t = {} ms, {}",
+        fixed(amplitude_m * 1e3, 0),
+        fixed(t_s * 1e3, 2),
         slower_phrase(slower)
     ));
     lines
@@ -517,8 +555,8 @@ pub fn mode_frame<R: Rest>(
 pub fn mode_extremes<R: Rest>(origin: &str, a: &Animation<R>, amplitude_m: f64) -> Vec<String> {
     let mut lines = mode_head(origin, a);
     lines.push(format!(
-        "shape scaled to {:.0} mm peak; both extremes of the cycle (the second in green)",
-        amplitude_m * 1e3
+        "shape scaled to {} mm peak; both extremes of the cycle (the second in green)",
+        fixed(amplitude_m * 1e3, 0)
     ));
     lines
 }
@@ -536,8 +574,11 @@ pub fn run_frame(
     vec![
         format!("{origin}: {what}"),
         format!(
-            "t = {t_s:.4} s of {duration_s:.3} s, {}, displacements drawn ×{scale:.0}",
-            slower_phrase(slower)
+            "t = {} s of {} s, {}, displacements drawn ×{}",
+            fixed(t_s, 4),
+            fixed(duration_s, 3),
+            slower_phrase(slower),
+            fixed(scale, 0)
         ),
     ]
 }
@@ -547,7 +588,8 @@ pub fn run_extremes(origin: &str, what: &str, scale: f64) -> Vec<String> {
     vec![
         format!("{origin}: {what}"),
         format!(
-            "the two extremes of the run (the second in green), displacements drawn ×{scale:.0}"
+            "the two extremes of the run (the second in green), displacements drawn ×{}",
+            fixed(scale, 0)
         ),
     ]
 }
@@ -563,15 +605,6 @@ mod tests {
         let model = Model::new(Params::preset("report").expect("report"));
         let modes = Modes::of(&model.linearise()).expect("solves");
         (model, modes)
-    }
-
-    #[test]
-    fn short_numbers() {
-        assert_eq!(trimmed(0.035 / 1e-3, 6), "35");
-        assert_eq!(trimmed(195810.0, 6), "195810");
-        assert_eq!(trimmed(0.21, 6), "0.21");
-        assert_eq!(trimmed(2.5e-7, 6), "2.5e-7");
-        assert_eq!(trimmed(1000.0, 6), "1000");
     }
 
     #[test]

@@ -334,11 +334,7 @@ pub fn net_response_figures(
         ));
     }
     let band = match reference.band {
-        Some(axis) => {
-            let c = compare_network(lin, axis)?;
-            let inside = c.bands.iter().filter(|b| b.inside_abs).count();
-            Some((axis.name(), inside, c.bands.len()))
-        }
+        Some(axis) => Some(compare_network(lin, axis)?.magnitude_count()),
         None => None,
     };
     let data = reference.data.map(|(name, _)| name);

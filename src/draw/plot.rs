@@ -22,6 +22,7 @@ use ab_glyph::FontRef;
 use glam::Vec2;
 
 use crate::draw::font;
+use crate::draw::number::{fixed, without_trailing_zeros};
 use crate::draw::scene::{Primitive, Rect, Rgba, Scene};
 
 /// Distinct colours for up to eight series (Tableau 10), sRGB.
@@ -325,8 +326,8 @@ fn tick_text(v: f64) -> String {
     } else if !(1e-3..1e5).contains(&a) {
         let e = a.log10().floor() as i32;
         let m = v / 10f64.powi(e);
-        let m = format!("{m:.2}");
-        let m = m.trim_end_matches('0').trim_end_matches('.');
+        let m = fixed(m, 2);
+        let m = without_trailing_zeros(&m);
         let mut out = if m == "1" || m == "-1" {
             format!("{}10", if v < 0.0 { "-" } else { "" })
         } else {
@@ -335,8 +336,7 @@ fn tick_text(v: f64) -> String {
         out.push_str(&superscript(e));
         out
     } else {
-        let s = format!("{v:.4}");
-        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+        without_trailing_zeros(&fixed(v, 4)).to_owned()
     };
     s.replace('-', "−")
 }

@@ -6,6 +6,7 @@ use std::borrow::Cow;
 
 use std::fmt::Write as _;
 
+use crate::draw::number::{sci, sig};
 use crate::physics::modal::{Modes, NetModes};
 use crate::physics::model::Linear;
 use crate::physics::network::linear::NetLinear;
@@ -58,20 +59,16 @@ fn short(v: f64) -> (String, Option<i32>) {
     }
     let exp = v.abs().log10().floor() as i32;
     if (-3..4).contains(&exp) {
-        let places = (DIGITS as i32 - 1 - exp).max(0) as usize;
-        (format!("{v:.places$}"), None)
+        (sig(v, DIGITS), None)
     } else {
-        let mantissa = v / 10f64.powi(exp);
-        // Rounding may carry the mantissa to 10.
-        let text = format!("{mantissa:.prec$}", prec = DIGITS - 1);
-        if text.trim_start_matches('-').starts_with("10") {
-            (
-                format!("{:.prec$}", mantissa / 10.0, prec = DIGITS - 1),
-                Some(exp + 1),
-            )
-        } else {
-            (text, Some(exp))
-        }
+        // The exponent form rounds the mantissa itself, carrying 9.9996e3
+        // to 1.000e4.
+        let text = sci(v, DIGITS - 1);
+        let (mantissa, exponent) = text.split_once('e').expect("exponent form");
+        (
+            mantissa.to_owned(),
+            Some(exponent.parse().expect("an integer exponent")),
+        )
     }
 }
 

@@ -29,7 +29,7 @@ use crate::physics::model::Model;
 use crate::physics::network::Node;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::response::NetHarmonic;
-use crate::physics::params::ParamKey;
+use crate::physics::params::{ParamKey, readable_number};
 use crate::physics::response::{Harmonic, ResponseError};
 
 /// Exposure action value for hand-arm vibration, A(8), m/s²
@@ -59,7 +59,7 @@ pub const FREQ_RANGE_HZ: [f64; 2] = [1.0, 10_000.0];
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExposureError {
     /// A value breaks its rule.
-    #[error("{what} = {}: {rule}", short_number(*value))]
+    #[error("{what} = {}: {rule}", readable_number(*value))]
     BadValue {
         /// The quantity, with its unit and the task it belongs to.
         what: String,
@@ -77,17 +77,6 @@ pub enum ExposureError {
         /// Their total duration, h.
         hours: f64,
     },
-}
-
-/// A number as Rust prints it, or in exponent form where that would be
-/// long (1e-300 rather than 0.000…0001).
-pub fn short_number(x: f64) -> String {
-    let plain = x.to_string();
-    if plain.len() <= 16 {
-        plain
-    } else {
-        format!("{x:e}")
-    }
 }
 
 /// The vibration total value a_hv = √(a_hwx² + a_hwy² + a_hwz²), m/s², of

@@ -128,6 +128,21 @@ pub struct Comparison {
     pub rms_phase_deg: f64,
 }
 
+impl Comparison {
+    /// How many bands hold the model's |Z| and how many its phase inside
+    /// the reference's limits.
+    pub fn inside(&self) -> (usize, usize) {
+        let count = |f: fn(&BandComparison) -> bool| self.bands.iter().filter(|b| f(b)).count();
+        (count(|b| b.inside_abs), count(|b| b.inside_deg))
+    }
+
+    /// What a figure's caption says of the comparison: the axis, how many
+    /// bands hold |Z| inside the limits, and how many bands there are.
+    pub fn magnitude_count(&self) -> (&'static str, usize, usize) {
+        (self.axis.name(), self.inside().0, self.bands.len())
+    }
+}
+
 /// Compares `model` with the reference of `axis`.
 pub fn compare(model: &Model, axis: Axis) -> Result<Comparison, ResponseError> {
     let harmonic = Harmonic::new(model);

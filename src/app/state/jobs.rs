@@ -4,10 +4,11 @@
 
 use std::time::Instant;
 
-use crate::app::calibration::FitJob;
+use crate::app::calibration::{FitJob, misfit};
 use crate::app::net_state::NetRun;
 use crate::app::shared::SimJob;
 use handarm::draw::animate::ModeMotion;
+use handarm::draw::number::fixed;
 use handarm::draw::shown::Run;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitModel, FitReport};
@@ -421,19 +422,16 @@ fn finished_run<P, T: Send + 'static>(
 /// The message of a finished run.
 fn run_summary(spec: &str, samples: usize, steps: usize, started: &Instant) -> String {
     format!(
-        "simulated {spec} ({samples} samples, {steps} steps) in {:.0} ms",
-        started.elapsed().as_secs_f64() * 1e3
+        "simulated {spec} ({samples} samples, {steps} steps) in {} ms",
+        fixed(started.elapsed().as_secs_f64() * 1e3, 0)
     )
 }
 
 /// The message of a finished fit.
 fn fit_summary<M: FitModel>(what: &str, report: &FitReport<M>) -> String {
     format!(
-        "fit to {what}: r.m.s. ln|Z| {:.4} -> {:.4}, phase {:.1} -> {:.1} deg{}",
-        report.rms_ln_abs_before,
-        report.rms_ln_abs,
-        report.rms_phase_deg_before,
-        report.rms_phase_deg,
+        "fit to {what}: r.m.s. {}{}",
+        misfit(report),
         if report.converged {
             ""
         } else {

@@ -353,14 +353,7 @@ pub(super) fn frequency_figures(
         out.push(figure(FigureKind::Bode, stem, caption, &plot, stacked));
     }
     let band = match reference.band {
-        Some(axis) => {
-            let c = compare(model, axis)?;
-            Some((
-                axis.name(),
-                c.bands.iter().filter(|b| b.inside_abs).count(),
-                c.bands.len(),
-            ))
-        }
+        Some(axis) => Some(compare(model, axis)?.magnitude_count()),
         None => None,
     };
     let data = reference.data.map(|(name, _)| name);

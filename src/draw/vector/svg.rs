@@ -35,6 +35,7 @@ use glam::Vec2;
 
 use crate::draw::export::{ExportError, write_file};
 use crate::draw::font;
+use crate::draw::number::{fixed, without_trailing_zeros};
 use crate::draw::scene::{Primitive, Rgba, Scene};
 
 /// Printer's points per millimetre.
@@ -51,9 +52,7 @@ struct N(f64);
 impl std::fmt::Display for N {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let v = if self.0.is_finite() { self.0 } else { 0.0 };
-        let s = format!("{v:.3}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        f.write_str(if s == "-0" || s.is_empty() { "0" } else { s })
+        f.write_str(without_trailing_zeros(&fixed(v, 3)))
     }
 }
 
