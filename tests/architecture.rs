@@ -8,6 +8,9 @@
 //!   and is left out; so is each file's `#[cfg(test)] mod tests`) has no
 //!   cycle.
 //!
+//! And the rules beside them: no function over 120 lines, and no format
+//! string that fixes a precision past `draw::number`.
+//!
 //! A `use` path is resolved to the deepest file module it names
 //! (`crate::physics::network::linear::NetLinear` → `physics/network/linear.rs`),
 //! `super::` and `self::` from the importing file's module.
@@ -388,4 +391,79 @@ fn no_function_runs_over_120_lines() {
         long_functions(&text, MAX_FUNCTION_LINES),
         [("big".to_owned(), 1, 132)]
     );
+}
+
+/// The format specs of `line` that fix a precision (`{:.3}`, `{v:>9.2e}`,
+/// `{:.prec$}`, `{:.*}`): numbers written past [`handarm::draw::number`].
+fn precision_specs(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    while let Some(open) = rest.find('{') {
+        rest = &rest[open + 1..];
+        let Some(close) = rest.find(['}', '{']) else {
+            break;
+        };
+        let inside = &rest[..close];
+        if let Some((arg, spec)) = inside.split_once(':')
+            && arg
+                .chars()
+                .all(|c| c.is_alphanumeric() || c == '_' || c == '.')
+            && let Some((_, precision)) = spec.split_once('.')
+            && !precision.is_empty()
+            && precision
+                .trim_end_matches(['e', 'E', '?'])
+                .chars()
+                .all(|c| c.is_alphanumeric() || c == '_' || c == '$' || c == '*')
+            && !spec.contains(' ')
+        {
+            out.push(format!("{{{inside}}}"));
+        }
+        rest = &rest[close..];
+    }
+    out
+}
+
+/// The lines of `text` outside its tests: up to a `#[cfg(test)]` at the
+/// top level.
+fn outside_tests(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .take_while(|(_, l)| *l != "#[cfg(test)]")
+}
+
+#[test]
+fn numbers_are_printed_through_one_formatter() {
+    // Rounding, not display: the sweep's grid rounds a value to 15 digits
+    // by its text.
+    const EXEMPT: [(&str, &str); 1] = [("src/physics/sweep.rs", "{x:.14e}")];
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    walk(&root.join("src"), &mut files);
+    walk(&root.join("headless/src"), &mut files);
+    let mut found = Vec::new();
+    for path in files {
+        let rel = path.strip_prefix(root).expect("below the root");
+        let rel = rel.to_string_lossy().replace('\\', "/");
+        if rel == "src/draw/number.rs" || rel.ends_with("tests.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("read");
+        for (i, line) in outside_tests(&text) {
+            for spec in precision_specs(line) {
+                if !EXEMPT.contains(&(rel.as_str(), spec.as_str())) {
+                    found.push(format!("{rel}:{}: {spec}", i + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "numbers formatted past draw::number (use fixed, places, sig, sci or cell): {found:#?}"
+    );
+    // The scanner itself, on known lines.
+    assert_eq!(
+        precision_specs(r#"format!("{name} {v:>9.2} and {:.3e} {x:.prec$}, {:.*}", 1)"#),
+        ["{v:>9.2}", "{:.3e}", "{x:.prec$}", "{:.*}"]
+    );
+    assert!(precision_specs(r#"format!("{name:>8} {:>w$} {0:?} {}", a)"#).is_empty());
 }
