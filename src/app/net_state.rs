@@ -186,44 +186,23 @@ impl NetSession {
     /// The user typed `text` into `key`'s field: checked, not applied.
     pub fn edit_text(&mut self, key: Key, text: &str) {
         let i = self.index(key);
-        let error = self.check_text(key, text).err();
-        self.fields[i] = ParamField {
-            text: text.to_string(),
-            error,
-        };
+        self.fields[i] = ParamField::typed(text, |v| self.admits(key, v));
     }
 
     /// Applies the text of `key`'s field if it is valid and not the value
     /// as shown. Returns whether it was applied.
     pub fn commit_text(&mut self, key: Key) -> bool {
         let i = self.index(key);
-        let text = self.fields[i].text.clone();
-        let now = self.network().get(key);
-        if text == format_value(now) {
-            self.fields[i].error = None;
-            return false;
-        }
-        match self.check_text(key, &text) {
-            Ok(v) if v == now => {
-                self.fields[i].error = None;
-                false
-            }
-            Ok(v) => self.set_value(key, v),
-            Err(e) => {
-                self.fields[i].error = Some(e);
-                false
-            }
-        }
+        let mut field = self.fields[i].clone();
+        let proposed = field.proposed(self.network().get(key), |v| self.admits(key, v));
+        self.fields[i] = field;
+        proposed.is_some_and(|v| self.set_value(key, v))
     }
 
-    fn check_text(&self, key: Key, text: &str) -> Result<f64, String> {
-        let value: f64 = text
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{}` is not a number", text.trim()))?;
-        self.network()
-            .with(key, value)
-            .map(|_| value)
+    /// Whether the network takes `value` for `key`, and if not, why.
+    fn admits(&self, key: Key, value: f64) -> Result<(), String> {
+        (self.network().with(key, value))
+            .map(|_| ())
             .map_err(|e| e.to_string())
     }
 

@@ -40,6 +40,51 @@ pub struct ParamField {
     pub error: Option<String>,
 }
 
+impl ParamField {
+    /// The field as the user typed `text`: checked by `admit` (its error
+    /// shown while typing), not applied.
+    pub fn typed(text: &str, admit: impl FnOnce(f64) -> Result<(), String>) -> Self {
+        ParamField {
+            text: text.to_owned(),
+            error: checked(text, admit).err(),
+        }
+    }
+
+    /// The value the field's text asks for on Enter or leaving it: `None`
+    /// where the text is the value `now` as shown (so an untouched field
+    /// keeps the value's full precision), reads as `now` itself, or is
+    /// refused (the error kept in the field).
+    pub fn proposed(
+        &mut self,
+        now: f64,
+        admit: impl FnOnce(f64) -> Result<(), String>,
+    ) -> Option<f64> {
+        if self.text == format_value(now) {
+            self.error = None;
+            return None;
+        }
+        match checked(&self.text, admit) {
+            Ok(v) if v == now => {
+                self.error = None;
+                None
+            }
+            Ok(v) => Some(v),
+            Err(e) => {
+                self.error = Some(e);
+                None
+            }
+        }
+    }
+}
+
+/// `text` as a number that `admit` takes.
+fn checked(text: &str, admit: impl FnOnce(f64) -> Result<(), String>) -> Result<f64, String> {
+    let text = text.trim();
+    let value: f64 = (text.parse()).map_err(|_| format!("`{text}` is not a number"))?;
+    admit(value)?;
+    Ok(value)
+}
+
 /// The plot frequencies, Hz.
 pub fn plot_hz() -> Vec<f64> {
     // The constants are a valid range, so this cannot fail; an empty grid

@@ -515,48 +515,24 @@ impl AppState {
     /// The user typed `text` into `key`'s field: it is checked (the error
     /// shown while typing) but not applied until [`AppState::commit_text`].
     pub fn edit_text(&mut self, key: ParamKey, text: &str) {
-        let i = key_index(key);
-        let error = self.check_text(key, text).err();
-        self.fields[i] = ParamField {
-            text: text.to_string(),
-            error,
-        };
+        self.fields[key_index(key)] = ParamField::typed(text, |v| self.admits(key, v));
     }
 
     /// Applies the text of `key`'s field if it is valid (Enter or leaving
     /// the field). Returns whether it was applied.
     pub fn commit_text(&mut self, key: ParamKey) -> bool {
         let i = key_index(key);
-        let text = self.fields[i].text.clone();
-        // The field shows the value to six digits: left as shown, it keeps
-        // the value's full precision.
-        if text == format_value(self.params().get(key)) {
-            self.fields[i].error = None;
-            return false;
-        }
-        match self.check_text(key, &text) {
-            Ok(v) if v == self.params().get(key) => {
-                self.fields[i].error = None;
-                false
-            }
-            Ok(v) => self.set_value(key, v),
-            Err(e) => {
-                self.fields[i].error = Some(e);
-                false
-            }
-        }
+        let mut field = self.fields[i].clone();
+        let proposed = field.proposed(self.params().get(key), |v| self.admits(key, v));
+        self.fields[i] = field;
+        proposed.is_some_and(|v| self.set_value(key, v))
     }
 
-    fn check_text(&self, key: ParamKey, text: &str) -> Result<f64, String> {
-        let value: f64 = text
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{}` is not a number", text.trim()))?;
+    /// Whether the parameter set takes `value` for `key`, and if not, why.
+    fn admits(&self, key: ParamKey, value: f64) -> Result<(), String> {
         let mut values = self.params().values();
         values.set(key, value);
-        Params::new(values)
-            .map(|_| value)
-            .map_err(|e| e.to_string())
+        Params::new(values).map(|_| ()).map_err(|e| e.to_string())
     }
 
     /// Re-solves with `params`; an analysis that fails leaves the last
