@@ -450,7 +450,7 @@ fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
         24.0,
         |k| {
             let t = motion.frame_time(k, GIF_FRAMES);
-            motion.shown(t, Extras::None, &reading, D::overlay)
+            motion.shown(t, Extras::None, &reading)
         },
         || {},
     )?;

@@ -358,7 +358,7 @@ fn draw<D: Drawing, R: Rest<Pose = D::Pose>>(
 impl<D: Drawing, R: Rest<Pose = D::Pose>> Job<'_, D, R> {
     /// The still: the motion at one extreme, the other extreme overlaid.
     fn still_scene(&self) -> Scene {
-        let still = self.motion.still(&self.reading, D::overlay);
+        let still = self.motion.still(&self.reading);
         let [w, h] = self.args.size;
         let aspect = f64::from(w) / f64::from(h);
         self.drawing.scene(
@@ -402,7 +402,7 @@ impl<D: Drawing, R: Rest<Pose = D::Pose>> Job<'_, D, R> {
         let (motion, reading, frames) = (self.motion, &self.reading, self.frames);
         let frame_of = |k: usize| {
             let t = motion.frame_time(k, frames);
-            motion.shown(t, Extras::None, reading, D::overlay)
+            motion.shown(t, Extras::None, reading)
         };
         if let Some(dir) = &args.png_dir {
             exporter.write_png_frames(dir, frames, frame_of, || bar.inc(1))?;

@@ -801,12 +801,11 @@ fn write_gif<D: Drawing>(
     drawing: D,
     (view, scale, size): (ViewOptions, f64, [u32; 2]),
     path: &std::path::Path,
-    frames: &[Shown<D::Pose, D::Overlay>],
+    frames: &[Shown<D::Pose>],
     tick: impl FnMut(),
 ) -> Result<(), String>
 where
     D::Pose: Clone,
-    D::Overlay: Clone,
 {
     let mut ex = Exporter::of(gpu, drawing, view, scale, size).map_err(|e| e.to_string())?;
     ex.write_gif(path, frames.len(), 24.0, |k| frames[k].clone(), tick)

@@ -13,7 +13,7 @@ use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_d
 use crate::draw::net_scene::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
-use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, Rgba, ViewOptions};
+use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
 use crate::draw::shown::Shown;
 use crate::physics::network::Network;
 use crate::physics::params::Params;
@@ -23,19 +23,15 @@ use crate::physics::params::Params;
 pub trait Drawing {
     /// A configuration.
     type Pose;
-    /// A faint configuration behind the main one.
-    type Overlay;
     /// The scene of `pose` with `overlays` and `caption`, for `view`,
     /// displacements multiplied by `scale`, at `aspect`.
     fn scene(
         &self,
         pose: &Self::Pose,
-        overlays: &[Self::Overlay],
+        overlays: &[Overlay<Self::Pose>],
         caption: &[String],
         view_scale_aspect: (&ViewOptions, f64, f64),
     ) -> scene::Scene;
-    /// `pose` as an overlay in `color` at opacity `alpha`.
-    fn overlay(pose: Self::Pose, color: Rgba, alpha: f32) -> Self::Overlay;
 }
 
 /// The seed arm with its parameters and drawing layout.
@@ -49,7 +45,6 @@ pub struct SeedDrawing {
 
 impl Drawing for SeedDrawing {
     type Pose = Pose;
-    type Overlay = Overlay;
     fn scene(
         &self,
         pose: &Pose,
@@ -67,9 +62,6 @@ impl Drawing for SeedDrawing {
             view,
             aspect,
         })
-    }
-    fn overlay(pose: Pose, color: Rgba, alpha: f32) -> Overlay {
-        Overlay { pose, color, alpha }
     }
 }
 
@@ -94,7 +86,6 @@ impl NetDrawing {
 
 impl Drawing for NetDrawing {
     type Pose = NetPose;
-    type Overlay = NetOverlay;
     fn scene(
         &self,
         pose: &NetPose,
@@ -112,9 +103,6 @@ impl Drawing for NetDrawing {
             view,
             aspect,
         })
-    }
-    fn overlay(pose: NetPose, color: Rgba, alpha: f32) -> NetOverlay {
-        NetOverlay { pose, color, alpha }
     }
 }
 
@@ -212,7 +200,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
     pub fn frame(
         &mut self,
         pose: D::Pose,
-        overlays: &[D::Overlay],
+        overlays: &[Overlay<D::Pose>],
         caption: &[String],
     ) -> Result<&[u8], RenderError> {
         let scene = self.scene(&pose, overlays, caption);
@@ -220,7 +208,12 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         Ok(&self.pixels)
     }
 
-    fn scene(&self, pose: &D::Pose, overlays: &[D::Overlay], caption: &[String]) -> scene::Scene {
+    fn scene(
+        &self,
+        pose: &D::Pose,
+        overlays: &[Overlay<D::Pose>],
+        caption: &[String],
+    ) -> scene::Scene {
         let [w, h] = self.target.size();
         let aspect = w as f64 / h as f64;
         self.drawing
@@ -234,7 +227,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
     fn frames(
         &mut self,
         count: usize,
-        mut frame_of: impl FnMut(usize) -> Shown<D::Pose, D::Overlay>,
+        mut frame_of: impl FnMut(usize) -> Shown<D::Pose>,
         mut each: impl FnMut(usize, &mut Vec<u8>) -> Result<(), MovieError>,
     ) -> Result<(), MovieError> {
         if self.second.is_none() && count > 1 {
@@ -264,7 +257,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         &mut self,
         path: &Path,
         pose: D::Pose,
-        overlays: &[D::Overlay],
+        overlays: &[Overlay<D::Pose>],
         caption: &[String],
     ) -> Result<(), MovieError> {
         let size = self.size();
@@ -280,7 +273,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         path: &Path,
         count: usize,
         fps: f64,
-        frame_of: impl FnMut(usize) -> Shown<D::Pose, D::Overlay>,
+        frame_of: impl FnMut(usize) -> Shown<D::Pose>,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let mut gif = GifWriter::create(path, self.size(), fps)?;
@@ -304,7 +297,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         &mut self,
         dir: &Path,
         count: usize,
-        frame_of: impl FnMut(usize) -> Shown<D::Pose, D::Overlay>,
+        frame_of: impl FnMut(usize) -> Shown<D::Pose>,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let out = AtomicDir::create(dir, is_frame_name)?;

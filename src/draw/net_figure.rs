@@ -17,10 +17,11 @@ use crate::draw::figure::{
     Resonance, Trace, curve, figure, frequency_plot, line, log_plot, magnitude_phase, moves,
     resonances, with_reference,
 };
-use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, blend, power_label};
+use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, power_label};
 use crate::draw::net_scene::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
 use crate::draw::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
-use crate::draw::scene::{PALETTE, Scene, ViewOptions};
+use crate::draw::scene::{Scene, ViewOptions};
+use crate::draw::shown::{second_extreme, strobe_overlays};
 use crate::hav::iso10068::compare_network;
 use crate::physics::modal::NetModes;
 use crate::physics::network::dynamics::NetTrajectory;
@@ -446,11 +447,7 @@ pub fn net_mode_figures(
             .and_then(|j| modes.damped.get(j));
         let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
         let [a, b] = anim.extremes();
-        let overlay = [NetOverlay {
-            pose: b,
-            color: PALETTE.extreme_b,
-            alpha: 0.7,
-        }];
+        let overlay = [second_extreme(b)];
         out.push(Figure {
             kind: FigureKind::ModeStill,
             stem: format!("mode-{n}"),
@@ -458,17 +455,7 @@ pub fn net_mode_figures(
             size: *size,
             scene: net_linkage_scene(lin, &a, &overlay, true, size),
         });
-        let last = (STROBE_PHASES - 1) as f32;
-        let overlays: Vec<NetOverlay> = anim
-            .strobe(STROBE_PHASES)
-            .into_iter()
-            .enumerate()
-            .map(|(k, pose)| NetOverlay {
-                pose,
-                color: blend(PALETTE.extreme_a, PALETTE.extreme_b, k as f32 / last),
-                alpha: 0.8,
-            })
-            .collect();
+        let overlays = strobe_overlays(anim.strobe(STROBE_PHASES));
         let rest = NetPose::reference(&lin.network);
         out.push(Figure {
             kind: FigureKind::ModeStrobe,

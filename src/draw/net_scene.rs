@@ -35,7 +35,7 @@ use glam::{DVec2, Vec2};
 
 use super::font;
 use super::scene::{
-    self, PALETTE, Pens, Primitive, Rect, Rgba, Scene, Style, ViewOptions, block, hatch, label,
+    self, Overlay, PALETTE, Pens, Primitive, Rect, Scene, Style, ViewOptions, block, hatch, label,
     polyline,
 };
 use crate::physics::network::{Network, Node};
@@ -64,16 +64,8 @@ impl NetPose {
     }
 }
 
-/// A faint extra configuration drawn behind the main one.
-#[derive(Debug, Clone, PartialEq)]
-pub struct NetOverlay {
-    /// The configuration.
-    pub pose: NetPose,
-    /// Colour every part of it is drawn in.
-    pub color: Rgba,
-    /// Opacity, 0..1.
-    pub alpha: f32,
-}
+/// A faint extra configuration of a network drawn behind the main one.
+pub type NetOverlay = Overlay<NetPose>;
 
 /// Everything one picture of a network depends on.
 #[derive(Debug, Clone, Copy)]

@@ -259,11 +259,12 @@ impl Pose {
 }
 
 /// A faint extra configuration drawn behind the main one (an extreme of
-/// the motion, a trail sample).
+/// the motion, a trail sample): of the seed arm's linkage, or of any
+/// network's (`Overlay<NetPose>`, [`crate::draw::net_scene::NetOverlay`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Overlay {
+pub struct Overlay<P = Pose> {
     /// The configuration.
-    pub pose: Pose,
+    pub pose: P,
     /// Colour every part of it is drawn in.
     pub color: Rgba,
     /// Opacity, 0..1.

@@ -6,7 +6,7 @@
 use crate::draw::animate::{Animation, NetPlayback, Playback, Rest, UNIT_PEAK_M};
 use crate::draw::captions;
 use crate::draw::net_scene::NetPose;
-use crate::draw::scene::{PALETTE, Pose, Rgba};
+use crate::draw::scene::{Overlay, PALETTE, Pose, Rgba};
 use crate::physics::model::Model;
 use crate::physics::network::dynamics::NetTrajectory;
 use crate::physics::network::linear::NetLinear;
@@ -16,18 +16,18 @@ use crate::physics::simulate::Trajectory;
 /// (a motion's extremes, a trail) and the caption. The explorer's window
 /// and its GIF export draw the same `Shown`, so they show the same thing.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Shown<P, O> {
+pub struct Shown<P> {
     /// The configuration.
     pub pose: P,
     /// The faint configurations behind it.
-    pub overlays: Vec<O>,
+    pub overlays: Vec<Overlay<P>>,
     /// The caption lines.
     pub caption: Vec<String>,
 }
 
-impl<P, O> Shown<P, O> {
+impl<P> Shown<P> {
     /// `pose` with `caption` and nothing behind it.
-    pub fn plain(pose: P, caption: Vec<String>) -> Shown<P, O> {
+    pub fn plain(pose: P, caption: Vec<String>) -> Shown<P> {
         Shown {
             pose,
             overlays: Vec::new(),
@@ -143,19 +143,11 @@ impl<P: Clone> Run<P> {
     }
 
     /// What the frame at `t_s` shows ([`Motion::shown`]).
-    pub fn shown<O>(
-        &self,
-        t_s: f64,
-        extras: Extras,
-        reading: &Reading<'_>,
-        overlay: impl Fn(P, Rgba, f32) -> O,
-    ) -> Shown<P, O> {
+    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown<P> {
         let i = self.sample_at(t_s);
         Shown {
             pose: self.poses[i].clone(),
-            overlays: (run_overlays(extras, self, i).into_iter())
-                .map(|(p, c, a)| overlay(p, c, a))
-                .collect(),
+            overlays: run_overlays(extras, self, i),
             caption: captions::run_frame(
                 reading.origin,
                 &self.what,
@@ -169,18 +161,15 @@ impl<P: Clone> Run<P> {
 
 /// What the frame of mode animation `a` at `t_s` shows
 /// ([`Motion::shown`]).
-pub fn mode_shown<R: Rest, O>(
+pub fn mode_shown<R: Rest>(
     a: &Animation<R>,
     t_s: f64,
     extras: Extras,
     reading: &Reading<'_>,
-    overlay: impl Fn(R::Pose, Rgba, f32) -> O,
-) -> Shown<R::Pose, O> {
+) -> Shown<R::Pose> {
     Shown {
         pose: a.pose_at(t_s),
-        overlays: (mode_overlays(extras, a, t_s).into_iter())
-            .map(|(p, c, a)| overlay(p, c, a))
-            .collect(),
+        overlays: mode_overlays(extras, a, t_s),
         caption: captions::mode_frame(reading.origin, a, reading.amplitude_m, t_s, reading.slower),
     }
 }
@@ -228,27 +217,17 @@ impl<R: Rest> Motion<R> {
         }
     }
 
-    /// What the frame at `t_s` shows, `overlay` making the faint
-    /// configurations of `extras` (a pose, its colour and opacity).
-    pub fn shown<O>(
-        &self,
-        t_s: f64,
-        extras: Extras,
-        reading: &Reading<'_>,
-        overlay: impl Fn(R::Pose, Rgba, f32) -> O,
-    ) -> Shown<R::Pose, O> {
+    /// What the frame at `t_s` shows, with the faint configurations of
+    /// `extras` behind it.
+    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown<R::Pose> {
         match self {
-            Motion::Mode(a) => mode_shown(a, t_s, extras, reading, overlay),
-            Motion::Run(run) => run.shown(t_s, extras, reading, overlay),
+            Motion::Mode(a) => mode_shown(a, t_s, extras, reading),
+            Motion::Run(run) => run.shown(t_s, extras, reading),
         }
     }
 
     /// The still of the motion: one extreme, the other behind it.
-    pub fn still<O>(
-        &self,
-        reading: &Reading<'_>,
-        overlay: impl Fn(R::Pose, Rgba, f32) -> O,
-    ) -> Shown<R::Pose, O> {
+    pub fn still(&self, reading: &Reading<'_>) -> Shown<R::Pose> {
         let ([a, b], caption) = match self {
             Motion::Mode(m) => (
                 m.extremes(),
@@ -264,20 +243,46 @@ impl<R: Rest> Motion<R> {
         };
         Shown {
             pose: a,
-            overlays: vec![overlay(b, PALETTE.extreme_b, 0.7)],
+            overlays: vec![second_extreme(b)],
             caption,
         }
     }
 }
 
+/// `pose` drawn faint behind the main one in `color` at opacity `alpha`.
+fn faint<P>(pose: P, color: Rgba, alpha: f32) -> Overlay<P> {
+    Overlay { pose, color, alpha }
+}
+
+/// A still's second extreme, drawn over the first in green.
+pub fn second_extreme<P>(pose: P) -> Overlay<P> {
+    faint(pose, PALETTE.extreme_b, 0.7)
+}
+
+/// A strobe's phases as overlays, graded in sRGB from red (the first, one
+/// extreme) to green (the last, the other).
+pub fn strobe_overlays<P>(phases: Vec<P>) -> Vec<Overlay<P>> {
+    let last = phases.len().saturating_sub(1).max(1) as f32;
+    let [a, b] = [PALETTE.extreme_a, PALETTE.extreme_b];
+    (phases.into_iter().enumerate())
+        .map(|(k, pose)| {
+            let t = k as f32 / last;
+            faint(pose, std::array::from_fn(|i| a[i] + (b[i] - a[i]) * t), 0.8)
+        })
+        .collect()
+}
+
 /// The faint configurations behind a mode's pose at `t`: its two extremes,
 /// or a trail of the last quarter period.
-fn mode_overlays<R: Rest>(extras: Extras, a: &Animation<R>, t: f64) -> Vec<(R::Pose, Rgba, f32)> {
+fn mode_overlays<R: Rest>(extras: Extras, a: &Animation<R>, t: f64) -> Vec<Overlay<R::Pose>> {
     match extras {
         Extras::None => Vec::new(),
         Extras::Extremes => {
             let [hi, lo] = a.extremes();
-            vec![(hi, PALETTE.extreme_a, 0.55), (lo, PALETTE.extreme_b, 0.55)]
+            vec![
+                faint(hi, PALETTE.extreme_a, 0.55),
+                faint(lo, PALETTE.extreme_b, 0.55),
+            ]
         }
         Extras::Trail => {
             let step = a.period_s() / 24.0;
@@ -285,7 +290,7 @@ fn mode_overlays<R: Rest>(extras: Extras, a: &Animation<R>, t: f64) -> Vec<(R::P
                 .rev()
                 .map(|k| {
                     let alpha = 0.5 * (1.0 - k as f32 / 7.0);
-                    (a.pose_at(t - step * k as f64), PALETTE.extreme_a, alpha)
+                    faint(a.pose_at(t - step * k as f64), PALETTE.extreme_a, alpha)
                 })
                 .collect()
         }
@@ -294,14 +299,14 @@ fn mode_overlays<R: Rest>(extras: Extras, a: &Animation<R>, t: f64) -> Vec<(R::P
 
 /// The faint configurations behind sample `i` of a run: its two extreme
 /// samples, or a trail of earlier ones.
-fn run_overlays<P: Clone>(extras: Extras, run: &Run<P>, i: usize) -> Vec<(P, Rgba, f32)> {
+fn run_overlays<P: Clone>(extras: Extras, run: &Run<P>, i: usize) -> Vec<Overlay<P>> {
     match extras {
         Extras::None => Vec::new(),
         Extras::Extremes => {
             let [a, b] = run.extremes;
             vec![
-                (run.poses[a].clone(), PALETTE.extreme_a, 0.55),
-                (run.poses[b].clone(), PALETTE.extreme_b, 0.55),
+                faint(run.poses[a].clone(), PALETTE.extreme_a, 0.55),
+                faint(run.poses[b].clone(), PALETTE.extreme_b, 0.55),
             ]
         }
         Extras::Trail => {
@@ -311,7 +316,7 @@ fn run_overlays<P: Clone>(extras: Extras, run: &Run<P>, i: usize) -> Vec<(P, Rgb
                 .filter(|k| i >= k * stride)
                 .map(|k| {
                     let alpha = 0.5 * (1.0 - k as f32 / 7.0);
-                    (run.poses[i - k * stride].clone(), PALETTE.extreme_a, alpha)
+                    faint(run.poses[i - k * stride].clone(), PALETTE.extreme_a, alpha)
                 })
                 .collect()
         }

@@ -45,18 +45,17 @@ impl AppState {
 
     /// What to draw at animation time `t_s`.
     pub fn frame_at(&self, t_s: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
-        let overlay = |pose, color, alpha| Overlay { pose, color, alpha };
         let extras = self.anim.extras;
         let shown = match (self.source, &self.run) {
             (Source::Trajectory, Some(run)) => {
-                let mut shown = run.drawn.shown(t_s, extras, &self.reading(), overlay);
+                let mut shown = run.drawn.shown(t_s, extras, &self.reading());
                 if run.params != *self.params() {
                     shown.caption.push(EARLIER_RUN.to_string());
                 }
                 shown
             }
             _ => match self.animation() {
-                Ok(a) => mode_shown(&a, t_s, extras, &self.reading(), overlay),
+                Ok(a) => mode_shown(&a, t_s, extras, &self.reading()),
                 Err(e) => {
                     Shown::plain(Pose::reference(self.params()), vec![self.origin.clone(), e])
                 }
@@ -109,19 +108,18 @@ impl AppState {
         net: &NetSession,
         t_s: f64,
     ) -> (NetPose, Vec<NetOverlay>, Vec<String>) {
-        let overlay = |pose, color, alpha| NetOverlay { pose, color, alpha };
         let lin = &net.solution.lin;
         let extras = self.anim.extras;
         let shown = match (self.source, &net.run) {
             (Source::Trajectory, Some(run)) => {
-                let mut shown = run.drawn.shown(t_s, extras, &self.reading(), overlay);
+                let mut shown = run.drawn.shown(t_s, extras, &self.reading());
                 if run.lin.network != lin.network {
                     shown.caption.push(EARLIER_RUN.to_string());
                 }
                 shown
             }
             _ => match self.net_animation(net) {
-                Ok(a) => mode_shown(&a, t_s, extras, &self.reading(), overlay),
+                Ok(a) => mode_shown(&a, t_s, extras, &self.reading()),
                 Err(e) => Shown::plain(rest_pose(lin), vec![self.origin.clone(), e]),
             },
         };

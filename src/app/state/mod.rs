@@ -34,8 +34,8 @@ use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::animate::{ModeAnimation, ModeMotion, NetModeAnimation};
 use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
-use handarm::draw::net_scene::{NetOverlay, NetPose};
-use handarm::draw::scene::{Overlay, Pose, ViewOptions};
+use handarm::draw::net_scene::NetPose;
+use handarm::draw::scene::{Pose, ViewOptions};
 use handarm::draw::shown::{Run, Shown};
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{ModalError, Modes};
@@ -1019,7 +1019,7 @@ pub enum AnyKey {
 #[derive(Debug, Clone)]
 pub enum Movie {
     /// The seed arm with these parameters.
-    Seed(Params, Vec<Shown<Pose, Overlay>>),
+    Seed(Params, Vec<Shown<Pose>>),
     /// A network.
-    Net(Network, Vec<Shown<NetPose, NetOverlay>>),
+    Net(Network, Vec<Shown<NetPose>>),
 }

@@ -14,7 +14,8 @@
 use crate::draw::animate::{AnimationError, ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use crate::draw::captions::{self};
 use crate::draw::render::MAX_SIDE;
-use crate::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Rgba, Scene, ViewOptions};
+use crate::draw::scene::{self, Frame, Layout, Overlay, Scene, ViewOptions};
+use crate::draw::shown::{second_extreme, strobe_overlays};
 use crate::draw::table::damped_twins;
 use crate::physics::modal::{DampedMode, Modes, UndampedMode};
 use crate::physics::model::Model;
@@ -303,24 +304,14 @@ pub fn mode_still(
     let (u, d) = mode_pair(model, modes, n)?;
     let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
     let [a, b] = anim.extremes();
-    let overlay = [Overlay {
-        pose: b,
-        color: PALETTE.extreme_b,
-        alpha: 0.7,
-    }];
     let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
     Ok(Figure {
         kind: FigureKind::ModeStill,
         stem: format!("mode-{n}"),
         caption: captions::mode_still(set, n, u, d, scale),
         size: *size,
-        scene: linkage_scene(model, a, &overlay, true, size),
+        scene: linkage_scene(model, a, &[second_extreme(b)], true, size),
     })
-}
-
-/// sRGB blend of two colours, `t` in 0..1.
-pub(crate) fn blend(a: Rgba, b: Rgba, t: f32) -> Rgba {
-    std::array::from_fn(|i| a[i] + (b[i] - a[i]) * t)
 }
 
 /// Undamped mode `n` (1-based) as [`STROBE_PHASES`] phases of half a cycle
@@ -336,17 +327,7 @@ pub fn mode_strobe(
 ) -> Result<Figure, FigureError> {
     let (u, d) = mode_pair(model, modes, n)?;
     let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
-    let last = (STROBE_PHASES - 1) as f32;
-    let overlays: Vec<Overlay> = anim
-        .strobe(STROBE_PHASES)
-        .into_iter()
-        .enumerate()
-        .map(|(k, pose)| Overlay {
-            pose,
-            color: blend(PALETTE.extreme_a, PALETTE.extreme_b, k as f32 / last),
-            alpha: 0.8,
-        })
-        .collect();
+    let overlays = strobe_overlays(anim.strobe(STROBE_PHASES));
     let rest = scene::Pose::reference(model.params());
     let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
     Ok(Figure {
