@@ -268,6 +268,37 @@ pub struct GloveView {
     pub power: (String, Vec<(String, f64, f64)>),
 }
 
+/// A glove's evaluation and what it was of, so that the Glove tab redoes
+/// it only when the glove, the model or the Exposure tab's tone changes.
+#[derive(Debug)]
+pub struct GloveCache {
+    inputs: GloveInputs,
+    bare: Network,
+    exposure: ExposureInputs,
+    view: Result<GloveView, String>,
+}
+
+/// [`evaluate_glove`] of these, from `cache` when it is current.
+pub fn glove_view<'a>(
+    cache: &'a mut Option<GloveCache>,
+    inputs: &GloveInputs,
+    bare: &Network,
+    exposure: &ExposureInputs,
+) -> &'a Result<GloveView, String> {
+    let stale = cache
+        .as_ref()
+        .is_none_or(|c| c.inputs != *inputs || c.bare != *bare || c.exposure != *exposure);
+    if stale {
+        *cache = Some(GloveCache {
+            view: evaluate_glove(inputs, bare, exposure),
+            inputs: inputs.clone(),
+            bare: bare.clone(),
+            exposure: exposure.clone(),
+        });
+    }
+    &cache.as_ref().expect("filled just above").view
+}
+
 /// The glove of `inputs` on `bare`; the power at the tone of `exposure`.
 pub fn evaluate_glove(
     inputs: &GloveInputs,
@@ -343,6 +374,41 @@ mod tests {
             ..ExposureInputs::default()
         };
         assert!(evaluate(&inputs, &report()).is_err());
+    }
+
+    #[test]
+    fn the_glove_is_evaluated_again_only_when_something_changes() {
+        let bare = handarm::physics::network::builtin::load("iso10068-c2-zh")
+            .expect("built in")
+            .network("iso10068-c2-zh");
+        let exposure = ExposureInputs::default();
+        let mut glove = GloveInputs::default();
+        let mut cache = None;
+        let tr_m = |cache: &mut Option<GloveCache>, glove: &GloveInputs, e: &ExposureInputs| {
+            let view = glove_view(cache, glove, &bare, e)
+                .as_ref()
+                .expect("evaluates");
+            (view.transmissibility.branches[0].tr_m, view.power.0.clone())
+        };
+        let (soft, tone) = tr_m(&mut cache, &glove, &exposure);
+        // The same inputs: the evaluation kept, not redone (a marked
+        // cache comes back as it is).
+        cache.as_mut().expect("filled").view = Err("kept".to_owned());
+        assert_eq!(
+            glove_view(&mut cache, &glove, &bare, &exposure)
+                .as_ref()
+                .err(),
+            Some(&"kept".to_owned())
+        );
+        // A stiffer glove transmits more; another tone is another power.
+        glove.k *= 10.0;
+        assert!(tr_m(&mut cache, &glove, &exposure).0 > soft);
+        let other = ExposureInputs {
+            tool: None,
+            freq_hz: 40.0,
+            ..exposure.clone()
+        };
+        assert_ne!(tr_m(&mut cache, &glove, &other).1, tone);
     }
 
     #[test]

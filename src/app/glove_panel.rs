@@ -10,7 +10,7 @@ use handarm::draw::glove_figure::glove_tr_plot;
 use handarm::draw::number::{fixed, sig};
 use handarm::physics::network::glove::Glove;
 
-use super::analyses::evaluate_glove;
+use super::analyses::glove_view;
 use super::plots::{MarkerNames, show_spec};
 use super::state::{AppState, Level};
 
@@ -24,7 +24,7 @@ pub fn show(ui: &mut egui::Ui, state: &mut AppState) -> bool {
     let changed = material(ui, state);
     ui.separator();
     let bare = state.bare_network();
-    let view = match evaluate_glove(&state.glove, &bare, &state.exposure) {
+    let view = match glove_view(&mut state.glove_cache, &state.glove, &bare, &state.exposure) {
         Ok(v) => v,
         Err(e) => {
             ui.colored_label(FAIL, e);

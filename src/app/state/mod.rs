@@ -355,6 +355,9 @@ pub struct AppState {
     pub sweep: super::analyses::SweepInputs,
     /// The last sweep, redone when its inputs or the parameters change.
     pub sweep_cache: Option<super::analyses::SweepCache>,
+    /// The Glove tab's last evaluation, redone when the glove, the model
+    /// or the Exposure tab's tone changes.
+    pub glove_cache: Option<super::analyses::GloveCache>,
     /// The Fit panel's inputs and the ISO band's axis.
     pub fit: FitInputs,
     /// The running fit.
@@ -411,6 +414,7 @@ impl AppState {
             exposure: super::analyses::ExposureInputs::default(),
             sweep: super::analyses::SweepInputs::default(),
             sweep_cache: None,
+            glove_cache: None,
             fit: FitInputs::new(&params),
             fit_job: None,
             fit_result: None,
