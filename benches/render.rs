@@ -4,11 +4,11 @@
 //! measures nothing.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::movie::Exporter;
+use handarm::draw::export::movie::Exporter;
 use handarm::draw::render::Gpu;
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::scene::shown::Shown;
 use handarm::draw::scene::{Layout, ViewOptions};
-use handarm::draw::shown::Shown;
 use handarm::{Model, Modes, Params};
 
 fn gif_export(c: &mut Criterion) {

@@ -9,9 +9,9 @@
 //!   sweeps and the linearity check.
 //! - [`hav`]: the standards' exposure arithmetic (ISO 5349, the Wh
 //!   weighting, tool presets) and what a tool's vibration does to the arm.
-//! - [`draw`]: analyses to pictures: poses ([`draw::animate`]) → scenes of
-//!   plain primitives ([`draw::scene`], [`draw::plot`]) → pixels on the GPU
-//!   ([`draw::render`]) and files ([`draw::export`], [`draw::movie`]).
+//! - [`draw`]: analyses to pictures: poses ([`draw::scene::animate`]) → scenes of
+//!   plain primitives ([`draw::scene`], [`draw::figure::plot`]) → pixels on the GPU
+//!   ([`draw::render`]) and files ([`draw::export`], [`draw::export::movie`]).
 //!
 //! The desktop explorer (`src/app/`, the `handarm` binary) and the
 //! command line (`headless/`) call this library. See ARCHITECTURE.md for the

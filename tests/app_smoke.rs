@@ -12,7 +12,7 @@ use std::process::Command;
 
 use handarm::draw::colour::{blend_over, to_u8};
 use handarm::draw::figure::BAND_GREY;
-use handarm::draw::plot::SERIES_COLOURS;
+use handarm::draw::figure::plot::SERIES_COLOURS;
 use handarm::draw::scene::PALETTE;
 
 /// The linkage view's rectangle (x0, y0, x1, y1, exclusive ends): the

@@ -226,6 +226,43 @@ fn the_layers_import_one_way() {
 }
 
 #[test]
+fn the_drawing_stages_import_downhill() {
+    // Scene building (scene/, figure/ and the shared number, font and
+    // colour) needs no GPU and writes no file; the GPU renderer writes no
+    // file either.
+    let stage = |m: &Module| match (m.first().map(String::as_str), m.get(1).map(String::as_str)) {
+        (Some("draw"), Some("render")) => Some(1),
+        (Some("draw"), Some("vector" | "export")) => Some(2),
+        (Some("draw"), Some(_)) => Some(0),
+        _ => None,
+    };
+    let mut broken = Vec::new();
+    for (from, targets) in graph() {
+        for (to, _) in targets {
+            if let (Some(a), Some(b)) = (stage(&from), stage(&to))
+                && b > a
+            {
+                broken.push(format!("{} imports {}", name(&from), name(&to)));
+            }
+        }
+    }
+    assert!(
+        broken.is_empty(),
+        "imports against the drawing stages: {broken:#?}"
+    );
+    // The stages are there to check.
+    let graph = graph();
+    for dir in ["scene", "figure", "render", "vector", "export"] {
+        assert!(
+            graph
+                .keys()
+                .any(|m| m.len() > 1 && m[0] == "draw" && m[1] == dir),
+            "no draw/{dir}"
+        );
+    }
+}
+
+#[test]
 fn no_file_imports_itself_through_others() {
     let graph = graph();
     let edges: BTreeMap<&Module, Vec<&Module>> = graph

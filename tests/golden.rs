@@ -19,11 +19,11 @@
 
 use std::path::{Path, PathBuf};
 
-use handarm::draw::animate::{ModeAnimation, ModeMotion, NetModeAnimation, UNIT_PEAK_M};
 use handarm::draw::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use handarm::draw::export::GifPalette;
-use handarm::draw::net_scene::{NetFrame, NetLayout, build_network};
 use handarm::draw::render::{Gpu, Offscreen};
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, NetModeAnimation, UNIT_PEAK_M};
+use handarm::draw::scene::net::{NetFrame, NetLayout, build_network};
 use handarm::draw::scene::{
     self, Frame, Layout, PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions,
 };

@@ -16,10 +16,10 @@
 
 use std::path::{Path, PathBuf};
 
-use handarm::draw::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::movie::write_scene_png;
-use handarm::draw::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
+use handarm::draw::export::movie::write_scene_png;
+use handarm::draw::figure::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use handarm::draw::render::Gpu;
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Primitive, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
 use handarm::{Model, Modes, Params};

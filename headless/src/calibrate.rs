@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::draw::captions;
+use handarm::draw::figure::captions;
 use handarm::hav::iso10068::{Axis, Comparison, compare, compare_network};
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Target, fit};
 use handarm::physics::iso10819::{self, GloveFit, GloveKey};

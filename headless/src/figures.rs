@@ -15,19 +15,21 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::draw::animate::{
-    Animation, ModeAnimation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M,
-};
-use handarm::draw::captions;
+use handarm::draw::export::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
+use handarm::draw::figure::captions;
+use handarm::draw::figure::glove::{glove_figure, glove_table};
+use handarm::draw::figure::net::{net_mode_figures, net_response_figures};
+use handarm::draw::figure::table::{
+    Table, modes_table, net_modes_table, net_params_table, params_table,
+};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
-use handarm::draw::glove_figure::{glove_figure, glove_table};
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
-use handarm::draw::net_figure::{net_mode_figures, net_response_figures};
 use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
+use handarm::draw::scene::animate::{
+    Animation, ModeAnimation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M,
+};
 use handarm::draw::scene::{Layout, ViewOptions};
-use handarm::draw::table::{Table, modes_table, net_modes_table, net_params_table, params_table};
 use handarm::draw::vector::{pdf, svg};
 use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
@@ -43,7 +45,7 @@ use handarm::{Model, Modes, ParamKey, Params};
 use serde::Serialize;
 
 use crate::render::{reading, write_bytes};
-use handarm::draw::shown::{Extras, Motion};
+use handarm::draw::scene::shown::{Extras, Motion};
 
 /// Options of `figures`.
 #[derive(Debug, Args)]

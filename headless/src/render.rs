@@ -6,14 +6,14 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::draw::animate::{
+use handarm::draw::export::AtomicFile;
+use handarm::draw::export::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::render::Gpu;
+use handarm::draw::scene::animate::{
     ModeAnimation, ModeMotion, NetModeAnimation, NetRest, Rest, SeedRest,
 };
-use handarm::draw::export::AtomicFile;
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
-use handarm::draw::render::Gpu;
+use handarm::draw::scene::shown::{Extras, Motion, Reading, Run};
 use handarm::draw::scene::{Layout, Scene, ViewOptions};
-use handarm::draw::shown::{Extras, Motion, Reading, Run};
 use handarm::draw::vector::{pdf, svg};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::network_modes;
@@ -180,7 +180,7 @@ fn check_outputs(args: &RenderArgs) -> Result<()> {
         }
     }
     if let Some(dir) = &args.png_dir {
-        handarm::draw::movie::check_frame_dir(dir).context("--png-dir")?;
+        handarm::draw::export::movie::check_frame_dir(dir).context("--png-dir")?;
     }
     Ok(())
 }

@@ -162,15 +162,15 @@ fn write_png(
     origin: &str,
     name: &str,
     description: &str,
-    mut plot: handarm::draw::plot::Plot,
+    mut plot: handarm::draw::figure::plot::Plot,
 ) -> Result<()> {
     plot.title = vec![format!(
         "handarm mode sweep of {origin}: {name} ({description}); curves follow one mode each by the mass-weighted MAC"
     )];
     let size_pt = [size[0] as f64 * 0.75, size[1] as f64 * 0.75];
-    let scene = handarm::draw::plot::build(&plot, size_pt);
+    let scene = handarm::draw::figure::plot::build(&plot, size_pt);
     let gpu = handarm::draw::render::Gpu::headless()?;
-    handarm::draw::movie::write_scene_png(&gpu, &scene, size, path)?;
+    handarm::draw::export::movie::write_scene_png(&gpu, &scene, size, path)?;
     Ok(())
 }
 

@@ -548,7 +548,7 @@ fn sweep_plot_is_written_as_png() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The first five plot colours of handarm::draw::plot::SERIES_COLOURS, as bytes.
+/// The first five plot colours of handarm::draw::figure::plot::SERIES_COLOURS, as bytes.
 fn handarm_series_colours() -> [[u8; 3]; 5] {
     [
         [31, 119, 180],

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use handarm::draw::captions;
+use handarm::draw::figure::captions;
 use handarm::hav::iso10068::Axis;
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Progress, Target, fit};
 use handarm::physics::measured::DrivingPointData;

@@ -7,7 +7,7 @@ use clap::{Parser, ValueEnum};
 use super::state::{AppState, ExcitationKind, Extras, PlotTab};
 use super::ui::{Chrome, RightTab};
 use super::window::Options;
-use handarm::draw::animate::ModeMotion;
+use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::network::Network;
 use handarm::physics::network::builtin::{self, Preset};
 use handarm::physics::network::glove::Glove;

@@ -7,7 +7,7 @@
 //! the impedance plot ([`super::plots`]).
 
 use egui::{Color32, RichText};
-use handarm::draw::captions;
+use handarm::draw::figure::captions;
 use handarm::draw::number::sig;
 use handarm::hav::iso10068::{Axis, compare, compare_network};
 use handarm::physics::fit::{FitModel, FitReport};

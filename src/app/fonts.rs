@@ -72,14 +72,11 @@ mod tests {
         }
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
         let mut files = Vec::new();
-        for dir in ["app", "hav", "draw/figure"] {
+        for dir in ["app", "hav", "draw/figure", "draw/scene"] {
             walk(&root.join(dir), &mut files);
         }
         for f in [
-            "draw/captions.rs",
-            "draw/plot.rs",
-            "draw/net_figure.rs",
-            "draw/glove_figure.rs",
+            "draw/number.rs",
             "physics/params.rs",
             "physics/network/mod.rs",
             "physics/network/glove.rs",

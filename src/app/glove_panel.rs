@@ -6,7 +6,7 @@
 //! [`super::analyses`] (`handarm-headless glove`'s code).
 
 use egui::{Color32, RichText};
-use handarm::draw::glove_figure::glove_tr_plot;
+use handarm::draw::figure::glove::glove_tr_plot;
 use handarm::draw::number::{fixed, sig};
 use handarm::physics::network::glove::Glove;
 

@@ -1,6 +1,6 @@
 //! The bottom panel's plots of a network (the model shown is not the seed
 //! arm), drawn from the library's network plot specs
-//! ([`handarm::draw::net_figure`]), the ones `handarm-headless figures`
+//! ([`handarm::draw::figure::net`]), the ones `handarm-headless figures`
 //! writes: Bode of the chosen coordinate, the impedance with the ISO band,
 //! the fit and the data (or the apparent mass, or each group's share of
 //! the impedance), the power per damper or per group, a run's q(t) and
@@ -14,14 +14,14 @@ use super::plots::{
     MarkerNames, add_fit, no_run, now_marker, power_basis_menu, resonances, show_spec,
 };
 use super::state::{AppState, PlotTab};
-use handarm::draw::captions;
-use handarm::draw::figure::{self, BAND_HZ, ImpedanceReference, Resonance};
-use handarm::draw::net_figure::{
+use handarm::draw::figure::captions;
+use handarm::draw::figure::net::{
     PowerUnit, carrying_group_names, group_power_plot_in, impedance_shares_plot,
     net_apparent_mass_plot, net_bode_plot, net_damper_power_plot_in, net_impedance_plot,
     net_moving_coords, net_response_points, net_trajectory_plot, ratio_unit,
 };
-use handarm::draw::plot::Plot;
+use handarm::draw::figure::plot::Plot;
+use handarm::draw::figure::{self, BAND_HZ, ImpedanceReference, Resonance};
 use handarm::hav::iso10068::compare_network;
 use handarm::physics::network::Key;
 use handarm::physics::network::linear::NetLinear;

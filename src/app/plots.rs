@@ -21,10 +21,10 @@ use egui_plot::{GridMark, HoverPosition, Legend, Line, LineStyle, PlotPoints, Po
 use super::analyses::{SweepCache, SweepInputs, ends_around, sweep};
 use super::shared::{PLOT_FROM_HZ, PLOT_TO_HZ};
 use super::state::{AppState, PlotTab};
-use handarm::draw::captions;
+use handarm::draw::figure::captions;
+use handarm::draw::figure::plot::{Marker, Plot, Style};
 use handarm::draw::figure::{self, ImpedanceReference};
 use handarm::draw::number::{fixed, places};
-use handarm::draw::plot::{Marker, Plot, Style};
 use handarm::draw::scene::Rgba;
 use handarm::hav::iso10068::compare;
 use handarm::physics::model::Model;

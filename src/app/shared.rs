@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
 
 use super::worker::Worker;
-use handarm::draw::animate::ModeMotion;
 use handarm::draw::number::trimmed;
+use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::modal::Modes;
 use handarm::physics::params::Params;
 use handarm::physics::response::log_spaced;

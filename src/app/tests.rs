@@ -4,7 +4,7 @@
 //! the calling thread, and parameter files round-trip.
 use super::shared::SimJob;
 use super::state::{AppState, ExcitationKind, Extras, Level, Movie, Source};
-use handarm::draw::animate::ModeMotion;
+use handarm::draw::scene::animate::ModeMotion;
 use handarm::{ParamKey, Params};
 
 fn app() -> AppState {

@@ -13,8 +13,8 @@ use super::shared::ParamField;
 use super::state::{
     AppState, ExcitationKind, Extras, Level, PlotTab, SimInputs, Source, param_range,
 };
-use handarm::draw::animate::ModeMotion;
 use handarm::draw::number::{Digits, cell, fixed, places, sci};
+use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::network::builtin;
 use handarm::physics::network::{Field, Key, Network, Part};
 use handarm::physics::params::ParamKey;

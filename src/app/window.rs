@@ -50,11 +50,11 @@ use super::state::{AnyKey, AppState, Level, Movie, Source};
 use super::ui::{self, Chrome, StillFormat};
 use super::view::LinkView;
 use super::worker::Worker;
-use handarm::draw::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::export::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
 use handarm::draw::number::fixed;
 use handarm::draw::render::Gpu;
+use handarm::draw::scene::shown::Shown;
 use handarm::draw::scene::{Layout, Scene, ViewOptions};
-use handarm::draw::shown::Shown;
 use handarm::draw::vector::{pdf, svg};
 
 /// How the app is started.

@@ -56,7 +56,7 @@
 //!   The shapes are null vectors of the pencil at each λ by inverse
 //!   iteration (an SVD null space for repeated λ).
 //!
-//! - **The fast path** ([`fast`]) comes first and the above is its
+//! - **The fast path** (`fast`) comes first and the above is its
 //!   fallback: the eigenvalues are *found* in f64 (a symmetric eigensolver
 //!   for σ, Aberth in complex f64 for λ) and *proven* in double-double: each
 //!   σ, after Newton steps on det(K − σM), by two Sturm counts bracketing

@@ -3,10 +3,10 @@
 //! the movie its GIF export renders.
 
 use crate::app::net_state::NetSession;
-use handarm::draw::animate::UNIT_PEAK_M;
-use handarm::draw::net_scene::{NetFrame, NetOverlay, NetPose, build_network};
+use handarm::draw::scene::animate::UNIT_PEAK_M;
+use handarm::draw::scene::net::{NetFrame, NetOverlay, NetPose, build_network};
+use handarm::draw::scene::shown::{Reading, Shown, mode_shown};
 use handarm::draw::scene::{self, Frame, Layout, Overlay, Pose, Scene};
-use handarm::draw::shown::{Reading, Shown, mode_shown};
 
 /// The caption's line under a run made with other values than those shown.
 const EARLIER_RUN: &str = "(run with earlier parameters: run again to update)";

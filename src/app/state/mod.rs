@@ -31,12 +31,12 @@ use super::calibration::{FitInputs, FitJob};
 
 use super::net_state::{NetSession, NetSolution};
 use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
-use handarm::draw::animate::{ModeAnimation, ModeMotion, NetModeAnimation};
 use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
-use handarm::draw::net_scene::NetPose;
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, NetModeAnimation};
+use handarm::draw::scene::net::NetPose;
+use handarm::draw::scene::shown::{Run, Shown};
 use handarm::draw::scene::{Pose, ViewOptions};
-use handarm::draw::shown::{Run, Shown};
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{ModalError, Modes};
 use handarm::physics::model::{Model, coord};
@@ -106,7 +106,7 @@ impl Solution {
     }
 }
 
-pub use handarm::draw::shown::Extras;
+pub use handarm::draw::scene::shown::Extras;
 
 /// The animation's settings and its clock value.
 #[derive(Debug, Clone, PartialEq)]

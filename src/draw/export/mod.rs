@@ -5,6 +5,7 @@
 
 pub mod files;
 pub mod gif;
+pub mod movie;
 
 pub use files::{AtomicDir, AtomicFile, ExportError, check_replaceable_dir, write_file, write_png};
 pub use gif::{GifPalette, GifWriter, gif_delay_cs};

@@ -11,12 +11,10 @@
 //! f_n = |λ|/2π of the oscillating damped modes inside the band (the
 //! undamped ω can sit where a damped response has no peak).
 
-use crate::draw::animate::{AnimationError, ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use crate::draw::captions::{self};
-use crate::draw::render::MAX_SIDE;
-use crate::draw::scene::{self, Frame, Layout, Overlay, Scene, ViewOptions};
-use crate::draw::shown::{second_extreme, strobe_overlays};
-use crate::draw::table::damped_twins;
+use crate::draw::figure::table::damped_twins;
+use crate::draw::scene::animate::{AnimationError, ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use crate::draw::scene::shown::{second_extreme, strobe_overlays};
+use crate::draw::scene::{self, Frame, Layout, MAX_SIDE, Overlay, Scene, ViewOptions};
 use crate::physics::modal::{DampedMode, Modes, UndampedMode};
 use crate::physics::model::Model;
 use crate::physics::params::ParamsError;
@@ -339,8 +337,13 @@ pub fn mode_strobe(
     })
 }
 
+pub mod captions;
+pub mod glove;
+pub mod net;
+pub mod plot;
 mod response;
 mod sweep;
+pub mod table;
 mod trajectory;
 
 pub use response::*;
@@ -614,7 +617,7 @@ mod tests {
         ));
         for f in &figs {
             let path = dir.join(format!("{}.png", f.stem));
-            crate::draw::movie::write_scene_png(&gpu, &f.scene, f.size.pixels(), &path)
+            crate::draw::export::movie::write_scene_png(&gpu, &f.scene, f.size.pixels(), &path)
                 .expect("png");
             println!("{}: {}", path.display(), f.caption);
         }

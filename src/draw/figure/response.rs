@@ -7,9 +7,11 @@ use std::f64::consts::TAU;
 
 use num_complex::Complex64;
 
-use crate::draw::captions::{self, COORD_SYMBOLS};
+use crate::draw::figure::captions::{self, COORD_SYMBOLS};
+use crate::draw::figure::plot::{
+    self, MARKER_GREY, Marker, Panel, Plot, SERIES_COLOURS, Series, Style,
+};
 use crate::draw::number::trimmed;
-use crate::draw::plot::{self, MARKER_GREY, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use crate::draw::scene::Rgba;
 use crate::hav::iso10068::{Axis, Band, compare, reference};
 use crate::physics::measured::DrivingPointData;

@@ -3,11 +3,11 @@
 
 use std::f64::consts::TAU;
 
-use crate::draw::captions;
-use crate::draw::number::trimmed;
-use crate::draw::plot::{
+use crate::draw::figure::captions;
+use crate::draw::figure::plot::{
     self, LegendEntry, MARKER_GREY, Marker, Panel, Plot, SERIES_COLOURS, Series, Style,
 };
+use crate::draw::number::trimmed;
 use crate::physics::network::Network;
 use crate::physics::params::Params;
 use crate::physics::sweep::{ModeSweep, NetSweep, SweepStep, SweptKey};

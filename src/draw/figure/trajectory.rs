@@ -1,7 +1,7 @@
 //! A run's figures: q(t) and the energy account.
 
-use crate::draw::captions::{self, COORD_SYMBOLS};
-use crate::draw::plot::{self, Panel, Plot, SERIES_COLOURS};
+use crate::draw::figure::captions::{self, COORD_SYMBOLS};
+use crate::draw::figure::plot::{self, Panel, Plot, SERIES_COLOURS};
 use crate::physics::params::Params;
 use crate::physics::simulate::{EnergyAccount, Trajectory};
 

@@ -8,7 +8,7 @@
 //! [`Gpu::renderer`] builds it on first use and every caller shares it. Each
 //! frame, [`Renderer::prepare`] ([`prepare`]) maps the scene's world
 //! coordinates to target pixels on the CPU, converts colours to linear
-//! premultiplied ([`colour`]) and uploads them into a [`PreparedScene`] that
+//! premultiplied ([`crate::draw::colour`]) and uploads them into a [`PreparedScene`] that
 //! owns its buffers; [`Renderer::render`] records a pass into a
 //! `&TextureView` the caller gives (or [`Renderer::draw`] into a pass the
 //! caller owns). Any number of prepared scenes can be drawn in one
@@ -150,8 +150,7 @@ impl Gpu {
     }
 }
 
-/// Largest side of a target, px.
-pub const MAX_SIDE: u32 = 8192;
+pub use crate::draw::scene::MAX_SIDE;
 
 /// The same texels as [`OFFSCREEN_FORMAT`] without the sRGB decode, for a
 /// UI that samples textures as sRGB-encoded values (egui on a non-sRGB

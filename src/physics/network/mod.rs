@@ -13,7 +13,7 @@
 //! unique, no element joining a node to itself or the handle to the
 //! ground, every body touched by an element, and the free coordinates
 //! forming a tree (see [`NetworkError`]). The file format is documented in
-//! `docs/models.md` and [`file`]; the built-in models in [`builtin`].
+//! `docs/models.md` and [`file`](mod@file); the built-in models in [`builtin`].
 //!
 //! The seed arm of `model.md` is one network among them
 //! ([`Network::seed`]); [`Network::as_seed`] recognises it again, so a
@@ -391,8 +391,8 @@ fn place(source_name: &str, line: Option<usize>) -> String {
     }
 }
 
-/// A model that obeys every rule (module doc). Read-only; edit a clone's
-/// values through [`Network::set`], which checks the rule of the key.
+/// A model that obeys every rule (module doc). Read-only; a changed value
+/// makes a new model through [`Network::with`], which checks the key's rule.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Network {
     name: Option<String>,

@@ -13,8 +13,8 @@ use std::f64::consts::TAU;
 use nalgebra::Vector5;
 use num_complex::Complex64;
 
-use crate::draw::net_scene::NetPose;
 use crate::draw::scene::Pose;
+use crate::draw::scene::net::NetPose;
 use crate::physics::modal::{Modes, NetModes};
 use crate::physics::model::Model;
 use crate::physics::network::dynamics::{NetTrajectory, peak_point_displacement};

@@ -20,6 +20,10 @@ use crate::physics::params::Params;
 /// A colour in sRGB, straight (not premultiplied) alpha, components 0..1.
 pub type Rgba = [f32; 4];
 
+/// Largest side of a picture, px: of a render target, and so of a printed
+/// figure at its dpi.
+pub const MAX_SIDE: u32 = 8192;
+
 const fn rgb(r: u8, g: u8, b: u8) -> Rgba {
     [r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 1.0]
 }
@@ -260,7 +264,7 @@ impl Pose {
 
 /// A faint extra configuration drawn behind the main one (an extreme of
 /// the motion, a trail sample): of the seed arm's linkage, or of any
-/// network's (`Overlay<NetPose>`, [`crate::draw::net_scene::NetOverlay`]).
+/// network's (`Overlay<NetPose>`, [`crate::draw::scene::net::NetOverlay`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Overlay<P = Pose> {
     /// The configuration.
@@ -1082,6 +1086,10 @@ pub(crate) fn draw_link_labels(
     put(s + DVec2::new(-0.03, -0.03), kt, [1.0, 0.0]);
     put(s + DVec2::new(-0.045, 0.05), ct, [1.0, 1.0]);
 }
+
+pub mod animate;
+pub mod net;
+pub mod shown;
 
 #[cfg(test)]
 mod tests {

@@ -3,9 +3,9 @@
 //! animation, or a run's poses) at a time, with the faint configurations
 //! behind it ([`Extras`]) and its caption ([`captions`]), as a [`Shown`].
 
-use crate::draw::animate::{Animation, NetPlayback, Playback, Rest, UNIT_PEAK_M};
-use crate::draw::captions;
-use crate::draw::net_scene::NetPose;
+use crate::draw::figure::captions;
+use crate::draw::scene::animate::{Animation, NetPlayback, Playback, Rest, UNIT_PEAK_M};
+use crate::draw::scene::net::NetPose;
 use crate::draw::scene::{Overlay, PALETTE, Pose, Rgba};
 use crate::physics::model::Model;
 use crate::physics::network::dynamics::NetTrajectory;

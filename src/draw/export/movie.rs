@@ -10,11 +10,11 @@
 use std::path::Path;
 
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
-use crate::draw::net_scene::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
+use crate::draw::scene::net::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
+use crate::draw::scene::shown::Shown;
 use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
-use crate::draw::shown::Shown;
 use crate::physics::network::Network;
 use crate::physics::params::Params;
 

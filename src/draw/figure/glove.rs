@@ -4,10 +4,10 @@
 
 use std::borrow::Cow;
 
-use crate::draw::captions;
+use crate::draw::figure::captions;
+use crate::draw::figure::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
+use crate::draw::figure::table::{Cell, Column, Table};
 use crate::draw::figure::{Figure, FigureKind, PrintSize, figure, line};
-use crate::draw::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
-use crate::draw::table::{Cell, Column, Table};
 use crate::physics::iso10819::{BANDS_HZ, TR_H_LIMIT, TR_M_LIMIT, Transmissibility};
 
 /// The criteria's colour (red, as a limit).

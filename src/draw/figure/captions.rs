@@ -8,8 +8,8 @@
 
 use std::f64::consts::TAU;
 
-use crate::draw::animate::{Animation, ModeMotion, Rest};
 use crate::draw::number::{fixed, sig, trimmed};
+use crate::draw::scene::animate::{Animation, ModeMotion, Rest};
 use crate::physics::iso10068::Comparison;
 use crate::physics::modal::{DampedMode, UndampedMode};
 use crate::physics::params::ParamKey;
@@ -54,7 +54,7 @@ fn scale_phrase(scale: f64) -> String {
     format!(
         "displacements drawn ×{} (the largest point displacement drawn {} mm on the arm's scale)",
         trimmed(scale, 6),
-        trimmed(scale * crate::draw::animate::UNIT_PEAK_M * 1e3, 6)
+        trimmed(scale * crate::draw::scene::animate::UNIT_PEAK_M * 1e3, 6)
     )
 }
 

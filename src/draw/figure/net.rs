@@ -8,20 +8,20 @@
 //! [`captions`].
 //!
 //! The mode stills and strobes of a network are drawn as the seed arm's,
-//! on the layout of [`crate::draw::net_scene`].
+//! on the layout of [`crate::draw::scene::net`].
 
-use crate::draw::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
-use crate::draw::captions;
+use crate::draw::figure::captions;
+use crate::draw::figure::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
 use crate::draw::figure::{
     BAND_HZ, Figure, FigureError, FigureKind, ImpedanceReference, PrintSize, RESPONSE_POINTS,
     Resonance, Trace, curve, figure, frequency_plot, line, log_plot, magnitude_phase, moves,
     resonances, with_reference,
 };
 use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, power_label};
-use crate::draw::net_scene::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
-use crate::draw::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
+use crate::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
+use crate::draw::scene::net::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
+use crate::draw::scene::shown::{second_extreme, strobe_overlays};
 use crate::draw::scene::{Scene, ViewOptions};
-use crate::draw::shown::{second_extreme, strobe_overlays};
 use crate::hav::iso10068::compare_network;
 use crate::physics::modal::NetModes;
 use crate::physics::network::dynamics::NetTrajectory;
@@ -471,7 +471,7 @@ pub fn net_mode_figures(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::draw::plot::Panel;
+    use crate::draw::figure::plot::Panel;
     use crate::physics::modal::network_modes;
     use crate::physics::network::builtin;
 

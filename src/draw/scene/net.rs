@@ -1,5 +1,5 @@
 //! The scene step for any network: a layout from the topology, then a pose
-//! of the network drawn as the seed arm is drawn ([`super::scene`]).
+//! of the network drawn as the seed arm is drawn ([`crate::draw::scene`]).
 //!
 //! The layout ([`NetLayout::of`]) is a layered drawing of the network as a
 //! tree grown from the handle:
@@ -24,7 +24,7 @@
 //!   row of the first contact of their group;
 //! - a body's block grows with the cube root of its mass, within limits;
 //!   bodies of a group that the top row does not hold (the fingers) are
-//!   filled in [`super::scene::Palette::branch`];
+//!   filled in [`crate::draw::scene::Palette::branch`];
 //! - gaps between columns widen to fit the labels of the elements in them.
 //!
 //! As in the seed's scene, displacements are multiplied by one display
@@ -33,8 +33,8 @@
 
 use glam::{DVec2, Vec2};
 
-use super::font;
-use super::scene::{
+use crate::draw::font;
+use crate::draw::scene::{
     self, Overlay, PALETTE, Pens, Primitive, Rect, Scene, Style, ViewOptions, block, hatch, label,
     polyline,
 };
