@@ -16,22 +16,27 @@
 //! - [`view`]: the linkage view, the library's renderer drawing into a
 //!   texture egui shows.
 //! - [`window`]: the winit/wgpu event loop (and `--screenshot`);
+//!   [`export`]: the Save buttons (PNG, SVG, PDF, and a GIF on a thread);
+//!   [`frame_log`]: the `--frame-times` log;
 //!   [`canvas`]: the window's UI picture, repainted only where egui's
 //!   shapes changed.
 //! - [`fonts`]: egui's fonts with DejaVu Sans behind them;
 //! - [`cli`]: the command line of the binary; [`worker`]: a computation
 //!   on its own thread, polled once a frame (simulations, fits, GIFs).
 //!
-//! Imports run one way: `window` → `canvas`, `ui` → `plots`, `net_plots`,
-//! `hav`, `fit_panel`, `glove_panel` → `state` → `net_state` → `shared`, `analyses`,
-//! `calibration` → `worker` → the library.
+//! Imports run one way: `window` → `canvas`, `export`, `frame_log`, `ui` →
+//! `plots`, `net_plots`, `hav`, `fit_panel`, `glove_panel` → `state` →
+//! `net_state` → `shared`, `analyses`, `calibration` → `worker` → the
+//! library.
 
 pub mod analyses;
 pub mod calibration;
 pub mod canvas;
 pub mod cli;
+pub mod export;
 pub mod fit_panel;
 pub mod fonts;
+pub mod frame_log;
 pub mod glove_panel;
 pub mod hav;
 pub mod net_plots;
