@@ -19,8 +19,9 @@ use handarm::physics::params::readable_number;
 use handarm::{Model, ParamKey, Params};
 use serde::Serialize;
 
-use crate::output::{Digits, cell, fixed, sig, write_json};
+use crate::output::write_json;
 use crate::render::{progress_bar, write_bytes};
+use handarm::draw::number::{Digits, cell, fixed, sig};
 
 /// The axis named `text`, for `flag`.
 fn parse_axis(flag: &str, text: &str) -> Result<Axis> {

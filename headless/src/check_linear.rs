@@ -15,7 +15,8 @@ use handarm::physics::network::linear::NetLinear;
 use handarm::physics::params::readable_number;
 use serde::Serialize;
 
-use crate::output::{Digits, cell, fixed, sci, six_digits, write_json};
+use crate::output::write_json;
+use handarm::draw::number::{Digits, cell, fixed, sci, six_digits};
 
 /// Options of `check-linear`.
 #[derive(Debug, Args)]

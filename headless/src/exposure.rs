@@ -21,7 +21,8 @@ use handarm::physics::params::readable_number;
 use serde::Serialize;
 use serde::ser::SerializeMap;
 
-use crate::output::{Digits, cell, fixed, hours_minutes, places, sig, write_json};
+use crate::output::write_json;
+use handarm::draw::number::{Digits, cell, fixed, hours_minutes, places, sig};
 
 /// Options of `exposure`.
 #[derive(Debug, Args)]

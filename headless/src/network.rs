@@ -16,9 +16,10 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::output::{
-    DampedJson, Digits, EnergyJson, PowerSpec, SHAPE_FLOOR, UndampedJson, cell, damped_table,
-    displacement_head, displacement_row, energy_summary, fixed, modes_json, sci, write_json,
+    DampedJson, EnergyJson, PowerSpec, SHAPE_FLOOR, UndampedJson, damped_table, displacement_head,
+    displacement_row, energy_summary, modes_json, write_json,
 };
+use handarm::draw::number::{Digits, cell, fixed, sci};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
 use handarm::physics::simulate::SimOptions;

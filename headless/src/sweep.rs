@@ -15,9 +15,9 @@ use handarm::physics::sweep::{
 use handarm::{ParamKey, Params};
 use serde::Serialize;
 
-use crate::output::six_digits as value_text;
 use crate::output::write_json;
-use crate::output::{Digits, cell, fixed, number};
+use handarm::draw::number::six_digits as value_text;
+use handarm::draw::number::{Digits, cell, fixed, number};
 
 /// Options of `sweep`.
 #[derive(Debug, Args)]

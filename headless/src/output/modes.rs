@@ -1,0 +1,261 @@
+//! `modes`: the modes tables and the modes JSON, of the seed arm and of a
+//! network alike.
+
+use std::f64::consts::TAU;
+use std::io::Write;
+
+use anyhow::Result;
+use handarm::physics::modal::DampedMode;
+use handarm::physics::model::coord::NAMES;
+use handarm::{Linear, Modes, Params};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix5, OVector};
+use num_complex::Complex64;
+use serde::Serialize;
+
+use handarm::draw::number::{Digits, cell, fixed};
+
+fn rows(m: &Matrix5<f64>) -> Vec<[f64; 5]> {
+    (0..5).map(|i| std::array::from_fn(|j| m[(i, j)])).collect()
+}
+
+#[derive(Serialize)]
+pub struct ModesJson {
+    params: Params,
+    /// The coordinates, in the shapes' order.
+    coordinates: [&'static str; 5],
+    matrices: Matrices,
+    undamped: Vec<UndampedJson>,
+    damped: Vec<DampedJson>,
+    /// MAC, rows undamped modes, columns damped entries.
+    mac: Vec<Vec<f64>>,
+}
+
+#[derive(Serialize)]
+struct Matrices {
+    m: Vec<[f64; 5]>,
+    c: Vec<[f64; 5]>,
+    k: Vec<[f64; 5]>,
+}
+
+/// One undamped mode in `modes --json`, of the seed arm or a network.
+#[derive(Serialize)]
+pub struct UndampedJson {
+    omega_rad_s: f64,
+    freq_hz: f64,
+    rigid_body: bool,
+    shape: Vec<f64>,
+}
+
+/// One damped mode in `modes --json`, of the seed arm or a network.
+#[derive(Serialize)]
+pub struct DampedJson {
+    re: f64,
+    im: f64,
+    /// σ = Re λ (the name of the figures' modes table).
+    sigma_1_s: f64,
+    /// ω_d = Im λ.
+    omega_d_rad_s: f64,
+    /// |λ|: the natural frequency of the damped mode (not the undamped ω).
+    omega_n_rad_s: f64,
+    zeta: Option<f64>,
+    overdamped: bool,
+    rigid_body: bool,
+    shape_re: Vec<f64>,
+    shape_im: Vec<f64>,
+}
+
+/// The modes of `modes --json` (shapes in the coordinates' order).
+pub fn modes_json<D: Dim>(
+    modes: &handarm::physics::modal::Modes<OVector<f64, D>, OVector<Complex64, D>>,
+) -> (Vec<UndampedJson>, Vec<DampedJson>)
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let undamped = (modes.undamped.iter())
+        .map(|m| UndampedJson {
+            omega_rad_s: m.omega_rad_s,
+            freq_hz: m.freq_hz,
+            rigid_body: m.rigid_body,
+            shape: m.shape.iter().copied().collect(),
+        })
+        .collect();
+    let damped = (modes.damped.iter())
+        .map(|d| DampedJson {
+            re: d.lambda.re,
+            im: d.lambda.im,
+            sigma_1_s: d.lambda.re,
+            omega_d_rad_s: d.lambda.im,
+            omega_n_rad_s: d.omega_n_rad_s,
+            zeta: d.zeta,
+            overdamped: d.overdamped,
+            rigid_body: d.rigid_body,
+            shape_re: d.shape.iter().map(|z| z.re).collect(),
+            shape_im: d.shape.iter().map(|z| z.im).collect(),
+        })
+        .collect();
+    (undamped, damped)
+}
+
+impl ModesJson {
+    pub fn new(params: &Params, lin: &Linear, modes: &Modes) -> ModesJson {
+        let mac = modes.mac(&lin.m);
+        let (undamped, damped) = modes_json(modes);
+        ModesJson {
+            params: *params,
+            coordinates: NAMES,
+            matrices: Matrices {
+                m: rows(&lin.m),
+                c: rows(&lin.c),
+                k: rows(&lin.k),
+            },
+            undamped,
+            damped,
+            mac: (0..mac.nrows())
+                .map(|i| mac.row(i).iter().copied().collect())
+                .collect(),
+        }
+    }
+}
+
+/// Shape components below this fraction of the shape's largest are shown
+/// as 0 in the tables: at θ̃ = π/2, cos θ̃ is 6e-17 in f64, not 0, and
+/// couples y3 by that much; the JSON keeps every value.
+pub const SHAPE_FLOOR: f64 = 1e-14;
+
+/// The readable modes report.
+pub fn modes_table(
+    out: &mut Vec<u8>,
+    origin: &str,
+    params: &Params,
+    lin: &Linear,
+    modes: &Modes,
+) -> Result<()> {
+    writeln!(
+        out,
+        "handarm modes of {origin} (upper arm at theta_eq = {} deg)\n",
+        fixed(params.theta_eq.to_degrees(), 2)
+    )?;
+    undamped_table(out, modes)?;
+    damped_table(out, &modes.damped)?;
+    damped_shapes(out, modes)?;
+    mac_table(out, lin, modes)
+}
+
+fn undamped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
+    writeln!(
+        out,
+        "Undamped modes: det(K - w^2 M) = 0; shapes mass-normalised (phi^T M phi = 1)"
+    )?;
+    writeln!(
+        out,
+        "{:>4} {:>11} {:>10}  {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "mode", "w rad/s", "f Hz", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4]
+    )?;
+    for (r, m) in modes.undamped.iter().enumerate() {
+        let floor = SHAPE_FLOOR * m.shape.amax();
+        let shape: Vec<String> = m
+            .shape
+            .iter()
+            .map(|x| cell(if x.abs() < floor { 0.0 } else { *x }, 9, Digits::Places(4)))
+            .collect();
+        let note = if m.rigid_body { "  rigid-body" } else { "" };
+        writeln!(
+            out,
+            "{:>4} {} {}  {}{note}",
+            r + 1,
+            cell(m.omega_rad_s, 11, Digits::Places(2)),
+            cell(m.freq_hz, 10, Digits::Places(3)),
+            shape.join(" ")
+        )?;
+    }
+    writeln!(out, "{:>38}(x in m, theta3 in rad, per sqrt(kg))\n", "")?;
+
+    Ok(())
+}
+
+/// The damped eigenvalues' table, of any model.
+pub fn damped_table<S>(out: &mut Vec<u8>, damped: &[DampedMode<S>]) -> Result<()> {
+    writeln!(
+        out,
+        "Damped modes: det(l^2 M + l C + K) = 0, l = sigma +- i w_d; w_n = |l| (natural frequency of the damped mode); zeta = -sigma/|l|"
+    )?;
+    writeln!(
+        out,
+        "{:>4} {:>11} {:>11} {:>11} {:>10} {:>8}",
+        "mode", "sigma 1/s", "w_d rad/s", "w_n rad/s", "f_n Hz", "zeta"
+    )?;
+    for (r, d) in damped.iter().enumerate() {
+        let zeta = match d.zeta {
+            Some(z) => cell(z, 8, Digits::Places(4)),
+            None if d.rigid_body => "rigid-body".to_owned(),
+            None => "overdamped".to_owned(),
+        };
+        writeln!(
+            out,
+            "{:>4} {} {} {} {} {zeta}",
+            r + 1,
+            cell(d.lambda.re, 11, Digits::Places(2)),
+            cell(d.lambda.im, 11, Digits::Places(2)),
+            cell(d.omega_n_rad_s, 11, Digits::Places(2)),
+            cell(d.omega_n_rad_s / TAU, 10, Digits::Places(3)),
+        )?;
+    }
+    Ok(())
+}
+
+fn damped_shapes(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
+    writeln!(
+        out,
+        "\nDamped shapes, magnitude and phase in degrees (unit 2-norm, largest component real):"
+    )?;
+    writeln!(
+        out,
+        "{:>4}  {:>15} {:>15} {:>15} {:>15} {:>15}",
+        "mode", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4]
+    )?;
+    for (r, d) in modes.damped.iter().enumerate() {
+        let floor = SHAPE_FLOOR * d.shape.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let cells: Vec<String> = d
+            .shape
+            .iter()
+            .map(|z| {
+                if z.norm() <= floor {
+                    format!("{:>15}", "0")
+                } else {
+                    format!(
+                        "{:>15}",
+                        format!(
+                            "{} {:>6}",
+                            cell(z.norm(), 8, Digits::Places(4)),
+                            fixed(z.arg().to_degrees(), 1)
+                        )
+                    )
+                }
+            })
+            .collect();
+        writeln!(out, "{:>4}  {}", r + 1, cells.join(" "))?;
+    }
+    Ok(())
+}
+
+fn mac_table(out: &mut Vec<u8>, lin: &Linear, modes: &Modes) -> Result<()> {
+    let mac = modes.mac(&lin.m);
+    writeln!(
+        out,
+        "\nMass-weighted MAC |phi^H M psi|^2 / ((phi^H M phi)(psi^H M psi)), undamped modes (rows) against damped modes (columns):"
+    )?;
+    write!(out, "{:>4}", "")?;
+    for j in 0..mac.ncols() {
+        write!(out, " {:>6}", j + 1)?;
+    }
+    writeln!(out)?;
+    for i in 0..mac.nrows() {
+        write!(out, "{:>4}", i + 1)?;
+        for j in 0..mac.ncols() {
+            write!(out, " {:>6}", fixed(mac[(i, j)], 3))?;
+        }
+        writeln!(out)?;
+    }
+    Ok(())
+}
