@@ -203,6 +203,21 @@ fn name(m: &Module) -> String {
     }
 }
 
+/// Every import of a file by one of a lower `rank` (`None`: unranked).
+fn uphill(rank: impl Fn(&Module) -> Option<u8>) -> Vec<String> {
+    let mut broken = Vec::new();
+    for (from, targets) in graph() {
+        for (to, _) in targets {
+            if let (Some(a), Some(b)) = (rank(&from), rank(&to))
+                && b > a
+            {
+                broken.push(format!("{} imports {}", name(&from), name(&to)));
+            }
+        }
+    }
+    broken
+}
+
 #[test]
 fn the_layers_import_one_way() {
     let layer = |m: &Module| match m.first().map(String::as_str) {
@@ -212,16 +227,7 @@ fn the_layers_import_one_way() {
         Some("app") => Some(3),
         _ => None,
     };
-    let mut broken = Vec::new();
-    for (from, targets) in graph() {
-        for (to, _) in targets {
-            if let (Some(a), Some(b)) = (layer(&from), layer(&to))
-                && b > a
-            {
-                broken.push(format!("{} imports {}", name(&from), name(&to)));
-            }
-        }
-    }
+    let broken = uphill(layer);
     assert!(broken.is_empty(), "imports against the layers: {broken:#?}");
 }
 
@@ -236,16 +242,7 @@ fn the_drawing_stages_import_downhill() {
         (Some("draw"), Some(_)) => Some(0),
         _ => None,
     };
-    let mut broken = Vec::new();
-    for (from, targets) in graph() {
-        for (to, _) in targets {
-            if let (Some(a), Some(b)) = (stage(&from), stage(&to))
-                && b > a
-            {
-                broken.push(format!("{} imports {}", name(&from), name(&to)));
-            }
-        }
-    }
+    let broken = uphill(stage);
     assert!(
         broken.is_empty(),
         "imports against the drawing stages: {broken:#?}"

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::output::{
     DampedJson, EnergyJson, PowerSpec, SHAPE_FLOOR, UndampedJson, damped_table, displacement_head,
-    displacement_row, energy_summary, modes_json, write_json,
+    displacement_row, energy_summary, modes_json, undamped_row, write_json,
 };
 use handarm::draw::number::{Digits, cell, fixed, sci};
 use handarm::physics::excitation::Excitation;
@@ -146,27 +146,7 @@ fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &NetLinear, modes: &NetMode
         header.join(" ")
     )?;
     for (r, m) in modes.undamped.iter().enumerate() {
-        let floor = SHAPE_FLOOR * m.shape.amax();
-        let shape: Vec<String> = m
-            .shape
-            .iter()
-            .map(|x| {
-                cell(
-                    if x.abs() < floor { 0.0 } else { *x },
-                    width,
-                    Digits::Places(4),
-                )
-            })
-            .collect();
-        let note = if m.rigid_body { "  rigid-body" } else { "" };
-        writeln!(
-            out,
-            "{:>4} {} {}  {}{note}",
-            r + 1,
-            cell(m.omega_rad_s, 11, Digits::Places(2)),
-            cell(m.freq_hz, 10, Digits::Places(3)),
-            shape.join(" ")
-        )?;
+        undamped_row(out, r + 1, m, m.shape.as_slice(), width)?;
     }
     let units: Vec<&str> = lin.coordinates.iter().map(|c| c.unit).collect();
     writeln!(

@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 use std::io::Write;
 
 use anyhow::Result;
-use handarm::physics::modal::DampedMode;
+use handarm::physics::modal::{DampedMode, UndampedMode};
 use handarm::physics::model::coord::NAMES;
 use handarm::{Linear, Modes, Params};
 use nalgebra::allocator::Allocator;
@@ -142,6 +142,37 @@ pub fn modes_table(
     mac_table(out, lin, modes)
 }
 
+/// Undamped mode `n`'s row of a modes table: ω, f and its `shape`, each
+/// component `width` wide, those below [`SHAPE_FLOOR`] of the largest
+/// (rounding noise) printed as zero.
+pub fn undamped_row<S>(
+    out: &mut Vec<u8>,
+    n: usize,
+    m: &UndampedMode<S>,
+    shape: &[f64],
+    width: usize,
+) -> Result<()> {
+    let floor = SHAPE_FLOOR * shape.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
+    let shape: Vec<String> = (shape.iter())
+        .map(|x| {
+            cell(
+                if x.abs() < floor { 0.0 } else { *x },
+                width,
+                Digits::Places(4),
+            )
+        })
+        .collect();
+    let note = if m.rigid_body { "  rigid-body" } else { "" };
+    writeln!(
+        out,
+        "{n:>4} {} {}  {}{note}",
+        cell(m.omega_rad_s, 11, Digits::Places(2)),
+        cell(m.freq_hz, 10, Digits::Places(3)),
+        shape.join(" ")
+    )?;
+    Ok(())
+}
+
 fn undamped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
     writeln!(
         out,
@@ -153,21 +184,7 @@ fn undamped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
         "mode", "w rad/s", "f Hz", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4]
     )?;
     for (r, m) in modes.undamped.iter().enumerate() {
-        let floor = SHAPE_FLOOR * m.shape.amax();
-        let shape: Vec<String> = m
-            .shape
-            .iter()
-            .map(|x| cell(if x.abs() < floor { 0.0 } else { *x }, 9, Digits::Places(4)))
-            .collect();
-        let note = if m.rigid_body { "  rigid-body" } else { "" };
-        writeln!(
-            out,
-            "{:>4} {} {}  {}{note}",
-            r + 1,
-            cell(m.omega_rad_s, 11, Digits::Places(2)),
-            cell(m.freq_hz, 10, Digits::Places(3)),
-            shape.join(" ")
-        )?;
+        undamped_row(out, r + 1, m, m.shape.as_slice(), 9)?;
     }
     writeln!(out, "{:>38}(x in m, theta3 in rad, per sqrt(kg))\n", "")?;
 
