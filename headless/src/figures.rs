@@ -19,7 +19,7 @@ use handarm::draw::export::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, w
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::glove::{glove_figure, glove_table};
-use handarm::draw::figure::net::{net_mode_figures, net_response_figures};
+use handarm::draw::figure::net::{net_mode_figures, net_response_figures, oscillating_modes};
 use handarm::draw::figure::table::{
     Table, modes_table, net_modes_table, net_params_table, params_table,
 };
@@ -40,7 +40,7 @@ use handarm::physics::network::Network;
 use handarm::physics::network::glove::{Glove, Gloved};
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::physics::sweep::{best_assignment, sweep_modes, sweep_network, sweep_values};
+use handarm::physics::sweep::{sweep_modes, sweep_network, sweep_values};
 use handarm::{Model, Modes, ParamKey, Params};
 use serde::Serialize;
 
@@ -489,17 +489,7 @@ fn write_gifs(
         }
         Linkage::Network(lin, modes) => {
             let drawing = NetDrawing::new(lin.network.clone());
-            let twins = best_assignment(&modes.net_mac(&lin.m));
-            for (i, u) in modes.undamped.iter().enumerate() {
-                if u.rigid_body {
-                    continue;
-                }
-                let n = i + 1;
-                let d = twins
-                    .get(i)
-                    .copied()
-                    .flatten()
-                    .and_then(|j| modes.damped.get(j));
+            for (n, u, d) in oscillating_modes(lin, modes) {
                 let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
                 let caption = captions::mode_gif(name, n, u, d, scale);
                 let pair = (anim, drawing.clone());

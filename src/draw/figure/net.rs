@@ -23,12 +23,14 @@ use crate::draw::scene::net::{NetFrame, NetLayout, NetOverlay, NetPose, build_ne
 use crate::draw::scene::shown::{second_extreme, strobe_overlays};
 use crate::draw::scene::{Scene, ViewOptions};
 use crate::hav::iso10068::compare_network;
-use crate::physics::modal::NetModes;
+use crate::physics::modal::{DampedMode, NetModes, UndampedMode};
 use crate::physics::network::dynamics::NetTrajectory;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::response::{NetHarmonic, NetPoint};
 use crate::physics::response::{PowerBasis, log_spaced};
 use crate::physics::sweep::best_assignment;
+use nalgebra::DVector;
+use num_complex::Complex64;
 
 /// The harmonic response of `lin` on the figures' grid ([`BAND_HZ`],
 /// [`RESPONSE_POINTS`]); a point exactly on an undamped resonance (a
@@ -421,6 +423,27 @@ fn net_linkage_scene(
     })
 }
 
+/// A network's undamped mode by its 1-based number, with its damped twin.
+pub type NumberedMode<'a> = (
+    usize,
+    &'a UndampedMode<DVector<f64>>,
+    Option<&'a DampedMode<DVector<Complex64>>>,
+);
+
+/// The oscillating undamped modes of `lin` (1-based numbers), each with its
+/// damped twin (the best match by the mass-weighted MAC), where it has
+/// one; rigid-body modes left out.
+pub fn oscillating_modes<'a>(lin: &NetLinear, modes: &'a NetModes) -> Vec<NumberedMode<'a>> {
+    let twins = best_assignment(&modes.net_mac(&lin.m));
+    (modes.undamped.iter().enumerate())
+        .filter(|(_, u)| !u.rigid_body)
+        .map(|(i, u)| {
+            let twin = twins.get(i).copied().flatten();
+            (i + 1, u, twin.and_then(|j| modes.damped.get(j)))
+        })
+        .collect()
+}
+
 /// Each oscillating undamped mode of `lin` as a still (both extremes, the
 /// second in green, over the network at rest: stem `mode-N`) and a strobe
 /// ([`STROBE_PHASES`] phases of half a cycle: stem `strobe-N`), as the
@@ -432,19 +455,9 @@ pub fn net_mode_figures(
     set: &str,
     size: &PrintSize,
 ) -> Result<Vec<Figure>, FigureError> {
-    let twins = best_assignment(&modes.net_mac(&lin.m));
     let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
     let mut out = Vec::new();
-    for (i, u) in modes.undamped.iter().enumerate() {
-        if u.rigid_body {
-            continue;
-        }
-        let n = i + 1;
-        let d = twins
-            .get(i)
-            .copied()
-            .flatten()
-            .and_then(|j| modes.damped.get(j));
+    for (n, u, d) in oscillating_modes(lin, modes) {
         let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
         let [a, b] = anim.extremes();
         let overlay = [second_extreme(b)];
