@@ -3,6 +3,9 @@
 //! - the layers run one way: `physics` imports neither `hav`, `draw` nor
 //!   `app`; `hav` imports neither `draw` nor `app`; `draw` imports no
 //!   `app`;
+//! - the drawing stages import downhill: scene building (`draw/scene/`,
+//!   `draw/figure/`, `number`, `font`, `colour`) imports no GPU, vector
+//!   or file stage, and the GPU stage (`draw/render/`) none of the latter;
 //! - no file-level import cycle: the graph of `use` statements between the
 //!   files of `src/` (a `pub use` re-export is a facade, not a dependency,
 //!   and is left out; so is each file's `#[cfg(test)] mod tests`) has no

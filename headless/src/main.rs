@@ -1,9 +1,10 @@
 //! `handarm-headless`: the hand-arm model's analyses on the command line.
 //!
-//! Every subcommand reads one model (`--preset NAME`, `--model NAME|FILE`
-//! or the seed arm's `--params FILE`, default preset `report`; `--set
-//! KEY=VALUE` overrides a value), runs one analysis of the library, and
-//! writes a readable table, JSON or CSV to stdout. Any error in the user's
+//! Every subcommand but `models` reads one model (`--preset NAME`,
+//! `--model NAME|FILE` or the seed arm's `--params FILE`, default preset
+//! `report`; `--set KEY=VALUE` overrides a value) and runs one analysis of
+//! the library: it writes a readable table, JSON or CSV to stdout, or, for
+//! `render` and `figures`, image files. Any error in the user's
 //! input is one line on stderr and exit code 2, with nothing on stdout.
 
 mod calibrate;

@@ -3,7 +3,8 @@
 //! computed by the library (`exposure`, `tools`, `sweep`), the same code as
 //! `handarm-headless exposure` and `sweep`, and the Glove tab's ISO 10819
 //! figures and power (`handarm-headless glove`). Plain data, tested without a
-//! window; [`super::hav`] and [`super::plots`] draw it.
+//! window; [`super::hav`], [`super::plots`] and [`super::glove_panel`] draw
+//! it.
 
 use handarm::hav::exposure::{ArmResponse, DailyExposure, Task, ToneMotion};
 use handarm::hav::tools::Tool;

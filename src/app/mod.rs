@@ -7,12 +7,13 @@
 //!   animation clock value, simulation jobs); tested without a window.
 //!   [`net_state`]: a network's solution and session, held by [`state`]
 //!   while a network is shown; [`shared`]: what the two share.
-//!   [`analyses`]: the GUI-free inputs and evaluation of the exposure tab
-//!   and the mode sweep; [`calibration`]: those of the Fit panel and the
-//!   ISO band (the fit on its own thread).
+//!   [`analyses`]: the GUI-free inputs and evaluation of the exposure tab,
+//!   the mode sweep and the Glove tab; [`calibration`]: those of the Fit
+//!   panel and the ISO band (the fit on its own thread).
 //! - [`ui`] and [`plots`] (every plot tab, the mode sweep included),
-//!   [`net_plots`] (a network's tabs): the egui panels; [`hav`]: the exposure tab; [`fit_panel`]: the ISO band
-//!   and the Fit tab.
+//!   [`net_plots`] (a network's tabs): the egui panels; [`hav`]: the
+//!   exposure tab; [`fit_panel`]: the ISO band and the Fit tab;
+//!   [`glove_panel`]: the Glove tab.
 //! - [`view`]: the linkage view, the library's renderer drawing into a
 //!   texture egui shows.
 //! - [`window`]: the winit/wgpu event loop (and `--screenshot`);
@@ -24,7 +25,7 @@
 //! - [`cli`]: the command line of the binary; [`worker`]: a computation
 //!   on its own thread, polled once a frame (simulations, fits, GIFs).
 //!
-//! Imports run one way: `window` → `canvas`, `export`, `frame_log`, `ui` →
+//! Imports run one way: `window` → `canvas`, `frame_log`, `export` → `ui` →
 //! `plots`, `net_plots`, `hav`, `fit_panel`, `glove_panel` → `state` →
 //! `net_state` → `shared`, `analyses`, `calibration` → `worker` → the
 //! library.

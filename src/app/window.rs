@@ -12,8 +12,8 @@
 //! 2. egui runs the panels ([`ui::draw`]), which edit the [`AppState`]
 //!    (a parameter change re-solves inside that call);
 //! 3. exports asked for are carried out (a PNG, SVG or PDF of the view's
-//!    scene at once, a GIF on a thread with its own renderer on the same
-//!    device);
+//!    scene at once, a GIF on a thread through the device's one shared
+//!    renderer: [`super::export`]);
 //! 4. the linkage view is rendered into its texture at the size egui laid
 //!    it out at, in physical pixels (HiDPI), then egui paints the window
 //!    into its [`Canvas`], where its shapes changed and where the view

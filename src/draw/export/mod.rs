@@ -1,7 +1,7 @@
 //! Writing rendered frames to files: PNG stills, directories of PNG
 //! frames and looping GIFs, always atomically ([`files`]: a temporary file
 //! or directory beside the target, renamed when complete; [`gif`]: the
-//! GIF encoder).
+//! GIF encoder; [`movie`]: the frame loop of every raster export).
 
 pub mod files;
 pub mod gif;

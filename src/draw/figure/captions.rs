@@ -1,10 +1,13 @@
-//! Figure captions, built once here and used by the window, every export
-//! and the figures manifest, so all three say the same thing.
+//! Captions, built once here and used by the window, every export and the
+//! figures manifest, so all three say the same thing; and the sentences
+//! the CLI and the explorer's Fit tab share (a fit's misfit, an ISO band's
+//! summary).
 //!
 //! A caption says what is plotted, in which units, and for which parameter
 //! set (`set`: a preset name or a file name, as the caller names it). The
-//! numbers are the analyses' own (frequencies to 0.01 Hz, ζ to three
-//! places). Plain UTF-8 text, one or two sentences, no markup.
+//! numbers are the analyses' own (a still's frequencies to 0.01 Hz and ζ
+//! to three places; a frame's f to 0.001 Hz and ζ to four). Plain UTF-8
+//! text, one or two sentences, no markup.
 
 use std::f64::consts::TAU;
 
