@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use handarm::draw::export::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::glove::{glove_figure, glove_table};
@@ -29,6 +29,7 @@ use handarm::draw::render::Gpu;
 use handarm::draw::scene::animate::{
     Animation, ModeAnimation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M,
 };
+use handarm::draw::scene::drawing::{Drawing, NetDrawing, SeedDrawing};
 use handarm::draw::scene::{Layout, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
 use handarm::hav::iso10068::Axis;

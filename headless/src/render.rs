@@ -7,11 +7,12 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::draw::export::AtomicFile;
-use handarm::draw::export::movie::{Drawing, Exporter, NetDrawing, SeedDrawing, write_scene_png};
+use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::animate::{
     ModeAnimation, ModeMotion, NetModeAnimation, NetRest, Rest, SeedRest,
 };
+use handarm::draw::scene::drawing::{Drawing, NetDrawing, SeedDrawing};
 use handarm::draw::scene::shown::{Extras, Motion, Reading, Run};
 use handarm::draw::scene::{Layout, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};

@@ -12,99 +12,10 @@ use std::path::Path;
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
-use crate::draw::scene::net::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
+use crate::draw::scene::drawing::{Drawing, SeedDrawing};
 use crate::draw::scene::shown::Shown;
-use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
-use crate::physics::network::Network;
+use crate::draw::scene::{self, Layout, Overlay, ViewOptions};
 use crate::physics::params::Params;
-
-/// What an export draws in each pose: the seed arm ([`SeedDrawing`]) or a
-/// network ([`NetDrawing`]).
-pub trait Drawing {
-    /// A configuration.
-    type Pose;
-    /// The scene of `pose` with `overlays` and `caption`, for `view`,
-    /// displacements multiplied by `scale`, at `aspect`.
-    fn scene(
-        &self,
-        pose: &Self::Pose,
-        overlays: &[Overlay<Self::Pose>],
-        caption: &[String],
-        view_scale_aspect: (&ViewOptions, f64, f64),
-    ) -> scene::Scene;
-}
-
-/// The seed arm with its parameters and drawing layout.
-#[derive(Debug, Clone, Copy)]
-pub struct SeedDrawing {
-    /// The parameters.
-    pub params: Params,
-    /// The layout.
-    pub layout: Layout,
-}
-
-impl Drawing for SeedDrawing {
-    type Pose = Pose;
-    fn scene(
-        &self,
-        pose: &Pose,
-        overlays: &[Overlay],
-        caption: &[String],
-        (view, scale, aspect): (&ViewOptions, f64, f64),
-    ) -> scene::Scene {
-        scene::build(&Frame {
-            params: &self.params,
-            layout: &self.layout,
-            pose: *pose,
-            scale,
-            overlays,
-            caption,
-            view,
-            aspect,
-        })
-    }
-}
-
-/// A network with its layout.
-#[derive(Debug, Clone)]
-pub struct NetDrawing {
-    /// The model.
-    pub network: Network,
-    /// Its layout.
-    pub layout: NetLayout,
-}
-
-impl NetDrawing {
-    /// `network` on its own layout ([`NetLayout::of`]).
-    pub fn new(network: Network) -> NetDrawing {
-        NetDrawing {
-            layout: NetLayout::of(&network),
-            network,
-        }
-    }
-}
-
-impl Drawing for NetDrawing {
-    type Pose = NetPose;
-    fn scene(
-        &self,
-        pose: &NetPose,
-        overlays: &[NetOverlay],
-        caption: &[String],
-        (view, scale, aspect): (&ViewOptions, f64, f64),
-    ) -> scene::Scene {
-        build_network(&NetFrame {
-            network: &self.network,
-            layout: &self.layout,
-            pose,
-            scale,
-            overlays,
-            caption,
-            view,
-            aspect,
-        })
-    }
-}
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]

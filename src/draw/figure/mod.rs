@@ -13,8 +13,9 @@
 
 use crate::draw::figure::table::damped_twins;
 use crate::draw::scene::animate::{AnimationError, ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use crate::draw::scene::drawing::{Drawing, SeedDrawing};
 use crate::draw::scene::shown::{second_extreme, strobe_overlays};
-use crate::draw::scene::{self, Frame, Layout, MAX_SIDE, Overlay, Scene, ViewOptions};
+use crate::draw::scene::{self, Layout, MAX_SIDE, Overlay, Scene, ViewOptions};
 use crate::physics::modal::{DampedMode, Modes, UndampedMode};
 use crate::physics::model::Model;
 use crate::physics::params::ParamsError;
@@ -263,11 +264,13 @@ pub fn mode_pair<'a>(
     Ok((u, d))
 }
 
-/// The linkage at `size` with `overlays` behind the `pose`.
-fn linkage_scene(
-    model: &Model,
-    pose: scene::Pose,
-    overlays: &[Overlay],
+/// `drawing` (the seed arm or a network) at `size` with `overlays` behind
+/// `pose`, displacements drawn ×[`MODE_PEAK_DRAWN_M`]/[`UNIT_PEAK_M`]: the
+/// picture of a mode still or strobe.
+pub(crate) fn print_scene<D: Drawing>(
+    drawing: &D,
+    pose: &D::Pose,
+    overlays: &[Overlay<D::Pose>],
     ghost: bool,
     size: &PrintSize,
 ) -> Scene {
@@ -277,16 +280,16 @@ fn linkage_scene(
         print_width_pt: Some(w_pt),
         ..ViewOptions::default()
     };
-    scene::build(&Frame {
-        params: model.params(),
-        layout: &Layout::default(),
-        pose,
-        scale: MODE_PEAK_DRAWN_M / UNIT_PEAK_M,
-        overlays,
-        caption: &[],
-        view: &view,
-        aspect: w_pt / h_pt,
-    })
+    let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
+    drawing.scene(pose, overlays, &[], (&view, scale, w_pt / h_pt))
+}
+
+/// The seed arm of `model` as drawn in its figures.
+fn seed_drawing(model: &Model) -> SeedDrawing {
+    SeedDrawing {
+        params: *model.params(),
+        layout: Layout::default(),
+    }
 }
 
 /// Undamped mode `n` (1-based) at its two extremes, the second in green,
@@ -308,7 +311,7 @@ pub fn mode_still(
         stem: format!("mode-{n}"),
         caption: captions::mode_still(set, n, u, d, scale),
         size: *size,
-        scene: linkage_scene(model, a, &[second_extreme(b)], true, size),
+        scene: print_scene(&seed_drawing(model), &a, &[second_extreme(b)], true, size),
     })
 }
 
@@ -333,7 +336,7 @@ pub fn mode_strobe(
         stem: format!("strobe-{n}"),
         caption: captions::mode_strobe(set, n, u, d, STROBE_PHASES, scale),
         size: *size,
-        scene: linkage_scene(model, rest, &overlays, false, size),
+        scene: print_scene(&seed_drawing(model), &rest, &overlays, false, size),
     })
 }
 

@@ -17,11 +17,11 @@ use crate::draw::figure::{
     Resonance, Trace, curve, figure, frequency_plot, line, log_plot, magnitude_phase, moves,
     resonances, with_reference,
 };
-use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, power_label};
+use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, power_label, print_scene};
 use crate::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
-use crate::draw::scene::net::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
+use crate::draw::scene::drawing::NetDrawing;
+use crate::draw::scene::net::NetPose;
 use crate::draw::scene::shown::{second_extreme, strobe_overlays};
-use crate::draw::scene::{Scene, ViewOptions};
 use crate::hav::iso10068::compare_network;
 use crate::physics::modal::{DampedMode, NetModes, UndampedMode};
 use crate::physics::network::dynamics::NetTrajectory;
@@ -396,33 +396,6 @@ pub fn net_response_figures(
     Ok(out)
 }
 
-/// The network `lin` at `size` with `overlays` behind `pose`, as the seed
-/// arm's linkage pictures ([`crate::draw::figure::mode_still`]).
-fn net_linkage_scene(
-    lin: &NetLinear,
-    pose: &NetPose,
-    overlays: &[NetOverlay],
-    ghost: bool,
-    size: &PrintSize,
-) -> Scene {
-    let [w_pt, h_pt] = size.points();
-    let view = ViewOptions {
-        ghost,
-        print_width_pt: Some(w_pt),
-        ..ViewOptions::default()
-    };
-    build_network(&NetFrame {
-        network: &lin.network,
-        layout: &NetLayout::of(&lin.network),
-        pose,
-        scale: MODE_PEAK_DRAWN_M / UNIT_PEAK_M,
-        overlays,
-        caption: &[],
-        view: &view,
-        aspect: w_pt / h_pt,
-    })
-}
-
 /// A network's undamped mode by its 1-based number, with its damped twin.
 pub type NumberedMode<'a> = (
     usize,
@@ -456,6 +429,7 @@ pub fn net_mode_figures(
     size: &PrintSize,
 ) -> Result<Vec<Figure>, FigureError> {
     let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
+    let drawing = NetDrawing::new(lin.network.clone());
     let mut out = Vec::new();
     for (n, u, d) in oscillating_modes(lin, modes) {
         let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
@@ -466,7 +440,7 @@ pub fn net_mode_figures(
             stem: format!("mode-{n}"),
             caption: captions::mode_still(set, n, u, d, scale),
             size: *size,
-            scene: net_linkage_scene(lin, &a, &overlay, true, size),
+            scene: print_scene(&drawing, &a, &overlay, true, size),
         });
         let overlays = strobe_overlays(anim.strobe(STROBE_PHASES));
         let rest = NetPose::reference(&lin.network);
@@ -475,7 +449,7 @@ pub fn net_mode_figures(
             stem: format!("strobe-{n}"),
             caption: captions::mode_strobe(set, n, u, d, STROBE_PHASES, scale),
             size: *size,
-            scene: net_linkage_scene(lin, &rest, &overlays, false, size),
+            scene: print_scene(&drawing, &rest, &overlays, false, size),
         });
     }
     Ok(out)

@@ -1088,6 +1088,7 @@ pub(crate) fn draw_link_labels(
 }
 
 pub mod animate;
+pub mod drawing;
 pub mod net;
 pub mod shown;
 
