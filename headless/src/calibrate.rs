@@ -19,14 +19,10 @@ use handarm::physics::params::readable_number;
 use handarm::{Model, ParamKey, Params};
 use serde::Serialize;
 
+use crate::args::{self, AxisArg, KeyRange};
 use crate::output::write_json;
 use crate::render::{progress_bar, write_bytes};
 use handarm::draw::number::{Digits, cell, fixed, sig};
-
-/// The axis named `text`, for `flag`.
-fn parse_axis(flag: &str, text: &str) -> Result<Axis> {
-    Axis::from_name(text).with_context(|| format!("{flag} {text}: the axes are zh, xh and yh"))
-}
 
 /// Options of `iso10068`.
 #[derive(Debug, Args)]
@@ -34,8 +30,8 @@ pub struct IsoArgs {
     /// The ISO 5349-1 direction to compare with: zh (along the forearm, the
     /// seed arm's x in the standard posture), xh or yh [default: the model
     /// file's `axis`, else zh].
-    #[arg(long, value_name = "AXIS")]
-    axis: Option<String>,
+    #[arg(long, value_name = "AXIS", value_enum)]
+    axis: Option<AxisArg>,
     /// Write JSON instead of the table.
     #[arg(long)]
     json: bool,
@@ -106,10 +102,7 @@ pub fn run_iso(
     origin: &str,
     out: &mut Vec<u8>,
 ) -> Result<()> {
-    let axis = match &args.axis {
-        Some(text) => parse_axis("--axis", text)?,
-        None => file_axis.unwrap_or(Axis::Zh),
-    };
+    let axis = args.axis.map_or(file_axis.unwrap_or(Axis::Zh), Axis::from);
     let c = compare(model, axis)?;
     let note = format!(
         "the model's x, along the forearm, taken as ISO's {}",
@@ -126,8 +119,8 @@ pub fn run_iso_network(
     out: &mut Vec<u8>,
 ) -> Result<()> {
     let (axis, note) = match (&args.axis, network.axis()) {
-        (Some(text), own) => {
-            let axis = parse_axis("--axis", text)?;
+        (Some(axis), own) => {
+            let axis = Axis::from(*axis);
             let own = own.map_or("gives no axis".to_owned(), |a| format!("says {}", a.name()));
             (
                 axis,
@@ -205,8 +198,8 @@ pub struct FitArgs {
     #[arg(long, value_name = "FILE.csv")]
     data: Option<PathBuf>,
     /// Fit the ISO 10068 mean of this axis instead: zh, xh or yh.
-    #[arg(long, value_name = "AXIS", conflicts_with = "data")]
-    iso: Option<String>,
+    #[arg(long, value_name = "AXIS", value_enum, conflicts_with = "data")]
+    iso: Option<AxisArg>,
     /// Fit a glove instead (ISO 10819): a rig's palm transmissibility, a
     /// CSV of hz,tr and optionally weight; the keys glove.k, glove.c
     /// (the default --free) and glove.adapter_kg, starting from --glove
@@ -223,17 +216,17 @@ pub struct FitArgs {
     free: Vec<String>,
     /// Bounds of a free parameter, KEY=LO..HI in its SI unit (default: a
     /// factor 100 either way of its starting value, within its range).
-    #[arg(long, value_name = "KEY=LO..HI")]
-    bounds: Vec<String>,
+    #[arg(long, value_name = "KEY=LO..HI", value_parser = args::bounds)]
+    bounds: Vec<KeyRange>,
     /// Write the fitted parameter set as a parameter file.
     #[arg(long, value_name = "FITTED.toml")]
     out: Option<PathBuf>,
     /// Starts of the iteration (the given values, then points spread over
     /// the bounds).
-    #[arg(long, value_name = "N", default_value_t = FitOptions::default().starts)]
+    #[arg(long, value_name = "N", default_value_t = FitOptions::default().starts, value_parser = args::starts)]
     starts: usize,
     /// Iterations of one start at most.
-    #[arg(long, value_name = "N", default_value_t = FitOptions::default().max_iterations)]
+    #[arg(long, value_name = "N", default_value_t = FitOptions::default().max_iterations, value_parser = args::up_to_1e5)]
     max_iterations: usize,
     /// Write JSON instead of the report.
     #[arg(long)]
@@ -363,32 +356,26 @@ impl FitArgs {
             }
         }
         for bound in &mut self.bounds {
-            if let Some((key, range)) = bound.split_once('=')
-                && let Some(f) = flat(key)
-            {
-                *bound = format!("{f}={range}");
+            if let Some(f) = flat(&bound.key) {
+                bound.key = f.to_owned();
             }
         }
         self
     }
 }
 
-fn parse_bound<M: FitOutput>(model: &M, text: &str) -> Result<(M::Key, f64, f64)> {
-    let bad = || format!("--bounds {text}: must be KEY=LO..HI, e.g. k1=1e4..1e6");
-    let (key, range) = text.split_once('=').with_context(bad)?;
-    let key = model.parse_key(key.trim()).with_context(|| {
+/// The key of `--bounds`, checked against the model.
+fn bound_key<M: FitOutput>(model: &M, bound: &KeyRange) -> Result<M::Key> {
+    model.parse_key(&bound.key).with_context(|| {
         format!(
-            "--bounds {text}: unknown parameter `{}`; the keys are {}",
-            key.trim(),
+            "--bounds {}={}..{}: unknown parameter `{}`; the keys are {}",
+            bound.key,
+            bound.from,
+            bound.to,
+            bound.key,
             model.key_names()
         )
-    })?;
-    let (a, b) = range.split_once("..").with_context(bad)?;
-    let num = |s: &str| s.trim().parse::<f64>().ok();
-    match (num(a), num(b)) {
-        (Some(a), Some(b)) => Ok((key, a, b)),
-        _ => bail!(bad()),
-    }
+    })
 }
 
 /// The free parameters with their bounds.
@@ -413,15 +400,18 @@ fn free_params<M: FitOutput>(args: &FitArgs, params: &M) -> Result<Vec<FreeParam
             params.key_range(key),
         ));
     }
-    for text in &args.bounds {
-        let (key, lower, upper) = parse_bound(params, text)?;
+    for bound in &args.bounds {
+        let key = bound_key(params, bound)?;
         let Some(f) = free.iter_mut().find(|f| f.key == key) else {
             bail!(
-                "--bounds {text}: `{}` is not a free parameter (--free)",
+                "--bounds {}={}..{}: `{}` is not a free parameter (--free)",
+                bound.key,
+                bound.from,
+                bound.to,
                 params.key_name(key)
             );
         };
-        (f.lower, f.upper) = (lower, upper);
+        (f.lower, f.upper) = (bound.from, bound.to);
     }
     Ok(free)
 }
@@ -639,15 +629,6 @@ pub fn run_fit<M: FitOutput>(
     if let Some(p) = &args.out {
         crate::render::check_output_path("--out", p, "toml")?;
     }
-    if args.starts == 0 || args.starts > 1000 {
-        bail!("--starts {}: must be from 1 to 1000", args.starts);
-    }
-    if args.max_iterations == 0 || args.max_iterations > 100_000 {
-        bail!(
-            "--max-iterations {}: must be from 1 to 100000",
-            args.max_iterations
-        );
-    }
     let free = free_params(&args, &params)?;
     let (target, what) = match (&args.data, &args.iso) {
         _ if args.glove_data.is_some() => {
@@ -663,7 +644,7 @@ pub fn run_fit<M: FitOutput>(
             format!("the data of {}", path.display()),
         ),
         (None, Some(axis)) => {
-            let axis = parse_axis("--iso", axis)?;
+            let axis = Axis::from(*axis);
             (
                 Target::iso(axis),
                 format!("the ISO 10068 {} mean", axis.name()),

@@ -14,7 +14,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::captions;
@@ -45,6 +45,7 @@ use handarm::physics::sweep::{sweep_modes, sweep_network, sweep_values};
 use handarm::{Model, Modes, ParamKey, Params};
 use serde::Serialize;
 
+use crate::args::{self, IsoAxisArg, KeyRange};
 use crate::render::{reading, write_bytes};
 use handarm::draw::scene::shown::{Extras, Motion};
 
@@ -57,8 +58,15 @@ pub struct FiguresArgs {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Formats of the figures, comma-separated: png, svg, pdf.
-    #[arg(long, value_name = "LIST", default_value = "png,svg,pdf")]
-    formats: String,
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_enum,
+        value_delimiter = ',',
+        ignore_case = true,
+        default_value = "png,svg,pdf"
+    )]
+    formats: Vec<Format>,
     /// Printed width of every figure, mm (85: one column of a journal
     /// page; 170: the full width).
     #[arg(long, value_name = "W", default_value_t = PrintSize::DEFAULT_WIDTH_MM)]
@@ -83,8 +91,8 @@ pub struct FiguresArgs {
     /// The ISO 10068 band behind the impedance figure: zh (along the
     /// forearm, the seed arm's x in the standard posture), xh, yh or none
     /// [default: the model file's axis, else zh].
-    #[arg(long, value_name = "AXIS")]
-    iso_axis: Option<String>,
+    #[arg(long, value_name = "AXIS", value_enum)]
+    iso_axis: Option<IsoAxisArg>,
     /// Measured driving-point data (the CSV of `fit --data`) drawn over the
     /// impedance figure: with `--params FITTED.toml` from `fit --out`, the
     /// data beside the fit.
@@ -93,22 +101,25 @@ pub struct FiguresArgs {
     /// The mode sweep's parameter and range, KEY=FROM..TO (SI units; any
     /// model's keys as `model show` writes them) [default on the seed arm:
     /// theta_eq=0.3..2.8; on other models no sweep unless asked].
-    #[arg(long, value_name = "KEY=A..B")]
-    sweep: Option<String>,
+    #[arg(long, value_name = "KEY=A..B", value_parser = args::sweep_range)]
+    sweep: Option<KeyRange>,
 }
 
 impl FiguresArgs {
     /// Whether the GPU is needed (PNGs or GIFs).
     pub fn draws(&self) -> bool {
-        !self.no_gif || parse_formats(&self.formats).is_ok_and(|f| f.contains(&Format::Png))
+        !self.no_gif || self.formats.contains(&Format::Png)
     }
 }
 
 /// A figure file format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, ValueEnum)]
 enum Format {
+    /// Raster, at --dpi.
     Png,
+    /// Vector, text as text.
     Svg,
+    /// Vector, DejaVu Sans embedded.
     Pdf,
 }
 
@@ -122,42 +133,24 @@ impl Format {
     }
 }
 
-fn parse_formats(list: &str) -> Result<Vec<Format>> {
-    let mut formats = BTreeSet::new();
-    for name in list.split(',').map(str::trim) {
-        formats.insert(match name.to_ascii_lowercase().as_str() {
-            "png" => Format::Png,
-            "svg" => Format::Svg,
-            "pdf" => Format::Pdf,
-            "" => bail!("--formats {list}: an empty entry; give e.g. png,svg,pdf"),
-            _ => {
-                bail!("--formats {list}: unknown format `{name}`; the formats are png, svg and pdf")
-            }
-        });
-    }
-    Ok(formats.into_iter().collect())
+/// The formats asked for, each once, in the order png, svg, pdf.
+fn formats(args: &FiguresArgs) -> Vec<Format> {
+    let set: BTreeSet<Format> = args.formats.iter().copied().collect();
+    set.into_iter().collect()
 }
 
-/// The seed arm's sweep when none is asked for.
-const SEED_SWEEP: &str = "theta_eq=0.3..2.8";
+/// The seed arm's sweep when none is asked for: theta_eq over 0.3..2.8.
+const SEED_SWEEP: (ParamKey, f64, f64) = (ParamKey::ThetaEq, 0.3, 2.8);
 
-/// Parses `KEY=FROM..TO`.
-fn parse_sweep(text: &str) -> Result<(ParamKey, f64, f64)> {
-    parse_sweep_with(text, |k| ParamKey::from_name(k).ok_or(()))
-}
-
-/// Parses `KEY=FROM..TO`, the key by `key` (an error: no such key).
-fn parse_sweep_with<K>(text: &str, key: impl Fn(&str) -> Result<K, ()>) -> Result<(K, f64, f64)> {
-    let bad = || format!("--sweep {text}: must be KEY=FROM..TO, e.g. theta_eq=0.3..2.8");
-    let (name, range) = text.split_once('=').with_context(bad)?;
-    let key = key(name.trim())
-        .map_err(|()| anyhow::anyhow!("--sweep {text}: unknown parameter `{}`", name.trim()))?;
-    let (a, b) = range.split_once("..").with_context(bad)?;
-    let num = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
-    match (num(a), num(b)) {
-        (Some(a), Some(b)) if a != b => Ok((key, a, b)),
-        _ => bail!(bad()),
-    }
+/// The key of `--sweep`, by `key` (`None`: no such key).
+fn sweep_key<K>(range: &KeyRange, key: impl Fn(&str) -> Option<K>) -> Result<(K, f64, f64)> {
+    let k = key(&range.key).with_context(|| {
+        format!(
+            "--sweep {}={}..{}: unknown parameter `{}`",
+            range.key, range.from, range.to, range.key
+        )
+    })?;
+    Ok((k, range.from, range.to))
 }
 
 /// Points of the mode sweep.
@@ -247,16 +240,11 @@ struct Set {
 
 /// The ISO band behind the impedance figure: `--iso-axis`, else the
 /// model's own axis, else zh.
-fn iso_band(args: &FiguresArgs, model_axis: Option<Axis>) -> Result<Option<Axis>> {
-    Ok(match args.iso_axis.as_deref() {
+fn iso_band(args: &FiguresArgs, model_axis: Option<Axis>) -> Option<Axis> {
+    match args.iso_axis {
         None => Some(model_axis.unwrap_or(Axis::Zh)),
-        Some("none") => None,
-        Some(name) => {
-            Some(Axis::from_name(name).with_context(|| {
-                format!("--iso-axis {name}: the axes are zh, xh and yh (or none)")
-            })?)
-        }
-    })
+        Some(a) => a.axis(),
+    }
 }
 
 /// The measured data of `--data`, with its file's name.
@@ -286,13 +274,16 @@ fn build_set(
     }
     let data = measured(args)?;
     let reference = ImpedanceReference {
-        band: iso_band(args, axis)?,
+        band: iso_band(args, axis),
         data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
     figures.extend(figure::response_figures_with(
         &model, &modes, set, size, &reference,
     )?);
-    let (key, from, to) = parse_sweep(args.sweep.as_deref().unwrap_or(SEED_SWEEP))?;
+    let (key, from, to) = match &args.sweep {
+        Some(range) => sweep_key(range, ParamKey::from_name)?,
+        None => SEED_SWEEP,
+    };
     let values = sweep_values(key, from, to, SWEEP_POINTS, false)?;
     let sweep = sweep_modes(&params.values(), key, &values)?;
     figures.push(figure::sweep_figure(&sweep, &params, set, size)?);
@@ -383,13 +374,13 @@ fn build_net_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -
     let modes = network_modes(&lin)?;
     let data = measured(args)?;
     let reference = ImpedanceReference {
-        band: iso_band(args, n.axis())?,
+        band: iso_band(args, n.axis()),
         data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
     let mut figures = net_mode_figures(&lin, &modes, set, size)?;
     figures.extend(net_response_figures(&lin, &modes, set, size, &reference)?);
-    if let Some(text) = &args.sweep {
-        let (key, from, to) = parse_sweep_with(text, |k| n.key(k).ok_or(()))?;
+    if let Some(range) = &args.sweep {
+        let (key, from, to) = sweep_key(range, |k| n.key(k))?;
         let name = n.key_name(key);
         let values = sweep_values(&name, from, to, SWEEP_POINTS, false)?;
         let sweep = sweep_network(n, key, &values)?;
@@ -667,7 +658,7 @@ fn write_set(
     (name, origin): (&str, &str),
     out: &mut Vec<u8>,
 ) -> Result<()> {
-    let formats = parse_formats(&args.formats)?;
+    let formats = formats(args);
     let gifs = !args.no_gif && set.linkage.is_some();
     let gpu = if gifs || formats.contains(&Format::Png) {
         Some(Gpu::headless()?)
@@ -711,26 +702,6 @@ fn write_set(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn formats_parse_and_unknown_ones_are_named() {
-        assert_eq!(
-            parse_formats("svg, PNG,svg").expect("valid"),
-            vec![Format::Png, Format::Svg]
-        );
-        let e = parse_formats("png,jpg").expect_err("jpg").to_string();
-        assert!(e.contains("unknown format `jpg`"), "{e}");
-        assert!(parse_formats("png,").is_err());
-    }
-
-    #[test]
-    fn the_sweep_spec_parses() {
-        let (k, a, b) = parse_sweep("k1=1e5..4e5").expect("valid");
-        assert_eq!((k, a, b), (ParamKey::K1, 1e5, 4e5));
-        assert!(parse_sweep("k9=1..2").is_err());
-        assert!(parse_sweep("k1=1").is_err());
-        assert!(parse_sweep("k1=2..2").is_err());
-    }
 
     #[test]
     fn only_figure_files_count_as_a_figure_set() {

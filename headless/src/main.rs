@@ -7,6 +7,7 @@
 //! `render` and `figures`, image files. Any error in the user's
 //! input is one line on stderr and exit code 2, with nothing on stdout.
 
+mod args;
 mod calibrate;
 mod check_linear;
 mod exposure;
@@ -60,8 +61,8 @@ struct ParamSource {
     /// Override one value, KEY=VALUE (repeatable): keys as `model show`
     /// writes them (BODY.mass, ELEMENT.k, ELEMENT.c, RIGID.mass, LINK.kt,
     /// …), or on the seed arm its flat names m1 … theta_eq.
-    #[arg(long = "set", global = true, value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[arg(long = "set", global = true, value_name = "KEY=VALUE", value_parser = args::setting)]
+    set: Vec<args::Setting>,
     /// Wear a glove (a glove file: `k`, `c`, `adapter_kg`, `[groups.NAME]
     /// k, c`; docs/gloves.md): every command runs on the gloved model, and
     /// `glove` evaluates this glove on the bare one.
@@ -165,7 +166,7 @@ enum Command {
         power_per: PowerPer,
         /// With --power-per displacement: the handle displacement amplitude,
         /// m [default: 0.001].
-        #[arg(long, value_name = "A")]
+        #[arg(long, value_name = "A", value_parser = args::positive)]
         amplitude_m: Option<f64>,
         #[command(flatten)]
         format: Format,
@@ -241,7 +242,18 @@ enum ModelAction {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => match args::one_line(&e) {
+            // A value the parsers refuse: one line, as every input error.
+            Some(line) => {
+                eprintln!("error: {line}");
+                return ExitCode::from(2);
+            }
+            // Usage, help and version: clap's own report and exit code.
+            None => e.exit(),
+        },
+    };
     if draws(&cli.command)
         && let Some(code) = handarm::runtime_dir::rerun_with_private_dir()
     {
@@ -361,15 +373,8 @@ fn load_bare(source: &ParamSource) -> Result<(Loaded, String)> {
     let mut network = loaded.network();
     let mut said = Vec::new();
     for setting in &source.set {
-        let Some((key, value)) = setting.split_once('=') else {
-            bail!("--set {setting}: write KEY=VALUE");
-        };
-        let (key, text) = (key.trim(), value.trim());
-        let value: f64 = text
-            .parse()
-            .map_err(|_| anyhow::anyhow!("--set {setting}: `{text}` is not a number"))?;
-        network = network.with_setting(key, value, "--set")?;
-        said.push(format!("{key} = {text}"));
+        network = network.with_setting(&setting.key, setting.value, "--set")?;
+        said.push(format!("{} = {}", setting.key, setting.text));
     }
     let origin = format!("{origin} with {}", said.join(", "));
     Ok(match loaded {
@@ -385,13 +390,7 @@ fn load_bare(source: &ParamSource) -> Result<(Loaded, String)> {
 /// What `frf --power-per` and `--amplitude-m` ask the damper power per.
 fn power_spec(per: PowerPer, amplitude_m: Option<f64>) -> Result<output::PowerSpec> {
     Ok(match (per, amplitude_m) {
-        (PowerPer::Displacement, a) => {
-            let a = a.unwrap_or(0.001);
-            if !(a.is_finite() && a > 0.0) {
-                bail!("--amplitude-m {a}: must be a finite number > 0 (m)");
-            }
-            output::PowerSpec::for_displacement(a)
-        }
+        (PowerPer::Displacement, a) => output::PowerSpec::for_displacement(a.unwrap_or(0.001)),
         (_, Some(_)) => bail!(
             "--amplitude-m sets the displacement of --power-per displacement; with --power-per accel (the default) or velocity the power is per unit amplitude"
         ),
@@ -431,7 +430,12 @@ fn set_name(source: &ParamSource) -> String {
     let base = if source.set.is_empty() {
         base
     } else {
-        format!("{base} ({})", source.set.join(", "))
+        let set: Vec<_> = source
+            .set
+            .iter()
+            .map(|s| format!("{}={}", s.key, s.text))
+            .collect();
+        format!("{base} ({})", set.join(", "))
     };
     match &source.glove {
         Some(path) => format!("{base} with the glove {}", path.display()),

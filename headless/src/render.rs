@@ -50,22 +50,23 @@ pub struct RenderArgs {
         long,
         value_name = "N",
         default_value_t = 48,
-        conflicts_with = "slow_motion"
+        conflicts_with = "slow_motion",
+        value_parser = crate::args::up_to_1e5
     )]
     frames: usize,
     /// With --excitation: play the run this many times slower than real
     /// time (sets the frame count: duration × fps × factor).
-    #[arg(long, value_name = "FACTOR", requires = "excitation")]
+    #[arg(long, value_name = "FACTOR", requires = "excitation", value_parser = crate::args::positive)]
     slow_motion: Option<f64>,
     /// Playback frame rate of the GIF, frames per second.
-    #[arg(long, value_name = "F", default_value_t = 24.0)]
+    #[arg(long, value_name = "F", default_value_t = 24.0, value_parser = crate::args::fps)]
     fps: f64,
     /// Image size, WIDTHxHEIGHT px.
     #[arg(long, value_name = "WxH", default_value = "800x600", value_parser = parse_size)]
     size: [u32; 2],
     /// Largest displacement drawn, m on the drawing's scale (the upper arm
     /// is 0.33 m long); the whole mode or trajectory is scaled by one factor.
-    #[arg(long, value_name = "A", default_value_t = 0.035)]
+    #[arg(long, value_name = "A", default_value_t = 0.035, value_parser = crate::args::drawn_amplitude)]
     amplitude: f64,
     /// Write a looping GIF.
     #[arg(long, value_name = "FILE.gif", conflicts_with = "png_dir")]
@@ -134,13 +135,11 @@ pub fn parse_size(text: &str) -> Result<[u32; 2], String> {
     Ok([side(w)?, side(h)?])
 }
 
-/// The frame count, after the checks of the numeric options.
+/// The frame count: `--frames`, or what `--slow-motion` makes of the
+/// run (each option's own range checked by its parser).
 fn checked_frames(args: &RenderArgs) -> Result<usize> {
     let mut frames = args.frames;
     if let (Some(slow), Some(duration)) = (args.slow_motion, args.duration) {
-        if !(slow.is_finite() && slow > 0.0) {
-            bail!("--slow-motion {slow}: must be a number > 0");
-        }
         let n = (duration * args.fps * slow).round();
         if !(1.0..=100_000.0).contains(&n) {
             bail!(
@@ -149,18 +148,6 @@ fn checked_frames(args: &RenderArgs) -> Result<usize> {
             );
         }
         frames = n as usize;
-    }
-    if frames == 0 || frames > 100_000 {
-        bail!("--frames {frames}: must be from 1 to 100000");
-    }
-    if !(args.fps.is_finite() && args.fps > 0.0 && args.fps <= 100.0) {
-        bail!("--fps {}: must be a number > 0 and at most 100", args.fps);
-    }
-    if !(args.amplitude.is_finite() && args.amplitude > 0.0 && args.amplitude <= 0.2) {
-        bail!(
-            "--amplitude {}: must be a number > 0 and at most 0.2 (m, on the drawing's scale)",
-            args.amplitude
-        );
     }
     Ok(frames)
 }

@@ -335,7 +335,7 @@ fn bad_requests_are_one_line_and_leave_nothing() {
     let out = base.join("set");
     let out_s = out.to_str().expect("path");
     let e = user_error(&["figures", "--out", out_s, "--formats", "png,jpg"]);
-    assert!(e.contains("unknown format `jpg`"), "{e}");
+    assert!(e.contains("--formats jpg: not one of png, svg, pdf"), "{e}");
     let e = user_error(&["figures", "--out", out_s, "--width-mm", "5"]);
     assert!(e.contains("--width-mm") && e.contains('5'), "{e}");
     let e = user_error(&["figures", "--out", out_s, "--dpi", "1e6"]);
