@@ -80,6 +80,11 @@ fn model_2_impedance_and_shares_match_the_closed_form() {
             );
             // The handle force from the stretches, apart from the shares.
             let w = TAU * hz;
+            assert_eq!(
+                lin.stretches.len(),
+                p.stretch.len(),
+                "{preset}: a stretch per element"
+            );
             let force: Complex64 = lin
                 .stretches
                 .iter()
@@ -177,6 +182,8 @@ fn the_seed_arm_as_a_network_has_the_seeds_response() {
                 b.element_power_per(PowerBasis::Velocity),
             );
             // The seed's order c1, c2, c3 (elements), c4, c5, ct3 (link).
+            assert_eq!(pa.len(), 6, "{preset}: the seed's six dampers");
+            assert_eq!(pb.len(), pa.len(), "{preset}: a damper per element");
             for (x, y) in pa.iter().zip(&pb) {
                 assert!(
                     (x - y).abs() <= 1e-11 * pa.iter().sum::<f64>(),
@@ -249,6 +256,11 @@ fn report_fingers_without_its_finger_elements_is_the_report_arm() {
         .filter(|m| !m.rigid_body)
         .map(|m| m.omega_rad_s)
         .collect();
+    assert_eq!(
+        elastic.len(),
+        seed_modes.undamped.len(),
+        "an elastic mode per mode of the seed arm"
+    );
     for (a, b) in seed_modes.undamped.iter().zip(&elastic) {
         assert!(
             (a.omega_rad_s - b).abs() < 1e-13 * a.omega_rad_s,
@@ -462,6 +474,8 @@ fn a_network_simulates_as_the_seed_does_and_closes_its_energy_account() {
         let net = simulate_network(&NetLinear::new(&Network::seed(&p, None)), &e, &opts)
             .expect("network");
         assert_eq!(seed.t.len(), net.t.len());
+        assert_eq!(seed.q.len(), seed.t.len(), "{spec}: a state per sample");
+        assert_eq!(net.q.len(), net.t.len(), "{spec}: a state per sample");
         let scale = seed.q.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
         for (a, b) in seed.q.iter().zip(&net.q) {
             for i in 0..5 {
@@ -518,6 +532,7 @@ fn model_2_steady_state_matches_its_harmonic_response() {
         rtol: 1e-10,
     };
     let tr = simulate_network(&lin, &e, &opts).expect("runs");
+    assert_eq!(tr.q.len(), tr.t.len(), "a state per sample");
     for (t, q) in tr.t.iter().zip(&tr.q).filter(|(t, _)| **t > 0.4) {
         // x0 = A sin(Ωt) → x1 = A |H| sin(Ωt + arg H).
         let expect = 0.001 * h.norm() * (TAU * hz * t + h.arg()).sin();

@@ -18,22 +18,230 @@ fn modes_prints_the_reports_table() {
     }
 }
 
+/// The JSON value at `v[key]`, which must be there.
+fn field<'a>(v: &'a serde_json::Value, key: &str) -> &'a serde_json::Value {
+    v.get(key)
+        .unwrap_or_else(|| panic!("no field `{key}` in {v}"))
+}
+
+/// `v` as an object with exactly the fields `keys`, documented in docs/cli.md.
+fn has_exactly(v: &serde_json::Value, keys: &[&str], what: &str) {
+    let found: std::collections::BTreeSet<&str> = v
+        .as_object()
+        .unwrap_or_else(|| panic!("{what}: not an object: {v}"))
+        .keys()
+        .map(String::as_str)
+        .collect();
+    let documented: std::collections::BTreeSet<&str> = keys.iter().copied().collect();
+    assert_eq!(
+        found, documented,
+        "{what}: the fields docs/cli.md documents"
+    );
+}
+
+/// `v` as an array of `len` numbers.
+fn numbers(v: &serde_json::Value, len: usize, what: &str) -> Vec<f64> {
+    let a = v
+        .as_array()
+        .unwrap_or_else(|| panic!("{what}: not an array: {v}"));
+    assert_eq!(a.len(), len, "{what}: {v}");
+    a.iter()
+        .map(|x| {
+            x.as_f64()
+                .unwrap_or_else(|| panic!("{what}: not a number: {x}"))
+        })
+        .collect()
+}
+
+/// `v` as an array of `len` strings.
+fn strings(v: &serde_json::Value, len: usize, what: &str) -> Vec<String> {
+    let a = v
+        .as_array()
+        .unwrap_or_else(|| panic!("{what}: not an array: {v}"));
+    assert_eq!(a.len(), len, "{what}: {v}");
+    a.iter()
+        .map(|x| {
+            x.as_str()
+                .unwrap_or_else(|| panic!("{what}: not a string: {x}"))
+                .to_owned()
+        })
+        .collect()
+}
+
+/// `v` as a `rows` × `cols` matrix of numbers.
+fn matrix(v: &serde_json::Value, (rows, cols): (usize, usize), what: &str) -> Vec<Vec<f64>> {
+    let a = v
+        .as_array()
+        .unwrap_or_else(|| panic!("{what}: not an array: {v}"));
+    assert_eq!(a.len(), rows, "{what}: rows");
+    a.iter()
+        .enumerate()
+        .map(|(i, row)| numbers(row, cols, &format!("{what} row {i}")))
+        .collect()
+}
+
+fn boolean(v: &serde_json::Value, what: &str) -> bool {
+    v.as_bool()
+        .unwrap_or_else(|| panic!("{what}: not a bool: {v}"))
+}
+
+/// The fields `modes --json` writes on any model, with `n` coordinates:
+/// matrices, undamped and damped modes, their MAC (docs/cli.md).
+fn check_modes_fields(v: &serde_json::Value, n: usize) {
+    let matrices = field(v, "matrices");
+    has_exactly(matrices, &["m", "c", "k"], "matrices");
+    for name in ["m", "c", "k"] {
+        matrix(field(matrices, name), (n, n), name);
+    }
+    let undamped = field(v, "undamped").as_array().expect("undamped array");
+    assert_eq!(undamped.len(), n, "one undamped mode per coordinate");
+    let mut last = 0.0;
+    for (i, m) in undamped.iter().enumerate() {
+        let what = format!("undamped[{i}]");
+        has_exactly(m, &["omega_rad_s", "freq_hz", "rigid_body", "shape"], &what);
+        let w = field(m, "omega_rad_s").as_f64().expect("omega_rad_s");
+        let f = field(m, "freq_hz").as_f64().expect("freq_hz");
+        assert!(w >= last, "{what}: ascending");
+        last = w;
+        assert!((f - w / std::f64::consts::TAU).abs() <= 1e-12 * w, "{what}");
+        assert_eq!(boolean(field(m, "rigid_body"), &what), w == 0.0, "{what}");
+        numbers(field(m, "shape"), n, &format!("{what}.shape"));
+    }
+    let damped = field(v, "damped").as_array().expect("damped array");
+    assert!(!damped.is_empty() && damped.len() <= 2 * n, "{damped:?}");
+    for (i, d) in damped.iter().enumerate() {
+        let what = format!("damped[{i}]");
+        has_exactly(
+            d,
+            &[
+                "re",
+                "im",
+                "sigma_1_s",
+                "omega_d_rad_s",
+                "omega_n_rad_s",
+                "zeta",
+                "overdamped",
+                "rigid_body",
+                "shape_re",
+                "shape_im",
+            ],
+            &what,
+        );
+        let num = |k: &str| {
+            field(d, k)
+                .as_f64()
+                .unwrap_or_else(|| panic!("{what}.{k}: not a number"))
+        };
+        let (re, im) = (num("re"), num("im"));
+        // λ = re + i im = sigma_1_s + i omega_d_rad_s, omega_n_rad_s = |λ|.
+        assert_eq!((num("sigma_1_s"), num("omega_d_rad_s")), (re, im), "{what}");
+        assert!((num("omega_n_rad_s") - re.hypot(im)).abs() <= 1e-12 * re.hypot(im));
+        assert!(im >= 0.0, "{what}: a pair appears once, with im > 0");
+        let overdamped = boolean(field(d, "overdamped"), &what);
+        let rigid = boolean(field(d, "rigid_body"), &what);
+        let zeta = field(d, "zeta");
+        if overdamped || rigid {
+            assert!(zeta.is_null() && im == 0.0, "{what}: {d}");
+        } else {
+            let z = zeta.as_f64().expect("zeta a number");
+            assert!((z + re / re.hypot(im)).abs() < 1e-12, "{what}: ζ = −σ/|λ|");
+        }
+        numbers(field(d, "shape_re"), n, &format!("{what}.shape_re"));
+        numbers(field(d, "shape_im"), n, &format!("{what}.shape_im"));
+    }
+    let mac = matrix(field(v, "mac"), (n, damped.len()), "mac");
+    assert!(
+        mac.iter()
+            .flatten()
+            .all(|x| (-1e-12..=1.0 + 1e-12).contains(x))
+    );
+}
+
+/// Every field docs/cli.md documents for `modes --json`, with its type and
+/// dimensions, on the seed arm and on a network, and no other field.
 #[test]
 fn modes_json_has_the_documented_shape() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&["modes", "--json"])).expect("json");
-    assert_eq!(v["params"]["k1"], 195810.0);
-    assert_eq!(v["matrices"]["k"].as_array().map(Vec::len), Some(5));
+    has_exactly(
+        &v,
+        &[
+            "params",
+            "coordinates",
+            "matrices",
+            "undamped",
+            "damped",
+            "mac",
+        ],
+        "the seed arm's modes",
+    );
+    let report = handarm::Params::preset("report").expect("report");
+    let params = field(&v, "params");
+    let names: Vec<&str> = handarm::ParamKey::ALL.iter().map(|k| k.name()).collect();
+    has_exactly(params, &names, "params");
+    for key in handarm::ParamKey::ALL {
+        assert_eq!(
+            params[key.name()].as_f64(),
+            Some(report.get(key)),
+            "{key:?}"
+        );
+    }
+    assert_eq!(
+        strings(field(&v, "coordinates"), 5, "coordinates"),
+        ["x1", "x2", "x3", "y3", "theta3"]
+    );
+    check_modes_fields(&v, 5);
     let u = v["undamped"].as_array().expect("undamped");
-    assert_eq!(u.len(), 5);
     let w = u[0]["omega_rad_s"].as_f64().expect("omega");
     assert!((w - 104.29822028).abs() < 1e-6);
-    assert!((u[0]["freq_hz"].as_f64().expect("hz") - w / std::f64::consts::TAU).abs() < 1e-9);
     let d = v["damped"].as_array().expect("damped");
     assert_eq!(d.len(), 5);
     assert!((d[4]["zeta"].as_f64().expect("zeta") - 0.812641972562811).abs() < 1e-9);
     assert_eq!(d[0]["overdamped"], false);
     assert!(d.iter().all(|m| m["im"].as_f64().expect("im") > 0.0));
-    assert_eq!(d[1]["shape_re"].as_array().map(Vec::len), Some(5));
+
+    // A network: its name, coordinates, units and keys instead of params.
+    let name = "iso10068-c2-zh";
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&["--model", name, "modes", "--json"])).expect("json");
+    has_exactly(
+        &v,
+        &[
+            "model",
+            "coordinates",
+            "units",
+            "keys",
+            "matrices",
+            "undamped",
+            "damped",
+            "mac",
+        ],
+        "a network's modes",
+    );
+    assert_eq!(field(&v, "model").as_str(), Some(name));
+    assert_eq!(
+        strings(field(&v, "coordinates"), 2, "coordinates"),
+        ["hand", "fingers"]
+    );
+    assert_eq!(strings(field(&v, "units"), 2, "units"), ["m", "m"]);
+    let network = handarm::physics::network::builtin::load(name)
+        .expect("built-in")
+        .network(name);
+    let keys = field(&v, "keys");
+    let names: Vec<String> = network
+        .keys()
+        .into_iter()
+        .map(|k| network.key_name(k))
+        .collect();
+    has_exactly(
+        keys,
+        &names.iter().map(String::as_str).collect::<Vec<_>>(),
+        "keys: every key NAME.FIELD",
+    );
+    for key in network.keys() {
+        let k = network.key_name(key);
+        assert_eq!(keys[&k].as_f64(), Some(network.get(key)), "{k}");
+    }
+    check_modes_fields(&v, 2);
 }
 
 #[test]
@@ -161,15 +369,199 @@ fn simulate_json_and_csv() {
     );
 }
 
+/// The subcommands a `--help` lists under "Commands:" (less `help`).
+fn listed_commands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| *l != "Commands:")
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|name| *name != "help")
+        .map(str::to_owned)
+        .collect()
+}
+
+/// The long flags a `--help` lists as options (`  -h, --help`,
+/// `      --from-hz <F>`), not those its descriptions mention.
+fn listed_flags(help: &str) -> std::collections::BTreeSet<String> {
+    help.lines()
+        .filter(|l| {
+            let indent = l.len() - l.trim_start().len();
+            indent <= 6 && l.trim_start().starts_with('-')
+        })
+        .flat_map(|l| {
+            l.split_whitespace()
+                .take_while(|t| t.starts_with('-'))
+                .filter(|t| t.starts_with("--"))
+                .map(|t| t.trim_end_matches(',').to_owned())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Every subcommand, as its words on the command line, with the flags of
+/// its own (those of headless/src/main.rs and each command's file): what
+/// its `--help` must list beside the global ones.
+const SUBCOMMANDS: [(&str, &[&str]); 13] = [
+    ("models", &["--json"]),
+    ("model show", &[]),
+    ("modes", &["--json"]),
+    (
+        "frf",
+        &[
+            "--from-hz",
+            "--to-hz",
+            "--points",
+            "--hz",
+            "--power-per",
+            "--amplitude-m",
+            "--json",
+            "--csv",
+        ],
+    ),
+    (
+        "simulate",
+        &[
+            "--excitation",
+            "--duration",
+            "--sample-hz",
+            "--linear",
+            "--rtol",
+            "--json",
+            "--csv",
+        ],
+    ),
+    (
+        "figures",
+        &[
+            "--out",
+            "--formats",
+            "--width-mm",
+            "--height-mm",
+            "--dpi",
+            "--no-gif",
+            "--simulate",
+            "--duration",
+            "--iso-axis",
+            "--data",
+            "--sweep",
+        ],
+    ),
+    (
+        "render",
+        &[
+            "--mode",
+            "--damped",
+            "--decay",
+            "--excitation",
+            "--duration",
+            "--frames",
+            "--slow-motion",
+            "--fps",
+            "--size",
+            "--amplitude",
+            "--out",
+            "--png-dir",
+            "--png",
+            "--svg",
+            "--pdf",
+            "--transparent",
+            "--no-labels",
+            "--no-ghost",
+            "--quiet",
+        ],
+    ),
+    (
+        "exposure",
+        &[
+            "--tool",
+            "--accel-ms2",
+            "--hz",
+            "--hours",
+            "--task",
+            "--json",
+        ],
+    ),
+    (
+        "sweep",
+        &[
+            "--param", "--from", "--to", "--points", "--log", "--json", "--csv", "--png", "--size",
+        ],
+    ),
+    ("iso10068", &["--axis", "--json"]),
+    (
+        "fit",
+        &[
+            "--data",
+            "--iso",
+            "--glove-data",
+            "--adapter-kg",
+            "--free",
+            "--bounds",
+            "--out",
+            "--starts",
+            "--max-iterations",
+            "--json",
+            "--quiet",
+        ],
+    ),
+    (
+        "check-linear",
+        &[
+            "--mode",
+            "--amplitude",
+            "--periods",
+            "--rtol",
+            "--linear",
+            "--json",
+        ],
+    ),
+    ("glove", &["--k", "--c", "--adapter-kg", "--tool", "--json"]),
+];
+
+/// The flags every command takes (docs/cli.md).
+const GLOBAL_FLAGS: [&str; 6] = [
+    "--preset", "--params", "--model", "--set", "--glove", "--help",
+];
+
+/// Every subcommand the binary lists (and every subcommand of those) has a
+/// help of its own: its usage line, the global flags and each flag of its
+/// own; a subcommand added without an entry here fails.
 #[test]
 fn every_subcommand_has_help() {
-    for sub in ["modes", "frf", "simulate"] {
-        let out = stdout(&[sub, "--help"]);
-        assert!(
-            out.contains("--preset") && out.contains("--params"),
-            "{sub}: {out}"
-        );
+    let top = stdout(&["--help"]);
+    let mut listed = Vec::new();
+    for command in listed_commands(&top) {
+        let nested = listed_commands(&stdout(&[&command, "--help"]));
+        if nested.is_empty() {
+            listed.push(command);
+        } else {
+            listed.extend(nested.iter().map(|n| format!("{command} {n}")));
+        }
     }
+    let covered: Vec<&str> = SUBCOMMANDS.iter().map(|(path, _)| *path).collect();
+    assert_eq!(
+        listed, covered,
+        "the subcommands `--help` lists, and those this test covers"
+    );
+    let top_flags = listed_flags(&top);
+    for (path, own) in SUBCOMMANDS {
+        let words: Vec<&str> = path.split(' ').collect();
+        let help = stdout(&[&words[..], &["--help"]].concat());
+        assert!(
+            help.contains(&format!("Usage: handarm-headless {path} [OPTIONS]")),
+            "{path}: its own usage line in\n{help}"
+        );
+        let flags = listed_flags(&help);
+        for flag in GLOBAL_FLAGS.iter().chain(own.iter()) {
+            assert!(flags.contains(*flag), "{path}: no {flag} in\n{help}");
+        }
+        for flag in own {
+            assert!(!top_flags.contains(*flag), "{path}: {flag} is global");
+        }
+    }
+    // `model show` takes the name of a built-in model or preset.
+    assert!(stdout(&["model", "show", "--help"]).contains("[NAME]"));
 }
 
 #[test]

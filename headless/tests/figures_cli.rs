@@ -1,14 +1,16 @@
 //! `figures` end to end: the whole set for a report, checked file by file,
 //! and its refusals.
 //!
-//! The vector-only run needs no GPU. The full run (PNGs, GIFs) needs an
-//! adapter (lavapipe in CI); with `CI` set a missing one fails it, elsewhere
-//! it reports itself skipped. `check_figure_set` is also what `.ci/run`
-//! runs on the set it writes to `target/figures/`
-//! (`HANDARM_FIGURES_DIR`).
+//! The vector-only run needs no GPU. The full runs (PNGs, GIFs) need an
+//! adapter (lavapipe in CI); with `CI` set a missing one fails them,
+//! elsewhere they report themselves skipped. `check_figure_set` is also
+//! what `.ci/run` runs on the set it writes to `target/figures/`
+//! (`HANDARM_FIGURES_DIR`); without that variable the test writes a set
+//! of its own.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use std::process::Output;
 
 mod common;
 
@@ -20,6 +22,23 @@ fn temp_dir(name: &str) -> PathBuf {
     std::fs::remove_dir_all(&dir).ok();
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
+}
+
+/// Whether a run that draws with the GPU found no adapter, reported as
+/// skipped. Any other failure fails the test, and so does a missing
+/// adapter under `CI`, where lavapipe must be there.
+fn skipped_without_gpu(out: &Output) -> bool {
+    if out.status.success() {
+        return false;
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no GPU adapter"), "unexpected failure: {err}");
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "GPU tests must run in CI: {err}"
+    );
+    eprintln!("SKIPPED: {err}");
+    true
 }
 
 fn json(path: &Path) -> Value {
@@ -206,14 +225,7 @@ fn the_full_set_draws_pngs_and_gifs() {
         "--dpi",
         "100",
     ]);
-    if !out.status.success() {
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains("no GPU adapter"), "unexpected failure: {err}");
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "GPU tests must run in CI: {err}"
-        );
-        eprintln!("SKIPPED: {err}");
+    if skipped_without_gpu(&out) {
         return;
     }
     check_figure_set(
@@ -376,15 +388,24 @@ fn bad_requests_are_one_line_and_leave_nothing() {
     std::fs::remove_dir_all(&base).ok();
 }
 
-/// What `.ci/run` checks on the set it writes (skipped without the
-/// variable).
+/// The report arm's whole set (PNG, SVG, PDF, GIFs, tables) is complete:
+/// the set `.ci/run` writes to `target/figures/` (`HANDARM_FIGURES_DIR`),
+/// or else one this test writes itself. Without an adapter it fails
+/// under `CI` and reports itself skipped elsewhere.
 #[test]
 fn the_ci_figure_set_is_complete() {
-    let Some(dir) = std::env::var_os("HANDARM_FIGURES_DIR") else {
-        eprintln!("SKIPPED: HANDARM_FIGURES_DIR is not set (.ci/run sets it)");
+    let formats = ["png", "svg", "pdf"];
+    if let Some(dir) = std::env::var_os("HANDARM_FIGURES_DIR") {
+        check_figure_set(Path::new(&dir), &formats, true, &[]);
         return;
-    };
-    check_figure_set(Path::new(&dir), &["png", "svg", "pdf"], true, &[]);
+    }
+    let dir = temp_dir("ci").join("set");
+    let out = run(&["figures", "--out", dir.to_str().expect("path")]);
+    if skipped_without_gpu(&out) {
+        return;
+    }
+    check_figure_set(&dir, &formats, true, &[]);
+    std::fs::remove_dir_all(dir.parent().expect("parent")).ok();
 }
 
 #[test]

@@ -1,10 +1,15 @@
 //! The desktop explorer's state and panel logic, without a window: editing
 //! re-solves, invalid values are rejected with their message, the selected
-//! mode keeps its identity while frequencies cross, simulations run off
-//! the calling thread, and parameter files round-trip.
+//! mode keeps its identity while frequencies cross, keys and clicks reach
+//! the state through the window's panels, simulations run off the calling
+//! thread, parameter files round-trip, and the GIF export shows what the
+//! window shows.
 use super::shared::SimJob;
 use super::state::{AppState, ExcitationKind, Extras, Level, Movie, Source};
+use super::ui::{self, Chrome, UiActions};
 use handarm::draw::scene::animate::ModeMotion;
+use handarm::draw::scene::drawing::{Drawing, SeedDrawing};
+use handarm::draw::scene::{Layout, Scene};
 use handarm::{ParamKey, Params};
 
 fn app() -> AppState {
@@ -115,17 +120,169 @@ fn the_selected_mode_is_tracked_through_a_frequency_crossing() {
     assert_eq!(app.solution.tracks.undamped, vec![0, 1, 2, 3, 4]);
 }
 
+/// The window's panels ([`ui::draw`]) run frame by frame on raw input, as
+/// the window runs them, with AccessKit on so that a widget is found by its
+/// label where the last frame put it.
+struct Panels {
+    ctx: egui::Context,
+    chrome: Chrome,
+    time_s: f64,
+    /// The last frame's widgets.
+    widgets: Vec<egui::accesskit::Node>,
+}
+
+impl Panels {
+    /// The panels after the frames egui needs to lay them out (grids
+    /// measure themselves unseen on their first frame).
+    fn new(app: &mut AppState) -> Panels {
+        let ctx = egui::Context::default();
+        ctx.enable_accesskit();
+        let mut panels = Panels {
+            ctx,
+            chrome: Chrome::default(),
+            time_s: 0.0,
+            widgets: Vec::new(),
+        };
+        for _ in 0..3 {
+            panels.frame(app, Vec::new());
+        }
+        panels
+    }
+
+    /// One frame of a 1600x1000 pt window on `events`: what the panels
+    /// asked for.
+    fn frame(&mut self, app: &mut AppState, events: Vec<egui::Event>) -> UiActions {
+        self.time_s += 1.0 / 60.0;
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1600.0, 1000.0),
+            )),
+            time: Some(self.time_s),
+            events,
+            ..Default::default()
+        };
+        let mut actions = UiActions::default();
+        let chrome = &mut self.chrome;
+        let mut output = self.ctx.run_ui(input, |ui| {
+            actions = ui::draw(ui, app, chrome, egui::TextureId::default());
+        });
+        let update = output
+            .platform_output
+            .accesskit_update
+            .expect("AccessKit is on");
+        self.widgets = update.nodes.into_iter().map(|(_, node)| node).collect();
+        // No renderer takes the font atlas here.
+        output.textures_delta.clear();
+        actions
+    }
+
+    /// Presses and releases `key`.
+    fn press(&mut self, app: &mut AppState, key: egui::Key) -> UiActions {
+        let event = |pressed| egui::Event::Key {
+            key,
+            physical_key: None,
+            pressed,
+            repeat: false,
+            modifiers: egui::Modifiers::NONE,
+        };
+        self.frame(app, vec![event(true), event(false)])
+    }
+
+    /// Clicks the one clickable widget labelled `label`, in its middle.
+    fn click(&mut self, app: &mut AppState, label: &str) -> UiActions {
+        let at: Vec<egui::Pos2> = (self.widgets.iter())
+            .filter(|w| {
+                w.label() == Some(label) && w.supports_action(egui::accesskit::Action::Click)
+            })
+            .filter_map(|w| w.bounds())
+            .map(|r| egui::pos2(((r.x0 + r.x1) / 2.0) as f32, ((r.y0 + r.y1) / 2.0) as f32))
+            .collect();
+        assert_eq!(at.len(), 1, "one `{label}` to click: {at:?}");
+        let pos = at[0];
+        let button = |pressed| egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        };
+        self.frame(app, vec![egui::Event::PointerMoved(pos), button(true)]);
+        self.frame(app, vec![button(false)])
+    }
+}
+
+/// Keys 1–5 and clicks on the modes table's rows, through the window's
+/// panels, select that mode track; a key past the last mode changes
+/// nothing; an overdamped mode played as a steady loop says why it cannot.
 #[test]
 fn keys_and_clicks_select_modes_in_range_only() {
+    use egui::Key;
     let mut app = app();
-    app.select_mode(4);
-    assert_eq!(app.selected, 4);
-    app.select_mode(7);
-    assert_eq!(app.selected, 4);
-    // An overdamped mode cannot loop steadily: the caption says why.
-    app.set_motion(ModeMotion::DampedSteady);
-    let (_, _, caption) = app.frame_content();
-    assert!(caption.iter().all(|l| !l.is_empty()));
+    let mut panels = Panels::new(&mut app);
+    assert_eq!(app.track_count(), 5);
+    // Keys 1–5 select tracks 0–4, in any order.
+    for (n, key) in [
+        (2, Key::Num3),
+        (0, Key::Num1),
+        (4, Key::Num5),
+        (1, Key::Num2),
+        (3, Key::Num4),
+    ] {
+        let actions = panels.press(&mut app, key);
+        assert_eq!(app.selected, n, "{key:?}");
+        assert!(actions.changed, "{key:?} redraws");
+    }
+    // Past the fifth mode: nothing changes.
+    for key in [Key::Num6, Key::Num9] {
+        panels.press(&mut app, key);
+        assert_eq!(app.selected, 3, "{key:?} selects nothing");
+    }
+    // A click on a row's number selects that track; the rows are 1 to 5.
+    for n in [5, 2] {
+        let actions = panels.click(&mut app, &n.to_string());
+        assert_eq!(app.selected, n - 1, "row {n}");
+        assert!(actions.changed, "row {n} redraws");
+    }
+    assert!(
+        !panels.widgets.iter().any(|w| w.label() == Some("6")),
+        "no sixth row"
+    );
+    // An overdamped mode cannot loop steadily: the caption says why. With
+    // c5 = 2000 N s/m the y3 mode's pair splits into two real roots
+    // (`handarm-headless --set c5=2e3 modes --json`: -20.56 and -931.82
+    // 1/s, zeta null), which become tracks of their own.
+    assert!(app.set_value(ParamKey::C5, 2e3));
+    panels.frame(&mut app, Vec::new());
+    panels.click(&mut app, "damped steady");
+    assert_eq!(app.motion, ModeMotion::DampedSteady);
+    let rows = app.mode_rows();
+    assert_eq!(rows.len(), 6, "five pairs less one, and two real roots");
+    let overdamped: Vec<usize> = (0..rows.len())
+        .filter(|&n| rows[n].damped.is_some_and(|(_, _, over)| over))
+        .collect();
+    assert_eq!(overdamped, [1, 5], "the y3 track and a sixth");
+    let says_why = |app: &AppState| {
+        let (_, _, caption) = app.frame_content();
+        let why = "1/s is real): it does not oscillate; animate its decay instead";
+        let said = caption
+            .iter()
+            .any(|l| l.contains("is overdamped (λ = -") && l.contains(why));
+        (said, caption)
+    };
+    panels.click(&mut app, "1");
+    assert_eq!(app.selected, 0);
+    let (said, caption) = says_why(&app);
+    assert!(!said && app.mode_playable().is_ok(), "{caption:?}");
+    // Key 6 is in range now.
+    panels.press(&mut app, Key::Num6);
+    assert_eq!(app.selected, 5);
+    let (said, caption) = says_why(&app);
+    assert!(said, "{caption:?}");
+    panels.click(&mut app, "2");
+    assert_eq!(app.selected, 1);
+    let (said, caption) = says_why(&app);
+    assert!(said, "{caption:?}");
+    assert!(app.mode_playable().is_err(), "nothing to play in a loop");
 }
 
 #[test]
@@ -329,22 +486,199 @@ fn values_show_six_digits_without_trailing_zeros() {
     assert_eq!(format_value(0.0), "0");
 }
 
-#[test]
-fn the_gif_export_shows_what_the_window_shows() {
-    // With the extremes on, every frame of the movie carries the window's
-    // two faint extremes at the same time, and the same caption.
-    let mut app = app();
-    app.anim.extras = Extras::Extremes;
-    let Movie::Seed(_, frames) = app.export_movie(6) else {
+/// The scene the window shows at animation time `t_s`, reached as the
+/// window reaches it: Restart (t = 0), then the clock advanced by the wall
+/// time that plays `t_s`. With slow motion a power of two the clock lands
+/// on `t_s` exactly.
+fn window_scene_at(app: &mut AppState, t_s: f64, aspect: f64) -> Scene {
+    app.anim.t_s = 0.0;
+    app.anim.playing = true;
+    if t_s > 0.0 {
+        assert!(app.advance(t_s / app.speed()));
+    }
+    assert_eq!(app.anim.t_s, t_s, "the clock at {t_s} s");
+    app.view_scene(aspect)
+}
+
+/// The scenes the GIF export draws of `movie`: its frames through the
+/// seed arm's drawing, as [`super::export::start_gif`] hands them to the
+/// exporter.
+fn export_scenes(app: &AppState, movie: &Movie, aspect: f64) -> Vec<Scene> {
+    let Movie::Seed(params, frames) = movie else {
         panic!("the seed arm's movie")
     };
-    assert_eq!(frames.len(), 6);
+    let drawing = SeedDrawing {
+        params: *params,
+        layout: Layout::default(),
+    };
+    (frames.iter())
+        .map(|f| {
+            let frame = (&app.anim.view, app.scale(), aspect);
+            drawing.scene(&f.pose, &f.overlays, &f.caption, frame)
+        })
+        .collect()
+}
+
+/// Every frame of the GIF export is the window's picture at that frame's
+/// time, its overlays and caption included: a mode's loop (`count` frames
+/// over one loop) and a run (start to end). On a GPU, the GIF the Save GIF
+/// button writes is decoded and held against the window's scene rendered
+/// at the same times.
+#[test]
+fn the_gif_export_shows_what_the_window_shows() {
+    // Five frames: no two poses of an undamped loop coincide (with six,
+    // sin 60° = sin 120°), so a frame at the wrong time looks wrong.
+    let count = 5;
+    let aspect = 4.0 / 3.0;
+    let mut app = app();
+    app.anim.extras = Extras::Extremes;
+    app.anim.auto_slow = false;
+    app.anim.slow_factor = 4.0;
     let loop_s = app.animation().expect("mode 1 animates").loop_s();
-    for (k, shown) in frames.iter().enumerate() {
-        let (pose, overlays, caption) = app.frame_at(loop_s * k as f64 / 6.0);
-        assert_eq!(shown.overlays.len(), 2, "frame {k}: the two extremes");
-        assert_eq!(shown.overlays, overlays, "frame {k}");
-        assert_eq!(shown.pose, pose, "frame {k}");
-        assert_eq!(shown.caption, caption, "frame {k}");
+    let movie = app.export_movie(count);
+    let exported = export_scenes(&app, &movie, aspect);
+    assert_eq!(exported.len(), count);
+    for (k, scene) in exported.iter().enumerate() {
+        let t_s = loop_s * k as f64 / count as f64;
+        let (_, overlays, _) = app.frame_at(t_s);
+        assert_eq!(overlays.len(), 2, "frame {k}: the window's two extremes");
+        let window = window_scene_at(&mut app, t_s, aspect);
+        assert!(
+            *scene == window,
+            "frame {k} (t = {t_s} s) differs from the window's"
+        );
     }
+    // A run with its trail: the frames span it from start to end.
+    app.sim.kind = ExcitationKind::Sine;
+    app.sim.duration_s = 0.05;
+    app.sim.sample_hz = 1000.0;
+    app.start_simulation();
+    app.wait_for_job();
+    assert_eq!(app.source, Source::Trajectory);
+    app.anim.extras = Extras::Trail;
+    let end_s = app.run_duration_s().expect("a run");
+    let movie = app.export_movie(count);
+    for (k, scene) in export_scenes(&app, &movie, aspect).iter().enumerate() {
+        let t_s = end_s * k as f64 / (count - 1) as f64;
+        let window = window_scene_at(&mut app, t_s, aspect);
+        assert!(
+            *scene == window,
+            "run frame {k} (t = {t_s} s) differs from the window's"
+        );
+    }
+    app.select_mode(0);
+    app.anim.extras = Extras::Extremes;
+    gif_export_pixels_match_the_window(&mut app, count);
+}
+
+/// A headless device; in CI a missing adapter fails the test.
+fn gpu() -> Option<std::sync::Arc<handarm::draw::render::Gpu>> {
+    match handarm::draw::render::Gpu::headless() {
+        Ok(g) => Some(std::sync::Arc::new(g)),
+        Err(e) if std::env::var_os("CI").is_some() => panic!("GPU tests must run in CI: {e}"),
+        Err(e) => {
+            eprintln!("SKIPPED: no GPU adapter ({e})");
+            None
+        }
+    }
+}
+
+/// The frames of a GIF as full RGBA pictures (a frame's transparent
+/// pixels keep what the frames before it left).
+fn decode_gif(path: &std::path::Path) -> Vec<Vec<u8>> {
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = (options.read_info(std::fs::File::open(path).expect("open"))).expect("a GIF");
+    let w = usize::from(decoder.width());
+    let mut canvas = vec![0u8; w * usize::from(decoder.height()) * 4];
+    let mut frames = Vec::new();
+    while let Some(f) = decoder.read_next_frame().expect("a frame") {
+        let (left, top, fw) = (
+            usize::from(f.left),
+            usize::from(f.top),
+            usize::from(f.width),
+        );
+        for (i, px) in f.buffer.chunks_exact(4).enumerate() {
+            if px[3] != 0 {
+                let at = ((top + i / fw) * w + left + i % fw) * 4;
+                canvas[at..at + 4].copy_from_slice(px);
+            }
+        }
+        frames.push(canvas.clone());
+    }
+    frames
+}
+
+/// A GIF frame's error against a picture, in 8-bit levels: the mean over
+/// the channels R, G, B of every pixel, and the 99.9th percentile of a
+/// pixel's largest channel error (the measure of headless/tests/common).
+fn frame_error(gif: &[u8], png: &[u8]) -> (f64, u8) {
+    assert_eq!(gif.len(), png.len(), "one size");
+    let mut sum = 0u64;
+    let mut worst: Vec<u8> = (gif.chunks_exact(4).zip(png.chunks_exact(4)))
+        .map(|(g, p)| {
+            let e = [0, 1, 2].map(|c| g[c].abs_diff(p[c]));
+            sum += e.iter().map(|&x| u64::from(x)).sum::<u64>();
+            e.into_iter().max().unwrap_or(0)
+        })
+        .collect();
+    worst.sort_unstable();
+    let n = worst.len();
+    (sum as f64 / (3 * n) as f64, worst[(n - 1) * 999 / 1000])
+}
+
+/// The GIF the Save GIF button writes ([`super::export::start_gif`], on its
+/// thread), decoded, against the window's scene at each frame's time drawn
+/// by the same renderer, at 640x480. Bounds, a mean of 0.5 levels and a
+/// 99.9th percentile of 60: the palette's error here, measured on
+/// lavapipe, is up to 0.31 and 35 (headless/tests/common's
+/// `Bounds::FULL_SIZE` is 0.35 and 40, measured on `render`); a frame
+/// against the window one frame later is at least 2.3 and 200 off, and
+/// must fall outside them.
+fn gif_export_pixels_match_the_window(app: &mut AppState, count: usize) {
+    let Some(gpu) = gpu() else { return };
+    let size = [640, 480];
+    let dir = std::env::temp_dir().join(format!("handarm-app-gif-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let chrome = Chrome {
+        gif_path: dir.join("mode.gif").display().to_string(),
+        gif_frames: count,
+        export_size: size,
+        ..Chrome::default()
+    };
+    let loop_s = app.animation().expect("mode 1 animates").loop_s();
+    let mut job = super::export::start_gif(app, &chrome, gpu.clone()).expect("a job");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    let path = loop {
+        if let Some(result) = job.poll() {
+            break result.expect("the GIF is written");
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the GIF export did not finish"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let frames = decode_gif(&path);
+    assert_eq!(frames.len(), count);
+    let target = handarm::draw::render::Offscreen::new(&gpu, size).expect("a target");
+    let window: Vec<Vec<u8>> = (0..count)
+        .map(|k| {
+            let scene = window_scene_at(app, loop_s * k as f64 / count as f64, 640.0 / 480.0);
+            let mut pixels = Vec::new();
+            target.render(&gpu, &scene, &mut pixels).expect("rendered");
+            pixels
+        })
+        .collect();
+    let within = |(mean, p999): (f64, u8)| mean <= 0.5 && p999 <= 60;
+    for (k, gif) in frames.iter().enumerate() {
+        let e = frame_error(gif, &window[k]);
+        assert!(within(e), "frame {k} against the window: {e:?}");
+        let next = frame_error(gif, &window[(k + 1) % count]);
+        assert!(
+            !within(next),
+            "frame {k} against the window's next: {next:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
