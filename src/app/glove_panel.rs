@@ -11,7 +11,7 @@ use handarm::draw::number::{fixed, sig};
 use handarm::physics::network::glove::Glove;
 
 use super::analyses::glove_view;
-use super::plots::{MarkerNames, show_spec};
+use super::plot_common::{MarkerNames, show_spec};
 use super::state::{AppState, Level};
 
 const PASS: Color32 = Color32::from_rgb(110, 190, 110);

@@ -10,8 +10,8 @@ use egui::Color32;
 
 use super::analyses::{SweepInputs, sweep_net};
 use super::net_state::NetSession;
-use super::plots::{
-    MarkerNames, add_fit, no_run, now_marker, power_basis_menu, resonances, show_spec,
+use super::plot_common::{
+    MarkerNames, add_fit, basis_label, no_run, now_marker, power_basis_menu, resonances, show_spec,
 };
 use super::state::{AppState, PlotTab};
 use handarm::draw::figure::captions;
@@ -215,7 +215,7 @@ fn power(ui: &mut egui::Ui, state: &mut AppState, res: &[Resonance]) {
     };
     let caption = match unit.basis {
         PowerBasis::Acceleration => caption,
-        _ => format!("{caption} Here {}.", super::plots::basis_label(unit.basis)),
+        _ => format!("{caption} Here {}.", basis_label(unit.basis)),
     };
     show_spec(ui, "power", &spec, &caption, MarkerNames::Resonances, res);
 }

@@ -722,14 +722,11 @@ impl AppState {
         }
     }
 
-    /// Saves the parameters in use to `path`.
+    /// Saves the parameters in use to `path` (whole or not at all).
     pub fn save_file(&mut self, path: &Path) {
-        match std::fs::write(path, self.params().values().to_toml()) {
+        match write_file(path, self.params().values().to_toml().as_bytes()) {
             Ok(()) => self.message(Level::Info, format!("saved {}", path.display())),
-            Err(e) => self.message(
-                Level::Error,
-                format!("{}: cannot write the file: {e}", path.display()),
-            ),
+            Err(e) => self.message(Level::Error, e.to_string()),
         }
     }
 
