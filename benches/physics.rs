@@ -1,7 +1,8 @@
-//! Benchmarks of the physics hot paths: modal analysis, a 2000-point
-//! frequency sweep, a 100-step parameter sweep of the modes, one second of
-//! nonlinear simulation, and a 4-parameter fit to 40 points; the modes and
-//! a 2000-point sweep of every built-in network model.
+//! Benchmarks of the physics hot paths: the modes and a 2000-point
+//! frequency response of the seed arm, ISO 10068 model 2 and
+//! `report-fingers` (`modes/NAME`, `frf/NAME`), a 100-step parameter
+//! sweep of the modes, one second of nonlinear simulation, a glove, and
+//! fits.
 
 use std::hint::black_box;
 
@@ -23,24 +24,52 @@ fn report() -> Model {
     Model::new(Params::preset("report").expect("report preset"))
 }
 
+/// The models of the modal and response benchmarks: the seed arm
+/// (`report`), ISO 10068 model 2 (zh) and `report-fingers`, with the
+/// benchmarks' names for them.
+const MODELS: [(&str, &str); 3] = [
+    ("seed-arm", "report"),
+    ("model2", "iso10068-c2-zh"),
+    ("report-fingers", "report-fingers"),
+];
+
+/// The modes (linearisation included) of each model: the seed arm by its
+/// chain solver, the others by the network's, and the seed arm through
+/// the network's too (`seed-arm-as-network`).
 fn modal(c: &mut Criterion) {
     let model = report();
-    c.bench_function("modes/report (linearise + undamped + damped)", |b| {
+    c.bench_function("modes/seed-arm", |b| {
         b.iter(|| Modes::of(&black_box(&model).linearise()))
     });
-}
-
-/// Modes and a 2000-point frequency response of every built-in model
-/// through the network solvers (the seed arm's presets as networks too).
-fn networks(c: &mut Criterion) {
-    let hz = log_spaced(1.0, 1000.0, 2000).expect("grid");
-    for preset in ["iso10068-c2-zh", "report-fingers", "report"] {
-        let network = builtin::load(preset).expect("built-in").network(preset);
-        c.bench_function(&format!("network modes/{preset}"), |b| {
+    for (bench, name) in MODELS {
+        let bench = if bench == "seed-arm" {
+            "seed-arm-as-network"
+        } else {
+            bench
+        };
+        let network = builtin::load(name).expect("built-in").network(name);
+        c.bench_function(&format!("modes/{bench}"), |b| {
             b.iter(|| network_modes(&NetLinear::new(black_box(&network))))
         });
-        let lin = NetLinear::new(&network);
-        c.bench_function(&format!("network frf/{preset} 2000 points"), |b| {
+    }
+}
+
+/// The response at 2000 log-spaced frequencies, 1 to 1000 Hz, of each
+/// model, as [`modal`] splits them.
+fn frf(c: &mut Criterion) {
+    let hz = log_spaced(1.0, 1000.0, 2000).expect("grid");
+    let model = report();
+    c.bench_function("frf/seed-arm", |b| {
+        b.iter(|| Harmonic::new(black_box(&model)).sweep(black_box(&hz)))
+    });
+    for (bench, name) in MODELS {
+        let bench = if bench == "seed-arm" {
+            "seed-arm-as-network"
+        } else {
+            bench
+        };
+        let lin = NetLinear::new(&builtin::load(name).expect("built-in").network(name));
+        c.bench_function(&format!("frf/{bench}"), |b| {
             b.iter(|| NetHarmonic::new(black_box(&lin)).sweep(black_box(&hz)))
         });
     }
@@ -85,14 +114,6 @@ fn glove_fit(c: &mut Criterion) {
     let opts = FitOptions::default();
     c.bench_function("glove fit/iso10068-c2-zh k, c", |b| {
         b.iter(|| fit(black_box(&start), &target, &free, &opts, |_| true))
-    });
-}
-
-fn frf(c: &mut Criterion) {
-    let model = report();
-    let hz = log_spaced(1.0, 1000.0, 2000).expect("grid");
-    c.bench_function("frf/2000 points 1-1000 Hz", |b| {
-        b.iter(|| Harmonic::new(black_box(&model)).sweep(black_box(&hz)))
     });
 }
 
@@ -169,7 +190,6 @@ fn identification(c: &mut Criterion) {
 criterion_group!(
     benches,
     modal,
-    networks,
     glove,
     glove_fit,
     frf,

@@ -13,6 +13,15 @@
 //! the peak of its field (`q`, `qd`, each energy), as the integrator's
 //! own error is far above 1e-12.
 //!
+//! A fit is the exception: it stops where a step is below 1e-9 in the
+//! logarithm of each value, on a Jacobian by central differences, so a
+//! change in the last bits of the response moves its path (the number of
+//! iterations) and its values by up to 1e-7 relative (a new leaf
+//! elimination in the network response moved model 2's standard errors by
+//! 1e-7 and correlations by 2e-9). Its numbers, in the table and the
+//! JSON, are held to [`FIT_RELATIVE`] or one unit of the last printed
+//! digit, and the iteration count not at all.
+//!
 //! Bless a deliberate change with `HANDARM_BLESS=1 cargo test -p
 //! handarm-headless --test outputs`, and say in the commit what changed
 //! and why.
@@ -115,6 +124,10 @@ fn fixture_dir() -> PathBuf {
 /// 1e-12 of itself).
 const ARITHMETIC_FLOOR: f64 = 1e-15;
 
+/// How close a fit's numbers must come back: six digits, far inside what
+/// a wrong formula would move, far outside the 1e-7 its path can.
+const FIT_RELATIVE: f64 = 1e-6;
+
 /// How close a number must come back.
 #[derive(Debug, Clone, Copy)]
 enum Tolerance {
@@ -192,6 +205,93 @@ fn differences(
     }
 }
 
+/// A line with its numbers taken out (each replaced by `#`) and the
+/// numbers' texts.
+fn split_numbers(line: &str) -> (String, Vec<&str>) {
+    let bytes = line.as_bytes();
+    let (mut words, mut numbers) = (String::new(), Vec::new());
+    let mut i = 0;
+    while i < bytes.len() {
+        let starts = bytes[i].is_ascii_digit()
+            || (bytes[i] == b'-' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit));
+        // A digit inside a word (`x1`, `c2-zh`) is part of the word.
+        let in_word = i > 0 && (bytes[i - 1].is_ascii_alphabetic() || bytes[i - 1] == b'_');
+        if !starts || in_word {
+            words.push(char::from(bytes[i]));
+            i += 1;
+            continue;
+        }
+        let from = i;
+        i += 1;
+        while i < bytes.len() {
+            let b = bytes[i];
+            let exponent_sign = (b == b'-' || b == b'+') && bytes[i - 1] == b'e';
+            if b.is_ascii_digit() || b == b'.' || b == b'e' || exponent_sign {
+                i += 1;
+            } else {
+                break;
+            }
+        }
+        words.push('#');
+        numbers.push(&line[from..i]);
+    }
+    (words, numbers)
+}
+
+/// One unit of the last printed digit of `text` (`2.002` → 1e-3,
+/// `1.96e7` → 1e5); none for a whole number (a count must be exact).
+fn last_digit(text: &str) -> f64 {
+    if !text.contains(['.', 'e']) {
+        return 0.0;
+    }
+    let (mantissa, exponent) = text.split_once('e').unwrap_or((text, "0"));
+    let places = mantissa.split_once('.').map_or(0, |(_, f)| f.len());
+    10f64.powi(exponent.parse::<i32>().unwrap_or(0) - places as i32)
+}
+
+/// Where a fit's report parts from the stored one: its words exactly, its
+/// numbers within `rel` or one unit of the last printed digit, the
+/// iteration count not at all.
+fn fit_text_differences(got: &str, want: &str, rel: f64) -> Vec<String> {
+    let (g, w): (Vec<_>, Vec<_>) = (got.lines().collect(), want.lines().collect());
+    if g.len() != w.len() {
+        return vec![format!("{} lines, stored {}", g.len(), w.len())];
+    }
+    let mut out = Vec::new();
+    for (i, (g, w)) in g.iter().zip(&w).enumerate() {
+        let ((gw, gn), (ww, wn)) = (split_numbers(g), split_numbers(w));
+        if gw != ww || gn.len() != wn.len() {
+            out.push(format!("line {}: got\n  {g}\nstored\n  {w}", i + 1));
+            continue;
+        }
+        let iterations = ww.contains("converged after # iterations")
+            || ww.contains("did not converge in # iterations");
+        for (k, (a, b)) in gn.iter().zip(&wn).enumerate() {
+            if iterations && k == 0 {
+                continue;
+            }
+            let (x, y) = (a.parse::<f64>(), b.parse::<f64>());
+            let close = match (x, y) {
+                (Ok(x), Ok(y)) => (x - y).abs() <= (rel * y.abs()).max(last_digit(b) * 1.0001),
+                _ => a == b,
+            };
+            if !close {
+                out.push(format!("line {}: {a}, stored {b}: {w}", i + 1));
+            }
+        }
+    }
+    out
+}
+
+/// A fit's JSON without its iteration count.
+fn without_iterations(text: &str) -> String {
+    let mut v: Value = serde_json::from_str(text).expect("the command writes JSON");
+    if let Some(o) = v.as_object_mut() {
+        o.remove("iterations");
+    }
+    v.to_string()
+}
+
 /// The differences between two JSON texts, as lines.
 fn json_differences(got: &str, want: &str, tol: Tolerance) -> Vec<String> {
     let got: Value = serde_json::from_str(got).expect("the command writes JSON");
@@ -246,13 +346,23 @@ fn every_command_prints_what_the_fixture_holds() {
             }
             let want = std::fs::read_to_string(&path)
                 .unwrap_or_else(|e| panic!("{}: {e} (bless with HANDARM_BLESS=1)", path.display()));
+            let fit = file.starts_with("fit");
             let found = if file.ends_with(".json") {
                 let tol = if file.starts_with("simulate") {
                     Tolerance::OfPeak(1e-9)
+                } else if fit {
+                    Tolerance::Relative(FIT_RELATIVE)
                 } else {
                     Tolerance::Relative(1e-12)
                 };
-                json_differences(&stdout, &want, tol)
+                let (got, want) = if fit {
+                    (without_iterations(&stdout), without_iterations(&want))
+                } else {
+                    (stdout.clone(), want)
+                };
+                json_differences(&got, &want, tol)
+            } else if fit {
+                fit_text_differences(&stdout, &want, FIT_RELATIVE)
             } else {
                 text_difference(&stdout, &want).into_iter().collect()
             };
@@ -301,6 +411,24 @@ fn the_comparison_refuses_what_it_must() {
     let far = r#"{"q": [[1.0, 2e-9], [0.5, 1e-3]]}"#;
     assert!(json_differences(near, run, Tolerance::OfPeak(1e-9)).is_empty());
     assert_eq!(json_differences(far, run, Tolerance::OfPeak(1e-9)).len(), 1);
+    // A fit's report: its numbers to six digits or the last printed one,
+    // its iteration count free, its words exact.
+    let report = "k1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n";
+    let moved = "k1  195810  1.6479e6  63.6%\nconverged after 52 iterations (best of 2 starts); Jacobian condition 2.003\n";
+    assert!(fit_text_differences(moved, report, FIT_RELATIVE).is_empty());
+    for wrong in [
+        "k1  195811  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n",
+        "k1  195810  1.6481e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n",
+        "k1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 3 starts); Jacobian condition 2.002\n",
+        "k1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.004\n",
+        "c1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n",
+    ] {
+        assert_eq!(
+            fit_text_differences(wrong, report, FIT_RELATIVE).len(),
+            1,
+            "{wrong}"
+        );
+    }
     // Tables: any changed digit.
     assert!(text_difference("a 1.0\nb 2.0\n", "a 1.0\nb 2.0\n").is_none());
     let part = text_difference("a 1.0\nb 2.01\n", "a 1.0\nb 2.0\n").expect("differs");

@@ -45,14 +45,64 @@ use super::{
     distinct_roots, inverse_binade, m_orthonormal, to_c64, undamped_modes_at,
 };
 use crate::physics::network::MAX_DOF;
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::{NetLinear, post_order};
 
 /// The modes of a network: shapes over its coordinates
 /// ([`NetLinear::coordinates`]).
 pub type NetModes = Modes<DVector<f64>, DVector<Complex64>>;
 
-/// Both analyses of a linearised network.
+/// Both analyses of a linearised network: the one modal entry point.
+/// The seed arm ([`Network::as_seed`](crate::physics::network::Network::as_seed):
+/// two bodies and a link in a path) runs on its own chain solver, which
+/// is faster there and gives the seed's digits; every other network on
+/// the tree's.
 pub fn network_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
+    match (lin.network.as_seed(), lin.network.seed_coordinates()) {
+        (Some(p), Some(at)) => chain_modes(&p, at),
+        _ => tree_modes(lin),
+    }
+}
+
+/// The seed arm's modes by its chain solver, each shape's entries moved
+/// to the network's coordinates (`at[i]`: where seed coordinate i sits).
+fn chain_modes(p: &crate::physics::params::Params, at: [usize; 5]) -> Result<NetModes, ModalError> {
+    let seed = Modes::of(&crate::physics::model::Model::new(*p).linearise())?;
+    let mut real = DVector::zeros(5);
+    let mut complex = DVector::from_element(5, Complex64::new(0.0, 0.0));
+    Ok(Modes {
+        undamped: (seed.undamped.iter())
+            .map(|m| {
+                for (i, &j) in at.iter().enumerate() {
+                    real[j] = m.shape[i];
+                }
+                UndampedMode {
+                    omega_rad_s: m.omega_rad_s,
+                    freq_hz: m.freq_hz,
+                    shape: real.clone(),
+                    rigid_body: m.rigid_body,
+                }
+            })
+            .collect(),
+        damped: (seed.damped.iter())
+            .map(|m| {
+                for (i, &j) in at.iter().enumerate() {
+                    complex[j] = m.shape[i];
+                }
+                DampedMode {
+                    lambda: m.lambda,
+                    omega_n_rad_s: m.omega_n_rad_s,
+                    zeta: m.zeta,
+                    overdamped: m.overdamped,
+                    rigid_body: m.rigid_body,
+                    shape: complex.clone(),
+                }
+            })
+            .collect(),
+    })
+}
+
+/// Both analyses of a linearised network by the tree's solvers.
+fn tree_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
     let tree = Tree::of(lin);
     let free = free_parts(lin);
     Ok(Modes {
@@ -402,48 +452,6 @@ impl Tree {
         }
         out
     }
-}
-
-/// A post-order of each tree of the forest `adjacent` over n coordinates,
-/// rooted at its first coordinate: the order, each coordinate's parent
-/// (`usize::MAX` for a root), the roots and their number.
-fn post_order(
-    n: usize,
-    adjacent: &[[bool; MAX_DOF]; MAX_DOF],
-) -> ([usize; MAX_DOF], [usize; MAX_DOF], [usize; MAX_DOF], usize) {
-    let mut order = [0; MAX_DOF];
-    let mut placed = 0;
-    let mut parent = [usize::MAX; MAX_DOF];
-    let mut visited = [false; MAX_DOF];
-    let mut roots = [0; MAX_DOF];
-    let mut root_count = 0;
-    // (coordinate, next neighbour to look at); a path is at most n long.
-    let mut stack = [(0usize, 0usize); MAX_DOF];
-    for start in 0..n {
-        if visited[start] {
-            continue;
-        }
-        roots[root_count] = start;
-        root_count += 1;
-        visited[start] = true;
-        stack[0] = (start, 0);
-        let mut depth = 1;
-        while depth > 0 {
-            let (v, next) = stack[depth - 1];
-            if let Some(w) = (next..n).find(|&w| adjacent[v][w] && !visited[w]) {
-                stack[depth - 1].1 = w + 1;
-                visited[w] = true;
-                parent[w] = v;
-                stack[depth] = (w, 0);
-                depth += 1;
-            } else {
-                order[placed] = v;
-                placed += 1;
-                depth -= 1;
-            }
-        }
-    }
-    (order, parent, roots, root_count)
 }
 
 /// What the tree's continuant runs over: a value with its derivative, or a
@@ -1034,7 +1042,8 @@ mod tests {
             let p = Params::preset(preset).expect("preset");
             let seed = SeedModes::of(&Model::new(p).linearise()).expect("seed solves");
             let lin = NetLinear::new(&Network::seed(&p, None));
-            let net = network_modes(&lin).expect("network solves");
+            // The tree's own solvers: network_modes takes the chain here.
+            let net = tree_modes(&lin).expect("network solves");
             assert_eq!(net.undamped.len(), 5);
             for (a, b) in seed.undamped.iter().zip(&net.undamped) {
                 let rel = (a.omega_rad_s - b.omega_rad_s).abs() / a.omega_rad_s;
@@ -1059,6 +1068,47 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_one_entry_point_solves_the_seed_arm_by_its_chain_in_the_files_order() {
+        let p = Params::preset("report").expect("preset");
+        let seed = SeedModes::of(&Model::new(p).linearise()).expect("seed solves");
+        // The forearm's body first: the network's coordinates are then
+        // forearm, palm, x, y, θ.
+        let text = Network::seed(&p, None).to_toml();
+        let (palm, rest) = text.split_at(text.find("[[body]]").expect("a body"));
+        let second = rest[8..].find("[[body]]").expect("two bodies") + 8;
+        let end = rest.find("[[link]]").expect("a link");
+        let swapped = format!(
+            "{palm}{}{}{}",
+            &rest[second..end],
+            &rest[..second],
+            &rest[end..]
+        );
+        let network = Network::from_toml_str(&swapped, "swapped").expect("a seed-arm file");
+        assert_eq!(network.bodies()[0].name, "forearm");
+        let net = network_modes(&NetLinear::new(&network)).expect("solves");
+        let at = [1, 0, 2, 3, 4];
+        for (a, b) in seed.undamped.iter().zip(&net.undamped) {
+            assert_eq!(a.omega_rad_s, b.omega_rad_s, "the chain's digits");
+            for (i, &j) in at.iter().enumerate() {
+                assert_eq!(a.shape[i], b.shape[j]);
+            }
+        }
+        assert_eq!(seed.damped.len(), net.damped.len());
+        for (a, b) in seed.damped.iter().zip(&net.damped) {
+            assert_eq!(a.lambda, b.lambda);
+            for (i, &j) in at.iter().enumerate() {
+                assert_eq!(a.shape[i], b.shape[j]);
+            }
+        }
+        // The tree's solvers agree with it, in the file's order.
+        let tree = tree_modes(&NetLinear::new(&network)).expect("solves");
+        for (a, b) in net.undamped.iter().zip(&tree.undamped) {
+            assert!((a.omega_rad_s - b.omega_rad_s).abs() < 1e-14 * a.omega_rad_s);
+            assert!((&a.shape - &b.shape).amax() < 1e-10);
         }
     }
 

@@ -20,7 +20,7 @@
 
 use nalgebra::DMatrix;
 
-use super::{Field, Network, Node, link_value};
+use super::{Field, MAX_DOF, Network, Node, link_value};
 
 /// One coordinate of a network.
 #[derive(Debug, Clone, PartialEq)]
@@ -219,4 +219,46 @@ impl NetLinear {
             .position(|g| g == group)
             .unwrap_or_default()
     }
+}
+
+/// A post-order of each tree of the forest `adjacent` over n coordinates,
+/// rooted at its first coordinate: the order, each coordinate's parent
+/// (`usize::MAX` for a root), the roots and their number.
+pub(crate) fn post_order(
+    n: usize,
+    adjacent: &[[bool; MAX_DOF]; MAX_DOF],
+) -> ([usize; MAX_DOF], [usize; MAX_DOF], [usize; MAX_DOF], usize) {
+    let mut order = [0; MAX_DOF];
+    let mut placed = 0;
+    let mut parent = [usize::MAX; MAX_DOF];
+    let mut visited = [false; MAX_DOF];
+    let mut roots = [0; MAX_DOF];
+    let mut root_count = 0;
+    // (coordinate, next neighbour to look at); a path is at most n long.
+    let mut stack = [(0usize, 0usize); MAX_DOF];
+    for start in 0..n {
+        if visited[start] {
+            continue;
+        }
+        roots[root_count] = start;
+        root_count += 1;
+        visited[start] = true;
+        stack[0] = (start, 0);
+        let mut depth = 1;
+        while depth > 0 {
+            let (v, next) = stack[depth - 1];
+            if let Some(w) = (next..n).find(|&w| adjacent[v][w] && !visited[w]) {
+                stack[depth - 1].1 = w + 1;
+                visited[w] = true;
+                parent[w] = v;
+                stack[depth] = (w, 0);
+                depth += 1;
+            } else {
+                order[placed] = v;
+                placed += 1;
+                depth -= 1;
+            }
+        }
+    }
+    (order, parent, roots, root_count)
 }

@@ -782,6 +782,15 @@ impl Network {
         Params::new(values).ok()
     }
 
+    /// Where the seed arm's coordinates `[x1, x2, x3, y3, θ3]` sit among
+    /// this network's ([`linear::NetLinear::coordinates`]: the bodies in
+    /// file order, then the link's x, y, θ), where it is the seed arm
+    /// ([`Network::as_seed`]).
+    pub(crate) fn seed_coordinates(&self) -> Option<[usize; 5]> {
+        let s = self.seed_layout()?;
+        Some([s.palm, s.forearm, 2, 3, 4])
+    }
+
     fn seed_layout(&self) -> Option<SeedLayout> {
         if self.bodies.len() != 2
             || self.links.len() != 1

@@ -4,8 +4,15 @@
 //!
 //! For handle motion `x0 = X0 e^{iΩt}`, `q = H X0` with
 //! `(K − Ω²M + iΩC) H = −Σ (k + iΩc) h g` (see [`super::linear`]), solved
-//! directly at each frequency (LU with partial pivoting; no modal
-//! truncation). Each element's stretch is `Δ = (h + g·H) X0`; the handle
+//! directly at each frequency, with no modal truncation. The couplings of
+//! a network's coordinates form a forest (loops are refused), so the
+//! solve eliminates from the leaves: each coordinate's pivot and
+//! right-hand side take in its children's, then the coordinates are found
+//! from the roots down, O(n) work per frequency as the chain's continued
+//! fraction is (`physics::tridiagonal`). Where a pivot cancels to below
+//! [`PIVOT_FLOOR`] of its row (a subtree at the frequency it resonates at
+//! with its parent held, lightly damped), that frequency is solved by LU
+//! with partial pivoting instead. Each element's stretch is `Δ = (h + g·H) X0`; the handle
 //! force is `F = Σ h (k + iΩc) Δ − Ω² Σ m_rigid X0`, and the share of a
 //! group is the part of `Z = F / (iΩX0)` that its handle elements and rigid
 //! masses carry, so the shares sum to Z. Each damper absorbs
@@ -20,7 +27,7 @@ use nalgebra::DVector;
 use num_complex::Complex64;
 
 use super::MAX_DOF;
-use super::linear::NetLinear;
+use super::linear::{NetLinear, post_order};
 use crate::physics::response::{PowerBasis, ResponseError};
 
 /// The response of a network at one frequency, per unit handle
@@ -110,6 +117,8 @@ impl NetPoint {
 #[derive(Debug, Clone)]
 pub struct NetHarmonic {
     lin: NetLinear,
+    /// The elimination order, where the couplings form a forest.
+    forest: Option<Forest>,
     group_of: Arc<[usize]>,
     damping: Arc<[f64]>,
     rigid_of: Vec<(usize, f64)>,
@@ -130,6 +139,7 @@ impl NetHarmonic {
                 .map(|(g, m)| (lin.group_index(g), *m))
                 .collect(),
             damping: lin.stretches.iter().map(|s| s.c).collect(),
+            forest: Forest::of(lin),
             lin: lin.clone(),
         }
     }
@@ -148,13 +158,6 @@ impl NetHarmonic {
         let lin = &self.lin;
         let n = lin.dof();
         let zero = Complex64::new(0.0, 0.0);
-        let mut a = [zero; MAX_DOF * MAX_DOF];
-        for i in 0..n {
-            for j in 0..n {
-                a[i * n + j] =
-                    Complex64::new(lin.k[(i, j)] - w * w * lin.m[(i, j)], w * lin.c[(i, j)]);
-            }
-        }
         let mut b = [zero; MAX_DOF];
         for s in lin.stretches.iter().filter(|s| s.handle != 0.0) {
             let drive = Complex64::new(s.k, w * s.c) * s.handle;
@@ -162,7 +165,11 @@ impl NetHarmonic {
                 b[j] -= drive * g;
             }
         }
-        if !solve_in_place(&mut a[..n * n], &mut b[..n]) {
+        let eliminated = self
+            .forest
+            .as_ref()
+            .is_some_and(|f| f.solve(w, &mut b[..n]));
+        if !eliminated && !self.solve_dense(w, &mut b[..n]) {
             return Err(ResponseError::Singular { hz });
         }
         let h = DVector::from_column_slice(&b[..n]);
@@ -202,6 +209,147 @@ impl NetHarmonic {
     /// The response at every frequency of `hz`.
     pub fn sweep(&self, hz: &[f64]) -> Result<Vec<NetPoint>, ResponseError> {
         hz.iter().map(|&f| self.at(f)).collect()
+    }
+
+    /// Solves `(K − Ω²M + iΩC) x = b` at Ω = `w` by LU with partial
+    /// pivoting, x into `b`; false where it is singular.
+    fn solve_dense(&self, w: f64, b: &mut [Complex64]) -> bool {
+        let lin = &self.lin;
+        let n = b.len();
+        let mut a = [Complex64::new(0.0, 0.0); MAX_DOF * MAX_DOF];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] =
+                    Complex64::new(lin.k[(i, j)] - w * w * lin.m[(i, j)], w * lin.c[(i, j)]);
+            }
+        }
+        solve_in_place(&mut a[..n * n], b)
+    }
+}
+
+/// A pivot of the elimination below this fraction of its row's 1-norm
+/// sends the frequency to the pivoted LU: the elimination's error grows
+/// by at most the inverse, 1e3, in the worst case, which keeps the
+/// response within 1e-13 relative of the LU's.
+pub const PIVOT_FLOOR: f64 = 1e-3;
+
+/// (m, c, k) of one entry of M, C, K.
+type Entry = (f64, f64, f64);
+
+/// The entry of `K − Ω²M + iΩC` at Ω = `w`.
+fn dynamic(e: Entry, w: f64) -> Complex64 {
+    Complex64::new(e.2 - w * w * e.0, w * e.1)
+}
+
+/// The coordinates in elimination order, children before parents, with
+/// each one's parent in the forest the couplings of M, C and K form, and
+/// the entries the elimination reads.
+#[derive(Debug, Clone)]
+struct Forest {
+    n: usize,
+    /// Position → coordinate.
+    order: [usize; MAX_DOF],
+    /// Position → its parent's position (`usize::MAX` for a root).
+    parent: [usize; MAX_DOF],
+    /// Each position's diagonal entry.
+    diagonal: [Entry; MAX_DOF],
+    /// The entry coupling each position to its parent.
+    coupling: [Entry; MAX_DOF],
+}
+
+impl Forest {
+    /// The forest of `lin`'s couplings; `None` where they hold a loop.
+    fn of(lin: &NetLinear) -> Option<Forest> {
+        let n = lin.dof();
+        let entry = |i: usize, j: usize| (lin.m[(i, j)], lin.c[(i, j)], lin.k[(i, j)]);
+        let mut adjacent = [[false; MAX_DOF]; MAX_DOF];
+        let mut edges = 0;
+        for i in 0..n {
+            for j in 0..n {
+                if i != j && entry(i, j) != (0.0, 0.0, 0.0) {
+                    adjacent[i][j] = true;
+                    edges += usize::from(i < j);
+                }
+            }
+        }
+        let (order, parent_coord, _, roots) = post_order(n, &adjacent);
+        // A forest of n nodes and r trees has n − r edges; more is a loop.
+        if edges + roots != n {
+            return None;
+        }
+        let mut position = [0; MAX_DOF];
+        for (p, &v) in order[..n].iter().enumerate() {
+            position[v] = p;
+        }
+        let mut forest = Forest {
+            n,
+            order,
+            parent: [usize::MAX; MAX_DOF],
+            diagonal: [(0.0, 0.0, 0.0); MAX_DOF],
+            coupling: [(0.0, 0.0, 0.0); MAX_DOF],
+        };
+        for (p, &v) in order[..n].iter().enumerate() {
+            forest.diagonal[p] = entry(v, v);
+            if parent_coord[v] != usize::MAX {
+                forest.parent[p] = position[parent_coord[v]];
+                forest.coupling[p] = entry(v, parent_coord[v]);
+            }
+        }
+        Some(forest)
+    }
+
+    /// Solves `(K − Ω²M + iΩC) x = b` at Ω = `w` by elimination from the
+    /// leaves, x into `b` (coordinate order); false, with `b` untouched,
+    /// where a pivot falls below [`PIVOT_FLOOR`] of its row or the
+    /// solution is not finite.
+    fn solve(&self, w: f64, b: &mut [Complex64]) -> bool {
+        let n = self.n;
+        let zero = Complex64::new(0.0, 0.0);
+        let mut pivot = [zero; MAX_DOF];
+        let mut rhs = [zero; MAX_DOF];
+        let mut row = [0.0; MAX_DOF];
+        let mut up = [zero; MAX_DOF];
+        for p in 0..n {
+            pivot[p] = dynamic(self.diagonal[p], w);
+            rhs[p] = b[self.order[p]];
+            row[p] += pivot[p].norm();
+            if self.parent[p] != usize::MAX {
+                up[p] = dynamic(self.coupling[p], w);
+                row[p] += up[p].norm();
+                row[self.parent[p]] += up[p].norm();
+            }
+        }
+        // Leaves first: every child is eliminated before its parent.
+        for p in 0..n {
+            let size = pivot[p].norm();
+            if size < PIVOT_FLOOR * row[p] || size.is_nan() {
+                return false;
+            }
+            let parent = self.parent[p];
+            if parent != usize::MAX {
+                let f = up[p] / pivot[p];
+                pivot[parent] -= f * up[p];
+                rhs[parent] -= f * rhs[p];
+            }
+        }
+        // Roots first: every parent is known before its children.
+        let mut x = [zero; MAX_DOF];
+        for p in (0..n).rev() {
+            let parent = self.parent[p];
+            let known = if parent == usize::MAX {
+                zero
+            } else {
+                up[p] * x[parent]
+            };
+            x[p] = (rhs[p] - known) / pivot[p];
+        }
+        if !x[..n].iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+            return false;
+        }
+        for p in 0..n {
+            b[self.order[p]] = x[p];
+        }
+        true
     }
 }
 
@@ -247,4 +395,135 @@ fn solve_in_place(a: &mut [Complex64], b: &mut [Complex64]) -> bool {
         b[i] = x / a[i * n + i];
     }
     b.iter().all(|z| z.re.is_finite() && z.im.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::network::{Network, builtin};
+
+    /// The handle's drive at `hz`, the right-hand side of the solve.
+    fn rhs(h: &NetHarmonic, hz: f64) -> Vec<Complex64> {
+        let w = TAU * hz;
+        let mut b = vec![Complex64::new(0.0, 0.0); h.lin.dof()];
+        for s in h.lin.stretches.iter().filter(|s| s.handle != 0.0) {
+            for &(j, g) in &s.terms {
+                b[j] -= Complex64::new(s.k, w * s.c) * s.handle * g;
+            }
+        }
+        b
+    }
+
+    /// The response by elimination and by the pivoted LU, at `hz`.
+    fn both(h: &NetHarmonic, hz: f64) -> (Option<Vec<Complex64>>, Vec<Complex64>) {
+        let w = TAU * hz;
+        let mut b = rhs(h, hz);
+        let mut lu = b.clone();
+        assert!(h.solve_dense(w, &mut lu));
+        let forest = h
+            .forest
+            .as_ref()
+            .expect("a network's couplings form a forest");
+        (forest.solve(w, &mut b).then_some(b), lu)
+    }
+
+    /// Model 2 without its dampers.
+    fn undamped_model2() -> Network {
+        let mut n = builtin::load("iso10068-c2-zh")
+            .expect("built-in")
+            .network("iso10068-c2-zh");
+        for key in [
+            "tie.c",
+            "palm-contact.c",
+            "finger-link.c",
+            "finger-contact.c",
+        ] {
+            n = n.with_setting(key, 0.0, "test").expect("c = 0 is allowed");
+        }
+        n
+    }
+
+    /// ‖(K − Ω²M + iΩC) x − b‖∞ against ‖A‖∞ ‖x‖∞ + ‖b‖∞ at `hz`.
+    fn relative_residual(lin: &NetLinear, hz: f64, x: &[Complex64], b: &[Complex64]) -> f64 {
+        let w = TAU * hz;
+        let n = lin.dof();
+        let (mut r, mut a) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            let (mut sum, mut row) = (-b[i], 0.0);
+            for j in 0..n {
+                let e = Complex64::new(lin.k[(i, j)] - w * w * lin.m[(i, j)], w * lin.c[(i, j)]);
+                sum += e * x[j];
+                row += e.norm();
+            }
+            r = r.max(sum.norm());
+            a = a.max(row);
+        }
+        let norm = |v: &[Complex64]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        r / (a * norm(x) + norm(b))
+    }
+
+    #[test]
+    fn elimination_from_the_leaves_is_the_pivoted_solve() {
+        let mut models: Vec<(String, Network)> =
+            ["report", "undamped", "iso10068-c2-zh", "report-fingers"]
+                .iter()
+                .map(|&n| (n.to_owned(), builtin::load(n).expect("built-in").network(n)))
+                .collect();
+        models.push(("model 2 undamped".to_owned(), undamped_model2()));
+        for (name, network) in &models {
+            let lin = NetLinear::new(network);
+            let h = NetHarmonic::new(&lin);
+            let mut eliminated = 0;
+            for i in 0..400 {
+                let hz = 0.5 * 1.02f64.powi(i);
+                let (tree, lu) = both(&h, hz);
+                let Some(tree) = tree else { continue };
+                eliminated += 1;
+                // Backward stable, as the LU is: the residual is the
+                // rounding of a few operations on the matrix's scale.
+                let b = rhs(&h, hz);
+                let r = relative_residual(&lin, hz, &tree, &b);
+                assert!(r < 1e-15, "{name} at {hz} Hz: residual {r:e}");
+                // So they agree as far as the conditioning lets them: far
+                // from a resonance of the undamped models, to 1e-12.
+                let scale = lu.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                if !name.contains("undamped") {
+                    for (a, b) in tree.iter().zip(&lu) {
+                        assert!(
+                            (a - b).norm() <= 1e-12 * scale,
+                            "{name} at {hz} Hz: {a} vs {b}"
+                        );
+                    }
+                }
+            }
+            // The LU takes over only next to a subtree's own resonance.
+            assert!(eliminated >= 390, "{name}: {eliminated} of 400 eliminated");
+        }
+    }
+
+    #[test]
+    fn a_cancelled_pivot_goes_to_the_pivoted_solve() {
+        // Model 2 rooted at the hand: the fingers are a leaf, pivot
+        // k2 + k4 − Ω² m2 against its coupling k2, zero at Ω² = (k2 +
+        // k4) / m2 without damping.
+        let network = undamped_model2();
+        let lin = NetLinear::new(&network);
+        let value = |key: &str| network.get(network.key(key).expect("a key"));
+        let hz = ((value("finger-link.k") + value("finger-contact.k")) / value("fingers.mass"))
+            .sqrt()
+            / TAU;
+        let h = NetHarmonic::new(&lin);
+        let (tree, lu) = both(&h, hz);
+        assert!(
+            tree.is_none(),
+            "the elimination must refuse the cancelled pivot"
+        );
+        let point = h.at(hz).expect("the LU solves it");
+        for (a, b) in point.h.iter().zip(&lu) {
+            assert_eq!(a, b);
+        }
+        assert!(relative_residual(&lin, hz, &lu, &rhs(&h, hz)) < 1e-15);
+        // A little off it the elimination runs again.
+        assert!(both(&h, hz * 1.01).0.is_some());
+    }
 }
