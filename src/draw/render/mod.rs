@@ -111,7 +111,12 @@ impl Gpu {
                 compatible_surface: None,
                 ..Default::default()
             })) {
-                Ok(adapter) => return Gpu::from_adapter(&adapter),
+                // An adapter the renderer cannot use (GL without view
+                // formats) is a reason, and the next backends are tried.
+                Ok(adapter) => match Gpu::from_adapter(&adapter) {
+                    Ok(gpu) => return Ok(gpu),
+                    Err(e) => reasons.push(e.to_string()),
+                },
                 Err(e) => reasons.push(e.to_string()),
             }
         }
@@ -121,6 +126,15 @@ impl Gpu {
     /// A device on a given adapter (the window's, for instance).
     pub fn from_adapter(adapter: &wgpu::Adapter) -> Result<Gpu, RenderError> {
         let info = adapter.get_info();
+        // The offscreen target views its texture in a second format.
+        let downlevel = adapter.get_downlevel_capabilities();
+        if !downlevel.flags.contains(wgpu::DownlevelFlags::VIEW_FORMATS) {
+            return Err(RenderError::Device {
+                adapter: format!("{} ({:?})", info.name, info.backend),
+                message: "it cannot view a texture in a second format (downlevel VIEW_FORMATS)"
+                    .to_owned(),
+            });
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("handarm device"),
             required_features: wgpu::Features::empty(),
