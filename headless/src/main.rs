@@ -30,7 +30,7 @@ use handarm::physics::network::builtin::{self, Preset};
 use handarm::physics::network::glove::Glove;
 use handarm::physics::response::{Harmonic, PowerBasis, log_spaced};
 use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::{Model, Modes, Params};
+use handarm::{Model, Params};
 
 /// Vibration of the human hand-arm system holding a power tool.
 #[derive(Debug, Parser)]
@@ -306,9 +306,15 @@ impl Loaded {
     /// The model as a network (the seed arm's as [`Network::seed`], or the
     /// model file it came from).
     fn network(&self) -> Network {
+        self.named_network(None)
+    }
+
+    /// [`Loaded::network`], the seed arm's named `name` where it comes
+    /// from no file.
+    fn named_network(&self, name: Option<&str>) -> Network {
         match self {
             Loaded::Seed(_, Some(n)) | Loaded::Network(n) => n.clone(),
-            Loaded::Seed(p, None) => Network::seed(p, None),
+            Loaded::Seed(p, None) => Network::seed(p, name),
         }
     }
 
@@ -370,7 +376,7 @@ fn load_bare(source: &ParamSource) -> Result<(Loaded, String)> {
     if source.set.is_empty() {
         return Ok((loaded, origin));
     }
-    let mut network = loaded.network();
+    let mut network = loaded.named_network(seed_name(source));
     let mut said = Vec::new();
     for setting in &source.set {
         network = network.with_setting(&setting.key, setting.value, "--set")?;
@@ -415,6 +421,16 @@ fn frf(
         output::frf_csv(out, &points, power)
     } else {
         output::frf_table(out, origin, &points, power)
+    }
+}
+
+/// The seed arm's model name where it is a preset (`report`), none where
+/// it comes from a parameter file.
+fn seed_name(source: &ParamSource) -> Option<&str> {
+    match (&source.preset, &source.params, &source.model) {
+        (_, Some(_), _) => None,
+        (_, _, Some(model)) | (Some(model), None, None) => Some(model),
+        (None, None, None) => Some("report"),
     }
 }
 
@@ -479,13 +495,12 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             network::show(out, &text)?;
         }
         Command::Modes { json } => {
-            let lin = model.linearise();
-            let modes = Modes::of(&lin)?;
-            if json {
-                output::write_json(out, &output::ModesJson::new(&params, &lin, &modes))?;
-            } else {
-                output::modes_table(out, &origin, &params, &lin, &modes)?;
-            }
+            // One modes command for every model: the seed arm's as a
+            // network (the chain solver runs underneath, to its digits).
+            let network = file
+                .clone()
+                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
+            network::modes(out, &origin, &network, json)?;
         }
         Command::Frf {
             from_hz,

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::output::{
     DampedJson, EnergyJson, PowerSpec, SHAPE_FLOOR, UndampedJson, damped_table, displacement_head,
-    displacement_row, energy_summary, modes_json, undamped_row, write_json,
+    displacement_row, energy_summary, mac_table, modes_json, undamped_row, write_json,
 };
 use handarm::draw::number::{Digits, cell, fixed, sci};
 use handarm::physics::excitation::Excitation;
@@ -126,11 +126,18 @@ pub fn modes(out: &mut Vec<u8>, origin: &str, network: &Network, json: bool) -> 
 fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &NetLinear, modes: &NetModes) -> Result<()> {
     let names: Vec<&str> = lin.coordinates.iter().map(|c| c.name.as_str()).collect();
     let width = names.iter().map(|n| n.len()).max().unwrap_or(0).max(9);
+    let rest: Vec<String> = (lin.network.links().iter())
+        .map(|l| {
+            let deg = fixed(l.values.rest_angle.to_degrees(), 2);
+            format!("; {} at rest angle {deg} deg", l.name)
+        })
+        .collect();
     writeln!(
         out,
-        "handarm modes of {origin} ({} coordinates: {})\n",
+        "handarm modes of {origin} ({} coordinates: {}{})\n",
         names.len(),
-        names.join(", ")
+        names.join(", "),
+        rest.concat()
     )?;
     writeln!(
         out,
@@ -183,7 +190,7 @@ fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &NetLinear, modes: &NetMode
             .collect();
         writeln!(out, "{:>4}  {}", r + 1, cells.join(" "))?;
     }
-    Ok(())
+    mac_table(out, &modes.net_mac(&lin.m))
 }
 
 #[derive(Serialize)]

@@ -123,7 +123,7 @@ fn a_fit_to_a_users_csv_recovers_the_arm_that_made_it() {
         "modes",
         "--json",
     ]);
-    assert!((modes["params"]["k1"].as_f64().expect("k1") - k1).abs() < 1e-9 * k1);
+    assert!((modes["keys"]["handle-palm.k"].as_f64().expect("k1") - k1).abs() < 1e-9 * k1);
     // The report names what it fitted.
     let text = stdout(&[
         "fit",

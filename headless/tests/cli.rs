@@ -9,8 +9,8 @@ use common::{run, stdout, temp_file, user_error};
 fn modes_prints_the_reports_table() {
     let out = stdout(&["modes"]);
     for row in [
-        "   1      104.30     16.600     0.0790    0.7159    0.7252    0.0000    2.1932",
-        "   2      138.40     22.027     0.0000    0.0000    0.0000    0.6901    0.0000",
+        "   1      104.30     16.600           0.0790          0.7159          0.7252          0.0000          2.1932",
+        "   2      138.40     22.027           0.0000          0.0000          0.0000          0.6901          0.0000",
         "   1      -46.60       96.93      107.55     17.117   0.4333",
         "   5    -1090.21      781.82     1341.57    213.517   0.8126",
     ] {
@@ -157,52 +157,17 @@ fn check_modes_fields(v: &serde_json::Value, n: usize) {
     );
 }
 
-/// Every field docs/cli.md documents for `modes --json`, with its type and
-/// dimensions, on the seed arm and on a network, and no other field.
-#[test]
-fn modes_json_has_the_documented_shape() {
-    let v: serde_json::Value = serde_json::from_str(&stdout(&["modes", "--json"])).expect("json");
-    has_exactly(
-        &v,
-        &[
-            "params",
-            "coordinates",
-            "matrices",
-            "undamped",
-            "damped",
-            "mac",
-        ],
-        "the seed arm's modes",
-    );
-    let report = handarm::Params::preset("report").expect("report");
-    let params = field(&v, "params");
-    let names: Vec<&str> = handarm::ParamKey::ALL.iter().map(|k| k.name()).collect();
-    has_exactly(params, &names, "params");
-    for key in handarm::ParamKey::ALL {
-        assert_eq!(
-            params[key.name()].as_f64(),
-            Some(report.get(key)),
-            "{key:?}"
-        );
-    }
-    assert_eq!(
-        strings(field(&v, "coordinates"), 5, "coordinates"),
-        ["x1", "x2", "x3", "y3", "theta3"]
-    );
-    check_modes_fields(&v, 5);
-    let u = v["undamped"].as_array().expect("undamped");
-    let w = u[0]["omega_rad_s"].as_f64().expect("omega");
-    assert!((w - 104.29822028).abs() < 1e-6);
-    let d = v["damped"].as_array().expect("damped");
-    assert_eq!(d.len(), 5);
-    assert!((d[4]["zeta"].as_f64().expect("zeta") - 0.812641972562811).abs() < 1e-9);
-    assert_eq!(d[0]["overdamped"], false);
-    assert!(d.iter().all(|m| m["im"].as_f64().expect("im") > 0.0));
-
-    // A network: its name, coordinates, units and keys instead of params.
-    let name = "iso10068-c2-zh";
+/// `modes --json` of `model` (command-line words) in the one schema
+/// docs/cli.md documents: every field with its type and dimensions, no
+/// other; its name, coordinates, units, and every key with its value.
+fn check_modes_json(
+    source: &[&str],
+    name: &str,
+    coordinates: &[&str],
+    units: &[&str],
+) -> serde_json::Value {
     let v: serde_json::Value =
-        serde_json::from_str(&stdout(&["--model", name, "modes", "--json"])).expect("json");
+        serde_json::from_str(&stdout(&[source, &["modes", "--json"]].concat())).expect("json");
     has_exactly(
         &v,
         &[
@@ -215,14 +180,15 @@ fn modes_json_has_the_documented_shape() {
             "damped",
             "mac",
         ],
-        "a network's modes",
+        name,
     );
     assert_eq!(field(&v, "model").as_str(), Some(name));
+    let n = coordinates.len();
     assert_eq!(
-        strings(field(&v, "coordinates"), 2, "coordinates"),
-        ["hand", "fingers"]
+        strings(field(&v, "coordinates"), n, "coordinates"),
+        coordinates
     );
-    assert_eq!(strings(field(&v, "units"), 2, "units"), ["m", "m"]);
+    assert_eq!(strings(field(&v, "units"), n, "units"), units);
     let network = handarm::physics::network::builtin::load(name)
         .expect("built-in")
         .network(name);
@@ -241,7 +207,48 @@ fn modes_json_has_the_documented_shape() {
         let k = network.key_name(key);
         assert_eq!(keys[&k].as_f64(), Some(network.get(key)), "{k}");
     }
-    check_modes_fields(&v, 2);
+    check_modes_fields(&v, n);
+    v
+}
+
+/// Every field docs/cli.md documents for `modes --json`, with its type and
+/// dimensions, on the seed arm and on a network: one schema, no other field.
+#[test]
+fn modes_json_has_the_documented_shape() {
+    let v = check_modes_json(
+        &[],
+        "report",
+        &[
+            "palm",
+            "forearm",
+            "upper-arm.x",
+            "upper-arm.y",
+            "upper-arm.theta",
+        ],
+        &["m", "m", "m", "m", "rad"],
+    );
+    // The seed arm's keys are its model file's names, with its preset's
+    // values under them (k1 is handle-palm.k).
+    let report = handarm::Params::preset("report").expect("report");
+    assert_eq!(v["keys"]["handle-palm.k"].as_f64(), Some(report.k1));
+    assert_eq!(
+        v["keys"]["upper-arm.rest_angle"].as_f64(),
+        Some(report.theta_eq)
+    );
+    let u = v["undamped"].as_array().expect("undamped");
+    let w = u[0]["omega_rad_s"].as_f64().expect("omega");
+    assert!((w - 104.29822028).abs() < 1e-6);
+    let d = v["damped"].as_array().expect("damped");
+    assert_eq!(d.len(), 5);
+    assert!((d[4]["zeta"].as_f64().expect("zeta") - 0.812641972562811).abs() < 1e-9);
+    assert_eq!(d[0]["overdamped"], false);
+    assert!(d.iter().all(|m| m["im"].as_f64().expect("im") > 0.0));
+    check_modes_json(
+        &["--model", "iso10068-c2-zh"],
+        "iso10068-c2-zh",
+        &["hand", "fingers"],
+        &["m", "m"],
+    );
 }
 
 #[test]

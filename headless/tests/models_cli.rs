@@ -68,7 +68,9 @@ fn the_seed_arm_as_a_model_file_prints_the_seeds_digits() {
     let body = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
     assert_eq!(body(&by_file), body(&by_params));
     assert_eq!(body(&by_set), body(&by_params));
-    assert!(by_file.contains("x1        x2        x3        y3    theta3"));
+    assert!(
+        by_file.contains("palm         forearm     upper-arm.x     upper-arm.y upper-arm.theta")
+    );
 }
 
 #[test]
@@ -345,12 +347,14 @@ fn a_seed_arm_file_keeps_its_names_and_axis() {
         .replace("axis = \"zh\"", "axis = \"yh\"");
     let file = temp_file("renamed-seed.toml", &text);
     let path = file.to_str().expect("path");
-    // The seed's solvers (the seed's table) and the file's own keys.
+    // The seed's solvers under the file's own names and keys.
     let by_name = stdout(&["--model", path, "--set", "hand.mass=0.4", "modes"]);
     let by_alias = stdout(&["--model", path, "--set", "m1=0.4", "modes"]);
     let body = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
     assert_eq!(body(&by_name), body(&by_alias));
-    assert!(by_name.contains("x1        x2        x3        y3    theta3"));
+    assert!(
+        by_name.contains("hand         forearm     upper-arm.x     upper-arm.y upper-arm.theta")
+    );
     assert!(stdout(&["--model", path, "model", "show"]).contains("name = \"hand\""));
     // The file's axis is iso10068's default.
     assert!(stdout(&["--model", path, "iso10068"]).starts_with("ISO 10068 yh:"));

@@ -1,42 +1,17 @@
-//! `modes`: the modes tables and the modes JSON, of the seed arm and of a
-//! network alike.
+//! `modes`: the rows of the modes tables and the modes JSON, of every
+//! model (the seed arm's as a network).
 
 use std::f64::consts::TAU;
 use std::io::Write;
 
 use anyhow::Result;
 use handarm::physics::modal::{DampedMode, UndampedMode};
-use handarm::physics::model::coord::NAMES;
-use handarm::{Linear, Modes, Params};
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Matrix5, OVector};
+use nalgebra::{DMatrix, DefaultAllocator, Dim, OVector};
 use num_complex::Complex64;
 use serde::Serialize;
 
 use handarm::draw::number::{Digits, cell, fixed};
-
-fn rows(m: &Matrix5<f64>) -> Vec<[f64; 5]> {
-    (0..5).map(|i| std::array::from_fn(|j| m[(i, j)])).collect()
-}
-
-#[derive(Serialize)]
-pub struct ModesJson {
-    params: Params,
-    /// The coordinates, in the shapes' order.
-    coordinates: [&'static str; 5],
-    matrices: Matrices,
-    undamped: Vec<UndampedJson>,
-    damped: Vec<DampedJson>,
-    /// MAC, rows undamped modes, columns damped entries.
-    mac: Vec<Vec<f64>>,
-}
-
-#[derive(Serialize)]
-struct Matrices {
-    m: Vec<[f64; 5]>,
-    c: Vec<[f64; 5]>,
-    k: Vec<[f64; 5]>,
-}
 
 /// One undamped mode in `modes --json`, of the seed arm or a network.
 #[derive(Serialize)]
@@ -97,50 +72,10 @@ where
     (undamped, damped)
 }
 
-impl ModesJson {
-    pub fn new(params: &Params, lin: &Linear, modes: &Modes) -> ModesJson {
-        let mac = modes.mac(&lin.m);
-        let (undamped, damped) = modes_json(modes);
-        ModesJson {
-            params: *params,
-            coordinates: NAMES,
-            matrices: Matrices {
-                m: rows(&lin.m),
-                c: rows(&lin.c),
-                k: rows(&lin.k),
-            },
-            undamped,
-            damped,
-            mac: (0..mac.nrows())
-                .map(|i| mac.row(i).iter().copied().collect())
-                .collect(),
-        }
-    }
-}
-
 /// Shape components below this fraction of the shape's largest are shown
 /// as 0 in the tables: at θ̃ = π/2, cos θ̃ is 6e-17 in f64, not 0, and
 /// couples y3 by that much; the JSON keeps every value.
 pub const SHAPE_FLOOR: f64 = 1e-14;
-
-/// The readable modes report.
-pub fn modes_table(
-    out: &mut Vec<u8>,
-    origin: &str,
-    params: &Params,
-    lin: &Linear,
-    modes: &Modes,
-) -> Result<()> {
-    writeln!(
-        out,
-        "handarm modes of {origin} (upper arm at theta_eq = {} deg)\n",
-        fixed(params.theta_eq.to_degrees(), 2)
-    )?;
-    undamped_table(out, modes)?;
-    damped_table(out, &modes.damped)?;
-    damped_shapes(out, modes)?;
-    mac_table(out, lin, modes)
-}
 
 /// Undamped mode `n`'s row of a modes table: ω, f and its `shape`, each
 /// component `width` wide, those below [`SHAPE_FLOOR`] of the largest
@@ -170,24 +105,6 @@ pub fn undamped_row<S>(
         cell(m.freq_hz, 10, Digits::Places(3)),
         shape.join(" ")
     )?;
-    Ok(())
-}
-
-fn undamped_table(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
-    writeln!(
-        out,
-        "Undamped modes: det(K - w^2 M) = 0; shapes mass-normalised (phi^T M phi = 1)"
-    )?;
-    writeln!(
-        out,
-        "{:>4} {:>11} {:>10}  {:>9} {:>9} {:>9} {:>9} {:>9}",
-        "mode", "w rad/s", "f Hz", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4]
-    )?;
-    for (r, m) in modes.undamped.iter().enumerate() {
-        undamped_row(out, r + 1, m, m.shape.as_slice(), 9)?;
-    }
-    writeln!(out, "{:>38}(x in m, theta3 in rad, per sqrt(kg))\n", "")?;
-
     Ok(())
 }
 
@@ -221,43 +138,9 @@ pub fn damped_table<S>(out: &mut Vec<u8>, damped: &[DampedMode<S>]) -> Result<()
     Ok(())
 }
 
-fn damped_shapes(out: &mut Vec<u8>, modes: &Modes) -> Result<()> {
-    writeln!(
-        out,
-        "\nDamped shapes, magnitude and phase in degrees (unit 2-norm, largest component real):"
-    )?;
-    writeln!(
-        out,
-        "{:>4}  {:>15} {:>15} {:>15} {:>15} {:>15}",
-        "mode", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4]
-    )?;
-    for (r, d) in modes.damped.iter().enumerate() {
-        let floor = SHAPE_FLOOR * d.shape.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        let cells: Vec<String> = d
-            .shape
-            .iter()
-            .map(|z| {
-                if z.norm() <= floor {
-                    format!("{:>15}", "0")
-                } else {
-                    format!(
-                        "{:>15}",
-                        format!(
-                            "{} {:>6}",
-                            cell(z.norm(), 8, Digits::Places(4)),
-                            fixed(z.arg().to_degrees(), 1)
-                        )
-                    )
-                }
-            })
-            .collect();
-        writeln!(out, "{:>4}  {}", r + 1, cells.join(" "))?;
-    }
-    Ok(())
-}
-
-fn mac_table(out: &mut Vec<u8>, lin: &Linear, modes: &Modes) -> Result<()> {
-    let mac = modes.mac(&lin.m);
+/// The mass-weighted MAC of undamped modes (rows) against damped modes
+/// (columns), of any model.
+pub fn mac_table(out: &mut Vec<u8>, mac: &DMatrix<f64>) -> Result<()> {
     writeln!(
         out,
         "\nMass-weighted MAC |phi^H M psi|^2 / ((phi^H M phi)(psi^H M psi)), undamped modes (rows) against damped modes (columns):"
