@@ -975,23 +975,28 @@ fn words(text: &str) -> BTreeSet<String> {
         .collect()
 }
 
-/// Every source file of the library (`src/` but `src/app/` and
-/// `src/main.rs`) and of `handarm-headless`: (path from the root, text).
-fn non_app_sources() -> Vec<(String, String)> {
+/// Every source file of `src/` and `headless/src/`: (path from the root,
+/// text).
+fn sources() -> Vec<(String, String)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
     walk(&root.join("src"), &mut files);
     walk(&root.join("headless/src"), &mut files);
     files
         .into_iter()
-        .filter_map(|path| {
+        .map(|path| {
             let rel = path.strip_prefix(root).expect("below the root");
             let rel = rel.to_string_lossy().replace('\\', "/");
-            if rel.starts_with("src/app/") || rel == "src/main.rs" {
-                return None;
-            }
-            Some((rel, std::fs::read_to_string(&path).expect("read")))
+            (rel, std::fs::read_to_string(&path).expect("read"))
         })
+        .collect()
+}
+
+/// Every source file of the library (`src/` but `src/app/` and
+/// `src/main.rs`) and of `handarm-headless`: (path from the root, text).
+fn non_app_sources() -> Vec<(String, String)> {
+    (sources().into_iter())
+        .filter(|(rel, _)| !rel.starts_with("src/app/") && rel != "src/main.rs")
         .collect()
 }
 
@@ -1095,21 +1100,12 @@ fn files_are_written_atomically() {
         "fs::create_dir",
         "fs::rename",
     ];
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files = Vec::new();
-    walk(&root.join("src"), &mut files);
-    walk(&root.join("headless/src"), &mut files);
     let mut found = Vec::new();
-    for path in files {
-        let rel = path.strip_prefix(root).expect("below the root");
-        let rel = rel.to_string_lossy().replace('\\', "/");
+    for (rel, text) in sources() {
         if rel == "src/draw/export/files.rs" || rel.ends_with("tests.rs") {
             continue;
         }
-        let code: String = code(&std::fs::read_to_string(&path).expect("read"))
-            .chars()
-            .filter(|c| !c.is_whitespace())
-            .collect();
+        let code: String = code(&text).chars().filter(|c| !c.is_whitespace()).collect();
         for w in WRITERS {
             // A word of its own: `AtomicFile::create` is the way in.
             if code
@@ -1171,15 +1167,10 @@ fn long_functions(text: &str, limit: usize) -> Vec<(String, usize, usize)> {
 
 #[test]
 fn no_function_runs_over_120_lines() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files = Vec::new();
-    walk(&root.join("src"), &mut files);
-    walk(&root.join("headless/src"), &mut files);
     let mut long = Vec::new();
-    for path in files {
-        let text = std::fs::read_to_string(&path).expect("read");
+    for (rel, text) in sources() {
         for (name, line, n) in long_functions(&text, MAX_FUNCTION_LINES) {
-            long.push(format!("{}:{line}: {name}, {n} lines", path.display()));
+            long.push(format!("{rel}:{line}: {name}, {n} lines"));
         }
     }
     assert!(
@@ -1238,18 +1229,11 @@ fn numbers_are_printed_through_one_formatter() {
     // Rounding, not display: the sweep's grid rounds a value to 15 digits
     // by its text.
     const EXEMPT: [(&str, &str); 1] = [("src/physics/sweep.rs", "{x:.14e}")];
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files = Vec::new();
-    walk(&root.join("src"), &mut files);
-    walk(&root.join("headless/src"), &mut files);
     let mut found = Vec::new();
-    for path in files {
-        let rel = path.strip_prefix(root).expect("below the root");
-        let rel = rel.to_string_lossy().replace('\\', "/");
+    for (rel, text) in sources() {
         if rel == "src/draw/number.rs" || rel.ends_with("tests.rs") {
             continue;
         }
-        let text = std::fs::read_to_string(&path).expect("read");
         for (i, line) in outside_tests(&text) {
             for spec in precision_specs(line) {
                 if !EXEMPT.contains(&(rel.as_str(), spec.as_str())) {

@@ -533,7 +533,7 @@ const GLOBAL_FLAGS: [&str; 6] = [
 
 /// Every subcommand the binary lists (and every subcommand of those) has a
 /// help of its own: its usage line, the global flags and each flag of its
-/// own; a subcommand added without an entry here fails.
+/// own, described; a subcommand added without an entry here fails.
 #[test]
 fn every_subcommand_has_help() {
     let top = stdout(&["--help"]);
@@ -565,6 +565,15 @@ fn every_subcommand_has_help() {
         }
         for flag in own {
             assert!(!top_flags.contains(*flag), "{path}: {flag} is global");
+            // Its line carries its help text after the name, or the next
+            // line does.
+            let mut lines = help
+                .lines()
+                .skip_while(|l| !l.trim_start().starts_with(flag));
+            let line = lines.next().unwrap_or_default();
+            let described =
+                line.len() > flag.len() + 20 || lines.next().is_some_and(|l| !l.trim().is_empty());
+            assert!(described, "{path} {flag} has no help: {line}");
         }
     }
     // `model show` takes the name of a built-in model or preset.
