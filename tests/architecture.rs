@@ -1253,3 +1253,68 @@ fn numbers_are_printed_through_one_formatter() {
     );
     assert!(precision_specs(r#"format!("{name:>8} {:>w$} {0:?} {}", a)"#).is_empty());
 }
+
+/// Where a wgpu descriptor in `text` (its code, comments and strings
+/// blanked) gives no label: (line, what). `InstanceDescriptor` has no
+/// label field.
+fn unlabelled(text: &str) -> Vec<(usize, String)> {
+    let code = code(text);
+    let line = |i: usize| code[..i].matches('\n').count() + 1;
+    let mut found = Vec::new();
+    for (i, _) in code.match_indices("wgpu::") {
+        // wgpu's own, not `egui_wgpu::ScreenDescriptor`.
+        if code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_') {
+            continue;
+        }
+        let rest = &code[i + 6..];
+        let name: String = rest.chars().take_while(|c| c.is_alphanumeric()).collect();
+        let after = rest[name.len()..].trim_start();
+        if !name.ends_with("Descriptor") || name == "InstanceDescriptor" {
+            continue;
+        }
+        if after.starts_with("::default()") {
+            found.push((line(i), format!("{name}::default()")));
+        } else if after.starts_with('{') {
+            let (mut depth, mut end) = (0, after.len());
+            for (k, c) in after.char_indices() {
+                depth += i32::from(c == '{') - i32::from(c == '}');
+                if depth == 0 {
+                    end = k;
+                    break;
+                }
+            }
+            if !after[..end].contains("label") {
+                found.push((line(i), name));
+            }
+        }
+    }
+    for (i, _) in code.match_indices("create_view(&Default::default())") {
+        found.push((line(i), "a view by Default::default()".to_owned()));
+    }
+    found
+}
+
+#[test]
+fn every_wgpu_object_has_a_label() {
+    // ARCHITECTURE.md, "GPU structs mirror WGSL …; every wgpu object has
+    // a label".
+    let mut found = Vec::new();
+    for (rel, text) in sources() {
+        if rel.ends_with("tests.rs") {
+            continue;
+        }
+        for (line, what) in unlabelled(&text) {
+            found.push(format!("{rel}:{line}: {what}"));
+        }
+    }
+    assert!(found.is_empty(), "wgpu objects without a label: {found:#?}");
+    // The scanner, on known text.
+    let text = "let a = d.create_texture(&wgpu::TextureDescriptor { label: Some(\"t\"), size });\n\
+                let b = t.create_view(&wgpu::TextureViewDescriptor::default());\n\
+                let c = d.create_sampler(&wgpu::SamplerDescriptor { mag_filter: f, ..Default::default() });\n\
+                let e = t.create_view(&Default::default());\n\
+                let i = wgpu::Instance::new(&wgpu::InstanceDescriptor { backends });\n\
+                let s = egui_wgpu::ScreenDescriptor { size_in_pixels };\n";
+    let lines: Vec<usize> = unlabelled(text).into_iter().map(|(l, _)| l).collect();
+    assert_eq!(lines, [2, 3, 4]);
+}

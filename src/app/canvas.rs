@@ -427,7 +427,10 @@ impl Canvas {
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
         let texture = target_texture(gpu, "handarm UI canvas", format, size, usage);
         Canvas {
-            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            view: texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("handarm UI canvas view"),
+                ..Default::default()
+            }),
             texture,
             size,
             ppp: 0.0,
@@ -600,7 +603,10 @@ impl Capture {
             | wgpu::TextureUsages::COPY_DST;
         let texture = target_texture(gpu, "handarm screenshot", format, size, usage);
         Capture {
-            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            view: texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("handarm screenshot view"),
+                ..Default::default()
+            }),
             texture,
             readback: Readback::new(gpu, size, "handarm screenshot readback"),
             size,

@@ -385,7 +385,10 @@ impl Gfx {
             }
             _ => {
                 if let Some(frame) = &frame {
-                    let target = frame.texture.create_view(&Default::default());
+                    let target = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+                        label: Some("handarm surface view"),
+                        ..Default::default()
+                    });
                     paint(
                         &mut encoder,
                         &self.egui_rend,

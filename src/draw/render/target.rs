@@ -61,7 +61,10 @@ impl Target {
         });
         Ok(Target {
             size: size_px,
-            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            view: texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("handarm offscreen target view"),
+                ..Default::default()
+            }),
             texture,
         })
     }
