@@ -1266,9 +1266,16 @@ fn unlabelled(text: &str) -> Vec<(usize, String)> {
         if code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_') {
             continue;
         }
+        // The path's last segment (`wgpu::util::BufferInitDescriptor`).
         let rest = &code[i + 6..];
-        let name: String = rest.chars().take_while(|c| c.is_alphanumeric()).collect();
-        let after = rest[name.len()..].trim_start();
+        let mut path: String = (rest.chars())
+            .take_while(|c| c.is_alphanumeric() || *c == ':' || *c == '_')
+            .collect();
+        if path.ends_with("::default") {
+            path.truncate(path.len() - "::default".len());
+        }
+        let name = path.rsplit("::").next().unwrap_or_default().to_owned();
+        let after = rest[path.len()..].trim_start();
         if !name.ends_with("Descriptor") || name == "InstanceDescriptor" {
             continue;
         }
@@ -1283,7 +1290,7 @@ fn unlabelled(text: &str) -> Vec<(usize, String)> {
                     break;
                 }
             }
-            if !after[..end].contains("label") {
+            if !after[..end].contains("label: Some") {
                 found.push((line(i), name));
             }
         }
@@ -1291,6 +1298,7 @@ fn unlabelled(text: &str) -> Vec<(usize, String)> {
     for (i, _) in code.match_indices("create_view(&Default::default())") {
         found.push((line(i), "a view by Default::default()".to_owned()));
     }
+    found.sort();
     found
 }
 
@@ -1314,7 +1322,9 @@ fn every_wgpu_object_has_a_label() {
                 let c = d.create_sampler(&wgpu::SamplerDescriptor { mag_filter: f, ..Default::default() });\n\
                 let e = t.create_view(&Default::default());\n\
                 let i = wgpu::Instance::new(&wgpu::InstanceDescriptor { backends });\n\
-                let s = egui_wgpu::ScreenDescriptor { size_in_pixels };\n";
+                let s = egui_wgpu::ScreenDescriptor { size_in_pixels };\n\
+                let u = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { contents });\n\
+                let n = d.create_buffer(&wgpu::BufferDescriptor { label: None, size });\n";
     let lines: Vec<usize> = unlabelled(text).into_iter().map(|(l, _)| l).collect();
-    assert_eq!(lines, [2, 3, 4]);
+    assert_eq!(lines, [2, 3, 4, 7, 8]);
 }

@@ -39,6 +39,8 @@ pub fn setting(text: &str) -> Result<Setting, String> {
 /// ends, finite numbers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KeyRange {
+    /// The whole text as typed, trimmed, for messages.
+    pub text: String,
     /// The key, trimmed.
     pub key: String,
     /// The first end.
@@ -56,6 +58,7 @@ fn key_range(text: &str, form: &str, example: &str) -> Result<KeyRange, String> 
     let num = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
     match (num(a), num(b)) {
         (Some(from), Some(to)) => Ok(KeyRange {
+            text: text.trim().to_owned(),
             key: key.trim().to_owned(),
             from,
             to,

@@ -368,10 +368,8 @@ impl FitArgs {
 fn bound_key<M: FitOutput>(model: &M, bound: &KeyRange) -> Result<M::Key> {
     model.parse_key(&bound.key).with_context(|| {
         format!(
-            "--bounds {}={}..{}: unknown parameter `{}`; the keys are {}",
-            bound.key,
-            bound.from,
-            bound.to,
+            "--bounds {}: unknown parameter `{}`; the keys are {}",
+            bound.text,
             bound.key,
             model.key_names()
         )
@@ -404,10 +402,8 @@ fn free_params<M: FitOutput>(args: &FitArgs, params: &M) -> Result<Vec<FreeParam
         let key = bound_key(params, bound)?;
         let Some(f) = free.iter_mut().find(|f| f.key == key) else {
             bail!(
-                "--bounds {}={}..{}: `{}` is not a free parameter (--free)",
-                bound.key,
-                bound.from,
-                bound.to,
+                "--bounds {}: `{}` is not a free parameter (--free)",
+                bound.text,
                 params.key_name(key)
             );
         };

@@ -144,12 +144,8 @@ const SEED_SWEEP: (ParamKey, f64, f64) = (ParamKey::ThetaEq, 0.3, 2.8);
 
 /// The key of `--sweep`, by `key` (`None`: no such key).
 fn sweep_key<K>(range: &KeyRange, key: impl Fn(&str) -> Option<K>) -> Result<(K, f64, f64)> {
-    let k = key(&range.key).with_context(|| {
-        format!(
-            "--sweep {}={}..{}: unknown parameter `{}`",
-            range.key, range.from, range.to, range.key
-        )
-    })?;
+    let k = key(&range.key)
+        .with_context(|| format!("--sweep {}: unknown parameter `{}`", range.text, range.key))?;
     Ok((k, range.from, range.to))
 }
 

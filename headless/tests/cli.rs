@@ -565,14 +565,20 @@ fn every_subcommand_has_help() {
         }
         for flag in own {
             assert!(!top_flags.contains(*flag), "{path}: {flag} is global");
-            // Its line carries its help text after the name, or the next
-            // line does.
-            let mut lines = help
-                .lines()
-                .skip_while(|l| !l.trim_start().starts_with(flag));
+            // Its own line (the flag, then a space or the end: `--png` is
+            // not `--png-dir`) carries its help text after the name, or
+            // the next line does (help text, not the next flag's line).
+            let own_line = |l: &&str| {
+                (l.trim_start().strip_prefix(flag))
+                    .is_some_and(|rest| rest.is_empty() || rest.starts_with(' '))
+            };
+            let mut lines = help.lines().skip_while(|l| !own_line(l));
             let line = lines.next().unwrap_or_default();
-            let described =
-                line.len() > flag.len() + 20 || lines.next().is_some_and(|l| !l.trim().is_empty());
+            let described = line.trim_start().len() > flag.len() + 20
+                || lines.next().is_some_and(|l| {
+                    let t = l.trim_start();
+                    !t.is_empty() && !t.starts_with('-')
+                });
             assert!(described, "{path} {flag} has no help: {line}");
         }
     }

@@ -71,6 +71,24 @@ fn the_seed_arm_as_a_model_file_prints_the_seeds_digits() {
     assert!(
         by_file.contains("palm         forearm     upper-arm.x     upper-arm.y upper-arm.theta")
     );
+    // The seed's chain solver ran, bit for bit (the tree's agree only to
+    // about 1e-14).
+    let mut values = handarm::Params::preset("report").expect("report").values();
+    values.k1 = 1.5e5;
+    let p = handarm::Params::new(values).expect("valid");
+    let seed = handarm::Modes::of(&handarm::Model::new(p).linearise()).expect("solves");
+    let v = json(&["--model", path, "modes", "--json"]);
+    let undamped = v["undamped"].as_array().expect("undamped");
+    assert_eq!(undamped.len(), seed.undamped.len());
+    for (m, j) in seed.undamped.iter().zip(undamped) {
+        assert_eq!(j["omega_rad_s"].as_f64(), Some(m.omega_rad_s));
+    }
+    let damped = v["damped"].as_array().expect("damped");
+    assert_eq!(damped.len(), seed.damped.len());
+    for (m, j) in seed.damped.iter().zip(damped) {
+        assert_eq!(j["re"].as_f64(), Some(m.lambda.re));
+        assert_eq!(j["im"].as_f64(), Some(m.lambda.im));
+    }
 }
 
 #[test]

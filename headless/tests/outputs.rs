@@ -116,13 +116,20 @@ fn fixture_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixture")
 }
 
-/// A number in an array of numbers may also move by this much of the
-/// array's largest: about 5 units in the last place of that largest, the
-/// rounding of a sum over the array's scale (a shape's noise-level
-/// entries, 6e-17 where cos θ̃ rounds at θ̃ = π/2, move with the
-/// arithmetic; no entry of 1e-3 of the largest or more can move by over
-/// 1e-12 of itself).
+/// A component of a vector (a mode shape, a row of M, C, K or the MAC)
+/// may also move by this much of the vector's largest: about 5 units in
+/// the last place of that largest, the rounding of a sum over the
+/// vector's scale (a shape's noise-level entries, 6e-17 where cos θ̃
+/// rounds at θ̃ = π/2, move with the arithmetic; an entry of 1e-3 of the
+/// largest or more can move by at most 2e-12 of itself). A series over
+/// frequency is no vector: each of its entries is held to itself.
 const ARITHMETIC_FLOOR: f64 = 1e-15;
+
+/// Whether the array at `path` is a vector in the sense of
+/// [`ARITHMETIC_FLOOR`].
+fn is_vector(path: &str) -> bool {
+    path.contains("shape") || path.starts_with(".matrices") || path.starts_with(".mac")
+}
 
 /// How close a fit's numbers must come back: six digits, far inside what
 /// a wrong formula would move, far outside the 1e-7 its path can.
@@ -131,9 +138,11 @@ const FIT_RELATIVE: f64 = 1e-6;
 /// How close a number must come back.
 #[derive(Debug, Clone, Copy)]
 enum Tolerance {
-    /// Relative to itself (with [`ARITHMETIC_FLOOR`] in arrays).
+    /// Relative to itself (with [`ARITHMETIC_FLOOR`] in vectors).
     Relative(f64),
-    /// Relative to the largest magnitude in its field (`q`, `energy.kinetic`).
+    /// Relative to the peak of its field (`energy.kinetic`); in a field of
+    /// rows (`q`, `qd`: a row a sample), to how far its column moves
+    /// (its range; a coordinate that does not move, to 1e-6 of its size).
     OfPeak(f64),
 }
 
@@ -179,7 +188,7 @@ fn differences(
             }
             let numbers = w.iter().all(Value::is_number);
             let scale = match tol {
-                Tolerance::Relative(_) if numbers => Some(peak(want)),
+                Tolerance::Relative(_) if numbers && is_vector(path) => Some(peak(want)),
                 _ => scale,
             };
             for (i, (g, w)) in g.iter().zip(w).enumerate() {
@@ -193,15 +202,49 @@ fn differences(
                 return;
             }
             for (key, wv) in w {
-                let scale = match tol {
-                    Tolerance::OfPeak(_) if wv.is_array() => Some(peak(wv)),
-                    _ => scale,
-                };
-                differences(&format!("{path}.{key}"), &g[key], wv, tol, scale, out);
+                let here = format!("{path}.{key}");
+                match (tol, wv, &g[key]) {
+                    (Tolerance::OfPeak(r), Value::Array(rows), Value::Array(got))
+                        if rows.iter().all(Value::is_array) =>
+                    {
+                        column_differences(&here, got, rows, r, out);
+                    }
+                    (Tolerance::OfPeak(_), Value::Array(_), gv) => {
+                        differences(&here, gv, wv, tol, Some(peak(wv)), out);
+                    }
+                    (_, _, gv) => differences(&here, gv, wv, tol, scale, out),
+                }
             }
         }
         _ if got == want => {}
         _ => out.push(format!("{path}: {got}, stored {want}")),
+    }
+}
+
+/// The differences of a field of rows (`q`: a row a sample), each number
+/// within `r` of how far its column moves.
+fn column_differences(path: &str, got: &[Value], want: &[Value], r: f64, out: &mut Vec<String>) {
+    if got.len() != want.len() {
+        out.push(format!("{path}: {} rows, stored {}", got.len(), want.len()));
+        return;
+    }
+    let column = |j: usize| want.iter().filter_map(move |row| row.get(j)?.as_f64());
+    let width = want.first().and_then(Value::as_array).map_or(0, Vec::len);
+    for j in 0..width {
+        let (lo, hi) = column(j).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x), hi.max(x))
+        });
+        let size = column(j).fold(0.0, |m: f64, x| m.max(x.abs()));
+        let scale = (hi - lo).max(1e-6 * size);
+        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+            let here = format!("{path}[{i}][{j}]");
+            match (g.get(j), w.get(j)) {
+                (Some(g), Some(w)) => {
+                    differences(&here, g, w, Tolerance::OfPeak(r), Some(scale), out);
+                }
+                _ => out.push(format!("{here}: missing")),
+            }
+        }
     }
 }
 
@@ -239,10 +282,12 @@ fn split_numbers(line: &str) -> (String, Vec<&str>) {
 }
 
 /// One unit of the last printed digit of `text` (`2.002` → 1e-3,
-/// `1.96e7` → 1e5); none for a whole number (a count must be exact).
+/// `1.96e7` → 1e5, `949042` → 1); none for a whole number below 100,
+/// which in a fit's report is a count (of starts, of bands) and exact.
 fn last_digit(text: &str) -> f64 {
     if !text.contains(['.', 'e']) {
-        return 0.0;
+        let whole = text.trim_start_matches('-').parse::<u64>().unwrap_or(0);
+        return if whole >= 100 { 1.0 } else { 0.0 };
     }
     let (mantissa, exponent) = text.split_once('e').unwrap_or((text, "0"));
     let places = mantissa.split_once('.').map_or(0, |(_, f)| f.len());
@@ -383,43 +428,52 @@ fn every_command_prints_what_the_fixture_holds() {
 #[test]
 fn the_comparison_refuses_what_it_must() {
     let rel = Tolerance::Relative(1e-12);
-    let want = r#"{"a": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#;
+    let want = r#"{"shape": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#;
     assert!(json_differences(want, want, rel).is_empty());
-    let big = r#"{"a": [1.0, 1e-17, -2000.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#;
+    let big =
+        r#"{"shape": [1.0, 1e-17, -2000.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#;
     // A noise-level entry may move by 1e-15 of its array's largest…
-    let noise = r#"{"a": [1.0, 1.5e-15, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#;
+    let noise =
+        r#"{"shape": [1.0, 1.5e-15, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#;
     assert!(json_differences(noise, want, rel).is_empty());
     // …but not beyond it, an entry of an array is reckoned against
     // itself, and so is a scalar.
     for wrong in [
-        r#"{"a": [1.0, 1e-17, -2.00000000001], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
-        r#"{"a": [1.00000000001, 1e-17, -2000.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
-        r#"{"a": [1.0, 1e-11, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
-        r#"{"a": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.00000000001}"#,
-        r#"{"a": [1.0, 1e-17], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
-        r#"{"a": [1.0, 1e-17, -2.0], "b": {"c": "y", "d": null, "e": true}, "f": 3.0}"#,
-        r#"{"a": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": 0.0, "e": true}, "f": 3.0}"#,
-        r#"{"a": [1.0, 1e-17, -2.0], "b": {"c": "x", "e": true}, "f": 3.0}"#,
-        r#"{"a": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": null, "e": false}, "f": 3.0}"#,
+        r#"{"shape": [1.0, 1e-17, -2.00000000001], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
+        r#"{"shape": [1.00000000001, 1e-17, -2000.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
+        r#"{"shape": [1.0, 1e-11, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
+        r#"{"shape": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": null, "e": true}, "f": 3.00000000001}"#,
+        r#"{"shape": [1.0, 1e-17], "b": {"c": "x", "d": null, "e": true}, "f": 3.0}"#,
+        r#"{"shape": [1.0, 1e-17, -2.0], "b": {"c": "y", "d": null, "e": true}, "f": 3.0}"#,
+        r#"{"shape": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": 0.0, "e": true}, "f": 3.0}"#,
+        r#"{"shape": [1.0, 1e-17, -2.0], "b": {"c": "x", "e": true}, "f": 3.0}"#,
+        r#"{"shape": [1.0, 1e-17, -2.0], "b": {"c": "x", "d": null, "e": false}, "f": 3.0}"#,
     ] {
         let stored = if wrong.contains("2000") { big } else { want };
         assert_eq!(json_differences(wrong, stored, rel).len(), 1, "{wrong}");
     }
-    // A simulation's field is reckoned against its peak.
-    let run = r#"{"q": [[1.0, 0.0], [0.5, 1e-3]]}"#;
-    let near = r#"{"q": [[1.0, 5e-10], [0.5, 1e-3]]}"#;
-    let far = r#"{"q": [[1.0, 2e-9], [0.5, 1e-3]]}"#;
+    // A series over frequency is no vector: each entry is held to itself,
+    // however small beside the largest.
+    let series = r#"{"power": [1.0, 1e-13]}"#;
+    let moved = r#"{"power": [1.0, 1.01e-13]}"#;
+    assert_eq!(json_differences(moved, series, rel).len(), 1);
+    // A simulation's field is reckoned against its peak, and a field of
+    // rows column by column, against how far the column moves (an angle
+    // near 1.57 moving by 1e-3).
+    let run = r#"{"q": [[1.0, 1.5708], [0.5, 1.5718]], "e": [0.0, 2.0]}"#;
+    let near = r#"{"q": [[1.0, 1.5708000000005], [0.5, 1.5718]], "e": [1e-9, 2.0]}"#;
+    let far = r#"{"q": [[1.0, 1.570800000002], [0.5, 1.5718]], "e": [3e-9, 2.0]}"#;
     assert!(json_differences(near, run, Tolerance::OfPeak(1e-9)).is_empty());
-    assert_eq!(json_differences(far, run, Tolerance::OfPeak(1e-9)).len(), 1);
+    assert_eq!(json_differences(far, run, Tolerance::OfPeak(1e-9)).len(), 2);
     // A fit's report: its numbers to six digits or the last printed one,
     // its iteration count free, its words exact.
     let report = "k1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n";
-    let moved = "k1  195810  1.6479e6  63.6%\nconverged after 52 iterations (best of 2 starts); Jacobian condition 2.003\n";
+    let moved = "k1  195811  1.6479e6  63.6%\nconverged after 52 iterations (best of 2 starts); Jacobian condition 2.003\n";
     assert!(fit_text_differences(moved, report, FIT_RELATIVE).is_empty());
     for wrong in [
-        "k1  195811  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n",
         "k1  195810  1.6481e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n",
         "k1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 3 starts); Jacobian condition 2.002\n",
+        "k1  195812  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n",
         "k1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.004\n",
         "c1  195810  1.6479e6  63.6%\nconverged after 57 iterations (best of 2 starts); Jacobian condition 2.002\n",
     ] {

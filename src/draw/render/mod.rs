@@ -91,6 +91,21 @@ impl std::fmt::Debug for Gpu {
     }
 }
 
+/// Whether the offscreen target can be made on `adapter`: it views its
+/// texture in a second format (wgpu's downlevel `VIEW_FORMATS`), which GL
+/// adapters may lack.
+fn offscreen_capable(adapter: &wgpu::Adapter) -> Result<(), RenderError> {
+    let downlevel = adapter.get_downlevel_capabilities();
+    if downlevel.flags.contains(wgpu::DownlevelFlags::VIEW_FORMATS) {
+        return Ok(());
+    }
+    let info = adapter.get_info();
+    Err(RenderError::Device {
+        adapter: format!("{} ({:?})", info.name, info.backend),
+        message: "it cannot view a texture in a second format (downlevel VIEW_FORMATS)".to_owned(),
+    })
+}
+
 impl Gpu {
     /// A headless device: the first adapter of the primary backends (Vulkan,
     /// Metal, DX12), then OpenGL. `WGPU_BACKEND` overrides the choice.
@@ -111,10 +126,11 @@ impl Gpu {
                 compatible_surface: None,
                 ..Default::default()
             })) {
-                // An adapter the renderer cannot use (GL without view
-                // formats) is a reason, and the next backends are tried.
-                Ok(adapter) => match Gpu::from_adapter(&adapter) {
-                    Ok(gpu) => return Ok(gpu),
+                // An adapter the offscreen target cannot use (GL without
+                // view formats) is a reason, and the next backends are
+                // tried.
+                Ok(adapter) => match offscreen_capable(&adapter) {
+                    Ok(()) => return Gpu::from_adapter(&adapter),
                     Err(e) => reasons.push(e.to_string()),
                 },
                 Err(e) => reasons.push(e.to_string()),
@@ -124,17 +140,9 @@ impl Gpu {
     }
 
     /// A device on a given adapter (the window's, for instance).
+    /// (An export from it needs [`offscreen_capable`] too.)
     pub fn from_adapter(adapter: &wgpu::Adapter) -> Result<Gpu, RenderError> {
         let info = adapter.get_info();
-        // The offscreen target views its texture in a second format.
-        let downlevel = adapter.get_downlevel_capabilities();
-        if !downlevel.flags.contains(wgpu::DownlevelFlags::VIEW_FORMATS) {
-            return Err(RenderError::Device {
-                adapter: format!("{} ({:?})", info.name, info.backend),
-                message: "it cannot view a texture in a second format (downlevel VIEW_FORMATS)"
-                    .to_owned(),
-            });
-        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("handarm device"),
             required_features: wgpu::Features::empty(),
