@@ -57,9 +57,9 @@ pub type NetModes = Modes<DVector<f64>, DVector<Complex64>>;
 /// is faster there and gives the seed's digits; every other network on
 /// the tree's.
 pub fn network_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
-    match (lin.network.as_seed(), lin.network.seed_coordinates()) {
-        (Some(p), Some(at)) => chain_modes(&p, at),
-        _ => tree_modes(lin),
+    match lin.network.as_seed_at() {
+        Some((p, at)) => chain_modes(&p, at),
+        None => tree_modes(lin),
     }
 }
 
@@ -67,35 +67,29 @@ pub fn network_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
 /// to the network's coordinates (`at[i]`: where seed coordinate i sits).
 fn chain_modes(p: &crate::physics::params::Params, at: [usize; 5]) -> Result<NetModes, ModalError> {
     let seed = Modes::of(&crate::physics::model::Model::new(*p).linearise())?;
-    let mut real = DVector::zeros(5);
-    let mut complex = DVector::from_element(5, Complex64::new(0.0, 0.0));
+    // Seed coordinate i's entry at the network's coordinate at[i].
+    fn moved<T: nalgebra::Scalar + Copy>(shape: &[T], at: [usize; 5]) -> DVector<T> {
+        DVector::from_fn(5, |j, _| {
+            shape[at.iter().position(|&k| k == j).unwrap_or(j)]
+        })
+    }
     Ok(Modes {
         undamped: (seed.undamped.iter())
-            .map(|m| {
-                for (i, &j) in at.iter().enumerate() {
-                    real[j] = m.shape[i];
-                }
-                UndampedMode {
-                    omega_rad_s: m.omega_rad_s,
-                    freq_hz: m.freq_hz,
-                    shape: real.clone(),
-                    rigid_body: m.rigid_body,
-                }
+            .map(|m| UndampedMode {
+                omega_rad_s: m.omega_rad_s,
+                freq_hz: m.freq_hz,
+                shape: moved(m.shape.as_slice(), at),
+                rigid_body: m.rigid_body,
             })
             .collect(),
         damped: (seed.damped.iter())
-            .map(|m| {
-                for (i, &j) in at.iter().enumerate() {
-                    complex[j] = m.shape[i];
-                }
-                DampedMode {
-                    lambda: m.lambda,
-                    omega_n_rad_s: m.omega_n_rad_s,
-                    zeta: m.zeta,
-                    overdamped: m.overdamped,
-                    rigid_body: m.rigid_body,
-                    shape: complex.clone(),
-                }
+            .map(|m| DampedMode {
+                lambda: m.lambda,
+                omega_n_rad_s: m.omega_n_rad_s,
+                zeta: m.zeta,
+                overdamped: m.overdamped,
+                rigid_body: m.rigid_body,
+                shape: moved(m.shape.as_slice(), at),
             })
             .collect(),
     })

@@ -755,7 +755,11 @@ impl Network {
     /// matter). Such a model runs through the seed's own solvers, to the
     /// seed's digits.
     pub fn as_seed(&self) -> Option<Params> {
-        let s = self.seed_layout()?;
+        self.seed_params(&self.seed_layout()?)
+    }
+
+    /// The seed arm's parameters of a network laid out as `s`.
+    fn seed_params(&self, s: &SeedLayout) -> Option<Params> {
         let l = &self.links[0].values;
         let e = &self.elements;
         let values = ParamValues {
@@ -782,13 +786,13 @@ impl Network {
         Params::new(values).ok()
     }
 
-    /// Where the seed arm's coordinates `[x1, x2, x3, y3, θ3]` sit among
-    /// this network's ([`linear::NetLinear::coordinates`]: the bodies in
-    /// file order, then the link's x, y, θ), where it is the seed arm
-    /// ([`Network::as_seed`]).
-    pub(crate) fn seed_coordinates(&self) -> Option<[usize; 5]> {
+    /// [`Network::as_seed`], with where the seed arm's coordinates
+    /// `[x1, x2, x3, y3, θ3]` sit among this network's
+    /// ([`linear::NetLinear::coordinates`]: the bodies in file order, then
+    /// the link's x, y, θ).
+    pub(crate) fn as_seed_at(&self) -> Option<(Params, [usize; 5])> {
         let s = self.seed_layout()?;
-        Some([s.palm, s.forearm, 2, 3, 4])
+        Some((self.seed_params(&s)?, [s.palm, s.forearm, 2, 3, 4]))
     }
 
     fn seed_layout(&self) -> Option<SeedLayout> {
