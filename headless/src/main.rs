@@ -24,12 +24,11 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use handarm::physics::excitation::Excitation;
 use handarm::physics::network::Network;
 use handarm::physics::network::builtin::{self, Preset};
 use handarm::physics::network::glove::Glove;
-use handarm::physics::response::{Harmonic, PowerBasis, log_spaced};
-use handarm::physics::simulate::{SimOptions, simulate};
+use handarm::physics::response::{PowerBasis, log_spaced};
+use handarm::physics::simulate::SimOptions;
 use handarm::{Model, Params};
 
 /// Vibration of the human hand-arm system holding a power tool.
@@ -405,25 +404,6 @@ fn power_spec(per: PowerPer, amplitude_m: Option<f64>) -> Result<output::PowerSp
     })
 }
 
-/// `frf` at the frequencies `hz`, as a table, JSON or CSV.
-fn frf(
-    model: &Model,
-    hz: &[f64],
-    power: output::PowerSpec,
-    format: &Format,
-    origin: &str,
-    out: &mut Vec<u8>,
-) -> Result<()> {
-    let points = Harmonic::new(model).sweep(hz)?;
-    if format.json {
-        output::write_json(out, &output::FrfJson::new(&points, power))
-    } else if format.csv {
-        output::frf_csv(out, &points, power)
-    } else {
-        output::frf_table(out, origin, &points, power)
-    }
-}
-
 /// The seed arm's model name where it is a preset (`report`), none where
 /// it comes from a parameter file.
 fn seed_name(source: &ParamSource) -> Option<&str> {
@@ -513,7 +493,10 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
         } => {
             let power = power_spec(power_per, amplitude_m)?;
             let hz = frequencies(hz, (from_hz, to_hz, points))?;
-            frf(&model, &hz, power, &format, &origin, out)?;
+            let network = file
+                .clone()
+                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
+            network::frf(out, &origin, &network, &hz, power, format.kind())?;
         }
         Command::Render(args) => render::run(args, params, &origin)?,
         Command::Figures(args) => {
@@ -529,21 +512,16 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             rtol,
             format,
         } => {
-            let spec = Excitation::parse(&excitation, duration)?;
             let opts = SimOptions {
                 duration_s: duration,
                 sample_hz,
                 linear,
                 rtol,
             };
-            let tr = simulate(&model, &spec, &opts)?;
-            if format.json {
-                output::write_json(out, &output::TrajectoryJson::new(&tr))?;
-            } else if format.csv {
-                output::trajectory_csv(out, &tr)?;
-            } else {
-                output::trajectory_summary(out, &origin, &excitation, &opts, params.theta_eq, &tr)?;
-            }
+            let network = file
+                .clone()
+                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
+            network::simulate(out, (&origin, &excitation), &network, &opts, format.kind())?;
         }
         Command::Exposure(args) => exposure::run(args, &model, &origin, out)?,
         Command::Sweep(mut args) => {

@@ -210,6 +210,12 @@ impl Series {
 }
 
 #[derive(Serialize)]
+struct ShoulderJson {
+    x: Series,
+    y: Series,
+}
+
+#[derive(Serialize)]
 struct PowerJson {
     elements: BTreeMap<String, Vec<f64>>,
     groups: BTreeMap<String, Vec<f64>>,
@@ -225,6 +231,9 @@ struct FrfJson {
     coordinates: Vec<String>,
     groups: Vec<String>,
     response: BTreeMap<String, Series>,
+    /// Each link's shoulder (its far end) motion, x and y.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    shoulder: BTreeMap<String, ShoulderJson>,
     impedance: Series,
     apparent_mass: Series,
     impedance_share: BTreeMap<String, Series>,
@@ -304,6 +313,15 @@ pub fn frf(
                     .enumerate()
                     .map(|(i, c)| (c.name.clone(), Series::of(&points, |p| p.h[i])))
                     .collect(),
+                shoulder: (lin.shoulders().into_iter())
+                    .map(|(name, [x, y])| {
+                        let json = ShoulderJson {
+                            x: Series::of(&points, |p| p.stretch[x]),
+                            y: Series::of(&points, |p| p.stretch[y]),
+                        };
+                        (name.to_owned(), json)
+                    })
+                    .collect(),
                 impedance: Series::of(&points, |p| p.impedance),
                 apparent_mass: Series::of(&points, NetPoint::apparent_mass),
                 impedance_share: lin
@@ -325,10 +343,15 @@ pub fn frf(
 
 fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &[NetPoint], spec: PowerSpec) -> Result<()> {
     let mut header = vec!["hz".to_owned()];
+    let shoulders = lin.shoulders();
     let complex = lin
         .coordinates
         .iter()
         .map(|c| c.name.clone())
+        .chain(
+            (shoulders.iter())
+                .flat_map(|(l, _)| [format!("{l}.shoulder_x"), format!("{l}.shoulder_y")]),
+        )
         .chain(["impedance_n_s_per_m".into(), "apparent_mass_kg".into()])
         .chain(lin.groups.iter().map(|g| format!("impedance_share_{g}")));
     for name in complex {
@@ -350,6 +373,7 @@ fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &[NetPoint], spec: PowerS
         for z in
             p.h.iter()
                 .copied()
+                .chain(shoulders.iter().flat_map(|(_, s)| s.map(|i| p.stretch[i])))
                 .chain([p.impedance, p.apparent_mass()])
                 .chain(p.share.iter().copied())
         {
@@ -409,6 +433,12 @@ fn frf_table(
         head += &format!(" {:>w$}", format!("|{n}|"));
         units += &format!(" {:>w$}", format!("{}/m", c.unit));
     }
+    let shoulders = lin.shoulders();
+    let sw = |l: &str| (l.len() + 11).max(10);
+    for (l, _) in &shoulders {
+        head += &format!(" {:>w$}", format!("|{l} shoulder|"), w = sw(l));
+        units += &format!(" {:>w$}", "m/m", w = sw(l));
+    }
     head += &format!(" {:>10} {:>7}", "|Z| N s/m", "arg Z");
     units += &format!(" {:>10} {:>7}", "", "");
     for g in touching.iter().map(|&g| &lin.groups[g]) {
@@ -420,8 +450,26 @@ fn frf_table(
     writeln!(out, "{head}\n{units}")?;
     for p in points {
         let mut line = cell(p.hz, 10, Digits::Places(3));
-        for h in p.h.iter() {
-            line += &format!(" {}", cell(h.norm(), w, Digits::Places(4)));
+        // A coordinate that does not move (the seed's elbow y at
+        // theta_eq = pi/2) shows rounding noise, ~1e-16 of the others:
+        // a translation below 1e-12 of the row's largest prints as zero.
+        let moves = |i: usize| lin.coordinates[i].unit == "m";
+        let floor = 1e-12
+            * (0..lin.dof())
+                .filter(|&i| moves(i))
+                .map(|i| p.h[i].norm())
+                .fold(0.0, f64::max);
+        for (i, h) in p.h.iter().enumerate() {
+            let v = if moves(i) && h.norm() < floor {
+                0.0
+            } else {
+                h.norm()
+            };
+            line += &format!(" {}", cell(v, w, Digits::Places(4)));
+        }
+        for (l, [x, y]) in &shoulders {
+            let v = p.stretch[*x].norm().hypot(p.stretch[*y].norm());
+            line += &format!(" {}", cell(v, sw(l), Digits::Places(4)));
         }
         line += &format!(
             " {} {:>6}°",
@@ -551,6 +599,15 @@ fn trajectory_summary(
     for (i, c) in lin.coordinates.iter().enumerate() {
         let moved: Vec<f64> = tr.q.iter().map(|q| q[i] - rest[i]).collect();
         displacement_row(out, w, &c.name, &moved, c.unit)?;
+    }
+    for l in lin.network.links() {
+        writeln!(
+            out,
+            "{:>w$} ({}.theta relative to its rest angle, {} rad)",
+            "",
+            l.name,
+            fixed(l.values.rest_angle, 6)
+        )?;
     }
     energy_summary(out, &tr.t, &tr.energy, &tr.stats, opts)
 }

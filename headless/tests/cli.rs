@@ -277,14 +277,24 @@ fn frf_json_and_csv() {
         serde_json::from_str(&stdout(&["frf", "--hz", "50,100", "--json"])).expect("json");
     assert_eq!(v["hz"], serde_json::json!([50.0, 100.0]));
     // numpy.linalg.solve on the same matrices at 50 Hz.
-    assert!((v["response"]["x1"]["re"][0].as_f64().expect("re") - 1.077791960154).abs() < 1e-9);
+    assert!((v["response"]["palm"]["re"][0].as_f64().expect("re") - 1.077791960154).abs() < 1e-9);
     assert!((v["impedance"]["re"][0].as_f64().expect("re") - 253.29439692915807).abs() < 1e-7);
     assert!((v["impedance"]["im"][0].as_f64().expect("im") - 61.82166120042576).abs() < 1e-7);
     // The default power is per unit handle acceleration amplitude.
     assert_eq!(v["power_basis"], "accel");
     assert!(v.get("amplitude_m").is_none() && v.get("power_w").is_none());
     let per_accel = &v["power_w_per_ms2_sq"];
-    assert_eq!(per_accel["ct3"].as_array().map(Vec::len), Some(2));
+    let rotation = &per_accel["elements"]["upper-arm.shoulder-rotation"];
+    assert_eq!(rotation.as_array().map(Vec::len), Some(2));
+    // The one schema: the seed's coordinates by name, its shoulder as a
+    // link's.
+    assert_eq!(v["coordinates"][0], "palm");
+    assert_eq!(
+        v["shoulder"]["upper-arm"]["x"]["re"]
+            .as_array()
+            .map(Vec::len),
+        Some(2)
+    );
     // The same motion as 1 mm of displacement: power × (Ω² X0)².
     let d: serde_json::Value = serde_json::from_str(&stdout(&[
         "frf",
@@ -329,8 +339,9 @@ fn frf_json_and_csv() {
     ]);
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 6);
-    assert!(lines[0].starts_with("hz,x1_re,x1_im"));
-    assert!(lines[0].ends_with(",power_ct3_w_per_ms2_sq,power_total_w_per_ms2_sq"));
+    assert!(lines[0].starts_with("hz,palm_re,palm_im"));
+    assert!(lines[0].contains(",upper-arm.shoulder_x_re,"));
+    assert!(lines[0].ends_with(",power_group_upper-arm_w_per_ms2_sq,power_total_w_per_ms2_sq"));
     assert_eq!(lines[1].split(',').count(), lines[0].split(',').count());
 }
 

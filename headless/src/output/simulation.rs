@@ -1,14 +1,13 @@
-//! `simulate`: a run's summary (its displacements and energy account),
-//! CSV and JSON.
+//! `simulate`'s summary parts (its displacements and energy account) and
+//! the energy account's JSON.
 
 use std::io::Write;
 
 use anyhow::Result;
-use handarm::physics::model::coord::NAMES;
-use handarm::physics::simulate::{SimOptions, Trajectory};
+use handarm::physics::simulate::SimOptions;
 use serde::Serialize;
 
-use handarm::draw::number::{fixed, sci};
+use handarm::draw::number::sci;
 
 #[derive(Serialize)]
 pub struct EnergyJson<'a> {
@@ -28,94 +27,6 @@ impl<'a> EnergyJson<'a> {
             input: &e.input,
         }
     }
-}
-
-#[derive(Serialize)]
-pub struct TrajectoryJson<'a> {
-    t: &'a [f64],
-    q: &'a [[f64; 5]],
-    qd: &'a [[f64; 5]],
-    x0: &'a [f64],
-    energy: EnergyJson<'a>,
-}
-
-impl<'a> TrajectoryJson<'a> {
-    pub fn new(tr: &'a Trajectory) -> TrajectoryJson<'a> {
-        TrajectoryJson {
-            t: &tr.t,
-            q: &tr.q,
-            qd: &tr.qd,
-            x0: &tr.x0,
-            energy: EnergyJson::of(&tr.energy),
-        }
-    }
-}
-
-/// CSV of a trajectory: one row per sample.
-pub fn trajectory_csv(out: &mut Vec<u8>, tr: &Trajectory) -> Result<()> {
-    writeln!(
-        out,
-        "t_s,x0_m,x1_m,x2_m,x3_m,y3_m,theta3_rad,kinetic_j,potential_j,dissipated_j,input_j"
-    )?;
-    let e = &tr.energy;
-    for i in 0..tr.t.len() {
-        let q = tr.q[i];
-        writeln!(
-            out,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
-            tr.t[i],
-            tr.x0[i],
-            q[0],
-            q[1],
-            q[2],
-            q[3],
-            q[4],
-            e.kinetic[i],
-            e.potential[i],
-            e.dissipated[i],
-            e.input[i]
-        )?;
-    }
-    Ok(())
-}
-
-/// The readable summary of a simulation: peaks, the energy account, the
-/// integrator's work.
-pub fn trajectory_summary(
-    out: &mut Vec<u8>,
-    origin: &str,
-    spec: &str,
-    opts: &SimOptions,
-    theta_eq: f64,
-    tr: &Trajectory,
-) -> Result<()> {
-    let model = if opts.linear {
-        "linearised"
-    } else {
-        "nonlinear"
-    };
-    writeln!(
-        out,
-        "handarm {model} simulation of {origin}: {spec}, {} s, {} samples at {} Hz\n",
-        opts.duration_s,
-        tr.t.len(),
-        opts.sample_hz
-    )?;
-    writeln!(out, "Displacement from the reference configuration q_eq:")?;
-    displacement_head(out, 8)?;
-    let rest = [0.0, 0.0, 0.0, 0.0, theta_eq];
-    for (i, name) in NAMES.iter().enumerate() {
-        let moved: Vec<f64> = tr.q.iter().map(|q| q[i] - rest[i]).collect();
-        let unit = if i == 4 { "rad" } else { "m" };
-        displacement_row(out, 8, name, &moved, unit)?;
-    }
-    writeln!(
-        out,
-        "{:>8} (theta3 relative to theta_eq = {} rad)",
-        "",
-        fixed(theta_eq, 6)
-    )?;
-    energy_summary(out, &tr.t, &tr.energy, &tr.stats, opts)
 }
 
 /// The head of a simulation's displacement table, its names `width` wide.

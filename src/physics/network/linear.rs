@@ -212,6 +212,16 @@ impl NetLinear {
         self.coordinates.len()
     }
 
+    /// Each link's name and the indices in [`NetLinear::stretches`] of
+    /// its shoulder x and y: the shoulder's motion, the link's far end
+    /// against the ground.
+    pub fn shoulders(&self) -> Vec<(&str, [usize; 2])> {
+        let base = self.network.elements().len();
+        (self.network.links().iter().enumerate())
+            .map(|(i, l)| (l.name.as_str(), [base + 3 * i, base + 3 * i + 1]))
+            .collect()
+    }
+
     /// The index of each group in [`NetLinear::groups`].
     pub fn group_index(&self, group: &str) -> usize {
         self.groups

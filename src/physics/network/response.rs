@@ -9,7 +9,8 @@
 //! solve eliminates from the leaves: each coordinate's pivot and
 //! right-hand side take in its children's, then the coordinates are found
 //! from the roots down, O(n) work per frequency as the chain's continued
-//! fraction is (`physics::tridiagonal`). Where a pivot cancels to below
+//! fraction is (`physics::tridiagonal`); the seed arm runs on that chain
+//! itself (`Harmonic`), faster there and to its digits. Where a pivot cancels to below
 //! [`PIVOT_FLOOR`] of its row (a subtree at the frequency it resonates at
 //! with its parent held, lightly damped), that frequency is solved by LU
 //! with partial pivoting instead. Each element's stretch is `Δ = (h + g·H) X0`; the handle
@@ -28,7 +29,8 @@ use num_complex::Complex64;
 
 use super::MAX_DOF;
 use super::linear::{NetLinear, post_order};
-use crate::physics::response::{PowerBasis, ResponseError};
+use crate::physics::model::Model;
+use crate::physics::response::{Harmonic, PowerBasis, ResponseError};
 
 /// The response of a network at one frequency, per unit handle
 /// displacement.
@@ -122,6 +124,10 @@ pub struct NetHarmonic {
     group_of: Arc<[usize]>,
     damping: Arc<[f64]>,
     rigid_of: Vec<(usize, f64)>,
+    /// The seed arm's chain and where its coordinates sit among the
+    /// network's, where the network is the seed arm: its continued
+    /// fraction is faster there and gives the seed's digits.
+    chain: Option<(Harmonic, [usize; 5])>,
 }
 
 impl NetHarmonic {
@@ -140,6 +146,7 @@ impl NetHarmonic {
                 .collect(),
             damping: lin.stretches.iter().map(|s| s.c).collect(),
             forest: Forest::of(lin),
+            chain: (lin.network.as_seed_at()).map(|(p, at)| (Harmonic::new(&Model::new(p)), at)),
             lin: lin.clone(),
         }
     }
@@ -157,22 +164,17 @@ impl NetHarmonic {
         let w = TAU * hz;
         let lin = &self.lin;
         let n = lin.dof();
-        let zero = Complex64::new(0.0, 0.0);
-        let mut b = [zero; MAX_DOF];
-        for s in lin.stretches.iter().filter(|s| s.handle != 0.0) {
-            let drive = Complex64::new(s.k, w * s.c) * s.handle;
-            for &(j, g) in &s.terms {
-                b[j] -= drive * g;
+        let h = match &self.chain {
+            Some((chain, at)) => {
+                let seed = chain.at(hz)?.h;
+                let mut h = DVector::zeros(n);
+                for (i, &j) in at.iter().enumerate() {
+                    h[j] = seed[i];
+                }
+                h
             }
-        }
-        let eliminated = self
-            .forest
-            .as_ref()
-            .is_some_and(|f| f.solve(w, &mut b[..n]));
-        if !eliminated && !self.solve_dense(w, &mut b[..n]) {
-            return Err(ResponseError::Singular { hz });
-        }
-        let h = DVector::from_column_slice(&b[..n]);
+            None => self.solve(hz, w)?,
+        };
         let stretch: Vec<Complex64> = lin
             .stretches
             .iter()
@@ -209,6 +211,29 @@ impl NetHarmonic {
     /// The response at every frequency of `hz`.
     pub fn sweep(&self, hz: &[f64]) -> Result<Vec<NetPoint>, ResponseError> {
         hz.iter().map(|&f| self.at(f)).collect()
+    }
+
+    /// Each coordinate's response at Ω = `w` (`hz`), by elimination from
+    /// the leaves, or LU where a pivot cancels or the couplings hold a
+    /// loop.
+    fn solve(&self, hz: f64, w: f64) -> Result<DVector<Complex64>, ResponseError> {
+        let lin = &self.lin;
+        let n = lin.dof();
+        let mut b = [Complex64::new(0.0, 0.0); MAX_DOF];
+        for s in lin.stretches.iter().filter(|s| s.handle != 0.0) {
+            let drive = Complex64::new(s.k, w * s.c) * s.handle;
+            for &(j, g) in &s.terms {
+                b[j] -= drive * g;
+            }
+        }
+        let eliminated = self
+            .forest
+            .as_ref()
+            .is_some_and(|f| f.solve(w, &mut b[..n]));
+        if !eliminated && !self.solve_dense(w, &mut b[..n]) {
+            return Err(ResponseError::Singular { hz });
+        }
+        Ok(DVector::from_column_slice(&b[..n]))
     }
 
     /// Solves `(K − Ω²M + iΩC) x = b` at Ω = `w` by LU with partial
@@ -498,6 +523,28 @@ mod tests {
             }
             // The LU takes over only next to a subtree's own resonance.
             assert!(eliminated >= 390, "{name}: {eliminated} of 400 eliminated");
+        }
+    }
+
+    #[test]
+    fn the_seed_arm_by_elimination_is_its_chain() {
+        // The seed arm is answered by its chain; the elimination, which
+        // every other network takes, must give the same response on it.
+        for name in ["report", "undamped", "iso10068-zh"] {
+            let network = builtin::load(name).expect("built-in").network(name);
+            let h = NetHarmonic::new(&NetLinear::new(&network));
+            assert!(h.chain.is_some(), "{name}: the seed arm is recognised");
+            for hz in [3.0, 22.0, 110.0, 480.0, 1000.0] {
+                let by_chain = h.at(hz).expect("chain").h;
+                let by_tree = h.solve(hz, TAU * hz).expect("tree");
+                let scale = by_chain.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                for (a, b) in by_chain.iter().zip(by_tree.iter()) {
+                    assert!(
+                        (a - b).norm() <= 1e-12 * scale,
+                        "{name} {hz} Hz: {a} vs {b}"
+                    );
+                }
+            }
         }
     }
 
