@@ -9,14 +9,14 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::draw::figure::captions;
-use handarm::hav::iso10068::{Axis, Comparison, compare, compare_network};
+use handarm::hav::iso10068::{Axis, Comparison, compare_network};
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Target, fit};
 use handarm::physics::iso10819::{self, GloveFit, GloveKey};
 use handarm::physics::measured::{DrivingPointData, TransmissibilityData};
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::network::{Key, Network};
 use handarm::physics::params::readable_number;
-use handarm::{Model, ParamKey, Params};
+use handarm::{ParamKey, Params};
 use serde::Serialize;
 
 use crate::args::{self, AxisArg, KeyRange};
@@ -93,31 +93,8 @@ fn mark(inside: bool) -> &'static str {
     if inside { "in " } else { "OUT" }
 }
 
-/// Runs `iso10068` on the seed arm: `--axis`, else the model file's
-/// `axis` (`file_axis`, where it was read from one), else zh.
-pub fn run_iso(
-    args: IsoArgs,
-    model: &Model,
-    file_axis: Option<Axis>,
-    origin: &str,
-    out: &mut Vec<u8>,
-) -> Result<()> {
-    let axis = args.axis.map_or(file_axis.unwrap_or(Axis::Zh), Axis::from);
-    let c = compare(model, axis)?;
-    let note = format!(
-        "the model's x, along the forearm, taken as ISO's {}",
-        axis.name()
-    );
-    write_iso(&c, args.json, origin, &note, out)
-}
-
 /// `iso10068` of a network: its own axis unless `--axis` says otherwise.
-pub fn run_iso_network(
-    args: IsoArgs,
-    network: &Network,
-    origin: &str,
-    out: &mut Vec<u8>,
-) -> Result<()> {
+pub fn run_iso(args: IsoArgs, network: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
     let (axis, note) = match (&args.axis, network.axis()) {
         (Some(axis), own) => {
             let axis = Axis::from(*axis);
@@ -343,24 +320,6 @@ impl FitArgs {
         }
         glove.apply(&bare)?;
         Ok(GloveFit { bare, glove })
-    }
-
-    /// The keys of `--free` and `--bounds` written in a seed-arm model
-    /// file's own names (`hand.mass` for a palm body named `hand`), as the
-    /// seed's flat names.
-    pub fn in_seed_names(mut self, file: &Network) -> FitArgs {
-        let flat = |name: &str| crate::network::seed_name(file, name);
-        for name in &mut self.free {
-            if let Some(f) = flat(name) {
-                *name = f.to_owned();
-            }
-        }
-        for bound in &mut self.bounds {
-            if let Some(f) = flat(&bound.key) {
-                bound.key = f.to_owned();
-            }
-        }
-        self
     }
 }
 

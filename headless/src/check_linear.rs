@@ -6,10 +6,7 @@ use std::io::Write;
 
 use anyhow::Result;
 use clap::Args;
-use handarm::Model;
-use handarm::physics::linearity::{
-    CheckOptions, LinearityCheck, check_linearity, check_network_linearity,
-};
+use handarm::physics::linearity::{CheckOptions, LinearityCheck, check_network_linearity};
 use handarm::physics::network::Network;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::params::readable_number;
@@ -54,21 +51,10 @@ impl CheckLinearArgs {
     }
 }
 
-/// Runs `check-linear` on `model` (named by `origin`).
-pub fn run(args: CheckLinearArgs, model: &Model, origin: &str, out: &mut Vec<u8>) -> Result<()> {
-    let check = check_linearity(model, args.mode, args.amplitude, &args.options())?;
-    write(args, origin, &check, out)
-}
-
 /// Runs `check-linear` on a network: its link is the nonlinear element; a
 /// network without one is linear, and is refused unless `--linear` asks
 /// for the method's own check.
-pub fn run_network(
-    args: CheckLinearArgs,
-    n: &Network,
-    origin: &str,
-    out: &mut Vec<u8>,
-) -> Result<()> {
+pub fn run(args: CheckLinearArgs, n: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
     if n.links().is_empty() && !args.linear {
         anyhow::bail!(
             "{origin} has no nonlinear element (no [[link]]): its equations are linear, so its free motion is its eigenvalues' exactly; `check-linear --linear` checks the integrator alone"

@@ -9,7 +9,6 @@ use std::io::Write;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use handarm::Model;
 use handarm::hav::exposure::{
     ACTION_VALUE_MS2, ArmResponse, DailyExposure, LIMIT_VALUE_MS2, PointMotion, Task, ToneMotion,
     Verdict,
@@ -53,66 +52,24 @@ pub struct ExposureArgs {
     json: bool,
 }
 
-/// Runs `exposure` for the arm `model` (named by `origin`).
-pub fn run(args: ExposureArgs, model: &Model, origin: &str, out: &mut Vec<u8>) -> Result<()> {
-    let notes = Notes {
-        axis: AXIS_NOTE.to_owned(),
-        informative: INFORMATIVE_NOTE,
-    };
-    run_with(args, |m| ArmResponse::of(model, m), (origin, &notes), out)
-}
-
-/// Runs `exposure` for a network: the tool's vibration along the
-/// handle's axis, the transmissibility to every body and the power per
-/// element.
-pub fn run_network(
-    args: ExposureArgs,
-    network: &Network,
-    origin: &str,
-    out: &mut Vec<u8>,
-) -> Result<()> {
+/// Runs `exposure` for a model: the tool's vibration along the
+/// handle's axis, the transmissibility to every body and link point, and
+/// the power per element.
+pub fn run(args: ExposureArgs, network: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
     let lin = NetLinear::new(network);
-    let axis = network.axis().map_or_else(
-        || "The whole vibration value is applied along the handle's axis (the model file names none).".to_owned(),
-        |a| format!("The whole vibration value is applied along the model's axis, ISO 5349-1's {}.", a.name()),
-    );
-    let notes = Notes {
-        axis,
-        informative: NETWORK_INFORMATIVE_NOTE,
-    };
-    run_with(
-        args,
-        |m| ArmResponse::of_network(&lin, m),
-        (origin, &notes),
-        out,
-    )
-}
-
-/// The lines the report of an arm's response explains itself with.
-struct Notes {
-    axis: String,
-    informative: &'static str,
-}
-
-fn run_with(
-    args: ExposureArgs,
-    respond: impl Fn(&ToneMotion) -> Result<ArmResponse, handarm::physics::response::ResponseError>,
-    (origin, notes): (&str, &Notes),
-    out: &mut Vec<u8>,
-) -> Result<()> {
     let tasks = tasks(&args)?;
     let day = DailyExposure::of(tasks)?;
     let mut responses = Vec::new();
     for task in &day.tasks {
         if let Some(freq_hz) = task.freq_hz {
             let motion = ToneMotion::from_weighted(task.accel_ms2, freq_hz)?;
-            responses.push((task.label.clone(), respond(&motion)?));
+            responses.push((task.label.clone(), ArmResponse::of_network(&lin, &motion)?));
         }
     }
     if args.json {
         write_json(out, &ExposureJson::new(&day, &responses))
     } else {
-        report(out, (origin, notes), &day, &responses)
+        report(out, (origin, network), &day, &responses)
     }
 }
 
@@ -139,21 +96,15 @@ fn tasks(args: &ExposureArgs) -> Result<Vec<Task>> {
     Ok(vec![task])
 }
 
-/// Which direction the model's x is, in the standard's terms.
-const AXIS_NOTE: &str =
-    "The model's x, along the forearm, is ISO 5349-1's z_h axis in the standard posture.";
-
-/// Why the weighted acceleration at the elbow and shoulder is starred.
-const INFORMATIVE_NOTE: &str = "* informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at the elbow and shoulder a_hw is the hand weighting applied to arm motion, not an exposure";
-
-/// The same for a network's points that do not touch the handle.
-const NETWORK_INFORMATIVE_NOTE: &str = "* informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at a point the handle does not touch a_hw is the hand weighting applied to arm motion, not an exposure";
+/// Why the weighted acceleration at a point the handle does not touch is
+/// starred.
+const INFORMATIVE_NOTE: &str = "* informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at a point the handle does not touch a_hw is the hand weighting applied to arm motion, not an exposure";
 
 /// The readable report: the day, its verdict, the tools' sources, and
 /// what each tool's vibration does to the arm.
 fn report(
     out: &mut Vec<u8>,
-    (origin, notes): (&str, &Notes),
+    (origin, network): (&str, &Network),
     day: &DailyExposure,
     responses: &[(String, ArmResponse)],
 ) -> Result<()> {
@@ -161,7 +112,7 @@ fn report(
     write_verdict(out, day)?;
     write_sources(out, day)?;
     for (label, r) in responses {
-        write_arm(out, (origin, notes), label, r)?;
+        write_arm(out, (origin, network), label, r)?;
     }
     Ok(())
 }
@@ -262,7 +213,7 @@ fn write_sources(out: &mut Vec<u8>, day: &DailyExposure) -> Result<()> {
 /// acceleration at each point, power per damper.
 fn write_arm(
     out: &mut Vec<u8>,
-    (origin, notes): (&str, &Notes),
+    (origin, network): (&str, &Network),
     label: &str,
     r: &ArmResponse,
 ) -> Result<()> {
@@ -275,7 +226,17 @@ fn write_arm(
         sig(m.accel_ms2, 4),
         sig(m.amplitude_m * 1e3, 4)
     )?;
-    writeln!(out, "{}", notes.axis)?;
+    match network.axis() {
+        Some(a) => writeln!(
+            out,
+            "The whole vibration value is applied along the model's axis, ISO 5349-1's {}.",
+            a.name()
+        )?,
+        None => writeln!(
+            out,
+            "The whole vibration value is applied along the handle's axis (the model file names none)."
+        )?,
+    }
     let w = r
         .points
         .iter()
@@ -311,7 +272,7 @@ fn write_arm(
         writeln!(out, "{line}")?;
     }
     if r.points.iter().any(|p| p.informative) {
-        writeln!(out, "{}", notes.informative)?;
+        writeln!(out, "{INFORMATIVE_NOTE}")?;
     }
     writeln!(
         out,
@@ -335,7 +296,19 @@ fn write_arm(
             format!("{name} {} W ({} %)", sig(w, 4), fixed(100.0 * w / total, 1))
         })
         .collect();
-    writeln!(out, "  {}", parts.join(", "))?;
+    // A line per few dampers, each line under 100 characters.
+    let mut line = String::new();
+    for part in parts {
+        if !line.is_empty() && line.len() + part.len() + 4 > 100 {
+            writeln!(out, "  {line},")?;
+            line.clear();
+        }
+        if !line.is_empty() {
+            line += ", ";
+        }
+        line += &part;
+    }
+    writeln!(out, "  {line}")?;
     writeln!(out, "  sum over the dampers {} W", sig(total, 6))?;
     Ok(())
 }

@@ -24,12 +24,12 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use handarm::Params;
 use handarm::physics::network::Network;
 use handarm::physics::network::builtin::{self, Preset};
 use handarm::physics::network::glove::Glove;
 use handarm::physics::response::{PowerBasis, log_spaced};
 use handarm::physics::simulate::SimOptions;
-use handarm::{Model, Params};
 
 /// Vibration of the human hand-arm system holding a power tool.
 #[derive(Debug, Parser)]
@@ -460,7 +460,7 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
             return run_network(cli.command, &n, (&set, &origin), out);
         }
     };
-    let model = Model::new(params);
+
     match cli.command {
         Command::Models { .. } | Command::Glove(_) => unreachable!("handled above"),
         Command::Model { .. } => {
@@ -523,26 +523,15 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
                 .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
             network::simulate(out, (&origin, &excitation), &network, &opts, format.kind())?;
         }
-        Command::Exposure(args) => exposure::run(args, &model, &origin, out)?,
-        Command::Sweep(mut args) => {
-            // The file's own keys, or the seed network's (`handle-palm.k`).
-            let names = file.clone().unwrap_or_else(|| Network::seed(&params, None));
-            if let Some(flat) = network::seed_name(&names, &args.param) {
-                args.param = flat.to_owned();
-            }
-            sweep::run(args, &params, &origin, out)?
-        }
-        Command::CheckLinear(args) => check_linear::run(args, &model, &origin, out)?,
-        Command::Iso10068(args) => {
-            let axis = file.as_ref().and_then(Network::axis);
-            calibrate::run_iso(args, &model, axis, &origin, out)?
-        }
-        Command::Fit(args) => {
-            let args = match &file {
-                Some(n) => args.in_seed_names(n),
-                None => args,
-            };
-            calibrate::run_fit(args, params, &origin, out)?
+        command @ (Command::Exposure(_)
+        | Command::Sweep(_)
+        | Command::CheckLinear(_)
+        | Command::Iso10068(_)
+        | Command::Fit(_)) => {
+            let network = file
+                .clone()
+                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
+            run_network(command, &network, (&set_name(&cli.source), &origin), out)?
         }
     }
     Ok(())
@@ -619,8 +608,8 @@ fn run_network(
             let hz = frequencies(hz, (from_hz, to_hz, points))?;
             network::frf(out, origin, n, &hz, power, format.kind())
         }
-        Command::Iso10068(args) => calibrate::run_iso_network(args, n, origin, out),
-        Command::Exposure(args) => exposure::run_network(args, n, origin, out),
+        Command::Iso10068(args) => calibrate::run_iso(args, n, origin, out),
+        Command::Exposure(args) => exposure::run(args, n, origin, out),
         Command::Simulate {
             excitation,
             duration,
@@ -638,9 +627,9 @@ fn run_network(
             network::simulate(out, (origin, &excitation), n, &opts, format.kind())
         }
         Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
-        Command::Sweep(args) => sweep::run_network(args, n, origin, out),
+        Command::Sweep(args) => sweep::run(args, n, origin, out),
         Command::Figures(args) => figures::run_network(args, n, (set, origin), out),
-        Command::CheckLinear(args) => check_linear::run_network(args, n, origin, out),
+        Command::CheckLinear(args) => check_linear::run(args, n, origin, out),
         Command::Render(args) => render::run_network(args, n, origin),
         Command::Models { .. } | Command::Glove(_) => unreachable!("handled in main"),
     }

@@ -611,13 +611,3 @@ fn trajectory_summary(
     }
     energy_summary(out, &tr.t, &tr.energy, &tr.stats, opts)
 }
-
-/// The seed arm's flat name (`k3`) of a key of a seed-arm model file
-/// (`palm.k`), so that the seed's own solvers take it.
-pub fn seed_name(file: &Network, name: &str) -> Option<&'static str> {
-    let key = file.key(name.trim())?;
-    handarm::ParamKey::ALL
-        .into_iter()
-        .find(|p| file.key(p.name()) == Some(key))
-        .map(handarm::ParamKey::name)
-}

@@ -9,10 +9,7 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use handarm::physics::network::Network;
 use handarm::physics::params::readable_number;
-use handarm::physics::sweep::{
-    ModeSweep, SweepStep, SweptKey, sweep_modes, sweep_network, sweep_values,
-};
-use handarm::{ParamKey, Params};
+use handarm::physics::sweep::{ModeSweep, SweepStep, SweptKey, sweep_network, sweep_values};
 use serde::Serialize;
 
 use crate::output::write_json;
@@ -55,17 +52,6 @@ pub struct SweepArgs {
     size: [u32; 2],
 }
 
-/// The parameter names in the order the help and errors list them.
-fn key_names() -> String {
-    let mut keys = vec![ParamKey::ThetaEq];
-    keys.extend(
-        ParamKey::ALL
-            .into_iter()
-            .filter(|k| *k != ParamKey::ThetaEq),
-    );
-    keys.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
-}
-
 impl SweepArgs {
     /// Whether the sweep is also drawn (`--png`), through the GPU.
     pub fn draws(&self) -> bool {
@@ -73,33 +59,18 @@ impl SweepArgs {
     }
 }
 
-/// Runs `sweep` around the parameter set `params` (named by `origin`).
-pub fn run(args: SweepArgs, params: &Params, origin: &str, out: &mut Vec<u8>) -> Result<()> {
-    let key = ParamKey::from_name(&args.param).ok_or_else(|| {
-        anyhow!(
-            "--param {}: unknown parameter; the parameters are {}",
-            args.param,
-            key_names()
-        )
-    })?;
-    if let Some(p) = &args.png {
-        crate::render::check_output_path("--png", p, "png")?;
-    }
-    let values = sweep_values(key, args.from, args.to, args.points, args.log)?;
-    let sweep = sweep_modes(&params.values(), key, &values)?;
-    if let Some(path) = &args.png {
-        plot_png(path, args.size, origin, params, &sweep)?;
-    }
-    write(out, origin, &args, &sweep)
-}
-
 /// Runs `sweep` around the model `n` (named by `origin`), over one of its
 /// keys.
-pub fn run_network(args: SweepArgs, n: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
+pub fn run(args: SweepArgs, n: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
     let key = n.key(&args.param).ok_or_else(|| {
         let keys: Vec<String> = n.keys().into_iter().map(|k| n.key_name(k)).collect();
+        let aliases = if n.as_seed().is_some() {
+            " (or the seed arm's flat names m1 ... theta_eq)"
+        } else {
+            ""
+        };
         anyhow!(
-            "--param {}: {origin} has no such key; its keys are {}",
+            "--param {}: {origin} has no such key; its keys are {}{aliases}",
             args.param,
             keys.join(", ")
         )
@@ -138,21 +109,6 @@ fn write<K: SweptKey, R, C>(
     } else {
         table(out, origin, args, sweep)
     }
-}
-
-/// The sweep as a figure (the library's sweep plot, as the `figures`
-/// command draws it), titled; the size in px is read as points at 96 dpi
-/// (1 pt = 4/3 px), so the text reads at its screen size.
-fn plot_png(
-    path: &std::path::Path,
-    size: [u32; 2],
-    origin: &str,
-    base: &Params,
-    sweep: &ModeSweep,
-) -> Result<()> {
-    let key = sweep.key;
-    let plot = handarm::draw::figure::sweep_plot(sweep, base)?;
-    write_png(path, size, origin, key.name(), key.description(), plot)
 }
 
 /// Writes a sweep's plot, titled with the key's name and description.

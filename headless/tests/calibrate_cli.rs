@@ -115,14 +115,9 @@ fn a_fit_to_a_users_csv_recovers_the_arm_that_made_it() {
     assert!(v["rms_ln_abs_before"].as_f64().expect("rms") > 0.01);
     assert_eq!(v["residuals"].as_array().expect("residuals").len(), 30);
     assert_eq!(v["correlation"].as_array().expect("corr").len(), 2);
-    assert_eq!(v["params"]["m1"], 0.5);
+    assert_eq!(v["params"]["palm.mass"], 0.5);
     // The fitted file loads in every command.
-    let modes = json(&[
-        "--params",
-        fitted.to_str().expect("path"),
-        "modes",
-        "--json",
-    ]);
+    let modes = json(&["--model", fitted.to_str().expect("path"), "modes", "--json"]);
     assert!((modes["keys"]["handle-palm.k"].as_f64().expect("k1") - k1).abs() < 1e-9 * k1);
     // The report names what it fitted.
     let text = stdout(&[

@@ -75,21 +75,30 @@ fn exposure_of_a_tool_preset() {
     assert!((num(&r["handle_amplitude_m"]) - 2.78e-4).abs() < 5e-7);
     // The power absorbed at the handle, ½|V|² Re Z, is the dampers' sum.
     let p = &r["damper_power_w"];
-    let sum: f64 = ["c1", "c2", "c3", "c4", "c5", "ct3"]
-        .iter()
-        .map(|k| num(&p[*k]))
-        .sum();
+    let sum: f64 = [
+        "handle-palm",
+        "palm-forearm",
+        "forearm-elbow",
+        "upper-arm.shoulder-x",
+        "upper-arm.shoulder-y",
+        "upper-arm.shoulder-rotation",
+    ]
+    .iter()
+    .map(|k| num(&p[*k]))
+    .sum();
     let absorbed = num(&r["absorbed_power_w"]);
     assert!(
         (sum - absorbed).abs() < 1e-9 * absorbed,
         "{sum} vs {absorbed}"
     );
     assert!((num(&r["damper_power_sum_w"]) - sum).abs() < 1e-12 * sum);
+    // Only the palm touches the handle: the others' weighted values are
+    // informative.
     for (point, informative) in [
         ("palm", false),
-        ("forearm", false),
-        ("elbow", true),
-        ("shoulder", true),
+        ("forearm", true),
+        ("upper-arm.elbow", true),
+        ("upper-arm.shoulder", true),
     ] {
         let pm = &r["points"][point];
         let t = num(&pm["transmissibility"]);
@@ -104,19 +113,19 @@ fn exposure_of_a_tool_preset() {
     for line in [
         "hammer-drill                 9.00    2.00       4.50     324           37 min       2 h 28 min",
         "Verdict (Directive 2002/44/EC): A(8) = 4.50 m/s², 324 points: at or above the exposure action value",
-        "The model's x, along the forearm, is ISO 5349-1's z_h axis in the standard posture.",
+        "The whole vibration value is applied along the model's axis, ISO 5349-1's zh.",
         "* informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only",
         "sum over the dampers",
     ] {
         assert!(table.contains(line), "missing {line:?} in\n{table}");
     }
-    // The elbow's and shoulder's weighted values carry the mark, the
-    // hand's do not.
+    // The weighted values of the points the handle does not touch carry
+    // the mark, the palm's does not.
     for (point, marked) in [
         ("palm ", false),
-        ("forearm ", false),
-        ("elbow ", true),
-        ("shoulder ", true),
+        ("forearm ", true),
+        ("upper-arm.elbow ", true),
+        ("upper-arm.shoulder ", true),
     ] {
         let row = table
             .lines()
@@ -161,7 +170,8 @@ fn sweep_tracks_the_modes_through_json_and_csv() {
         "sweep", "--param", "k5", "--from", "1e3", "--to", "2e6", "--points", "11", "--log",
         "--json",
     ]);
-    assert_eq!(v["param"], "k5");
+    // The seed's flat name is an alias of the model file's key.
+    assert_eq!(v["param"], "upper-arm.ky");
     let steps = v["steps"].as_array().expect("steps");
     assert_eq!(steps.len(), 11);
     // The y3 mode (ω² = k5/m3 at theta_eq = pi/2) is curve 1: its frequency
@@ -185,7 +195,7 @@ fn sweep_tracks_the_modes_through_json_and_csv() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "step,theta_eq,kind,curve,mode,omega_rad_s,freq_hz,sigma_1_s,omega_d_rad_s,zeta,mac"
+        "step,upper-arm.rest_angle,kind,curve,mode,omega_rad_s,freq_hz,sigma_1_s,omega_d_rad_s,zeta,mac"
     );
     // 3 steps × (5 undamped + 5 damped) rows.
     assert_eq!(lines.len(), 1 + 30);
@@ -196,8 +206,8 @@ fn sweep_tracks_the_modes_through_json_and_csv() {
     ]);
     // Between 0.5 and 0.75 rad the arm mode (curve 3) passes the palm mode
     // (105.47 Hz, curve 4): their mode numbers swap.
-    assert!(table.contains("    0.500000  1 2 3 4 5 "), "{table}");
-    assert!(table.contains("    0.750000  1 2 4 3 5 "), "{table}");
+    assert!(table.contains("  0.500000  1 2 3 4 5 "), "{table}");
+    assert!(table.contains("  0.750000  1 2 4 3 5 "), "{table}");
 }
 
 #[test]
@@ -207,7 +217,7 @@ fn sweep_bad_input_gets_one_clear_error() {
     ]);
     assert_eq!(
         e,
-        "error: sweep step 6 of 7: key `lg` = 0.35: must be <= l = 0.328 (the centre of mass lies on the upper arm)"
+        "error: sweep step 6 of 7: upper-arm.com = 0.35: must be <= upper-arm.length = 0.328 (the centre of mass lies on the link)"
     );
     let e = user_error(&[
         "sweep",
@@ -221,7 +231,8 @@ fn sweep_bad_input_gets_one_clear_error() {
         "3",
     ]);
     assert!(
-        e.contains("--param stiffness: unknown parameter; the parameters are theta_eq, m1,"),
+        e.contains("--param stiffness: preset `report` has no such key; its keys are palm.mass,")
+            && e.ends_with("(or the seed arm's flat names m1 ... theta_eq)"),
         "{e}"
     );
     let e = user_error(&[
@@ -232,7 +243,9 @@ fn sweep_bad_input_gets_one_clear_error() {
         "sweep", "--param", "theta_eq", "--from", "1", "--to", "4", "--points", "4",
     ]);
     assert!(
-        e.contains("sweep step 4 of 4: key `theta_eq` = 4: must lie between 0.001 and pi - 0.001"),
+        e.contains(
+            "sweep step 4 of 4: upper-arm.rest_angle = 4: must lie between 0.001 and pi - 0.001"
+        ),
         "{e}"
     );
 }

@@ -365,7 +365,7 @@ fn a_seed_arm_file_keeps_its_names_and_axis() {
         .replace("axis = \"zh\"", "axis = \"yh\"");
     let file = temp_file("renamed-seed.toml", &text);
     let path = file.to_str().expect("path");
-    // The seed's solvers under the file's own names and keys.
+    // The seed arm under the file's own names and keys.
     let by_name = stdout(&["--model", path, "--set", "hand.mass=0.4", "modes"]);
     let by_alias = stdout(&["--model", path, "--set", "m1=0.4", "modes"]);
     let body = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
@@ -382,14 +382,16 @@ fn a_seed_arm_file_keeps_its_names_and_axis() {
             "--model", path, "fit", "--iso", "yh", "--free", key, "--starts", "1", "--quiet",
             "--json",
         ]);
-        v["params"]["m1"].as_f64().expect("m1")
+        v["params"]["hand.mass"].as_f64().expect("hand.mass")
     };
     assert_eq!(fit("hand.mass"), fit("m1"));
     let seed = |key: &str| {
         let v = json(&[
             "fit", "--iso", "zh", "--free", key, "--starts", "1", "--quiet", "--json",
         ]);
-        v["params"]["k1"].as_f64().expect("k1")
+        v["params"]["handle-palm.k"]
+            .as_f64()
+            .expect("handle-palm.k")
     };
     assert_eq!(seed("handle-palm.k"), seed("k1"));
 }
