@@ -13,24 +13,20 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::glove::{glove_figure, glove_table};
 use handarm::draw::figure::net::{net_mode_figures, net_response_figures, oscillating_modes};
-use handarm::draw::figure::table::{
-    Table, modes_table, net_modes_table, net_params_table, params_table,
-};
+use handarm::draw::figure::table::{Table, net_modes_table, net_params_table};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::animate::{
-    Animation, ModeAnimation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M,
-};
-use handarm::draw::scene::drawing::{Drawing, NetDrawing, SeedDrawing};
-use handarm::draw::scene::{Layout, ViewOptions};
+use handarm::draw::scene::ViewOptions;
+use handarm::draw::scene::animate::{Animation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M};
+use handarm::draw::scene::drawing::{Drawing, NetDrawing};
 use handarm::draw::vector::{pdf, svg};
 use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
@@ -38,11 +34,11 @@ use handarm::physics::iso10819;
 use handarm::physics::measured::DrivingPointData;
 use handarm::physics::modal::{NetModes, network_modes};
 use handarm::physics::network::Network;
+use handarm::physics::network::dynamics::simulate_network;
 use handarm::physics::network::glove::{Glove, Gloved};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::physics::sweep::{sweep_modes, sweep_network, sweep_values};
-use handarm::{Model, Modes, ParamKey, Params};
+use handarm::physics::simulate::SimOptions;
+use handarm::physics::sweep::{sweep_network, sweep_values};
 use serde::Serialize;
 
 use crate::args::{self, IsoAxisArg, KeyRange};
@@ -139,8 +135,9 @@ fn formats(args: &FiguresArgs) -> Vec<Format> {
     set.into_iter().collect()
 }
 
-/// The seed arm's sweep when none is asked for: theta_eq over 0.3..2.8.
-const SEED_SWEEP: (ParamKey, f64, f64) = (ParamKey::ThetaEq, 0.3, 2.8);
+/// The sweep when none is asked for, on a model with a link: its rest
+/// angle over 0.3..2.8 rad (the seed arm's theta_eq).
+const REST_ANGLE_SWEEP: (f64, f64) = (0.3, 2.8);
 
 /// The key of `--sweep`, by `key` (`None`: no such key).
 fn sweep_key<K>(range: &KeyRange, key: impl Fn(&str) -> Option<K>) -> Result<(K, f64, f64)> {
@@ -216,17 +213,11 @@ fn key_byte(b: u8) -> bool {
     b.is_ascii_alphanumeric() || b"-_.".contains(&b)
 }
 
-/// A model and its modes, for the mode GIFs.
-enum Linkage {
-    Seed(Model, Modes),
-    Network(NetLinear, NetModes),
-}
-
 /// Everything of one set, computed before anything is written.
 struct Set {
     figures: Vec<Figure>,
-    /// The model and its modes, for the mode GIFs.
-    linkage: Option<Linkage>,
+    /// The linearised model and its modes, for the mode GIFs.
+    linkage: (NetLinear, NetModes),
     /// The modes, the values (and a glove's band values): stem, kind,
     /// table, caption.
     tables: Vec<(&'static str, FigureKind, Table, String)>,
@@ -251,76 +242,6 @@ fn measured(args: &FiguresArgs) -> Result<Option<(String, DrivingPointData)>> {
             DrivingPointData::from_file(path)?,
         )),
         None => None,
-    })
-}
-
-fn build_set(
-    args: &FiguresArgs,
-    (params, axis): (Params, Option<Axis>),
-    set: &str,
-    size: &PrintSize,
-) -> Result<Set> {
-    let model = Model::new(params);
-    let lin = model.linearise();
-    let modes = Modes::of(&lin)?;
-    let mut figures = Vec::new();
-    for n in 1..=modes.undamped.len() {
-        figures.push(figure::mode_still(&model, &modes, n, set, size)?);
-        figures.push(figure::mode_strobe(&model, &modes, n, set, size)?);
-    }
-    let data = measured(args)?;
-    let reference = ImpedanceReference {
-        band: iso_band(args, axis),
-        data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
-    };
-    figures.extend(figure::response_figures_with(
-        &model, &modes, set, size, &reference,
-    )?);
-    let (key, from, to) = match &args.sweep {
-        Some(range) => sweep_key(range, ParamKey::from_name)?,
-        None => SEED_SWEEP,
-    };
-    let values = sweep_values(key, from, to, SWEEP_POINTS, false)?;
-    let sweep = sweep_modes(&params.values(), key, &values)?;
-    figures.push(figure::sweep_figure(&sweep, &params, set, size)?);
-    if let (Some(spec), Some(duration)) = (&args.simulate, args.duration) {
-        let excitation = Excitation::parse(spec, duration)?;
-        let opts = SimOptions {
-            duration_s: duration,
-            sample_hz: 2000.0_f64.min(20_000.0 / duration),
-            linear: false,
-            rtol: 1e-9,
-        };
-        let trajectory = simulate(&model, &excitation, &opts)?;
-        figures.extend(figure::trajectory_figures(
-            &trajectory,
-            &params,
-            set,
-            spec,
-            size,
-        ));
-    }
-    let tables = vec![
-        (
-            "modes",
-            FigureKind::TableModes,
-            modes_table(&lin, &modes),
-            captions::table_modes(set),
-        ),
-        (
-            "params",
-            FigureKind::TableParams,
-            params_table(model.params()),
-            captions::table_params(set),
-        ),
-    ];
-    Ok(Set {
-        figures,
-        linkage: Some(Linkage::Seed(model, modes)),
-        tables,
-        about: "the model is the planar 5-degree-of-freedom hand-arm model of handarm's README \
-                (palm x1, forearm x2, upper arm x3, y3, θ3, driven by the handle's motion x0)"
-            .to_owned(),
     })
 }
 
@@ -360,12 +281,8 @@ fn about_network(n: &Network) -> String {
     )
 }
 
-fn build_net_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Result<Set> {
-    if args.simulate.is_some() {
-        bail!(
-            "--simulate: the q(t) and energy figures are drawn for the seed arm only in this version; `simulate --csv` gives this model's run"
-        );
-    }
+/// Every figure and table of the model `n`, named `set` in captions.
+fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Result<Set> {
     let lin = NetLinear::new(n);
     let modes = network_modes(&lin)?;
     let data = measured(args)?;
@@ -375,12 +292,36 @@ fn build_net_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -
     };
     let mut figures = net_mode_figures(&lin, &modes, set, size)?;
     figures.extend(net_response_figures(&lin, &modes, set, size, &reference)?);
-    if let Some(range) = &args.sweep {
-        let (key, from, to) = sweep_key(range, |k| n.key(k))?;
+    let swept = match (&args.sweep, n.links().first()) {
+        (Some(range), _) => Some(sweep_key(range, |k| n.key(k))?),
+        (None, Some(link)) => {
+            let rest = n.key(&format!("{}.rest_angle", link.name));
+            rest.map(|k| (k, REST_ANGLE_SWEEP.0, REST_ANGLE_SWEEP.1))
+        }
+        (None, None) => None,
+    };
+    if let Some((key, from, to)) = swept {
         let name = n.key_name(key);
         let values = sweep_values(&name, from, to, SWEEP_POINTS, false)?;
         let sweep = sweep_network(n, key, &values)?;
         figures.push(figure::net_sweep_figure(&sweep, n, set, size)?);
+    }
+    if let (Some(spec), Some(duration)) = (&args.simulate, args.duration) {
+        let excitation = Excitation::parse_for(spec, duration, lin.dof())?;
+        let opts = SimOptions {
+            duration_s: duration,
+            sample_hz: 2000.0_f64.min(20_000.0 / duration),
+            linear: false,
+            rtol: 1e-9,
+        };
+        let trajectory = simulate_network(&lin, &excitation, &opts)?;
+        figures.extend(figure::trajectory_figures(
+            &lin,
+            &trajectory,
+            set,
+            spec,
+            size,
+        ));
     }
     let tables = vec![
         (
@@ -398,7 +339,7 @@ fn build_net_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -
     ];
     Ok(Set {
         figures,
-        linkage: Some(Linkage::Network(lin, modes)),
+        linkage: (lin, modes),
         tables,
         about: about_network(n),
     })
@@ -452,38 +393,21 @@ fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
     })
 }
 
-/// Every mode GIF of `linkage` into `dir`: each undamped mode of the seed
-/// arm, each oscillating one of a network.
+/// Every oscillating mode's GIF of `lin` into `dir`.
 fn write_gifs(
     dir: &Path,
-    linkage: &Linkage,
+    (lin, modes): &(NetLinear, NetModes),
     (name, origin): (&str, &str),
     gpu: &Gpu,
 ) -> Result<Vec<Entry>> {
     let scale = GIF_AMPLITUDE_M / UNIT_PEAK_M;
+    let drawing = NetDrawing::new(lin.network.clone());
     let mut entries = Vec::new();
-    match linkage {
-        Linkage::Seed(model, modes) => {
-            let drawing = SeedDrawing {
-                params: *model.params(),
-                layout: Layout::default(),
-            };
-            for n in 1..=modes.undamped.len() {
-                let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
-                let (u, d) = figure::mode_pair(model, modes, n)?;
-                let caption = captions::mode_gif(name, n, u, d, scale);
-                entries.push(write_gif(dir, (anim, drawing), (n, caption), origin, gpu)?);
-            }
-        }
-        Linkage::Network(lin, modes) => {
-            let drawing = NetDrawing::new(lin.network.clone());
-            for (n, u, d) in oscillating_modes(lin, modes) {
-                let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
-                let caption = captions::mode_gif(name, n, u, d, scale);
-                let pair = (anim, drawing.clone());
-                entries.push(write_gif(dir, pair, (n, caption), origin, gpu)?);
-            }
-        }
+    for (n, u, d) in oscillating_modes(lin, modes) {
+        let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
+        let caption = captions::mode_gif(name, n, u, d, scale);
+        let pair = (anim, drawing.clone());
+        entries.push(write_gif(dir, pair, (n, caption), origin, gpu)?);
     }
     Ok(entries)
 }
@@ -578,32 +502,14 @@ fn index_markdown(name: &str, set: &Set, entries: &[Entry], tables: &[String]) -
     md
 }
 
-/// Runs `figures` on `params` (with the axis of the model file it came
-/// from, if any), named `name` in captions (a preset's name or a file's
-/// path) and `origin` in the GIFs' titles; the summary line goes to `out`.
-pub fn run(
-    args: FiguresArgs,
-    model: (Params, Option<Axis>),
-    names: (&str, &str),
-    out: &mut Vec<u8>,
-) -> Result<()> {
+/// Runs `figures` on the model `n`: the mode stills, strobes and GIFs,
+/// the frequency-domain figures, the sweep, the run asked for and the
+/// tables; named `names.0` in captions (a preset's name or a file's path)
+/// and `names.1` in the GIFs' titles; the summary line goes to `out`.
+pub fn run(args: FiguresArgs, n: &Network, names: (&str, &str), out: &mut Vec<u8>) -> Result<()> {
     let size = print_size(&args)?;
     check_replaceable_dir(&args.out, is_figure_file).context("--out")?;
-    let set = build_set(&args, model, names.0, &size)?;
-    write_set(&args, &set, names, out)
-}
-
-/// [`run`] on a network: the mode stills, strobes and GIFs, the
-/// frequency-domain figures, the sweep asked for and the tables.
-pub fn run_network(
-    args: FiguresArgs,
-    n: &Network,
-    names: (&str, &str),
-    out: &mut Vec<u8>,
-) -> Result<()> {
-    let size = print_size(&args)?;
-    check_replaceable_dir(&args.out, is_figure_file).context("--out")?;
-    let set = build_net_set(&args, n, names.0, &size)?;
+    let set = build_set(&args, n, names.0, &size)?;
     write_set(&args, &set, names, out)
 }
 
@@ -617,7 +523,7 @@ pub fn run_gloved(
 ) -> Result<()> {
     let size = print_size(&args)?;
     check_replaceable_dir(&args.out, is_figure_file).context("--out")?;
-    let mut set = build_net_set(&args, &gloved.network, names.0, &size)?;
+    let mut set = build_set(&args, &gloved.network, names.0, &size)?;
     let t = iso10819::transmissibility(gloved)?;
     let words = format!(
         "k = {} N/m, c = {} N s/m{}",
@@ -655,7 +561,7 @@ fn write_set(
     out: &mut Vec<u8>,
 ) -> Result<()> {
     let formats = formats(args);
-    let gifs = !args.no_gif && set.linkage.is_some();
+    let gifs = !args.no_gif;
     let gpu = if gifs || formats.contains(&Format::Png) {
         Some(Gpu::headless()?)
     } else {
@@ -673,8 +579,8 @@ fn write_set(
             });
         }
     }
-    if let (true, Some(gpu), Some(linkage)) = (gifs, &gpu, &set.linkage) {
-        entries.extend(write_gifs(dir.path(), linkage, (name, origin), gpu)?);
+    if let (true, Some(gpu)) = (gifs, &gpu) {
+        entries.extend(write_gifs(dir.path(), &set.linkage, (name, origin), gpu)?);
     }
     let (table_entries, tables) = write_tables(dir.path(), set)?;
     entries.extend(table_entries);

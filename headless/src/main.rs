@@ -292,104 +292,68 @@ fn draws(command: &Command) -> bool {
     }
 }
 
-/// The model: the seed arm's parameters (solved by the seed's own
-/// solvers, to the seed's digits), with the model file it was read from
-/// (its names, groups and axis) where there was one, or any other network.
-#[derive(Debug, Clone)]
-enum Loaded {
-    Seed(Params, Option<Network>),
-    Network(Network),
-}
-
-impl Loaded {
-    /// The model as a network (the seed arm's as [`Network::seed`], or the
-    /// model file it came from).
-    fn network(&self) -> Network {
-        self.named_network(None)
-    }
-
-    /// [`Loaded::network`], the seed arm's named `name` where it comes
-    /// from no file.
-    fn named_network(&self, name: Option<&str>) -> Network {
-        match self {
-            Loaded::Seed(_, Some(n)) | Loaded::Network(n) => n.clone(),
-            Loaded::Seed(p, None) => Network::seed(p, name),
-        }
-    }
-
-    fn of(preset: Preset) -> Loaded {
-        match preset {
-            Preset::Seed(p) => Loaded::Seed(p, None),
-            Preset::Network(n) => match n.as_seed() {
-                Some(p) => Loaded::Seed(p, Some(n)),
-                None => Loaded::Network(n),
-            },
-        }
-    }
-}
-
 /// The model and a phrase naming where it came from, `--set` applied,
 /// and `--glove` put on where `wear`.
-fn load_model(source: &ParamSource, wear: bool) -> Result<(Loaded, String)> {
-    let (loaded, origin) = load_bare(source)?;
+fn load_model(source: &ParamSource, wear: bool) -> Result<(Network, String)> {
+    let (network, origin) = load_bare(source)?;
     let Some(path) = source.glove.as_ref().filter(|_| wear) else {
-        return Ok((loaded, origin));
+        return Ok((network, origin));
     };
     let glove = Glove::from_file(path)?;
-    let gloved = glove.apply(&loaded.network())?;
+    let gloved = glove.apply(&network)?;
     Ok((
-        Loaded::Network(gloved.network),
+        gloved.network,
         format!("{origin} with the glove {}", path.display()),
     ))
 }
 
-/// The model of [`load_model`] without the glove.
-fn load_bare(source: &ParamSource) -> Result<(Loaded, String)> {
-    let (loaded, origin) = match (&source.preset, &source.params, &source.model) {
+/// The model of [`load_model`] without the glove. The seed arm from a
+/// parameter file or a seed preset is [`Network::seed`], named after the
+/// preset.
+fn load_bare(source: &ParamSource) -> Result<(Network, String)> {
+    let of = |preset: Preset, name: Option<&str>| match preset {
+        Preset::Seed(p) => Network::seed(&p, name),
+        Preset::Network(n) => n,
+    };
+    let (mut network, origin) = match (&source.preset, &source.params, &source.model) {
         (_, Some(path), _) => (
-            Loaded::Seed(Params::from_file(path)?, None),
+            Network::seed(&Params::from_file(path)?, None),
             format!("file {}", path.display()),
         ),
         (_, _, Some(model)) => {
             let path = std::path::Path::new(model);
             if path.is_file() || builtin::load(model).is_err() && model.ends_with(".toml") {
                 (
-                    Loaded::of(Preset::Network(Network::from_file(path)?)),
+                    Network::from_file(path)?,
                     format!("file {}", path.display()),
                 )
             } else {
                 let preset = builtin::load(model)
                     .map_err(|e| anyhow::anyhow!("--model {model}: no such file, and {e}"))?;
-                (Loaded::of(preset), format!("model `{model}`"))
+                (of(preset, Some(model)), format!("model `{model}`"))
             }
         }
         (Some(name), None, None) => (
-            Loaded::of(builtin::load(name).map_err(|e| anyhow::anyhow!("--preset: {e}"))?),
+            of(
+                builtin::load(name).map_err(|e| anyhow::anyhow!("--preset: {e}"))?,
+                Some(name),
+            ),
             format!("preset `{name}`"),
         ),
         (None, None, None) => (
-            Loaded::Seed(Params::preset("report")?, None),
+            Network::seed(&Params::preset("report")?, Some("report")),
             "preset `report`".to_owned(),
         ),
     };
     if source.set.is_empty() {
-        return Ok((loaded, origin));
+        return Ok((network, origin));
     }
-    let mut network = loaded.named_network(seed_name(source));
     let mut said = Vec::new();
     for setting in &source.set {
         network = network.with_setting(&setting.key, setting.value, "--set")?;
         said.push(format!("{} = {}", setting.key, setting.text));
     }
-    let origin = format!("{origin} with {}", said.join(", "));
-    Ok(match loaded {
-        // Still the seed arm: back to its own solvers.
-        Loaded::Seed(..) => match network.as_seed() {
-            Some(p) => (Loaded::Seed(p, Some(network)), origin),
-            None => (Loaded::Network(network), origin),
-        },
-        Loaded::Network(_) => (Loaded::Network(network), origin),
-    })
+    Ok((network, format!("{origin} with {}", said.join(", "))))
 }
 
 /// What `frf --power-per` and `--amplitude-m` ask the damper power per.
@@ -402,16 +366,6 @@ fn power_spec(per: PowerPer, amplitude_m: Option<f64>) -> Result<output::PowerSp
         (PowerPer::Accel, None) => output::PowerSpec::per_unit(PowerBasis::Acceleration),
         (PowerPer::Velocity, None) => output::PowerSpec::per_unit(PowerBasis::Velocity),
     })
-}
-
-/// The seed arm's model name where it is a preset (`report`), none where
-/// it comes from a parameter file.
-fn seed_name(source: &ParamSource) -> Option<&str> {
-    match (&source.preset, &source.params, &source.model) {
-        (_, Some(_), _) => None,
-        (_, _, Some(model)) | (Some(model), None, None) => Some(model),
-        (None, None, None) => Some("report"),
-    }
 }
 
 /// The parameter set's name in figure captions: the preset's name, or the
@@ -452,89 +406,9 @@ fn run(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
     if on_a_glove(&cli) {
         return run_on_glove(cli, out);
     }
-    let (loaded, origin) = load_model(&cli.source, true)?;
-    let (params, file) = match loaded {
-        Loaded::Seed(p, file) => (p, file),
-        Loaded::Network(n) => {
-            let set = set_name(&cli.source);
-            return run_network(cli.command, &n, (&set, &origin), out);
-        }
-    };
-
-    match cli.command {
-        Command::Models { .. } | Command::Glove(_) => unreachable!("handled above"),
-        Command::Model { .. } => {
-            // The file it came from, names and all; else the seed network.
-            let text = match &file {
-                Some(n) => n.to_toml(),
-                None => format!(
-                    "# The seed arm from {origin} as a model file; the flat keys m1 ... theta_eq\n# work on it as aliases.\n{}",
-                    Network::seed(&params, None).to_toml()
-                ),
-            };
-            network::show(out, &text)?;
-        }
-        Command::Modes { json } => {
-            // One modes command for every model: the seed arm's as a
-            // network (the chain solver runs underneath, to its digits).
-            let network = file
-                .clone()
-                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
-            network::modes(out, &origin, &network, json)?;
-        }
-        Command::Frf {
-            from_hz,
-            to_hz,
-            points,
-            hz,
-            power_per,
-            amplitude_m,
-            format,
-        } => {
-            let power = power_spec(power_per, amplitude_m)?;
-            let hz = frequencies(hz, (from_hz, to_hz, points))?;
-            let network = file
-                .clone()
-                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
-            network::frf(out, &origin, &network, &hz, power, format.kind())?;
-        }
-        Command::Render(args) => render::run(args, params, &origin)?,
-        Command::Figures(args) => {
-            let axis = file.as_ref().and_then(Network::axis);
-            figures::run(args, (params, axis), (&set_name(&cli.source), &origin), out)?
-        }
-
-        Command::Simulate {
-            excitation,
-            duration,
-            sample_hz,
-            linear,
-            rtol,
-            format,
-        } => {
-            let opts = SimOptions {
-                duration_s: duration,
-                sample_hz,
-                linear,
-                rtol,
-            };
-            let network = file
-                .clone()
-                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
-            network::simulate(out, (&origin, &excitation), &network, &opts, format.kind())?;
-        }
-        command @ (Command::Exposure(_)
-        | Command::Sweep(_)
-        | Command::CheckLinear(_)
-        | Command::Iso10068(_)
-        | Command::Fit(_)) => {
-            let network = file
-                .clone()
-                .unwrap_or_else(|| Network::seed(&params, seed_name(&cli.source)));
-            run_network(command, &network, (&set_name(&cli.source), &origin), out)?
-        }
-    }
-    Ok(())
+    let (network, origin) = load_model(&cli.source, true)?;
+    let set = set_name(&cli.source);
+    analyse(cli.command, &network, (&set, &origin), out)
 }
 
 /// Whether the command works on a glove rather than wearing one:
@@ -555,28 +429,28 @@ fn run_on_glove(cli: Cli, out: &mut Vec<u8>) -> Result<()> {
     match cli.command {
         Command::Glove(args) => {
             let glove = args.glove(cli.source.glove.as_ref())?;
-            glove::run(&args, &glove, &bare.network(), &origin, out)
+            glove::run(&args, &glove, &bare, &origin, out)
         }
         Command::Figures(args) => {
             let path = cli.source.glove.as_ref().context("figures --glove")?;
             let glove = Glove::from_file(path)?;
-            let gloved = glove.apply(&bare.network())?;
+            let gloved = glove.apply(&bare)?;
             let origin = format!("{origin} with the glove {}", path.display());
             let set = set_name(&cli.source);
             figures::run_gloved(args, (&glove, &gloved), (&set, &origin), out)
         }
         Command::Fit(args) => {
             // The glove is what is fitted: on the bare model.
-            let start = args.glove_start(bare.network(), cli.source.glove.as_ref())?;
+            let start = args.glove_start(bare, cli.source.glove.as_ref())?;
             calibrate::run_fit(args, start, &origin, out)
         }
         _ => bail!("{}: not a glove command", command_name(&cli.command)),
     }
 }
 
-/// The analyses of a model other than the seed arm.
-/// `set` names the model in figure captions, `origin` in tables.
-fn run_network(
+/// Each command's one run, on any model: `set` names it in figure
+/// captions, `origin` in tables.
+fn analyse(
     command: Command,
     n: &Network,
     (set, origin): (&str, &str),
@@ -593,7 +467,16 @@ fn run_network(
         );
     }
     match command {
-        Command::Model { .. } => network::show(out, &n.to_toml()),
+        Command::Model { .. } => {
+            // The seed arm, wherever it came from, takes the flat keys too.
+            let note = match n.as_seed() {
+                Some(_) => format!(
+                    "# The seed arm from {origin} as a model file; the flat keys m1 ... theta_eq\n# work on it as aliases.\n"
+                ),
+                None => String::new(),
+            };
+            network::show(out, &format!("{note}{}", n.to_toml()))
+        }
         Command::Modes { json } => network::modes(out, origin, n, json),
         Command::Frf {
             from_hz,
@@ -628,9 +511,9 @@ fn run_network(
         }
         Command::Fit(args) => calibrate::run_fit(args, n.clone(), origin, out),
         Command::Sweep(args) => sweep::run(args, n, origin, out),
-        Command::Figures(args) => figures::run_network(args, n, (set, origin), out),
+        Command::Figures(args) => figures::run(args, n, (set, origin), out),
         Command::CheckLinear(args) => check_linear::run(args, n, origin, out),
-        Command::Render(args) => render::run_network(args, n, origin),
+        Command::Render(args) => render::run(args, n, origin),
         Command::Models { .. } | Command::Glove(_) => unreachable!("handled in main"),
     }
 }

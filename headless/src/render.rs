@@ -9,20 +9,17 @@ use clap::Args;
 use handarm::draw::export::AtomicFile;
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::animate::{
-    ModeAnimation, ModeMotion, NetModeAnimation, NetRest, Rest, SeedRest,
-};
-use handarm::draw::scene::drawing::{Drawing, NetDrawing, SeedDrawing};
+use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, NetRest, Rest};
+use handarm::draw::scene::drawing::{Drawing, NetDrawing};
 use handarm::draw::scene::shown::{Extras, Motion, Reading, Run};
-use handarm::draw::scene::{Layout, Scene, ViewOptions};
+use handarm::draw::scene::{Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::Network;
 use handarm::physics::network::dynamics::simulate_network;
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::{Model, Modes, Params};
+use handarm::physics::simulate::SimOptions;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Options of `render`.
@@ -200,29 +197,8 @@ fn run_spec(args: &RenderArgs, spec: &str, frames: usize) -> Result<(Excitation,
     Ok((excitation, opts))
 }
 
-/// The motion `args` asks of the seed arm: a mode, or a run as poses.
-fn seed_motion(
-    args: &RenderArgs,
-    model: &Model,
-    modes: &Modes,
-    frames: usize,
-) -> Result<Motion<SeedRest>> {
-    Ok(match (&args.mode, &args.excitation) {
-        (Some(n), _) => Motion::Mode(ModeAnimation::new(model, modes, *n, mode_motion(args))?),
-        (None, Some(spec)) => {
-            let (excitation, opts) = run_spec(args, spec, frames)?;
-            let trajectory = simulate(model, &excitation, &opts)?;
-            Motion::Run(drawn(
-                spec,
-                Run::of_trajectory(what(spec), &trajectory, model),
-            )?)
-        }
-        (None, None) => bail!("give --mode N or --excitation SPEC"),
-    })
-}
-
-/// The motion `args` asks of a network.
-fn net_motion(
+/// The motion `args` asks of the model: a mode, or a run as poses.
+fn motion(
     args: &RenderArgs,
     lin: &NetLinear,
     modes: &handarm::physics::modal::NetModes,
@@ -280,29 +256,14 @@ struct Job<'a, D: Drawing, R: Rest<Pose = D::Pose>> {
     frames: usize,
 }
 
-pub fn run(args: RenderArgs, params: Params, origin: &str) -> Result<()> {
-    let frames = checked_frames(&args)?;
-    check_outputs(&args)?;
-    let model = Model::new(params);
-    let modes = Modes::of(&model.linearise())?;
-    let motion = seed_motion(&args, &model, &modes, frames)?;
-    let layout = Layout::default();
-    draw(
-        &args,
-        SeedDrawing { params, layout },
-        &motion,
-        origin,
-        frames,
-    )
-}
-
-/// [`run`] on a network, drawn on the layout of its topology.
-pub fn run_network(args: RenderArgs, network: &Network, origin: &str) -> Result<()> {
+/// Runs `render` on the model `network`, drawn on the layout of its
+/// topology (the seed arm's as its linkage).
+pub fn run(args: RenderArgs, network: &Network, origin: &str) -> Result<()> {
     let frames = checked_frames(&args)?;
     check_outputs(&args)?;
     let lin = NetLinear::new(network);
     let modes = network_modes(&lin)?;
-    let motion = net_motion(&args, &lin, &modes, frames)?;
+    let motion = motion(&args, &lin, &modes, frames)?;
     draw(
         &args,
         NetDrawing::new(network.clone()),

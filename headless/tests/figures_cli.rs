@@ -269,36 +269,50 @@ fn the_full_set_draws_pngs_and_gifs() {
 
 #[test]
 fn a_simulation_adds_trajectory_and_energy_figures() {
-    let dir = temp_dir("sim").join("set");
-    let out = run(&[
-        "figures",
-        "--out",
-        dir.to_str().expect("path"),
-        "--formats",
-        "svg",
-        "--no-gif",
-        "--simulate",
-        "sine:amp=0.001,hz=20",
-        "--duration",
-        "0.3",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let manifest = json(&dir.join("figures.json"));
-    let kinds: BTreeSet<&str> = manifest["figures"]
-        .as_array()
-        .expect("array")
-        .iter()
-        .map(|f| f["kind"].as_str().expect("kind"))
-        .collect();
-    assert!(
-        kinds.contains("trajectory") && kinds.contains("energy"),
-        "{kinds:?}"
-    );
-    std::fs::remove_dir_all(dir.parent().expect("parent")).ok();
+    // The seed arm and a network with fingers: one set builder for both.
+    for model in [&[][..], &["--model", "report-fingers"][..]] {
+        let dir = temp_dir("sim").join("set");
+        let mut args: Vec<&str> = model.to_vec();
+        args.extend([
+            "figures",
+            "--out",
+            dir.to_str().expect("path"),
+            "--formats",
+            "svg",
+            "--no-gif",
+            "--simulate",
+            "sine:amp=0.001,hz=20",
+            "--duration",
+            "0.3",
+        ]);
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let manifest = json(&dir.join("figures.json"));
+        let kinds: BTreeSet<&str> = manifest["figures"]
+            .as_array()
+            .expect("array")
+            .iter()
+            .map(|f| f["kind"].as_str().expect("kind"))
+            .collect();
+        assert!(
+            kinds.contains("trajectory") && kinds.contains("energy"),
+            "{model:?}: {kinds:?}"
+        );
+        // q(t) names each moving coordinate as the model does.
+        let q = std::fs::read_to_string(dir.join("trajectory.svg")).expect("trajectory.svg");
+        assert!(q.contains(">palm<") && q.contains(">forearm<"), "{model:?}");
+        assert_eq!(q.contains(">fingers<"), !model.is_empty(), "{model:?}");
+        // A model with a link gets its rest-angle sweep unasked.
+        assert!(
+            dir.join("sweep-upper-arm.rest_angle.svg").is_file(),
+            "{model:?}"
+        );
+        std::fs::remove_dir_all(dir.parent().expect("parent")).ok();
+    }
 }
 
 #[test]
@@ -498,15 +512,16 @@ fn a_network_gets_its_frequency_figures_tables_and_sweep() {
         index.contains("the lumped network iso10068-c2-zh: bodies hand, fingers"),
         "{index}"
     );
-    // A network's sweep takes its own keys; a simulation is the seed's.
+    // A network's sweep takes its own keys; a run's spec is checked
+    // before anything is written.
     for (extra, message) in [
         (
             &["--sweep", "k1=1..2"][..],
             "--sweep k1=1..2: unknown parameter `k1`",
         ),
         (
-            &["--simulate", "sine:amp=0.001,hz=50", "--duration", "0.1"][..],
-            "--simulate: the q(t) and energy figures are drawn for the seed arm only",
+            &["--simulate", "free:mode=3,amp=0.001", "--duration", "0.1"][..],
+            "`mode` = `3`: must be a whole number from 1 to 2",
         ),
     ] {
         let other = temp_dir("network-bad").join("set");

@@ -557,9 +557,12 @@ mod tests {
     #[test]
     fn trajectory_figures_plot_the_run() {
         use crate::physics::excitation::Excitation;
-        use crate::physics::simulate::{SimOptions, simulate};
+        use crate::physics::network::Network;
+        use crate::physics::network::dynamics::simulate_network;
+        use crate::physics::network::linear::NetLinear;
+        use crate::physics::simulate::SimOptions;
         let p = Params::preset("report").expect("report");
-        let model = Model::new(p);
+        let lin = NetLinear::new(&Network::seed(&p, Some("report")));
         let ex = Excitation::parse("sine:amp=1e-3,hz=20", 0.2).expect("spec");
         let opts = SimOptions {
             duration_s: 0.2,
@@ -567,10 +570,10 @@ mod tests {
             linear: false,
             rtol: 1e-8,
         };
-        let traj = simulate(&model, &ex, &opts).expect("runs");
+        let traj = simulate_network(&lin, &ex, &opts).expect("runs");
         let figs = trajectory_figures(
+            &lin,
             &traj,
-            &p,
             "report",
             "sine 1 mm 20 Hz",
             &PrintSize::default(),
@@ -580,6 +583,18 @@ mod tests {
         assert_eq!(figs[1].kind, FigureKind::Energy);
         let labels: Vec<String> = texts(&figs[1].scene).into_iter().map(|t| t.0).collect();
         assert!(labels.iter().any(|l| l == "kinetic T"), "{labels:?}");
+        // q(t) names the moving coordinates, the link's angle on its own
+        // panel.
+        let q: Vec<String> = texts(&figs[0].scene).into_iter().map(|t| t.0).collect();
+        for name in [
+            "x0 handle",
+            "palm",
+            "forearm",
+            "upper-arm.x",
+            "upper-arm.theta − θ̃",
+        ] {
+            assert!(q.iter().any(|l| l == name), "{name} in {q:?}");
+        }
     }
 
     /// Renders the report figures to PNG for a look:
@@ -610,10 +625,14 @@ mod tests {
             linear: false,
             rtol: 1e-9,
         };
-        let traj = crate::physics::simulate::simulate(&model, &ex, &opts).expect("runs");
+        let lin = crate::physics::network::linear::NetLinear::new(
+            &crate::physics::network::Network::seed(&p, Some("report")),
+        );
+        let traj =
+            crate::physics::network::dynamics::simulate_network(&lin, &ex, &opts).expect("runs");
         figs.extend(trajectory_figures(
+            &lin,
             &traj,
-            &p,
             "report",
             "sine 1 mm 20 Hz",
             &size,

@@ -5,8 +5,11 @@ use crate::draw::figure::plot::{self, Panel, Plot, SERIES_COLOURS};
 use crate::physics::params::Params;
 use crate::physics::simulate::{EnergyAccount, Trajectory};
 
+use super::net::net_trajectory_plot;
 use super::response::{figure, line};
 use super::{Figure, FigureKind, PrintSize};
+use crate::physics::network::dynamics::NetTrajectory;
+use crate::physics::network::linear::NetLinear;
 
 /// q(t) of a run: x0 and the moving ones of x1, x2, x3, y3 in mm, over
 /// θ3 − θ̃ in mrad (`params` gives θ̃).
@@ -79,12 +82,12 @@ pub fn energy_account_plot(t: &[f64], e: &EnergyAccount) -> Plot {
     }
 }
 
-/// A simulated run's figures: `trajectory` ([`trajectory_plot`]) and
-/// `energy` ([`energy_plot`]), both 1.5 times `size`'s height.
-/// `params` gives θ̃, `excitation` the run's handle motion in words.
+/// A simulated run's figures: `trajectory` ([`net_trajectory_plot`]) and
+/// `energy` ([`energy_account_plot`]), both 1.5 times `size`'s height.
+/// `excitation` gives the run's handle motion in words.
 pub fn trajectory_figures(
-    traj: &Trajectory,
-    params: &Params,
+    lin: &NetLinear,
+    traj: &NetTrajectory,
     set: &str,
     excitation: &str,
     size: &PrintSize,
@@ -95,14 +98,14 @@ pub fn trajectory_figures(
             FigureKind::Trajectory,
             "trajectory".into(),
             captions::trajectory(set, excitation),
-            &trajectory_plot(traj, params),
+            &net_trajectory_plot(lin, traj),
             stacked,
         ),
         figure(
             FigureKind::Energy,
             "energy".into(),
             captions::energy(set, excitation),
-            &energy_plot(traj),
+            &energy_account_plot(&traj.t, &traj.energy),
             stacked,
         ),
     ]
