@@ -16,7 +16,6 @@ use handarm::physics::measured::{DrivingPointData, TransmissibilityData};
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::network::{Key, Network};
 use handarm::physics::params::readable_number;
-use handarm::{ParamKey, Params};
 use serde::Serialize;
 
 use crate::args::{self, AxisArg, KeyRange};
@@ -195,7 +194,7 @@ pub struct FitArgs {
     /// factor 100 either way of its starting value, within its range).
     #[arg(long, value_name = "KEY=LO..HI", value_parser = args::bounds)]
     bounds: Vec<KeyRange>,
-    /// Write the fitted parameter set as a parameter file.
+    /// Write the fitted model as a model file (`--model FILE` loads it).
     #[arg(long, value_name = "FITTED.toml")]
     out: Option<PathBuf>,
     /// Starts of the iteration (the given values, then points spread over
@@ -261,36 +260,17 @@ impl FitOutput for GloveFit {
     }
 }
 
-impl FitOutput for Params {
-    /// A flat name (`k1`), or the seed arm's network key (`handle-palm.k`).
-    fn parse_key(&self, name: &str) -> Option<ParamKey> {
-        ParamKey::from_name(name).or_else(|| {
-            let seed = Network::seed(self, None);
-            let key = seed.key(name)?;
-            ParamKey::ALL
-                .into_iter()
-                .find(|p| seed.key(p.name()) == Some(key))
-        })
-    }
-    fn key_names(&self) -> String {
-        ParamKey::ALL.map(ParamKey::name).join(", ")
-    }
-    type Values = Params;
-    fn values_json(&self) -> Params {
-        *self
-    }
-    fn file_text(&self) -> String {
-        self.values().to_toml()
-    }
-}
-
 impl FitOutput for Network {
     fn parse_key(&self, name: &str) -> Option<Key> {
         self.key(name)
     }
     fn key_names(&self) -> String {
         let names: Vec<String> = self.keys().into_iter().map(|k| self.key_name(k)).collect();
-        names.join(", ")
+        let aliases = match self.as_seed() {
+            Some(_) => " (or the seed arm's flat names m1 ... theta_eq)",
+            None => "",
+        };
+        format!("{}{aliases}", names.join(", "))
     }
     type Values = std::collections::BTreeMap<String, f64>;
     fn values_json(&self) -> Self::Values {
