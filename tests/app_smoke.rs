@@ -130,20 +130,23 @@ fn the_app_renders_a_playing_mode_and_saves_its_window() {
 /// The arm in its colours: mode 1 at 35 mm shows every element.
 fn assert_palette_shows(img: &image::RgbaImage) {
     // The least counts are about a quarter of those measured on lavapipe
-    // (264, 640, 4153, 2372, 3153, 717 at 1280x800). With the view's
-    // texture sampled through its sRGB view (one decode too many) the
-    // spring, mass and arm colours fell to 0 pixels and the handle's to 122.
+    // (98, 290, 1558, 1365, 2241, 53 at 1280x800, the seed arm drawn by the
+    // network's layout since 2026-12-21; the seed's own drawing, with its
+    // flat labels in ink, gave 264, 640, 4153, 2372, 3153, 717). With the
+    // view's texture sampled through its sRGB view (one decode too many)
+    // the spring, mass and arm colours fell to 0 pixels and the handle's
+    // to 122.
     let rect = view_rect(img);
     eprintln!("view {rect:?}");
     let (x0, y0, x1, y1) = rect;
     assert!(x1 - x0 > 300 && y1 - y0 > 300, "view {rect:?}");
     let missing: Vec<String> = [
-        ("spring blue", PALETTE.spring, 100),
-        ("damper grey", PALETTE.damper, 150),
-        ("mass yellow", PALETTE.mass, 1000),
-        ("arm orange", PALETTE.arm, 600),
-        ("handle grey", PALETTE.handle, 800),
-        ("ink", PALETTE.ink, 150),
+        ("spring blue", PALETTE.spring, 25),
+        ("damper grey", PALETTE.damper, 70),
+        ("mass yellow", PALETTE.mass, 390),
+        ("arm orange", PALETTE.arm, 340),
+        ("handle grey", PALETTE.handle, 560),
+        ("ink", PALETTE.ink, 13),
     ]
     .into_iter()
     .filter_map(|(name, colour, least)| {

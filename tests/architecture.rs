@@ -16,7 +16,7 @@
 //! An import is every path to another file: a `use` statement, and a
 //! path in code that starts at `crate::`, `self::`, `super::` (any number)
 //! or `handarm::` (the library by name, from the explorer and
-//! `handarm-headless`), such as `super::net_plots::show(ui)`. Comments,
+//! `handarm-headless`), such as `super::hav::show(ui)`. Comments,
 //! string and character literals and `#[cfg(test)]` inline modules are
 //! not read: test code imports nothing (a test module in a file of its
 //! own is a file like any other: nothing imports it back). A `pub use`
@@ -274,8 +274,8 @@ fn blank_test_modules(code: &mut [char]) {
 /// modules: each `use` statement, whole (`true` where it is a re-export,
 /// `pub use`, `pub(crate) use`, …), and each path in code that starts at
 /// `crate`, `self`, `super` or `handarm` (the library by name, as the
-/// explorer and `handarm-headless` write it): `super::net_plots::show(ui)`
-/// as `super::net_plots::show`. Paths without spaces.
+/// explorer and `handarm-headless` write it): `super::hav::show(ui)`
+/// as `super::hav::show`. Paths without spaces.
 fn paths(text: &str) -> Vec<(bool, String)> {
     paths_from(text, |w| {
         matches!(w, "crate" | "self" | "super" | "handarm")
@@ -635,7 +635,7 @@ fn the_checker_sees_paths_in_code() {
 /// Calls `super::hidden::x()`.
 pub(super) fn show(ui: &mut Ui) {
     if cond {
-        return super::net_plots::show(ui);
+        return super::hav::show(ui);
     }
     let gpu = crate::draw::render::Gpu::new();
     let up = super::super::physics::model::Model::new(p);
@@ -662,7 +662,7 @@ fn after() -> crate::physics::params::Params {}
 "##;
     let found = paths(text);
     let want = [
-        (false, "super::net_plots::show"),
+        (false, "super::hav::show"),
         (false, "crate::draw::render::Gpu::new"),
         (false, "super::super::physics::model::Model::new"),
         (false, "handarm::physics::fit::fit"),
@@ -687,7 +687,7 @@ fn after() -> crate::physics::params::Params {}
     assert_eq!(
         resolved,
         [
-            m("app/net_plots"),
+            m("app/hav"),
             m("draw/render"),
             m("physics/model"),
             m("physics/fit"),
@@ -696,13 +696,14 @@ fn after() -> crate::physics::params::Params {}
             m("physics/params"),
         ]
     );
-    // The real graph: the explorer's plot tabs hand a network to
-    // `net_plots` inline, `handarm-headless` is in it with its own
-    // `crate::`, and a `#[path]` file is the module that names it.
+    // The real graph: the explorer's state names its panels' inputs
+    // inline (`super::analyses::ExposureInputs`), `handarm-headless` is in
+    // it with its own `crate::`, and a `#[path]` file is the module that
+    // names it.
     let graph = graph();
     assert!(
-        graph[&vec!["app".to_owned(), "plots".to_owned()]]
-            .contains(&(vec!["app".to_owned(), "net_plots".to_owned()], false))
+        graph[&vec!["app".to_owned(), "state".to_owned()]]
+            .contains(&(vec!["app".to_owned(), "analyses".to_owned()], false))
     );
     let network: Module = vec![HEADLESS.to_owned(), "network".into()];
     assert!(
@@ -735,7 +736,7 @@ fn app_rank(m: &Module) -> Option<u8> {
         "window" => 7,
         "canvas" | "frame_log" | "export" if m.len() == 2 => 6,
         "ui" => 5,
-        "plots" | "net_plots" | "plot_common" | "hav" | "fit_panel" | "glove_panel" => 4,
+        "plots" | "plot_common" | "hav" | "fit_panel" | "glove_panel" => 4,
         "state" => 3,
         "net_state" => 2,
         "shared" | "analyses" | "calibration" => 1,
@@ -760,7 +761,6 @@ fn the_app_imports_in_its_stated_order() {
         "export",
         "ui",
         "plots",
-        "net_plots",
         "plot_common",
         "hav",
         "fit_panel",

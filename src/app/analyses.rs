@@ -9,13 +9,11 @@
 use handarm::hav::exposure::{ArmResponse, DailyExposure, Task, ToneMotion};
 use handarm::hav::tools::Tool;
 use handarm::physics::iso10819::{self, Transmissibility};
-use handarm::physics::model::Model;
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, DEFAULT_SKIN_KG, Glove, Material};
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::network::response::NetHarmonic;
 use handarm::physics::network::{Field, Key, Network};
-use handarm::physics::params::{ParamKey, Params};
-use handarm::physics::sweep::{ModeSweep, NetSweep, sweep_modes, sweep_network, sweep_values};
+use handarm::physics::sweep::{NetSweep, sweep_network, sweep_values};
 
 /// What the exposure tab evaluates.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,25 +50,9 @@ pub struct ExposureView {
     pub arm: ArmResponse,
 }
 
-/// Evaluates `inputs` on `model`; the error is the library's message.
-pub fn evaluate(inputs: &ExposureInputs, model: &Model) -> Result<ExposureView, String> {
-    evaluate_with(inputs, |motion| {
-        ArmResponse::of(model, motion).map_err(|e| e.to_string())
-    })
-}
-
-/// [`evaluate`] on a network's linearised equations.
-pub fn evaluate_network(inputs: &ExposureInputs, lin: &NetLinear) -> Result<ExposureView, String> {
-    evaluate_with(inputs, |motion| {
-        ArmResponse::of_network(lin, motion).map_err(|e| e.to_string())
-    })
-}
-
-/// The tool's day, and `arm` of its tone.
-fn evaluate_with(
-    inputs: &ExposureInputs,
-    arm: impl FnOnce(&ToneMotion) -> Result<ArmResponse, String>,
-) -> Result<ExposureView, String> {
+/// Evaluates `inputs` on the linearised model `lin`: the tool's day and
+/// what its tone does to the arm; the error is the library's message.
+pub fn evaluate(inputs: &ExposureInputs, lin: &NetLinear) -> Result<ExposureView, String> {
     let (tool, task) = match &inputs.tool {
         Some(name) => {
             let tool = Tool::preset(name).map_err(|e| e.to_string())?;
@@ -86,16 +68,16 @@ fn evaluate_with(
     };
     let freq_hz = task.freq_hz.unwrap_or(inputs.freq_hz);
     let motion = ToneMotion::from_weighted(task.accel_ms2, freq_hz).map_err(|e| e.to_string())?;
-    let arm = arm(&motion)?;
+    let arm = ArmResponse::of_network(lin, &motion).map_err(|e| e.to_string())?;
     let day = DailyExposure::of(vec![task]).map_err(|e| e.to_string())?;
     Ok(ExposureView { tool, day, arm })
 }
 
-/// What the sweep plot varies: a seed-arm key, or a network's.
+/// What the sweep plot varies: a key of the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SweepInputs<K = ParamKey> {
+pub struct SweepInputs {
     /// The parameter.
-    pub key: K,
+    pub key: Key,
     /// First value, SI.
     pub from: f64,
     /// Last value, SI.
@@ -106,23 +88,11 @@ pub struct SweepInputs<K = ParamKey> {
     pub log: bool,
 }
 
-impl Default for SweepInputs {
-    fn default() -> SweepInputs {
-        SweepInputs {
-            key: ParamKey::ThetaEq,
-            from: 0.3,
-            to: 2.8,
-            points: 41,
-            log: false,
-        }
-    }
-}
-
-impl SweepInputs<Key> {
+impl SweepInputs {
     /// A network's default sweep of `key`: from half to twice its value
     /// (a link's rest angle over the useful postures), evenly spaced, so
     /// the axis keeps its tick labels over less than a decade.
-    pub fn around(network: &Network, key: Key) -> SweepInputs<Key> {
+    pub fn around(network: &Network, key: Key) -> SweepInputs {
         let v = network.get(key);
         let (from, to) = ends_around(key.field == Field::RestAngle, v);
         SweepInputs {
@@ -146,57 +116,34 @@ pub fn ends_around(angle: bool, v: f64) -> (f64, f64) {
 }
 
 /// A sweep and what it was computed from, so it is redone only when the
-/// inputs or the parameters change.
+/// inputs or the model change.
 #[derive(Debug, Clone)]
-pub struct SweepCache<K = ParamKey, M = Params, S = ModeSweep> {
-    inputs: SweepInputs<K>,
-    params: M,
+pub struct SweepCache {
+    inputs: SweepInputs,
+    network: Network,
     /// The curves, or why there are none.
-    pub result: Result<S, String>,
-}
-
-/// The sweep of `inputs` around `params`, from `cache` when it is current.
-pub fn sweep<'a>(
-    cache: &'a mut Option<SweepCache>,
-    inputs: &SweepInputs,
-    params: &Params,
-) -> &'a Result<ModeSweep, String> {
-    cached(cache, inputs, params, inputs.key.name(), |values| {
-        sweep_modes(&params.values(), inputs.key, values).map_err(|e| e.to_string())
-    })
+    pub result: Result<NetSweep, String>,
 }
 
 /// The sweep of `inputs` around `network`, from `cache` when it is current.
-pub fn sweep_net<'a>(
-    cache: &'a mut Option<SweepCache<Key, Network, NetSweep>>,
-    inputs: &SweepInputs<Key>,
+pub fn sweep<'a>(
+    cache: &'a mut Option<SweepCache>,
+    inputs: &SweepInputs,
     network: &Network,
 ) -> &'a Result<NetSweep, String> {
-    let name = network.key_name(inputs.key);
-    cached(cache, inputs, network, &name, |values| {
-        sweep_network(network, inputs.key, values).map_err(|e| e.to_string())
-    })
-}
-
-/// The cache's sweep if its inputs and model are these, else `solve`d
-/// anew on the values of `inputs` (`name` the key in messages).
-fn cached<'a, K: Copy + PartialEq, M: Clone + PartialEq, S>(
-    cache: &'a mut Option<SweepCache<K, M, S>>,
-    inputs: &SweepInputs<K>,
-    params: &M,
-    name: &str,
-    solve: impl FnOnce(&[f64]) -> Result<S, String>,
-) -> &'a Result<S, String> {
     let stale = cache
         .as_ref()
-        .is_none_or(|c| c.inputs != *inputs || c.params != *params);
+        .is_none_or(|c| c.inputs != *inputs || c.network != *network);
     if stale {
-        let result = sweep_values(name, inputs.from, inputs.to, inputs.points, inputs.log)
+        let name = network.key_name(inputs.key);
+        let result = sweep_values(&name, inputs.from, inputs.to, inputs.points, inputs.log)
             .map_err(|e| e.to_string())
-            .and_then(|values| solve(&values));
+            .and_then(|values| {
+                sweep_network(network, inputs.key, &values).map_err(|e| e.to_string())
+            });
         *cache = Some(SweepCache {
             inputs: *inputs,
-            params: params.clone(),
+            network: network.clone(),
             result,
         });
     }
@@ -351,14 +298,16 @@ pub fn evaluate_glove(
 mod tests {
     use super::*;
 
-    fn report() -> Model {
-        Model::new(Params::preset("report").expect("report"))
+    fn report() -> Network {
+        let params = handarm::physics::params::Params::preset("report").expect("report");
+        Network::seed(&params, Some("report"))
     }
 
     #[test]
     fn a_tool_preset_gives_the_commands_figures() {
         // `handarm-headless exposure --tool hammer-drill --hours 2`: A(8) 4.50, 324 points.
-        let v = evaluate(&ExposureInputs::default(), &report()).expect("evaluates");
+        let v =
+            evaluate(&ExposureInputs::default(), &NetLinear::new(&report())).expect("evaluates");
         assert!((v.day.a8_ms2 - 4.5).abs() < 1e-12);
         assert!((v.day.points - 324.0).abs() < 1e-9);
         assert!(
@@ -374,7 +323,7 @@ mod tests {
             accel_ms2: -1.0,
             ..ExposureInputs::default()
         };
-        assert!(evaluate(&inputs, &report()).is_err());
+        assert!(evaluate(&inputs, &NetLinear::new(&report())).is_err());
     }
 
     #[test]
@@ -414,9 +363,10 @@ mod tests {
 
     #[test]
     fn the_sweep_is_cached_until_something_changes() {
-        let params = Params::preset("report").expect("report");
+        let params = report();
         let mut cache = None;
-        let inputs = SweepInputs::default();
+        let rest = params.key("upper-arm.rest_angle").expect("a link");
+        let inputs = SweepInputs::around(&params, rest);
         let n = sweep(&mut cache, &inputs, &params)
             .as_ref()
             .expect("sweeps")
@@ -436,7 +386,7 @@ mod tests {
             11
         );
         let bad = SweepInputs {
-            key: ParamKey::Lg,
+            key: params.key("lg").expect("the seed's alias"),
             from: 0.1,
             to: 0.5,
             ..inputs
@@ -445,7 +395,7 @@ mod tests {
             sweep(&mut cache, &bad, &params)
                 .as_ref()
                 .expect_err("lg > l")
-                .contains("must be <= l")
+                .contains("must be <= upper-arm.length")
         );
     }
 }

@@ -13,7 +13,6 @@ use handarm::hav::iso10068::Axis;
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Progress, Target, fit};
 use handarm::physics::measured::DrivingPointData;
 use handarm::physics::network::{Field, Key, Network, Node, Part};
-use handarm::{ParamKey, Params};
 
 use super::worker::Worker;
 
@@ -26,11 +25,11 @@ pub enum FitSource {
     Data,
 }
 
-/// One row of the free-parameter table: a seed-arm key or a network's.
+/// One row of the free-parameter table: a key of the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FreeRow<K = ParamKey> {
+pub struct FreeRow {
     /// The parameter.
-    pub key: K,
+    pub key: Key,
     /// Whether it is fitted.
     pub on: bool,
     /// Lower bound, SI unit.
@@ -52,47 +51,26 @@ pub struct FitInputs {
     pub data_path: String,
     /// The loaded data and the file they came from.
     pub data: Option<(String, DrivingPointData)>,
-    /// Every parameter but the posture, with its bounds (the seed arm's).
+    /// Every key of the model but a rest angle, with its bounds.
     pub rows: Vec<FreeRow>,
-    /// The same for a network: every key but a rest angle.
-    pub net_rows: Vec<FreeRow<Key>>,
     /// Starts of the iteration.
     pub starts: usize,
 }
 
 impl FitInputs {
-    /// The defaults around `params`: k1, c1 and m1 free, every bound a
-    /// factor 100 either way within the key's range.
-    pub fn new(params: &Params) -> FitInputs {
-        let rows = ParamKey::ALL
-            .into_iter()
-            .filter(|k| *k != ParamKey::ThetaEq)
-            .map(|key| {
-                let f = FreeParam::around(key, params.get(key));
-                FreeRow {
-                    key,
-                    on: matches!(key, ParamKey::K1 | ParamKey::C1 | ParamKey::M1),
-                    lower: f.lower,
-                    upper: f.upper,
-                }
-            })
-            .collect();
-        FitInputs {
+    /// The defaults around `network` ([`FitInputs::set_network`]).
+    pub fn new(network: &Network) -> FitInputs {
+        let mut inputs = FitInputs {
             source: FitSource::Iso,
-            axis: Axis::Zh,
+            axis: network.axis().unwrap_or(Axis::Zh),
             show_band: true,
             data_path: "measured.csv".to_owned(),
             data: None,
-            rows,
-            net_rows: Vec::new(),
+            rows: Vec::new(),
             starts: FitOptions::default().starts,
-        }
-    }
-
-    /// Resets every row's bounds around `params` (after the parameters
-    /// changed under them).
-    pub fn rebound(&mut self, params: &Params) {
-        rebound(&mut self.rows, params);
+        };
+        inputs.set_network(network);
+        inputs
     }
 
     /// The rows of `network`'s keys, bounds around its values: its
@@ -108,7 +86,7 @@ impl FitInputs {
             Part::Body(0) => true,
             _ => false,
         };
-        self.net_rows = network
+        self.rows = network
             .keys()
             .into_iter()
             .filter(|k| k.field != Field::RestAngle)
@@ -124,9 +102,13 @@ impl FitInputs {
             .collect();
     }
 
-    /// [`FitInputs::rebound`] on a network's rows.
-    pub fn rebound_network(&mut self, network: &Network) {
-        rebound(&mut self.net_rows, network);
+    /// Resets every row's bounds around `network`'s values (after they
+    /// changed under them).
+    pub fn rebound(&mut self, network: &Network) {
+        for row in &mut self.rows {
+            let f = FreeParam::around_in(row.key, network.get(row.key), row.key.field.range());
+            (row.lower, row.upper) = (f.lower, f.upper);
+        }
     }
 
     /// Loads the CSV at `path`; the error is the parser's message.
@@ -153,32 +135,16 @@ impl FitInputs {
     }
 
     /// The free parameters.
-    pub fn free(&self) -> Vec<FreeParam> {
-        free(&self.rows)
+    pub fn free(&self) -> Vec<FreeParam<Key>> {
+        (self.rows.iter())
+            .filter(|r| r.on)
+            .map(|r| FreeParam {
+                key: r.key,
+                lower: r.lower,
+                upper: r.upper,
+            })
+            .collect()
     }
-
-    /// A network's free parameters.
-    pub fn free_network(&self) -> Vec<FreeParam<Key>> {
-        free(&self.net_rows)
-    }
-}
-
-fn rebound<M: FitModel>(rows: &mut [FreeRow<M::Key>], model: &M) {
-    for row in rows {
-        let f = FreeParam::around_in(row.key, model.value(row.key), model.key_range(row.key));
-        (row.lower, row.upper) = (f.lower, f.upper);
-    }
-}
-
-fn free<K: Copy>(rows: &[FreeRow<K>]) -> Vec<FreeParam<K>> {
-    rows.iter()
-        .filter(|r| r.on)
-        .map(|r| FreeParam {
-            key: r.key,
-            lower: r.lower,
-            upper: r.upper,
-        })
-        .collect()
 }
 
 /// A fit's r.m.s. misfit before and after, as the Fit tab and the status
@@ -193,7 +159,7 @@ pub fn misfit<M: FitModel>(report: &FitReport<M>) -> String {
 
 /// A fit running on its own [`Worker`] thread, with progress and cancel.
 #[derive(Debug)]
-pub struct FitJob<M: FitModel = Params> {
+pub struct FitJob<M: FitModel = Network> {
     /// What it fits, for messages.
     pub what: String,
     progress: Arc<Mutex<Option<Progress>>>,

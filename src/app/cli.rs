@@ -9,7 +9,7 @@ use super::ui::{Chrome, RightTab};
 use super::window::Options;
 use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::network::Network;
-use handarm::physics::network::builtin::{self, Preset};
+use handarm::physics::network::builtin;
 use handarm::physics::network::glove::Glove;
 use handarm::physics::params::Params;
 
@@ -147,29 +147,37 @@ impl Args {
     /// The app's starting state; the error (an unreadable parameter file,
     /// an unknown preset) is one line for the terminal.
     pub fn into_start(self) -> Result<(AppState, Chrome, Options), String> {
-        let report = Params::preset("report").map_err(|e| e.to_string())?;
-        let mut state = match (&self.preset, &self.params, &self.model) {
-            (_, Some(path), _) => AppState::new(
-                Params::from_file(path).map_err(|e| e.to_string())?,
-                &path.display().to_string(),
+        let (network, origin) = match (&self.preset, &self.params, &self.model) {
+            (_, Some(path), _) => {
+                let params = Params::from_file(path).map_err(|e| e.to_string())?;
+                (Network::seed(&params, None), path.display().to_string())
+            }
+            (_, _, Some(path)) => (
+                Network::from_file(path).map_err(|e| e.to_string())?,
+                path.display().to_string(),
             ),
-            (_, _, Some(path)) => {
-                let network = Network::from_file(path).map_err(|e| e.to_string())?;
-                let mut state = AppState::new(report, "preset `report`");
-                state.load_network(&network, &path.display().to_string())?;
-                state
-            }
             (Some(name), _, _) => {
-                let mut state = AppState::new(report, "preset `report`");
-                let origin = format!("preset `{name}`");
-                match builtin::load(name).map_err(|e| e.to_string())? {
-                    Preset::Seed(p) => state.load(p, &origin)?,
-                    Preset::Network(n) => state.load_network(&n, &origin)?,
-                }
-                state
+                let preset = builtin::load(name).map_err(|e| e.to_string())?;
+                (preset.network(name), format!("preset `{name}`"))
             }
-            (None, None, None) => AppState::new(report, "preset `report`"),
+            (None, None, None) => {
+                let report = Params::preset("report").map_err(|e| e.to_string())?;
+                (
+                    Network::seed(&report, Some("report")),
+                    "preset `report`".to_owned(),
+                )
+            }
         };
+        // A model the analysis cannot solve is the one error that stops the
+        // explorer from the command line (the window would show `report`).
+        let mut state = AppState::new(&network, &origin);
+        if state.origin != origin {
+            let why = state
+                .messages
+                .last()
+                .map_or(String::new(), |m| m.text.clone());
+            return Err(why);
+        }
         if let Some(path) = &self.glove {
             let glove = Glove::from_file(path).map_err(|e| e.to_string())?;
             state.glove.set(&glove);
@@ -311,8 +319,7 @@ mod tests {
             "fingers.mass",
         ])
         .expect("valid");
-        let net = state.net.as_ref().expect("a network is shown");
-        assert_eq!(net.network().name(), Some("iso10068-c2-zh"));
+        assert_eq!(state.net.network().name(), Some("iso10068-c2-zh"));
         assert_eq!(state.selected, 1);
         let (key, base) = opts.drag.expect("drag");
         assert_eq!(state.value_of(key), base);
@@ -323,15 +330,18 @@ mod tests {
                 .expect_err("two modes")
                 .contains("has 2 modes")
         );
-        // A model file of the seed arm runs the seed's own solvers.
+        // A model file of the seed arm opens as any model file, the seed
+        // arm's values in it.
         let dir = std::env::temp_dir().join(format!("handarm-cli-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
         let file = dir.join("seed.toml");
         let text = handarm::physics::network::builtin::show("report").expect("report");
         std::fs::write(&file, text).expect("write");
         let (state, _, _) = start(&["--model", file.to_str().expect("utf-8")]).expect("valid");
-        assert!(state.net.is_none(), "the seed arm is recognised");
-        assert_eq!(*state.params(), Params::preset("report").expect("report"));
+        assert_eq!(
+            state.net.network().as_seed(),
+            Some(Params::preset("report").expect("report"))
+        );
         // A glove from the start; a glove file that breaks a rule is the
         // error, naming the file.
         let glove = dir.join("glove.toml");

@@ -6,14 +6,14 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::state::{AppState, Level, Movie, Source};
+use super::state::{AppState, Level, Source};
 use super::ui::{Chrome, StillFormat};
 use super::worker::Worker;
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::drawing::{Drawing, NetDrawing, SeedDrawing};
+use handarm::draw::scene::drawing::{Drawing, NetDrawing};
 use handarm::draw::scene::shown::Shown;
-use handarm::draw::scene::{Layout, Scene, ViewOptions};
+use handarm::draw::scene::{Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
 
 /// A GIF export on its own [`Worker`] thread, counting frames.
@@ -95,27 +95,20 @@ pub(super) fn start_gif(state: &mut AppState, chrome: &Chrome, gpu: Arc<Gpu>) ->
     let view = state.anim.view;
     let scale = state.scale();
     let size = chrome.export_size;
-    let total = match &movie {
-        Movie::Seed(_, frames) => frames.len(),
-        Movie::Net(_, frames) => frames.len(),
-    };
+    let total = movie.frames.len();
     Some(GifJob::spawn(total, move |done| {
         let tick = || {
             done.fetch_add(1, Ordering::Relaxed);
         };
-        let written = match movie {
-            Movie::Seed(params, frames) => {
-                let drawing = SeedDrawing {
-                    params,
-                    layout: Layout::default(),
-                };
-                write_gif(&gpu, drawing, (view, scale, size), &path, &frames, tick)
-            }
-            Movie::Net(network, frames) => {
-                let drawing = NetDrawing::new(network);
-                write_gif(&gpu, drawing, (view, scale, size), &path, &frames, tick)
-            }
-        };
+        let drawing = NetDrawing::new(movie.network);
+        let written = write_gif(
+            &gpu,
+            drawing,
+            (view, scale, size),
+            &path,
+            &movie.frames,
+            tick,
+        );
         written
             .map(|()| path.clone())
             .map_err(|e| format!("{}: {e}", path.display()))
@@ -188,7 +181,8 @@ mod tests {
         let Some(gpu) = gpu() else { return };
         let dir = std::env::temp_dir().join(format!("handarm-app-export-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
-        let mut state = AppState::new(Params::preset("report").expect("report"), "preset `report`");
+        let mut state =
+            AppState::of_params(Params::preset("report").expect("report"), "preset `report`");
         let chrome = Chrome {
             still_path: dir.join("view.png").display().to_string(),
             gif_path: dir.join("mode.gif").display().to_string(),

@@ -9,8 +9,9 @@
 use egui::{Color32, RichText};
 use handarm::draw::figure::captions;
 use handarm::draw::number::sig;
-use handarm::hav::iso10068::{Axis, compare, compare_network};
+use handarm::hav::iso10068::{Axis, compare_network};
 use handarm::physics::fit::{FitModel, FitReport};
+use handarm::physics::network::Network;
 
 use super::calibration::{FitSource, FreeRow, misfit};
 use super::state::AppState;
@@ -42,10 +43,7 @@ fn band_row(ui: &mut egui::Ui, state: &mut AppState) {
                 }
             });
     });
-    let compared = match &state.net {
-        Some(net) => compare_network(&net.solution.lin, state.fit.axis),
-        None => compare(&state.solution.model, state.fit.axis),
-    };
+    let compared = compare_network(&state.net.solution.lin, state.fit.axis);
     match compared {
         Ok(c) => {
             ui.label(format!(
@@ -59,10 +57,9 @@ fn band_row(ui: &mut egui::Ui, state: &mut AppState) {
             ui.colored_label(WARN, e.to_string());
         }
     }
-    let note = match state.net.as_ref().map(|n| n.network().axis()) {
-        Some(Some(axis)) => format!("the model file's axis is {}", axis.name()),
-        Some(None) => "the model file names no axis".to_owned(),
-        None => "the model's x, along the forearm, is ISO's zh in the standard posture".to_owned(),
+    let note = match state.net.network().axis() {
+        Some(axis) => format!("the model file's axis is {}", axis.name()),
+        None => "the model file names no axis".to_owned(),
     };
     ui.label(RichText::new(note).small());
 }
@@ -92,20 +89,12 @@ fn target_rows(ui: &mut egui::Ui, state: &mut AppState) {
 }
 
 fn free_table(ui: &mut egui::Ui, state: &mut AppState) {
-    match &state.net {
-        Some(net) => {
-            let network = net.network().clone();
-            rows_grid(ui, &mut state.fit.net_rows, &network);
-        }
-        None => {
-            let params = *state.params();
-            rows_grid(ui, &mut state.fit.rows, &params);
-        }
-    }
+    let network = state.net.network().clone();
+    rows_grid(ui, &mut state.fit.rows, &network);
 }
 
 /// The free-parameter rows of `model`: tick, bounds, unit.
-fn rows_grid<M: FitModel>(ui: &mut egui::Ui, rows: &mut [FreeRow<M::Key>], model: &M) {
+fn rows_grid(ui: &mut egui::Ui, rows: &mut [FreeRow], model: &Network) {
     egui::Grid::new("fit free")
         .num_columns(4)
         .striped(true)
@@ -151,13 +140,8 @@ fn run_row(ui: &mut egui::Ui, state: &mut AppState) {
                 .suffix(" starts"),
         );
         if ui.button("bounds around current").clicked() {
-            match &state.net {
-                Some(net) => state.fit.rebound_network(net.network()),
-                None => {
-                    let p = *state.params();
-                    state.fit.rebound(&p);
-                }
-            }
+            let network = state.net.network().clone();
+            state.fit.rebound(&network);
         }
     });
 }
@@ -165,17 +149,8 @@ fn run_row(ui: &mut egui::Ui, state: &mut AppState) {
 fn result(ui: &mut egui::Ui, state: &mut AppState) -> bool {
     let mut changed = false;
     if state.has_fit_result() {
-        match &state.net {
-            Some(net) => {
-                if let Some((report, what)) = &net.fit_result {
-                    report_rows(ui, report, what);
-                }
-            }
-            None => {
-                if let Some((report, what)) = &state.fit_result {
-                    report_rows(ui, report, what);
-                }
-            }
+        if let Some((report, what)) = &state.net.fit_result {
+            report_rows(ui, report, what);
         }
         ui.horizontal(|ui| {
             if ui.button("Accept").clicked() {

@@ -1,7 +1,7 @@
 //! The explorer's daily-exposure tab: a tool's exposure with what it does
 //! to the arm (a right-panel tab). The inputs and their evaluation are in
-//! [`super::analyses`]; this only draws them. On a network it adds the
-//! absorbed power by group.
+//! [`super::analyses`]; this only draws them, with the absorbed power by
+//! group.
 
 use handarm::draw::number::{fixed, hours_minutes, places, sig};
 use handarm::hav::exposure::{ACTION_VALUE_MS2, LIMIT_VALUE_MS2, Verdict};
@@ -9,17 +9,14 @@ use handarm::hav::tools::tool_names;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::params::readable_number;
 
-use super::analyses::{ExposureInputs, ExposureView, evaluate, evaluate_network};
+use super::analyses::{ExposureInputs, ExposureView, evaluate};
 use super::state::AppState;
 
 /// The exposure tab, on the model shown.
 pub fn show_exposure(ui: &mut egui::Ui, state: &mut AppState) {
     exposure_inputs(ui, &mut state.exposure);
-    let lin = state.net.as_ref().map(|n| &n.solution.lin);
-    let evaluated = match lin {
-        Some(lin) => evaluate_network(&state.exposure, lin),
-        None => evaluate(&state.exposure, &state.solution.model),
-    };
+    let lin = &state.net.solution.lin;
+    let evaluated = evaluate(&state.exposure, lin);
     let view = match evaluated {
         Ok(v) => v,
         Err(e) => {
@@ -28,20 +25,15 @@ pub fn show_exposure(ui: &mut egui::Ui, state: &mut AppState) {
         }
     };
     day(ui, &view);
-    let axis = match lin {
-        Some(lin) => match lin.network.axis() {
-            Some(axis) => format!(
-                "The model moves along ISO 5349-1's {} axis (its file's `axis`).",
-                axis.name()
-            ),
-            None => "The model file names no ISO 5349-1 axis; the tool's value is applied along its handle's axis.".to_owned(),
-        },
-        None => "The model's x, along the forearm, is ISO 5349-1's z_h axis in the standard posture.".to_owned(),
+    let axis = match lin.network.axis() {
+        Some(axis) => format!(
+            "The model moves along ISO 5349-1's {} axis (its file's `axis`).",
+            axis.name()
+        ),
+        None => "The model file names no ISO 5349-1 axis; the tool's value is applied along its handle's axis.".to_owned(),
     };
     arm(ui, &view, &axis);
-    if let Some(lin) = lin {
-        groups(ui, &view, lin);
-    }
+    groups(ui, &view, lin);
 }
 
 /// The absorbed power by group (a network's): each element's and link

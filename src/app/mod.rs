@@ -41,7 +41,7 @@ pub mod fonts;
 pub mod frame_log;
 pub mod glove_panel;
 pub mod hav;
-pub mod net_plots;
+
 pub mod net_state;
 pub mod plot_common;
 pub mod plots;

@@ -23,7 +23,6 @@ use handarm::physics::network::dynamics::NetTrajectory;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::network::response::{NetHarmonic, NetPoint};
 use handarm::physics::network::{Key, Network};
-use handarm::physics::sweep::NetSweep;
 
 /// Everything solved from one network.
 #[derive(Debug, Clone)]
@@ -103,9 +102,9 @@ pub struct NetSession {
     /// The running simulation.
     pub job: Option<SimJob<NetLinear, NetTrajectory>>,
     /// The sweep plot's inputs.
-    pub sweep: SweepInputs<Key>,
+    pub sweep: SweepInputs,
     /// The last sweep.
-    pub sweep_cache: Option<SweepCache<Key, Network, NetSweep>>,
+    pub sweep_cache: Option<SweepCache>,
     /// The running fit.
     pub fit_job: Option<FitJob<Network>>,
     /// The last fit, until accepted or discarded, and what it matched.

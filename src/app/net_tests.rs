@@ -1,29 +1,26 @@
 //! The explorer on a network, without a window: a built-in model loads
 //! with its modes (the digits of `handarm-headless modes`), its keys edit
 //! and re-solve under the model file's rules, it saves and loads as a
-//! model file, runs, fits and draws; a seed preset brings the seed arm's
-//! own solvers back.
-use super::state::{AppState, Level, Movie, Source};
+//! model file, runs, fits and draws; the seed arm is one model among
+//! them.
+use super::state::{AppState, Level, Source};
 use handarm::Params;
 use handarm::physics::network::Network;
 
 fn model_2() -> AppState {
-    let mut app = AppState::new(Params::preset("report").expect("preset"), "preset `report`");
+    let mut app = AppState::of_params(Params::preset("report").expect("preset"), "preset `report`");
     app.load_preset("iso10068-c2-zh");
-    assert!(app.net.is_some(), "{:?}", app.messages);
+    assert_eq!(app.origin, "preset `iso10068-c2-zh`", "{:?}", app.messages);
     app
 }
 
 fn key(app: &AppState, name: &str) -> handarm::physics::network::Key {
-    app.net
-        .as_ref()
-        .and_then(|n| n.network().key(name))
-        .expect("a key of the model")
+    app.net.network().key(name).expect("a key of the model")
 }
 
 /// Frequency (Hz) of undamped track `n`.
 fn track_hz(app: &AppState, n: usize) -> f64 {
-    let s = &app.net.as_ref().expect("a network").solution;
+    let s = &app.net.solution;
     s.modes.undamped[s.tracks.undamped[n]].freq_hz
 }
 
@@ -42,12 +39,12 @@ fn a_built_in_model_loads_with_its_modes() {
     assert_eq!(shape[0].0, "hand");
     assert_eq!(shape[1].0, "fingers");
     assert_eq!(app.resonances([1.0, 1000.0]).len(), 2);
-    let net = app.net.as_ref().expect("net");
+    let net = &app.net;
     assert_eq!(net.solution.response.len(), super::shared::PLOT_POINTS);
     // The Fit tab's rows are the model's keys: its handle contacts free.
     let free: Vec<String> = app
         .fit
-        .free_network()
+        .free()
         .iter()
         .map(|f| net.network().key_name(f.key))
         .collect();
@@ -80,7 +77,7 @@ fn a_key_edits_and_re_solves_under_the_files_rules() {
     let mut app = model_2();
     let k = key(&app, "finger-link.k");
     let f2 = track_hz(&app, 1);
-    assert!(app.set_net_value(k, 4.0 * 12000.0));
+    assert!(app.set_value(k, 4.0 * 12000.0));
     // The fingers' mode: their mass on finger-contact + finger-link,
     // √(222542 / 186542) = 1.092 times higher with the hand nearly still.
     let ratio = track_hz(&app, 1) / f2;
@@ -88,29 +85,29 @@ fn a_key_edits_and_re_solves_under_the_files_rules() {
         (ratio - 1.092).abs() < 0.01,
         "the fingers' mode stiffens: {ratio}"
     );
-    let net = app.net.as_ref().expect("net");
+    let net = &app.net;
     assert_eq!(net.network().get(k), 48000.0);
     assert_eq!(net.field(k).text, "48000");
     // A broken rule: the value stays in its field, red, the model as it was.
     let m = key(&app, "fingers.mass");
-    assert!(!app.set_net_value(m, -1.0));
-    let net = app.net.as_ref().expect("net");
+    assert!(!app.set_value(m, -1.0));
+    let net = &app.net;
     assert_eq!(net.network().get(m), 0.0769);
     let error = net.field(m).error.clone().expect("an error");
     assert!(error.contains("fingers.mass"), "{error}");
     assert!(error.contains("must be between"), "{error}");
     // Typed text: checked while typing, applied on commit, and a value
     // left as shown is not applied again.
-    let net = app.net.as_mut().expect("net");
+    let net = &mut app.net;
     net.edit_text(m, "0.1x");
     assert_eq!(
         net.field(m).error.as_deref(),
         Some("`0.1x` is not a number")
     );
     net.edit_text(m, "0.1");
-    assert!(app.commit_net_text(m));
-    assert_eq!(app.net.as_ref().expect("net").network().get(m), 0.1);
-    assert!(!app.commit_net_text(m));
+    assert!(app.commit_text(m));
+    assert_eq!(app.net.network().get(m), 0.1);
+    assert!(!app.commit_text(m));
 }
 
 #[test]
@@ -119,12 +116,12 @@ fn a_model_saves_and_loads_as_a_model_file() {
     std::fs::create_dir_all(&dir).expect("dir");
     let mut app = model_2();
     let k = key(&app, "tie.k");
-    assert!(app.set_net_value(k, 2500.0));
+    assert!(app.set_value(k, 2500.0));
     let path = dir.join("edited.toml");
     app.save_model_file(&path);
     assert_eq!(app.messages.last().map(|m| m.level), Some(Level::Info));
     let saved = Network::from_file(&path).expect("reads back");
-    assert_eq!(&saved, app.net.as_ref().expect("net").network());
+    assert_eq!(&saved, app.net.network());
     // No half-written file where the directory is missing.
     let nowhere = dir.join("no-such-dir").join("m.toml");
     app.save_model_file(&nowhere);
@@ -134,10 +131,10 @@ fn a_model_saves_and_loads_as_a_model_file() {
     assert!(!nowhere.exists());
     // Loading it again: the edited value, the file as the origin.
     app.load_preset("report");
-    assert!(app.net.is_none(), "a seed preset runs the seed's solvers");
+    assert!(app.net.network().as_seed().is_some(), "the seed arm shown");
     app.load_model_file(&path);
     assert_eq!(app.origin, path.display().to_string());
-    assert_eq!(app.net.as_ref().expect("net").network().get(k), 2500.0);
+    assert_eq!(app.net.network().get(k), 2500.0);
     // A file that breaks a rule is a message; the model stays.
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "[[body]]\nname = \"handle\"\nmass = 1.0\n").expect("write");
@@ -151,14 +148,16 @@ fn a_model_saves_and_loads_as_a_model_file() {
     let seed = dir.join("seed.toml");
     app.save_model_file(&seed);
     app.load_model_file(&seed);
-    assert!(app.net.is_none());
-    assert_eq!(*app.params(), Params::preset("report").expect("report"));
+    assert_eq!(
+        app.net.network().as_seed(),
+        Some(Params::preset("report").expect("report"))
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_run_of_a_network_plays_in_the_view() {
-    let mut app = AppState::new(Params::preset("report").expect("preset"), "preset `report`");
+    let mut app = AppState::of_params(Params::preset("report").expect("preset"), "preset `report`");
     app.load_preset("report-fingers");
     app.sim.duration_s = 0.05;
     app.start_simulation();
@@ -168,8 +167,8 @@ fn a_run_of_a_network_plays_in_the_view() {
     assert_eq!(info.samples, 101);
     assert!(info.imbalance_j < 1e-6, "{info:?}");
     assert_eq!(app.source, Source::Trajectory);
-    let net = app.net.as_ref().expect("net");
-    let (pose, _, caption) = app.net_frame_at(net, 0.02);
+    let net = &app.net;
+    let (pose, _, caption) = app.frame_at(0.02);
     assert!(
         caption[0].contains("nonlinear simulation, sine"),
         "{caption:?}"
@@ -178,19 +177,15 @@ fn a_run_of_a_network_plays_in_the_view() {
     assert!(pose.x0.abs() > 0.0, "the handle moves");
     let scene = app.view_scene(1.4);
     assert!(!scene.primitives.is_empty());
-    match app.export_movie(8) {
-        Movie::Net(network, frames) => {
-            assert_eq!(&network, net.network());
-            assert_eq!(frames.len(), 8);
-        }
-        Movie::Seed(..) => panic!("the network's movie"),
-    }
+    let movie = app.export_movie(8);
+    assert_eq!(&movie.network, net.network());
+    assert_eq!(movie.frames.len(), 8);
 }
 
 #[test]
 fn a_fit_of_a_network_is_accepted_and_undone() {
     let mut app = model_2();
-    let before = app.net.as_ref().expect("net").network().clone();
+    let before = app.net.network().clone();
     app.fit.starts = 1;
     app.start_fit();
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
@@ -203,15 +198,10 @@ fn a_fit_of_a_network_is_accepted_and_undone() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     assert!(app.has_fit_result(), "{:?}", app.messages);
-    let report = app
-        .net
-        .as_ref()
-        .and_then(|n| n.fit_result.clone())
-        .expect("a report")
-        .0;
+    let report = app.net.fit_result.clone().expect("a report").0;
     assert!(report.rms_ln_abs <= report.rms_ln_abs_before);
     app.accept_fit();
-    let after = app.net.as_ref().expect("net").network().clone();
+    let after = app.net.network().clone();
     assert_eq!(after, report.params);
     assert!(
         app.origin.ends_with("fitted to the ISO 10068 zh mean"),
@@ -219,7 +209,7 @@ fn a_fit_of_a_network_is_accepted_and_undone() {
         app.origin
     );
     app.undo_fit();
-    assert_eq!(app.net.as_ref().expect("net").network(), &before);
+    assert_eq!(app.net.network(), &before);
     assert_eq!(app.origin, "preset `iso10068-c2-zh`");
 }
 
@@ -247,7 +237,7 @@ fn a_glove_goes_on_and_comes_off() {
     app.wear_glove();
     assert!(app.glove.worn.is_some(), "{:?}", app.messages);
     assert_eq!(app.origin, "preset `iso10068-c2-zh` with a glove");
-    let net = app.net.as_ref().expect("net");
+    let net = &app.net;
     assert_eq!(net.network().bodies().len(), 4);
     let glove_k = net
         .network()
@@ -256,11 +246,11 @@ fn a_glove_goes_on_and_comes_off() {
     assert_eq!(net.network().get(glove_k), 30000.0);
     // A value of the arm edited while gloved stays when the glove comes off.
     let tie = key(&app, "tie.k");
-    assert!(app.set_net_value(tie, 2000.0));
+    assert!(app.set_value(tie, 2000.0));
     app.take_off_glove();
     assert!(app.glove.worn.is_none());
     assert_eq!(app.origin, "preset `iso10068-c2-zh`");
-    let net = app.net.as_ref().expect("net");
+    let net = &app.net;
     assert_eq!(net.network().bodies().len(), 2);
     assert_eq!(
         net.network().get(net.network().key("tie.k").expect("key")),
@@ -277,12 +267,14 @@ fn a_glove_goes_on_and_comes_off() {
     assert!(app.glove.worn.is_none());
     let last = app.messages.last().expect("a message");
     assert!(last.text.contains("glove.k = -1"), "{}", last.text);
-    // The seed arm wears one too (and becomes a network while it does).
+    // The seed arm wears one too, and is itself again without it.
     app.glove.k = 30000.0;
     app.load_preset("report");
     app.wear_glove();
-    assert!(app.net.is_some());
+    assert!(app.net.network().as_seed().is_none(), "gloved");
     app.take_off_glove();
-    assert!(app.net.is_none(), "back on the seed's own solvers");
-    assert_eq!(*app.params(), Params::preset("report").expect("report"));
+    assert_eq!(
+        app.net.network().as_seed(),
+        Some(Params::preset("report").expect("report"))
+    );
 }

@@ -287,7 +287,7 @@ mod tests {
 
     #[test]
     fn resonances_sit_at_the_damped_natural_frequencies() {
-        let state = AppState::new(Params::preset("report").expect("report"), "report");
+        let state = AppState::of_params(Params::preset("report").expect("report"), "report");
         let f: Vec<f64> = resonances(&state).iter().map(|r| r.freq_hz).collect();
         // `handarm-headless modes`: f_n of the damped modes, not the
         // undamped 16.600, 22.027, 105.473, 122.597, 221.426 Hz.
@@ -303,8 +303,8 @@ mod tests {
         let mut v = Params::preset("report").expect("report").values();
         // A palm damper this strong leaves the palm mode overdamped.
         v.set(handarm::physics::params::ParamKey::C1, 2e4);
-        let state = AppState::new(Params::new(v).expect("valid"), "strong c1");
-        let modes = &state.solution.modes;
+        let state = AppState::of_params(Params::new(v).expect("valid"), "strong c1");
+        let modes = &state.net.solution.modes;
         let oscillating = modes.damped.iter().filter(|d| !d.overdamped).count();
         assert!(oscillating < modes.damped.len(), "some mode is overdamped");
         assert_eq!(resonances(&state).len(), oscillating);

@@ -1,83 +1,134 @@
-//! The plots of the bottom panel (egui_plot), drawn from the library's
-//! plot specs ([`handarm::draw::figure`]): the same series, labels,
-//! legend names and captions as the exported figures, with egui_plot's
-//! zoom, pan and hover on top. Bode magnitude and phase of each
-//! coordinate, the driving-point impedance and the apparent mass (each on
-//! its own axes), the power per damper on a logarithmic frequency axis
-//! with the resonances marked, a trajectory's q(t) and energy account, and
-//! the mode sweep (legend by mode).
-//!
-//! A network's tabs are [`super::net_plots`]'s, which [`show`] hands the
-//! panel to; the adapter both draw through, and the resonance markers, are
-//! [`super::plot_common`]'s.
+//! The bottom panel's plots of the model shown, drawn from the library's
+//! plot specs
+//! ([`handarm::draw::figure::net`]), the ones `handarm-headless figures`
+//! writes: Bode of the chosen coordinate, the impedance with the ISO band,
+//! the fit and the data (or the apparent mass, or each group's share of
+//! the impedance), the power per damper or per group, a run's q(t) and
+//! energy account, and the mode sweep over any of the model's keys.
 
-use super::analyses::{SweepCache, SweepInputs, ends_around, sweep};
+use egui::Color32;
+
+use super::analyses::{SweepInputs, sweep};
+use super::net_state::NetSession;
 use super::plot_common::{
     MarkerNames, add_fit, basis_label, no_run, now_marker, power_basis_menu, resonances, show_spec,
 };
 use super::state::{AppState, PlotTab};
 use handarm::draw::figure::captions;
+use handarm::draw::figure::net::{
+    PowerUnit, carrying_group_names, group_power_plot_in, impedance_shares_plot,
+    net_apparent_mass_plot, net_bode_plot, net_damper_power_plot_in, net_impedance_plot,
+    net_moving_coords, net_response_points, net_trajectory_plot, ratio_unit,
+};
 use handarm::draw::figure::plot::Plot;
-use handarm::draw::figure::{self, ImpedanceReference};
-use handarm::hav::iso10068::compare;
-use handarm::physics::model::Model;
-use handarm::physics::params::{ParamKey, Params};
+use handarm::draw::figure::{self, BAND_HZ, ImpedanceReference, Resonance};
+use handarm::hav::iso10068::compare_network;
+use handarm::physics::network::linear::NetLinear;
 use handarm::physics::response::PowerBasis;
 
-/// Shows the plot tab of `state`.
+const ERROR: Color32 = Color32::from_rgb(230, 90, 90);
+
+/// Shows the plot tab of the model in `state`.
 pub fn show(ui: &mut egui::Ui, state: &mut AppState) {
-    if state.net.is_some() {
-        return super::net_plots::show(ui, state);
-    }
+    let res = resonances(state);
     match state.plot {
-        PlotTab::Bode => bode(ui, state),
-        PlotTab::Impedance => impedance(ui, state),
-        PlotTab::Power => power(ui, state),
+        PlotTab::Bode => bode(ui, state, &res),
+        PlotTab::Impedance => impedance(ui, state, &res),
+        PlotTab::Power => power(ui, state, &res),
         PlotTab::Coordinates => coordinates(ui, state),
         PlotTab::Energy => energy(ui, state),
         PlotTab::Sweep => {
-            let params = *state.params();
             let origin = state.origin.clone();
-            show_sweep(
-                ui,
-                &mut state.sweep,
-                &mut state.sweep_cache,
-                &params,
-                &origin,
-            );
+            show_sweep(ui, &mut state.net, &origin);
         }
     }
 }
 
-fn bode(ui: &mut egui::Ui, state: &AppState) {
-    let res = resonances(state);
-    let pts = &state.solution.response;
-    let spec = figure::bode_overview_plot(pts, &res);
-    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
-    let coords = figure::moving_coords(pts);
-    let caption = captions::bode_overview(&state.origin, &coords, figure::BAND_HZ, &numbers);
-    show_spec(ui, "bode", &spec, &caption, MarkerNames::Resonances, &res);
+fn numbers(res: &[Resonance]) -> Vec<usize> {
+    res.iter().map(|r| r.mode).collect()
 }
 
-fn impedance(ui: &mut egui::Ui, state: &AppState) {
-    let res = resonances(state);
-    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
-    let pts = &state.solution.response;
-    // Impedance or apparent mass: N s/m and kg do not share one axis.
-    let id = egui::Id::unique("impedance shows apparent mass");
-    let mut mass = ui.data(|d| d.get_temp::<bool>(id)).unwrap_or(false);
+/// A choice kept in egui's memory from frame to frame.
+fn remembered<T: Clone + Send + Sync + 'static>(ui: &egui::Ui, what: &str, default: T) -> T {
+    let id = egui::Id::unique(("handarm network plot", what));
+    ui.data(|d| d.get_temp::<T>(id)).unwrap_or(default)
+}
+
+fn remember<T: Clone + Send + Sync + 'static>(ui: &egui::Ui, what: &str, value: T) {
+    let id = egui::Id::unique(("handarm network plot", what));
+    ui.data_mut(|d| d.insert_temp(id, value));
+}
+
+fn bode(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
+    let net = &state.net;
+    let lin = &net.solution.lin;
+    let pts = &net.solution.response;
+    let moving = net_moving_coords(lin, pts);
+    let Some(&first) = moving.first() else {
+        ui.label("No coordinate moves with the handle.");
+        return;
+    };
+    let mut c = remembered(ui, "bode coordinate", first);
+    if c >= lin.dof() {
+        c = first;
+    }
     ui.horizontal(|ui| {
-        ui.selectable_value(&mut mass, false, "impedance |Z|, N s/m");
-        ui.selectable_value(&mut mass, true, "apparent mass |M|, kg");
+        ui.label("coordinate");
+        egui::ComboBox::from_id_salt("bode coordinate")
+            .selected_text(&lin.coordinates[c].name)
+            .show_ui(ui, |ui| {
+                for &m in &moving {
+                    ui.selectable_value(&mut c, m, &lin.coordinates[m].name);
+                }
+            });
     });
-    ui.data_mut(|d| d.insert_temp(id, mass));
-    let (spec, caption) = if mass {
-        (
-            figure::apparent_mass_plot(pts, &res),
-            captions::apparent_mass(&state.origin, figure::BAND_HZ, &numbers),
-        )
-    } else {
-        impedance_with_references(state, &res, &numbers)
+    remember(ui, "bode coordinate", c);
+    let spec = net_bode_plot(lin, pts, c, res);
+    let name = &lin.coordinates[c].name;
+    let caption = captions::net_bode(
+        &state.origin,
+        name,
+        ratio_unit(lin, c),
+        BAND_HZ,
+        &numbers(res),
+    );
+    show_spec(ui, "bode", &spec, &caption, MarkerNames::Resonances, res);
+}
+
+/// What the impedance tab shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ImpedanceView {
+    Impedance,
+    Shares,
+    ApparentMass,
+}
+
+fn impedance(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
+    let net = &state.net;
+    let mut view = remembered(ui, "impedance view", ImpedanceView::Impedance);
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut view, ImpedanceView::Impedance, "impedance |Z|, N s/m");
+        ui.selectable_value(&mut view, ImpedanceView::Shares, "shares by group");
+        ui.selectable_value(
+            &mut view,
+            ImpedanceView::ApparentMass,
+            "apparent mass |M|, kg",
+        );
+    });
+    remember(ui, "impedance view", view);
+    let lin = &net.solution.lin;
+    let pts = &net.solution.response;
+    let n = numbers(res);
+    let (spec, caption) = match view {
+        ImpedanceView::Impedance => impedance_with_references(state, net, res),
+        ImpedanceView::Shares => (
+            impedance_shares_plot(lin, pts, res),
+            captions::impedance_shares(&state.origin, &carrying_group_names(lin, pts), BAND_HZ, &n),
+        ),
+        ImpedanceView::ApparentMass => (
+            net_apparent_mass_plot(pts, res),
+            captions::apparent_mass(&state.origin, BAND_HZ, &n),
+        ),
     };
     show_spec(
         ui,
@@ -85,155 +136,162 @@ fn impedance(ui: &mut egui::Ui, state: &AppState) {
         &spec,
         &caption,
         MarkerNames::Resonances,
-        &res,
+        res,
     );
 }
 
-/// The impedance plot with what the Fit tab asks for: the ISO band behind
-/// it, the loaded data over it, and a fit not yet accepted as a dashed
-/// curve.
+/// The impedance with the ISO band, the loaded data, and a fit not yet
+/// applied dashed.
 fn impedance_with_references(
     state: &AppState,
-    res: &[figure::Resonance],
-    numbers: &[usize],
+    net: &NetSession,
+    res: &[Resonance],
 ) -> (Plot, String) {
+    let lin = &net.solution.lin;
     let reference = ImpedanceReference {
         band: state.fit.show_band.then_some(state.fit.axis),
         data: state.fit.data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
-    let mut spec = figure::impedance_plot_with(&state.solution.response, res, &reference);
-    let band = (reference.band)
-        .and_then(|axis| Some(compare(&state.solution.model, axis).ok()?.magnitude_count()));
-    let mut caption = captions::impedance_with(
+    let mut spec = net_impedance_plot(&net.solution.response, res, &reference);
+    let band =
+        (reference.band).and_then(|axis| Some(compare_network(lin, axis).ok()?.magnitude_count()));
+    let mut caption = captions::net_impedance_with(
         &state.origin,
-        figure::BAND_HZ,
-        numbers,
+        BAND_HZ,
+        &numbers(res),
         band,
         reference.data.map(|(name, _)| name),
     );
-    if let Some((report, _)) = &state.fit_result
-        && let Ok(fitted) = figure::response_points(&Model::new(report.params))
+    if let Some((report, _)) = &net.fit_result
+        && let Ok(fitted) = net_response_points(&NetLinear::new(&report.params))
     {
-        add_fit(
-            &mut spec,
-            figure::impedance_plot(&fitted, &[]),
-            &mut caption,
-        );
+        let fit = net_impedance_plot(&fitted, &[], &ImpedanceReference::default());
+        add_fit(&mut spec, fit, &mut caption);
     }
     (spec, caption)
 }
 
-fn power(ui: &mut egui::Ui, state: &mut AppState) {
+fn power(ui: &mut egui::Ui, state: &mut AppState, res: &[Resonance]) {
+    let mut groups = remembered(ui, "power by group", true);
     ui.horizontal(|ui| {
-        ui.label("time-averaged power per damper");
+        ui.label("time-averaged power");
+        ui.selectable_value(&mut groups, true, "per group");
+        ui.selectable_value(&mut groups, false, "per damper");
         power_basis_menu(ui, state);
     });
-    let state = &*state;
-    let res = resonances(state);
-    let amplitude_m =
-        (state.power_basis == PowerBasis::Displacement).then_some(state.power_amp_mm * 1e-3);
-    let spec = figure::damper_power_plot(
-        &state.solution.response,
-        state.power_basis,
-        amplitude_m,
-        &res,
-    );
-    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
-    let caption = match state.power_basis {
-        PowerBasis::Acceleration => {
-            captions::damper_power(&state.origin, figure::BAND_HZ, &numbers)
-        }
-        basis => format!(
-            "Time-averaged power dissipated in each damper {} and their total (the power absorbed at the handle). Parameter set: {}.",
-            basis_label(basis),
-            state.origin
-        ),
+    remember(ui, "power by group", groups);
+    let net = &state.net;
+    let unit = PowerUnit {
+        basis: state.power_basis,
+        amplitude_m: (state.power_basis == PowerBasis::Displacement)
+            .then_some(state.power_amp_mm * 1e-3),
     };
-    show_spec(
-        ui,
-        "damper power",
-        &spec,
-        &caption,
-        MarkerNames::Resonances,
-        &res,
-    );
+    let lin = &net.solution.lin;
+    let pts = &net.solution.response;
+    let n = numbers(res);
+    let (spec, caption) = if groups {
+        (
+            group_power_plot_in(lin, pts, unit, res),
+            captions::group_power(&state.origin, &lin.groups, BAND_HZ, &n),
+        )
+    } else {
+        (
+            net_damper_power_plot_in(lin, pts, unit, res),
+            captions::damper_power(&state.origin, BAND_HZ, &n),
+        )
+    };
+    let caption = match unit.basis {
+        PowerBasis::Acceleration => caption,
+        _ => format!("{caption} Here {}.", basis_label(unit.basis)),
+    };
+    show_spec(ui, "power", &spec, &caption, MarkerNames::Resonances, res);
 }
 
 fn coordinates(ui: &mut egui::Ui, state: &AppState) {
-    let Some(run) = &state.run else {
+    let Some(run) = state.net.run.as_ref() else {
         return no_run(ui);
     };
-    let mut spec = figure::trajectory_plot(&run.trajectory, &run.params);
+    let mut spec = net_trajectory_plot(&run.lin, &run.trajectory);
     now_marker(&mut spec, state.anim.t_s);
-    let caption = captions::trajectory(&state.origin, &run.spec);
+    let angles = spec.panels.len() > 1;
+    let caption = captions::net_trajectory(&state.origin, &run.spec, angles);
     show_spec(ui, "q(t)", &spec, &caption, MarkerNames::Own, &[]);
 }
 
 fn energy(ui: &mut egui::Ui, state: &AppState) {
-    let Some(run) = &state.run else {
+    let Some(run) = state.net.run.as_ref() else {
         return no_run(ui);
     };
-    let mut spec = figure::energy_plot(&run.trajectory);
+    let mut spec = figure::energy_account_plot(&run.trajectory.t, &run.trajectory.energy);
     now_marker(&mut spec, state.anim.t_s);
     let caption = captions::energy(&state.origin, &run.spec);
     show_spec(ui, "energy", &spec, &caption, MarkerNames::Own, &[]);
 }
 
-/// The sweep plot tab.
-pub fn show_sweep(
-    ui: &mut egui::Ui,
-    inputs: &mut SweepInputs,
-    cache: &mut Option<SweepCache>,
-    params: &Params,
-    origin: &str,
-) {
+/// The sweep tab on a network: any of its keys.
+fn show_sweep(ui: &mut egui::Ui, net: &mut NetSession, origin: &str) {
+    let network = net.network().clone();
+    let keys = net.keys().to_vec();
+    let inputs = &mut net.sweep;
     ui.horizontal(|ui| {
-        egui::ComboBox::from_id_salt("sweep key")
-            .selected_text(inputs.key.name())
+        egui::ComboBox::from_id_salt("net sweep key")
+            .selected_text(network.key_name(inputs.key))
             .show_ui(ui, |ui| {
-                for key in ParamKey::ALL {
+                for &key in &keys {
                     if ui
-                        .selectable_value(&mut inputs.key, key, key.name())
-                        .changed()
+                        .selectable_label(inputs.key == key, network.key_name(key))
+                        .clicked()
                     {
-                        (inputs.from, inputs.to) =
-                            ends_around(key == ParamKey::ThetaEq, params.get(key));
+                        *inputs = SweepInputs::around(&network, key);
                     }
                 }
             });
-        ui.label("from");
-        let speed = inputs.from.abs().max(1e-3) * 0.01;
-        ui.add(egui::DragValue::new(&mut inputs.from).speed(speed));
-        ui.label("to");
-        let speed = inputs.to.abs().max(1e-3) * 0.01;
-        ui.add(egui::DragValue::new(&mut inputs.to).speed(speed));
-        ui.label(inputs.key.unit());
-        ui.add(
-            egui::DragValue::new(&mut inputs.points)
-                .range(2..=400)
-                .suffix(" points"),
-        );
-        ui.checkbox(&mut inputs.log, "log");
+        range_inputs(ui, inputs);
     });
-    let sweep = match sweep(cache, inputs, params) {
+    let key = inputs.key;
+    let inputs = *inputs;
+    let sweep = match sweep(&mut net.sweep_cache, &inputs, &network) {
         Ok(s) => s,
         Err(e) => {
-            ui.colored_label(egui::Color32::from_rgb(230, 90, 90), e);
+            ui.colored_label(ERROR, e);
             return;
         }
     };
-    let spec = match figure::sweep_plot(sweep, params) {
+    let spec = match figure::net_sweep_plot(sweep, &network) {
         Ok(spec) => spec,
         Err(e) => {
-            ui.colored_label(egui::Color32::from_rgb(230, 90, 90), e.to_string());
+            ui.colored_label(ERROR, e.to_string());
             return;
         }
     };
-    let key = sweep.key;
     let (from, to) = (
         sweep.steps.first().map_or(inputs.from, |s| s.value),
         sweep.steps.last().map_or(inputs.to, |s| s.value),
     );
-    let caption = captions::sweep(origin, key, from, to, params.get(key));
+    let name = network.key_name(key);
+    let caption = captions::net_sweep(
+        origin,
+        (&name, key.field.description(), key.field.unit()),
+        from,
+        to,
+        network.get(key),
+    );
     show_spec(ui, "sweep", &spec, &caption, MarkerNames::Own, &[]);
+}
+
+/// From, to, points and spacing of a sweep.
+fn range_inputs(ui: &mut egui::Ui, inputs: &mut SweepInputs) {
+    ui.label("from");
+    let speed = inputs.from.abs().max(1e-3) * 0.01;
+    ui.add(egui::DragValue::new(&mut inputs.from).speed(speed));
+    ui.label("to");
+    let speed = inputs.to.abs().max(1e-3) * 0.01;
+    ui.add(egui::DragValue::new(&mut inputs.to).speed(speed));
+    ui.label(inputs.key.field.unit());
+    ui.add(
+        egui::DragValue::new(&mut inputs.points)
+            .range(2..=400)
+            .suffix(" points"),
+    );
+    ui.checkbox(&mut inputs.log, "log");
 }

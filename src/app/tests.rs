@@ -4,27 +4,62 @@
 //! the state through the window's panels, simulations run off the calling
 //! thread, parameter files round-trip, and the GIF export shows what the
 //! window shows.
+use super::shared::ParamField;
 use super::shared::SimJob;
 use super::state::{AppState, ExcitationKind, Extras, Level, Movie, Source};
 use super::ui::{self, Chrome, UiActions};
+use handarm::draw::scene::Scene;
 use handarm::draw::scene::animate::ModeMotion;
-use handarm::draw::scene::drawing::{Drawing, SeedDrawing};
-use handarm::draw::scene::{Layout, Scene};
+use handarm::draw::scene::drawing::{Drawing, NetDrawing};
+use handarm::physics::network::Key;
 use handarm::{ParamKey, Params};
 
 fn app() -> AppState {
-    AppState::new(Params::preset("report").expect("preset"), "preset `report`")
+    AppState::of_params(Params::preset("report").expect("preset"), "preset `report`")
+}
+
+/// The seed arm's key named `name` (its flat alias).
+fn key(app: &AppState, name: &str) -> Key {
+    app.key_named(name).expect("a key of the seed arm")
+}
+
+/// The seed arm's parameters shown.
+fn params(app: &AppState) -> Params {
+    app.net.network().as_seed().expect("the seed arm")
+}
+
+/// [`AppState::set_value`] of the key `name`.
+fn set(app: &mut AppState, name: &str, value: f64) -> bool {
+    let k = key(app, name);
+    app.set_value(k, value)
+}
+
+/// The text field of the key `name`.
+fn field(app: &AppState, name: &str) -> ParamField {
+    app.net.field(key(app, name)).clone()
+}
+
+/// Types `text` into the key `name`'s field.
+fn edit(app: &mut AppState, name: &str, text: &str) {
+    let k = key(app, name);
+    app.net.edit_text(k, text);
+}
+
+/// Enter in the key `name`'s field.
+fn commit(app: &mut AppState, name: &str) -> bool {
+    let k = key(app, name);
+    app.commit_text(k)
 }
 
 /// Frequency (Hz) of undamped mode track `n` (0-based).
 fn track_hz(app: &AppState, n: usize) -> f64 {
-    let s = &app.solution;
+    let s = &app.net.solution;
     s.modes.undamped[s.tracks.undamped[n]].freq_hz
 }
 
 /// The y3 component of track `n`'s undamped shape.
 fn track_y3(app: &AppState, n: usize) -> f64 {
-    let s = &app.solution;
+    let s = &app.net.solution;
     s.modes.undamped[s.tracks.undamped[n]].shape[3]
 }
 
@@ -33,55 +68,58 @@ fn a_parameter_change_resolves_at_once() {
     let mut app = app();
     // Mode 2 is the shoulder's vertical mode: ω² = k5 / m3 at θ̃ = π/2.
     assert!((track_hz(&app, 1) - 22.027).abs() < 1e-3);
-    assert!(app.set_value(ParamKey::K5, 4.0 * 40225.0));
-    assert_eq!(app.params().k5, 160900.0);
+    assert!(set(&mut app, ParamKey::K5.name(), 4.0 * 40225.0));
+    assert_eq!(params(&app).k5, 160900.0);
     // Four times the stiffness doubles the frequency (exact for this mode).
     assert!(
         (track_hz(&app, 1) - 2.0 * 22.027).abs() < 2e-3,
         "{}",
         track_hz(&app, 1)
     );
-    assert_eq!(app.field(ParamKey::K5).text, "160900");
-    assert_eq!(app.field(ParamKey::K5).error, None);
+    assert_eq!(field(&app, ParamKey::K5.name()).text, "160900");
+    assert_eq!(field(&app, ParamKey::K5.name()).error, None);
     // The plots' sweep is solved with the model.
-    assert_eq!(app.solution.response.len(), super::shared::PLOT_POINTS);
-    assert!(app.solution.solve_s > 0.0);
+    assert_eq!(app.net.solution.response.len(), super::shared::PLOT_POINTS);
+    assert!(app.net.solution.solve_s > 0.0);
 }
 
 #[test]
 fn an_invalid_value_is_rejected_with_its_message() {
     let mut app = app();
-    let before = *app.params();
-    assert!(!app.set_value(ParamKey::M3, -2.1));
-    assert_eq!(*app.params(), before, "the model keeps the last valid set");
+    let before = params(&app);
+    assert!(!set(&mut app, ParamKey::M3.name(), -2.1));
+    assert_eq!(params(&app), before, "the model keeps the last valid set");
     assert_eq!(
-        app.field(ParamKey::M3).error.as_deref(),
-        Some("key `m3` = -2.1: must be between 1e-4 and 1000 kg")
+        field(&app, ParamKey::M3.name()).error.as_deref(),
+        Some("upper-arm.mass = -2.1: must be between 1e-4 and 1000 kg")
     );
     // Text that is not a number: shown while typing, not applied on Enter.
-    app.edit_text(ParamKey::K1, "1.5e5x");
+    edit(&mut app, ParamKey::K1.name(), "1.5e5x");
     assert_eq!(
-        app.field(ParamKey::K1).error.as_deref(),
+        field(&app, ParamKey::K1.name()).error.as_deref(),
         Some("`1.5e5x` is not a number")
     );
-    assert!(!app.commit_text(ParamKey::K1));
-    assert_eq!(app.params().k1, before.k1);
+    assert!(!commit(&mut app, ParamKey::K1.name()));
+    assert_eq!(params(&app).k1, before.k1);
     assert_eq!(
-        app.field(ParamKey::K1).text,
+        field(&app, ParamKey::K1.name()).text,
         "1.5e5x",
         "the text stays for fixing"
     );
     // The cross rule lg <= l lands on the field edited.
-    app.edit_text(ParamKey::Lg, "0.5");
-    assert!(!app.commit_text(ParamKey::Lg));
-    let e = app.field(ParamKey::Lg).error.clone().expect("an error");
-    assert!(e.contains("lg") && e.contains("0.5"), "{e}");
+    edit(&mut app, ParamKey::Lg.name(), "0.5");
+    assert!(!commit(&mut app, ParamKey::Lg.name()));
+    let e = field(&app, ParamKey::Lg.name())
+        .error
+        .clone()
+        .expect("an error");
+    assert!(e.contains("upper-arm.com") && e.contains("0.5"), "{e}");
     // A valid text is applied, and clears the error.
-    app.edit_text(ParamKey::K1, "1.5e5");
-    assert_eq!(app.field(ParamKey::K1).error, None);
-    assert!(app.commit_text(ParamKey::K1));
-    assert_eq!(app.params().k1, 1.5e5);
-    assert_eq!(app.field(ParamKey::K1).text, "150000");
+    edit(&mut app, ParamKey::K1.name(), "1.5e5");
+    assert_eq!(field(&app, ParamKey::K1.name()).error, None);
+    assert!(commit(&mut app, ParamKey::K1.name()));
+    assert_eq!(params(&app).k1, 1.5e5);
+    assert_eq!(field(&app, ParamKey::K1.name()).text, "150000");
 }
 
 #[test]
@@ -94,9 +132,9 @@ fn the_selected_mode_is_tracked_through_a_frequency_crossing() {
     let mut k5 = 40225.0;
     while k5 > 8000.0 {
         k5 *= 0.9;
-        assert!(app.set_value(ParamKey::K5, k5));
+        assert!(set(&mut app, ParamKey::K5.name(), k5));
     }
-    let s = &app.solution;
+    let s = &app.net.solution;
     // Sorted by frequency the y3 mode is now first...
     assert!(s.modes.undamped[0].shape[3].abs() > 0.5);
     // ...but it is still shown as mode 2, and selected.
@@ -113,11 +151,11 @@ fn the_selected_mode_is_tracked_through_a_frequency_crossing() {
     // One jump across the crossing is tracked too (the shapes are M-orthogonal).
     let mut jump = self::app();
     jump.select_mode(1);
-    assert!(jump.set_value(ParamKey::K5, 8000.0));
+    assert!(set(&mut jump, ParamKey::K5.name(), 8000.0));
     assert!(track_y3(&jump, 1).abs() > 0.5);
     // Loading a preset starts the tracks afresh in frequency order.
     app.load_preset("report");
-    assert_eq!(app.solution.tracks.undamped, vec![0, 1, 2, 3, 4]);
+    assert_eq!(app.net.solution.tracks.undamped, vec![0, 1, 2, 3, 4]);
 }
 
 /// The window's panels ([`ui::draw`]) run frame by frame on raw input, as
@@ -251,7 +289,7 @@ fn keys_and_clicks_select_modes_in_range_only() {
     // c5 = 2000 N s/m the y3 mode's pair splits into two real roots
     // (`handarm-headless --set c5=2e3 modes --json`: -20.56 and -931.82
     // 1/s, zeta null), which become tracks of their own.
-    assert!(app.set_value(ParamKey::C5, 2e3));
+    assert!(set(&mut app, ParamKey::C5.name(), 2e3));
     panels.frame(&mut app, Vec::new());
     panels.click(&mut app, "damped steady");
     assert_eq!(app.motion, ModeMotion::DampedSteady);
@@ -289,7 +327,7 @@ fn keys_and_clicks_select_modes_in_range_only() {
 fn the_animation_moves_with_the_app_clock_only() {
     let mut app = app();
     let (p0, _, _) = app.frame_content();
-    assert_eq!(p0.q[4], app.params().theta_eq, "t = 0: at rest");
+    assert_eq!(p0.q[4], params(&app).theta_eq, "t = 0: at rest");
     assert!(app.advance(0.3));
     let (p1, _, _) = app.frame_content();
     assert_ne!(p0.q, p1.q);
@@ -307,9 +345,9 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
     app.sim.duration_s = 0.05;
     app.sim.sample_hz = 1000.0;
     app.start_simulation();
-    assert!(app.job.is_some());
+    assert!(app.net.job.is_some());
     app.wait_for_job();
-    let run = app.run.as_ref().expect("a run");
+    let run = app.net.run.as_ref().expect("a run");
     assert_eq!(run.spec, "sine:amp=0.001,hz=50");
     assert_eq!(run.trajectory.t.len(), 51);
     assert!(run.drawn.peak_m() > 0.0);
@@ -328,7 +366,7 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
     app.sim.kind = ExcitationKind::Csv;
     app.sim.csv_path = "/nonexistent/recording.csv".into();
     app.start_simulation();
-    assert!(app.job.is_none());
+    assert!(app.net.job.is_none());
     let m = app.messages.last().expect("a message");
     assert_eq!(m.level, Level::Error);
     assert!(m.text.contains("/nonexistent/recording.csv"), "{}", m.text);
@@ -337,10 +375,10 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
 #[test]
 fn a_simulation_worker_that_panics_is_a_failure_not_a_cancellation() {
     let mut app = app();
-    let params = *app.params();
-    app.job = Some(SimJob::spawn(
+    let lin = app.net.solution.lin.clone();
+    app.net.job = Some(SimJob::spawn(
         "sine:amp=0.001,hz=50".to_owned(),
-        params,
+        lin,
         false,
         |progress| {
             progress(0.5);
@@ -348,8 +386,8 @@ fn a_simulation_worker_that_panics_is_a_failure_not_a_cancellation() {
         },
     ));
     app.wait_for_job();
-    assert!(app.job.is_none(), "the job ends");
-    assert!(app.run.is_none(), "no run is shown");
+    assert!(app.net.job.is_none(), "the job ends");
+    assert!(app.net.run.is_none(), "no run is shown");
     let m = app.messages.last().expect("a message");
     assert_eq!(m.level, Level::Error);
     assert_eq!(
@@ -362,7 +400,7 @@ fn a_simulation_worker_that_panics_is_a_failure_not_a_cancellation() {
 #[test]
 fn free_vibration_uses_the_tracked_mode_number() {
     let mut app = app();
-    assert!(app.set_value(ParamKey::K5, 8000.0));
+    assert!(set(&mut app, ParamKey::K5.name(), 8000.0));
     app.sim.kind = ExcitationKind::Free;
     app.sim.free_mode = 2;
     // Track 2 (the y3 mode) is now first by frequency.
@@ -375,19 +413,19 @@ fn parameter_files_round_trip_and_bad_files_are_messages() {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("arm.toml");
     let mut app = app();
-    assert!(app.set_value(ParamKey::ThetaEq, 1.2));
+    assert!(set(&mut app, ParamKey::ThetaEq.name(), 1.2));
     app.save_file(&path);
     let mut other = self::app();
     other.load_file(&path);
-    assert_eq!(other.params(), app.params());
-    assert_eq!(other.field(ParamKey::ThetaEq).text, "1.2");
+    assert_eq!(params(&other), params(&app));
+    assert_eq!(field(&other, ParamKey::ThetaEq.name()).text, "1.2");
     other.load_file(&dir.join("missing.toml"));
     let m = other.messages.last().expect("a message");
     assert_eq!(m.level, Level::Error);
     assert!(m.text.contains("missing.toml"), "{}", m.text);
     assert_eq!(
-        other.params(),
-        app.params(),
+        params(&other),
+        params(&app),
         "a failed load changes nothing"
     );
     std::fs::remove_dir_all(&dir).ok();
@@ -396,10 +434,10 @@ fn parameter_files_round_trip_and_bad_files_are_messages() {
 #[test]
 fn a_fit_runs_off_the_thread_and_is_accepted_and_undone() {
     let mut app = app();
-    let before = *app.params();
+    let before = params(&app);
     app.start_fit();
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    while app.fit_job.is_some() {
+    while app.net.fit_job.is_some() {
         app.poll_fit();
         assert!(
             std::time::Instant::now() < deadline,
@@ -407,7 +445,7 @@ fn a_fit_runs_off_the_thread_and_is_accepted_and_undone() {
         );
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let (report, what) = app.fit_result.clone().expect("a result");
+    let (report, what) = app.net.fit_result.clone().expect("a result");
     assert_eq!(what, "the ISO 10068 zh mean");
     // k1, c1, m1 free by default: the zh misfit falls.
     assert!(
@@ -415,30 +453,35 @@ fn a_fit_runs_off_the_thread_and_is_accepted_and_undone() {
         "{report:?}"
     );
     app.accept_fit();
-    assert_eq!(app.params().k1, report.params.k1);
-    assert_ne!(app.params().k1, before.k1);
     assert_eq!(
-        app.field(ParamKey::K1).text,
-        super::shared::format_value(report.params.k1)
+        params(&app).k1,
+        report.params.as_seed().expect("the seed arm").k1
+    );
+    assert_ne!(params(&app).k1, before.k1);
+    assert_eq!(
+        field(&app, ParamKey::K1.name()).text,
+        super::shared::format_value(report.params.as_seed().expect("the seed arm").k1)
     );
     // Shown to six digits, as the CLI shows values; leaving the field as
     // shown keeps every digit of the fitted value.
-    let digits = app
-        .field(ParamKey::K1)
+    let digits = field(&app, ParamKey::K1.name())
         .text
         .chars()
         .filter(char::is_ascii_digit)
         .count();
-    assert!(digits <= 7, "{}", app.field(ParamKey::K1).text);
-    assert!(!app.commit_text(ParamKey::K1));
-    assert_eq!(app.params().k1, report.params.k1);
+    assert!(digits <= 7, "{}", field(&app, ParamKey::K1.name()).text);
+    assert!(!commit(&mut app, ParamKey::K1.name()));
+    assert_eq!(
+        params(&app).k1,
+        report.params.as_seed().expect("the seed arm").k1
+    );
     assert!(
         app.origin.contains("fitted to the ISO 10068 zh mean"),
         "{}",
         app.origin
     );
     app.undo_fit();
-    assert_eq!(*app.params(), before);
+    assert_eq!(params(&app), before);
     assert_eq!(app.origin, "preset `report`");
 }
 
@@ -447,7 +490,7 @@ fn a_fit_without_data_or_parameters_is_a_message() {
     let mut app = app();
     app.fit.source = super::calibration::FitSource::Data;
     app.start_fit();
-    assert!(app.fit_job.is_none());
+    assert!(app.net.fit_job.is_none());
     assert!(
         app.messages
             .last()
@@ -501,17 +544,11 @@ fn window_scene_at(app: &mut AppState, t_s: f64, aspect: f64) -> Scene {
 }
 
 /// The scenes the GIF export draws of `movie`: its frames through the
-/// seed arm's drawing, as [`super::export::start_gif`] hands them to the
+/// model's drawing, as [`super::export::start_gif`] hands them to the
 /// exporter.
 fn export_scenes(app: &AppState, movie: &Movie, aspect: f64) -> Vec<Scene> {
-    let Movie::Seed(params, frames) = movie else {
-        panic!("the seed arm's movie")
-    };
-    let drawing = SeedDrawing {
-        params: *params,
-        layout: Layout::default(),
-    };
-    (frames.iter())
+    let drawing = NetDrawing::new(movie.network.clone());
+    (movie.frames.iter())
         .map(|f| {
             let frame = (&app.anim.view, app.scale(), aspect);
             drawing.scene(&f.pose, &f.overlays, &f.caption, frame)

@@ -10,14 +10,11 @@ use egui::{Color32, RichText};
 
 use super::plots;
 use super::shared::ParamField;
-use super::state::{
-    AppState, ExcitationKind, Extras, Level, PlotTab, SimInputs, Source, param_range,
-};
+use super::state::{AppState, ExcitationKind, Extras, Level, PlotTab, SimInputs, Source};
 use handarm::draw::number::{Digits, cell, fixed, places, sci};
 use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::network::builtin;
 use handarm::physics::network::{Field, Key, Network, Part};
-use handarm::physics::params::ParamKey;
 
 /// State of the UI itself (not of the model).
 #[derive(Debug, Clone)]
@@ -205,9 +202,7 @@ fn top_bar(ui: &mut egui::Ui, state: &mut AppState, chrome: &mut Chrome, out: &m
         ui.add(egui::TextEdit::singleline(&mut state.file_path).desired_width(160.0));
         if ui
             .button("Load model")
-            .on_hover_text(
-                "a model file (docs/models.md); the seed arm's is solved by its own solvers",
-            )
+            .on_hover_text("a model file (docs/models.md)")
             .clicked()
         {
             let p = state.file_path();
@@ -222,7 +217,7 @@ fn top_bar(ui: &mut egui::Ui, state: &mut AppState, chrome: &mut Chrome, out: &m
             let p = state.file_path();
             state.save_model_file(&p);
         }
-        if state.net.is_none() {
+        if state.net.network().as_seed().is_some() {
             if ui
                 .button("Load params")
                 .on_hover_text("a seed-arm parameter file (m1 … theta_eq)")
@@ -305,47 +300,13 @@ fn model_picker(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
 fn parameters(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
     ui.heading("Parameters");
     ui.label(RichText::new("SI units; Enter applies a typed value").small());
-    if state.net.is_some() {
-        return net_parameters(ui, state, out);
-    }
-    egui::Grid::new("parameter grid")
-        .num_columns(4)
-        .spacing([6.0, 2.0])
-        .show(ui, |ui| {
-            for key in ParamKey::ALL {
-                let (lo, hi, log) = param_range(key);
-                let unit = if key == ParamKey::ThetaEq {
-                    format!("rad ({}°)", fixed(state.params().theta_eq.to_degrees(), 1))
-                } else {
-                    key.unit().to_string()
-                };
-                let row = Row {
-                    name: key.name().to_owned(),
-                    description: key.description().to_owned(),
-                    unit,
-                    range: (lo, hi, log, key.range().min),
-                    value: state.params().get(key),
-                };
-                match value_row(ui, &row, state.field(key)) {
-                    Edit::None => {}
-                    Edit::Slider(v) => {
-                        state.set_value(key, v);
-                        out.changed = true;
-                    }
-                    Edit::Text(text) => state.edit_text(key, &text),
-                    Edit::Commit => out.changed |= state.commit_text(key),
-                }
-                error_row(ui, state.field(key));
-            }
-        });
+    model_parameters(ui, state, out);
 }
 
-/// A network's parameters, grouped by part: its bodies, its link, its
+/// The model's parameters, grouped by part: its bodies, its link, its
 /// elements, its rigid masses.
-fn net_parameters(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
-    let Some(net) = &state.net else {
-        return;
-    };
+fn model_parameters(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
+    let net = &state.net;
     let network = net.network().clone();
     let keys = net.keys().to_vec();
     let part_of = |p: Part| match p {
@@ -403,22 +364,19 @@ fn net_parameters(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) 
             .spacing([6.0, 2.0])
             .show(ui, |ui| {
                 for key in keys {
-                    net_row(ui, state, &network, key, out);
+                    key_row(ui, state, &network, key, out);
                 }
             });
     }
 }
 
-fn net_row(
+fn key_row(
     ui: &mut egui::Ui,
     state: &mut AppState,
     network: &Network,
     key: Key,
     out: &mut UiActions,
 ) {
-    let Some(net) = &mut state.net else {
-        return;
-    };
     let r = key.field.range();
     let value = network.get(key);
     let unit = if key.field == Field::RestAngle {
@@ -438,18 +396,16 @@ fn net_row(
         ),
         value,
     };
-    match value_row(ui, &row, net.field(key)) {
+    match value_row(ui, &row, state.net.field(key)) {
         Edit::None => {}
         Edit::Slider(v) => {
-            state.set_net_value(key, v);
+            state.set_value(key, v);
             out.changed = true;
         }
-        Edit::Text(text) => net.edit_text(key, &text),
-        Edit::Commit => out.changed |= state.commit_net_text(key),
+        Edit::Text(text) => state.net.edit_text(key, &text),
+        Edit::Commit => out.changed |= state.commit_text(key),
     }
-    if let Some(net) = &state.net {
-        error_row(ui, net.field(key));
-    }
+    error_row(ui, state.net.field(key));
 }
 
 /// What a parameter row shows.

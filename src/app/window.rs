@@ -47,11 +47,12 @@ use winit::window::{Window, WindowId};
 use super::canvas::{Canvas, Capture, Redrawn, Repaint, Reuse, copy_whole, paint};
 use super::export::{GifJob, export_still, start_gif, view_scene};
 use super::frame_log::FrameLog;
-use super::state::{AnyKey, AppState, Level};
+use super::state::{AppState, Level};
 use super::ui::{self, Chrome};
 use super::view::LinkView;
 use handarm::draw::number::fixed;
 use handarm::draw::render::Gpu;
+use handarm::physics::network::Key;
 
 /// How the app is started.
 #[derive(Debug, Clone)]
@@ -67,7 +68,7 @@ pub struct Options {
     /// Start a simulation of the trajectory inputs at once.
     pub simulate: bool,
     /// A parameter moved every frame around its starting value (`--drag`).
-    pub drag: Option<(AnyKey, f64)>,
+    pub drag: Option<(Key, f64)>,
 }
 
 /// Runs the app until its window closes. The error is for the terminal:
@@ -557,7 +558,7 @@ impl App {
         let dt = interval.map_or(0.0, |d| d.as_secs_f64().min(0.1));
         if let Some((key, base)) = self.opts.drag {
             let phase = std::f64::consts::TAU * self.frames as f64 / 60.0;
-            self.state.set_any(key, base * (1.0 + 0.2 * phase.sin()));
+            self.state.set_value(key, base * (1.0 + 0.2 * phase.sin()));
         }
         let mut moving = self.state.poll_job();
         moving |= self.state.poll_fit();

@@ -2,25 +2,21 @@
 //! a mode or a run (the pose, its overlays and caption) for the view, and
 //! the movie its GIF export renders.
 
-use crate::app::net_state::NetSession;
+use handarm::draw::scene::Scene;
 use handarm::draw::scene::animate::UNIT_PEAK_M;
 use handarm::draw::scene::net::{NetFrame, NetOverlay, NetPose, build_network};
 use handarm::draw::scene::shown::{Reading, Shown, mode_shown};
-use handarm::draw::scene::{self, Frame, Layout, Overlay, Pose, Scene};
-
-/// The caption's line under a run made with other values than those shown.
-const EARLIER_RUN: &str = "(run with earlier parameters: run again to update)";
 use handarm::physics::network::linear::NetLinear;
 
 use super::{AppState, Movie, Source};
 
+/// The caption's line under a run made with other values than those shown.
+const EARLIER_RUN: &str = "(run with earlier parameters: run again to update)";
+
 impl AppState {
     /// Display scale (drawn per physical displacement) of what is shown.
     pub fn scale(&self) -> f64 {
-        let peak = match &self.net {
-            Some(net) => net.run.as_ref().map(|r| r.drawn.peak_m()),
-            None => self.run.as_ref().map(|r| r.drawn.peak_m()),
-        };
+        let peak = self.net.run.as_ref().map(|r| r.drawn.peak_m());
         match (self.source, peak) {
             (Source::Trajectory, Some(peak_m)) if peak_m > 0.0 => self.anim.amplitude_m / peak_m,
             _ => self.anim.amplitude_m / UNIT_PEAK_M,
@@ -29,7 +25,7 @@ impl AppState {
 
     /// What to draw now: the pose, faint extras, the caption.
     #[cfg(test)]
-    pub fn frame_content(&self) -> (Pose, Vec<Overlay>, Vec<String>) {
+    pub fn frame_content(&self) -> (NetPose, Vec<NetOverlay>, Vec<String>) {
         self.frame_at(self.anim.t_s)
     }
 
@@ -43,27 +39,6 @@ impl AppState {
         }
     }
 
-    /// What to draw at animation time `t_s`.
-    pub fn frame_at(&self, t_s: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
-        let extras = self.anim.extras;
-        let shown = match (self.source, &self.run) {
-            (Source::Trajectory, Some(run)) => {
-                let mut shown = run.drawn.shown(t_s, extras, &self.reading());
-                if run.params != *self.params() {
-                    shown.caption.push(EARLIER_RUN.to_string());
-                }
-                shown
-            }
-            _ => match self.animation() {
-                Ok(a) => mode_shown(&a, t_s, extras, &self.reading()),
-                Err(e) => {
-                    Shown::plain(Pose::reference(self.params()), vec![self.origin.clone(), e])
-                }
-            },
-        };
-        (shown.pose, shown.overlays, shown.caption)
-    }
-
     /// The scene the view shows now, `aspect` its width over its height
     /// (and what a Save click writes).
     pub fn view_scene(&self, aspect: f64) -> Scene {
@@ -72,45 +47,25 @@ impl AppState {
 
     /// The scene at animation time `t_s`.
     pub fn scene_at(&self, t_s: f64, aspect: f64) -> Scene {
-        match &self.net {
-            Some(net) => {
-                let (pose, overlays, caption) = self.net_frame_at(net, t_s);
-                build_network(&NetFrame {
-                    network: net.network(),
-                    layout: &net.solution.layout,
-                    pose: &pose,
-                    scale: self.scale(),
-                    overlays: &overlays,
-                    caption: &caption,
-                    view: &self.anim.view,
-                    aspect,
-                })
-            }
-            None => {
-                let (pose, overlays, caption) = self.frame_at(t_s);
-                scene::build(&Frame {
-                    params: self.params(),
-                    layout: &Layout::default(),
-                    pose,
-                    scale: self.scale(),
-                    overlays: &overlays,
-                    caption: &caption,
-                    view: &self.anim.view,
-                    aspect,
-                })
-            }
-        }
+        let (pose, overlays, caption) = self.frame_at(t_s);
+        build_network(&NetFrame {
+            network: self.net.network(),
+            layout: &self.net.solution.layout,
+            pose: &pose,
+            scale: self.scale(),
+            overlays: &overlays,
+            caption: &caption,
+            view: &self.anim.view,
+            aspect,
+        })
     }
 
-    /// What to draw of the network at animation time `t_s`.
-    pub fn net_frame_at(
-        &self,
-        net: &NetSession,
-        t_s: f64,
-    ) -> (NetPose, Vec<NetOverlay>, Vec<String>) {
-        let lin = &net.solution.lin;
+    /// What to draw at animation time `t_s`: the pose, its overlays and
+    /// the caption.
+    pub fn frame_at(&self, t_s: f64) -> (NetPose, Vec<NetOverlay>, Vec<String>) {
+        let lin = &self.net.solution.lin;
         let extras = self.anim.extras;
-        let shown = match (self.source, &net.run) {
+        let shown = match (self.source, &self.net.run) {
             (Source::Trajectory, Some(run)) => {
                 let mut shown = run.drawn.shown(t_s, extras, &self.reading());
                 if run.lin.network != lin.network {
@@ -118,7 +73,7 @@ impl AppState {
                 }
                 shown
             }
-            _ => match self.net_animation(net) {
+            _ => match self.animation() {
                 Ok(a) => mode_shown(&a, t_s, extras, &self.reading()),
                 Err(e) => Shown::plain(rest_pose(lin), vec![self.origin.clone(), e]),
             },
@@ -130,34 +85,19 @@ impl AppState {
     /// of one loop (a mode's cycle or the whole run), each as the window
     /// shows it (pose, overlays, caption).
     pub fn export_movie(&self, count: usize) -> Movie {
-        let times = self.export_times(count);
-        match &self.net {
-            Some(net) => Movie::Net(
-                net.network().clone(),
-                (times.iter())
-                    .map(|&t| {
-                        let (pose, overlays, caption) = self.net_frame_at(net, t);
-                        Shown {
-                            pose,
-                            overlays,
-                            caption,
-                        }
-                    })
-                    .collect(),
-            ),
-            None => Movie::Seed(
-                *self.params(),
-                (times.iter())
-                    .map(|&t| {
-                        let (pose, overlays, caption) = self.frame_at(t);
-                        Shown {
-                            pose,
-                            overlays,
-                            caption,
-                        }
-                    })
-                    .collect(),
-            ),
+        let frames = (self.export_times(count).into_iter())
+            .map(|t| {
+                let (pose, overlays, caption) = self.frame_at(t);
+                Shown {
+                    pose,
+                    overlays,
+                    caption,
+                }
+            })
+            .collect();
+        Movie {
+            network: self.net.network().clone(),
+            frames,
         }
     }
 

@@ -12,11 +12,10 @@ use handarm::draw::scene::animate::ModeMotion;
 use handarm::draw::scene::shown::Run;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitModel, FitReport};
-use handarm::physics::model::Model;
 use handarm::physics::network::dynamics::simulate_network_with_progress;
-use handarm::physics::simulate::{SimOptions, simulate_with_progress};
+use handarm::physics::simulate::SimOptions;
 
-use super::{AppState, ExcitationKind, Level, PlotTab, SimRun, Source, fields_of};
+use super::{AppState, ExcitationKind, Level, PlotTab, Source};
 
 impl AppState {
     /// The excitation spec of the trajectory inputs.
@@ -43,11 +42,12 @@ impl AppState {
     /// Starts a simulation of the trajectory inputs on a thread (a running
     /// one is cancelled). Errors in the inputs become a message.
     pub fn start_simulation(&mut self) {
-        if let Some(job) = self.job.take() {
+        if let Some(job) = self.net.job.take() {
             job.cancel();
         }
         let spec = self.excitation_spec();
-        let excitation = match Excitation::parse(&spec, self.sim.duration_s) {
+        let dof = self.net.solution.lin.dof();
+        let excitation = match Excitation::parse_for(&spec, self.sim.duration_s, dof) {
             Ok(e) => e,
             Err(e) => {
                 self.message(Level::Error, e.to_string());
@@ -60,38 +60,19 @@ impl AppState {
             linear: self.sim.linear,
             ..SimOptions::default()
         };
-        if let Some(net) = &mut self.net {
-            if let Some(job) = net.job.take() {
-                job.cancel();
-            }
-            let lin = net.solution.lin.clone();
-            let run = lin.clone();
-            net.job = Some(SimJob::spawn(spec, lin, opts.linear, move |progress| {
-                simulate_network_with_progress(&run, &excitation, &opts, progress)
-            }));
-            return;
-        }
-        let model = self.solution.model;
-        self.job = Some(SimJob::spawn(
-            spec,
-            *self.params(),
-            self.sim.linear,
-            move |progress| simulate_with_progress(&model, &excitation, &opts, progress),
-        ));
+        let lin = self.net.solution.lin.clone();
+        let run = lin.clone();
+        self.net.job = Some(SimJob::spawn(spec, lin, opts.linear, move |progress| {
+            simulate_network_with_progress(&run, &excitation, &opts, progress)
+        }));
     }
 
     /// Cancels the running simulation.
     pub fn cancel_simulation(&mut self) {
-        let spec = match &mut self.net {
-            Some(net) => net.job.take().map(|job| {
-                job.cancel();
-                job.spec
-            }),
-            None => self.job.take().map(|job| {
-                job.cancel();
-                job.spec
-            }),
-        };
+        let spec = self.net.job.take().map(|job| {
+            job.cancel();
+            job.spec
+        });
         if let Some(spec) = spec {
             self.message(Level::Info, format!("cancelled the run of {spec}"));
         }
@@ -99,26 +80,19 @@ impl AppState {
 
     /// Whether a simulation is running, and how far it is.
     pub fn sim_progress(&self) -> Option<f64> {
-        match &self.net {
-            Some(net) => net.job.as_ref().map(SimJob::progress),
-            None => self.job.as_ref().map(SimJob::progress),
-        }
+        self.net.job.as_ref().map(SimJob::progress)
     }
 
     /// Whether a fit is running, and how far it is.
     pub fn fit_progress(&self) -> Option<f64> {
-        match &self.net {
-            Some(net) => net.fit_job.as_ref().map(FitJob::fraction),
-            None => self.fit_job.as_ref().map(FitJob::fraction),
-        }
+        self.net.fit_job.as_ref().map(FitJob::fraction)
     }
 
     /// Asks the running fit to stop.
     pub fn cancel_fit(&self) {
-        match &self.net {
-            Some(net) => net.fit_job.as_ref().map(FitJob::cancel),
-            None => self.fit_job.as_ref().map(FitJob::cancel),
-        };
+        if let Some(job) = &self.net.fit_job {
+            job.cancel();
+        }
     }
 
     /// Starts fitting the Fit panel's free parameters (one fit at a time).
@@ -126,65 +100,34 @@ impl AppState {
         if self.fit_progress().is_some() {
             return;
         }
-        if let Some(net) = &mut self.net {
-            let free = self.fit.free_network();
-            let started = match (free.is_empty(), self.fit.target()) {
-                (true, _) => Err("tick at least one parameter to fit".to_owned()),
-                (false, Ok((target, what))) => {
-                    let start = net.network().clone();
-                    net.fit_job = Some(FitJob::spawn(start, target, free, self.fit.starts, what));
-                    Ok(())
-                }
-                (false, Err(e)) => Err(e),
-            };
-            if let Err(e) = started {
-                self.message(Level::Error, format!("fit: {e}"));
-            }
-            return;
-        }
         let free = self.fit.free();
-        if free.is_empty() {
-            self.message(Level::Error, "fit: tick at least one parameter to fit");
-            return;
-        }
-        match self.fit.target() {
-            Ok((target, what)) => {
-                self.fit_job = Some(FitJob::spawn(
-                    *self.params(),
-                    target,
-                    free,
-                    self.fit.starts,
-                    what,
-                ));
+        let started = match (free.is_empty(), self.fit.target()) {
+            (true, _) => Err("tick at least one parameter to fit".to_owned()),
+            (false, Ok((target, what))) => {
+                let start = self.net.network().clone();
+                self.net.fit_job = Some(FitJob::spawn(start, target, free, self.fit.starts, what));
+                Ok(())
             }
-            Err(e) => self.message(Level::Error, format!("fit: {e}")),
+            (false, Err(e)) => Err(e),
+        };
+        if let Err(e) = started {
+            self.message(Level::Error, format!("fit: {e}"));
         }
     }
 
     /// Collects a finished fit. Returns whether the state changed.
     pub fn poll_fit(&mut self) -> bool {
-        let done = match &mut self.net {
-            Some(net) => finished(&mut net.fit_job).map(|(job, outcome)| {
-                let line = outcome
-                    .as_ref()
-                    .map(|r| fit_summary(&job.what, r))
-                    .map_err(String::clone);
-                if let Ok(report) = outcome {
-                    net.fit_result = Some((report, job.what));
-                }
-                line
-            }),
-            None => finished(&mut self.fit_job).map(|(job, outcome)| {
-                let line = outcome
-                    .as_ref()
-                    .map(|r| fit_summary(&job.what, r))
-                    .map_err(String::clone);
-                if let Ok(report) = outcome {
-                    self.fit_result = Some((report, job.what));
-                }
-                line
-            }),
-        };
+        let net = &mut self.net;
+        let done = finished(&mut net.fit_job).map(|(job, outcome)| {
+            let line = outcome
+                .as_ref()
+                .map(|r| fit_summary(&job.what, r))
+                .map_err(String::clone);
+            if let Ok(report) = outcome {
+                net.fit_result = Some((report, job.what));
+            }
+            line
+        });
         match done {
             None => false,
             Some(line) => {
@@ -199,138 +142,59 @@ impl AppState {
 
     /// Whether there is a fit to accept or discard.
     pub fn has_fit_result(&self) -> bool {
-        match &self.net {
-            Some(net) => net.fit_result.is_some(),
-            None => self.fit_result.is_some(),
-        }
+        self.net.fit_result.is_some()
     }
 
     /// Discards the last fit.
     pub fn discard_fit(&mut self) {
-        match &mut self.net {
-            Some(net) => net.fit_result = None,
-            None => self.fit_result = None,
-        }
+        self.net.fit_result = None;
     }
 
     /// Whether an accepted fit can be undone.
     pub fn can_undo_fit(&self) -> bool {
-        match &self.net {
-            Some(net) => !net.undo.is_empty(),
-            None => !self.undo.is_empty(),
-        }
+        !self.net.undo.is_empty()
     }
 
     /// Applies the last fit's parameters (the current ones go on the undo
     /// stack); they animate at once like any other edit.
     pub fn accept_fit(&mut self) {
-        if let Some(net) = &mut self.net {
-            let Some((report, what)) = net.fit_result.take() else {
-                return;
-            };
-            let before = (net.network().clone(), self.origin.clone());
-            let applied = net.apply(&report.params);
-            if applied.is_ok() {
-                net.refresh_fields();
-                net.undo.push(before.clone());
-                self.origin = format!("{} fitted to {what}", before.1);
-            }
-            match applied {
-                Ok(()) => self.message(Level::Info, format!("applied the fit to {what}")),
-                Err(e) => self.message(Level::Error, format!("fit: {e}")),
-            }
-            return;
-        }
-        let Some((report, what)) = self.fit_result.take() else {
+        let net = &mut self.net;
+        let Some((report, what)) = net.fit_result.take() else {
             return;
         };
-        let before = (*self.params(), self.origin.clone());
-        match self.apply(report.params) {
-            Ok(()) => {
-                self.origin = format!("{} fitted to {what}", before.1);
-                self.undo.push(before);
-                self.fields = fields_of(&report.params.values());
-                self.message(Level::Info, format!("applied the fit to {what}"));
-            }
+        let before = (net.network().clone(), self.origin.clone());
+        let applied = net.apply(&report.params);
+        if applied.is_ok() {
+            net.refresh_fields();
+            net.undo.push(before.clone());
+            self.origin = format!("{} fitted to {what}", before.1);
+        }
+        match applied {
+            Ok(()) => self.message(Level::Info, format!("applied the fit to {what}")),
             Err(e) => self.message(Level::Error, format!("fit: {e}")),
         }
     }
 
     /// Restores the parameters an accepted fit replaced.
     pub fn undo_fit(&mut self) {
-        if let Some(net) = &mut self.net {
-            let Some((network, origin)) = net.undo.pop() else {
-                return;
-            };
-            let applied = net.apply(&network);
-            if applied.is_ok() {
-                net.refresh_fields();
-                self.origin = origin;
-            }
-            match applied {
-                Ok(()) => self.message(Level::Info, "restored the model before the fit"),
-                Err(e) => self.message(Level::Error, e),
-            }
-            return;
-        }
-        let Some((params, origin)) = self.undo.pop() else {
+        let net = &mut self.net;
+        let Some((network, origin)) = net.undo.pop() else {
             return;
         };
-        match self.apply(params) {
-            Ok(()) => {
-                self.fields = fields_of(&params.values());
-                self.origin = origin;
-                self.message(Level::Info, "restored the parameters before the fit");
-            }
+        let applied = net.apply(&network);
+        if applied.is_ok() {
+            net.refresh_fields();
+            self.origin = origin;
+        }
+        match applied {
+            Ok(()) => self.message(Level::Info, "restored the model before the fit"),
             Err(e) => self.message(Level::Error, e),
         }
     }
 
     /// Collects a finished simulation. Returns whether the state changed.
     pub fn poll_job(&mut self) -> bool {
-        if self.net.is_some() {
-            return self.poll_net_job();
-        }
-        let Some((job, outcome)) = finished_run(&mut self.job) else {
-            return false;
-        };
-        match outcome {
-            Ok(trajectory) => {
-                let model = Model::new(job.params);
-                let what = format!("{} simulation, {}", run_kind(job.linear), job.spec);
-                let Some(drawn) = Run::of_trajectory(what, &trajectory, &model) else {
-                    self.message(
-                        Level::Error,
-                        format!("{}: the run gave no samples", job.spec),
-                    );
-                    return true;
-                };
-                let wall_s = job.started.elapsed().as_secs_f64();
-                let line = run_summary(
-                    &job.spec,
-                    trajectory.t.len(),
-                    trajectory.stats.steps,
-                    &job.started,
-                );
-                self.message(Level::Info, line);
-                self.run = Some(SimRun {
-                    spec: job.spec,
-                    params: job.params,
-                    trajectory,
-                    drawn,
-                    wall_s,
-                });
-                self.show_new_run();
-            }
-            Err(e) => self.message(Level::Error, e),
-        }
-        true
-    }
-
-    fn poll_net_job(&mut self) -> bool {
-        let Some(net) = &mut self.net else {
-            return false;
-        };
+        let net = &mut self.net;
         let Some((job, outcome)) = finished_run(&mut net.job) else {
             return false;
         };

@@ -7,11 +7,11 @@
 //! plots). A rejected value stays in its text field with the error next to
 //! it, and the model keeps the last valid set.
 //!
-//! **The model shown** is the seed arm (its `Params`, solved by the seed's
-//! own solvers) or, when [`AppState::net`] holds one, a network
-//! ([`super::net_state`]); every panel asks the state, and the state
-//! routes to the model shown. A seed-arm model file is recognised and runs
-//! as the seed arm.
+//! **The model shown** is one network ([`super::net_state`]), whatever it
+//! is: the seed arm (a seed preset or parameter file, as
+//! [`Network::seed`]), a built-in model or a model file. Every panel asks
+//! the state of it; loading another model replaces the whole session, so
+//! nothing of the last one stays alive.
 //!
 //! **Mode tracking.** Modes are solved sorted by frequency, but the mode
 //! numbers shown are *tracks*: after each change every track is matched to
@@ -25,86 +25,23 @@
 //! passed; everything else takes the animation time as a value.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
-use super::calibration::{FitInputs, FitJob};
-
+use super::calibration::FitInputs;
 use super::net_state::{NetSession, NetSolution};
-use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
-use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, NetModeAnimation};
+use handarm::draw::scene::ViewOptions;
+use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation};
 use handarm::draw::scene::net::NetPose;
-use handarm::draw::scene::shown::{Run, Shown};
-use handarm::draw::scene::{Pose, ViewOptions};
-use handarm::physics::fit::FitReport;
-use handarm::physics::modal::{ModalError, Modes};
-use handarm::physics::model::{Model, coord};
-use handarm::physics::network::builtin::{self, Preset};
+use handarm::draw::scene::shown::Shown;
+use handarm::physics::network::builtin;
 use handarm::physics::network::{Key, Network};
-use handarm::physics::params::{ParamKey, ParamValues, Params};
-use handarm::physics::response::{Harmonic, Point, PowerBasis};
-use handarm::physics::simulate::{EnergyAccount, Trajectory};
-use handarm::physics::sweep::mass_mac;
+use handarm::physics::params::Params;
+use handarm::physics::response::PowerBasis;
+use handarm::physics::simulate::EnergyAccount;
 
 mod frames;
 mod jobs;
-
-/// A parameter's slider range: (low, high, logarithmic).
-pub fn param_range(key: ParamKey) -> (f64, f64, bool) {
-    // The slider spans the whole documented range (ParamKey::range), on a
-    // log scale but for the angle; 0 is its left end where the element may
-    // be removed. A typed value is checked by the same rules.
-    let r = key.range();
-    let lo = if r.zero_allowed { 0.0 } else { r.min };
-    (lo, r.max, key != ParamKey::ThetaEq)
-}
-
-/// Everything solved from one parameter set.
-#[derive(Debug, Clone)]
-pub struct Solution {
-    /// The model.
-    pub model: Model,
-    /// Undamped and damped modes, sorted as `modal` sorts them.
-    pub modes: Modes,
-    /// The mode numbers shown.
-    pub tracks: Tracks,
-    /// The harmonic response on the plots' frequencies ([`plot_hz`]).
-    pub response: Vec<Point>,
-    /// Wall time the solve took, s.
-    pub solve_s: f64,
-}
-
-impl Solution {
-    /// Solves `params`; with `previous`, tracks its modes by the mass MAC.
-    pub fn solve(params: Params, previous: Option<&Solution>) -> Result<Solution, ModalError> {
-        let start = Instant::now();
-        let model = Model::new(params);
-        let lin = model.linearise();
-        let modes = Modes::of(&lin)?;
-        let previous = previous.map(|p| (&p.tracks, &p.modes));
-        let tracks = Tracks::of(&modes, previous, |a, b| mass_mac(&lin.m, a, b));
-        let harmonic = Harmonic::new(&model);
-        // Frequencies are positive and finite, and the pencil is singular
-        // only on an undamped resonance hit exactly: skip such a point.
-        let response = plot_hz()
-            .iter()
-            .filter_map(|&hz| harmonic.at(hz).ok())
-            .collect();
-        Ok(Solution {
-            model,
-            modes,
-            tracks,
-            response,
-            solve_s: start.elapsed().as_secs_f64(),
-        })
-    }
-
-    /// The parameters solved.
-    pub fn params(&self) -> &Params {
-        self.model.params()
-    }
-}
 
 pub use handarm::draw::scene::shown::Extras;
 
@@ -238,21 +175,6 @@ impl Default for SimInputs {
     }
 }
 
-/// A finished simulation.
-#[derive(Debug, Clone)]
-pub struct SimRun {
-    /// The excitation spec it ran.
-    pub spec: String,
-    /// The parameters it ran with.
-    pub params: Params,
-    /// The result.
-    pub trajectory: Trajectory,
-    /// Its poses as drawn.
-    pub drawn: Run<Pose>,
-    /// Wall time, s.
-    pub wall_s: f64,
-}
-
 /// How serious a message is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Level {
@@ -315,11 +237,10 @@ impl PlotTab {
 /// The whole state of the explorer.
 #[derive(Debug)]
 pub struct AppState {
-    /// Where the parameters came from (a preset name or a file).
+    /// Where the model came from (a preset name or a file).
     pub origin: String,
-    fields: Vec<ParamField>,
-    /// The current solution (of the last valid parameters).
-    pub solution: Solution,
+    /// The model shown: its solution, fields, runs, sweep and fit.
+    pub net: NetSession,
     /// The selected mode track, 0-based.
     pub selected: usize,
     /// Undamped, damped steady or damped decaying.
@@ -330,10 +251,6 @@ pub struct AppState {
     pub source: Source,
     /// Trajectory inputs.
     pub sim: SimInputs,
-    /// The latest finished run.
-    pub run: Option<SimRun>,
-    /// The running job.
-    pub job: Option<SimJob>,
     /// Path in the load/save field.
     pub file_path: String,
     /// The plot tab shown.
@@ -351,60 +268,41 @@ pub struct AppState {
     pub messages: Vec<Message>,
     /// The exposure tab's inputs.
     pub exposure: super::analyses::ExposureInputs,
-    /// The sweep plot's inputs.
-    pub sweep: super::analyses::SweepInputs,
-    /// The last sweep, redone when its inputs or the parameters change.
-    pub sweep_cache: Option<super::analyses::SweepCache>,
     /// The Glove tab's last evaluation, redone when the glove, the model
     /// or the Exposure tab's tone changes.
     pub glove_cache: Option<super::analyses::GloveCache>,
     /// The Fit panel's inputs and the ISO band's axis.
     pub fit: FitInputs,
-    /// The running fit.
-    pub fit_job: Option<FitJob>,
-    /// The last fit, until accepted or discarded: its report and what it
-    /// matched.
-    pub fit_result: Option<(FitReport, String)>,
-    /// Parameter sets replaced by accepted fits, newest last, with their
-    /// origins.
-    pub undo: Vec<(Params, String)>,
     /// The Glove tab's inputs, and the bare model while a glove is worn.
     pub glove: super::analyses::GloveInputs,
-    /// The network shown, when it is not the seed arm: every panel then
-    /// shows it, and the seed's fields above wait for the next seed
-    /// preset.
-    pub net: Option<NetSession>,
 }
 
 impl AppState {
-    /// The explorer on `params`, from `origin`.
-    pub fn new(params: Params, origin: &str) -> AppState {
-        // A file the analysis cannot solve still opens the explorer, on the
-        // reference arm, with the reason in the message bar.
-        let (solution, origin, failure) = match Solution::solve(params, None) {
+    /// The explorer on `network`, from `origin`. A model the analysis
+    /// cannot solve still opens the explorer, on the reference arm, with
+    /// the reason in the message bar.
+    pub fn new(network: &Network, origin: &str) -> AppState {
+        let (solution, origin, failure) = match NetSolution::solve(network, None) {
             Ok(s) => (s, origin.to_string(), None),
             Err(e) => {
                 let report = Params::preset("report").expect("the report preset is valid");
                 (
-                    Solution::solve(report, None)
+                    NetSolution::solve(&Network::seed(&report, Some("report")), None)
                         .expect("the report preset solves (tests/reference.rs)"),
                     "preset `report`".to_string(),
                     Some(format!("{origin}: {e}; showing preset `report` instead")),
                 )
             }
         };
-        let params = *solution.params();
+        let fit = FitInputs::new(solution.network());
         let mut state = AppState {
             origin,
-            fields: fields_of(&params.values()),
-            solution,
+            net: NetSession::new(solution),
             selected: 0,
             motion: ModeMotion::Undamped,
             anim: Animation::default(),
             source: Source::Mode,
             sim: SimInputs::default(),
-            run: None,
-            job: None,
             file_path: "handarm.toml".to_string(),
             plot: PlotTab::Bode,
             keep_plot_tab: false,
@@ -412,15 +310,9 @@ impl AppState {
             power_amp_mm: 1.0,
             messages: Vec::new(),
             exposure: super::analyses::ExposureInputs::default(),
-            sweep: super::analyses::SweepInputs::default(),
-            sweep_cache: None,
             glove_cache: None,
-            fit: FitInputs::new(&params),
-            fit_job: None,
-            fit_result: None,
-            undo: Vec::new(),
+            fit,
             glove: super::analyses::GloveInputs::default(),
-            net: None,
         };
         if let Some(text) = failure {
             state.message(Level::Error, text);
@@ -428,14 +320,10 @@ impl AppState {
         state
     }
 
-    /// The parameters in use.
-    pub fn params(&self) -> &Params {
-        self.solution.params()
-    }
-
-    /// The text field of `key`.
-    pub fn field(&self, key: ParamKey) -> &ParamField {
-        &self.fields[key_index(key)]
+    /// The explorer on the seed arm of `params` (tests).
+    #[cfg(test)]
+    pub fn of_params(params: Params, origin: &str) -> AppState {
+        AppState::new(&Network::seed(&params, None), origin)
     }
 
     /// Adds a message.
@@ -449,127 +337,38 @@ impl AppState {
         }
     }
 
-    /// The key `name` of the model shown: `PART.FIELD` on a network, the
-    /// flat names on the seed arm.
-    pub fn key_named(&self, name: &str) -> Option<AnyKey> {
-        match &self.net {
-            Some(net) => net.network().key(name).map(AnyKey::Net),
-            None => ParamKey::from_name(name).map(AnyKey::Seed),
-        }
+    /// The key `name` of the model shown (`PART.FIELD`, or on the seed
+    /// arm its flat alias).
+    pub fn key_named(&self, name: &str) -> Option<Key> {
+        self.net.network().key(name)
     }
 
-    /// The value of `key` (0 for a key of another model).
-    pub fn value_of(&self, key: AnyKey) -> f64 {
-        match (key, &self.net) {
-            (AnyKey::Seed(k), None) => self.params().get(k),
-            (AnyKey::Net(k), Some(net)) => net.network().get(k),
-            _ => 0.0,
-        }
+    /// The value of `key`.
+    pub fn value_of(&self, key: Key) -> f64 {
+        self.net.network().get(key)
     }
 
-    /// [`AppState::set_value`] or [`AppState::set_net_value`].
-    pub fn set_any(&mut self, key: AnyKey, value: f64) -> bool {
-        match key {
-            AnyKey::Seed(k) => self.net.is_none() && self.set_value(k, value),
-            AnyKey::Net(k) => self.set_net_value(k, value),
-        }
-    }
-
-    /// Sets the network's `key` to `value` (as [`AppState::set_value`]).
-    pub fn set_net_value(&mut self, key: Key, value: f64) -> bool {
-        let applied = self.net.as_mut().is_some_and(|n| n.set_value(key, value));
-        self.clamp_selection();
-        applied
-    }
-
-    /// Applies the text of the network's `key` field if valid.
-    pub fn commit_net_text(&mut self, key: Key) -> bool {
-        let applied = self.net.as_mut().is_some_and(|n| n.commit_text(key));
-        self.clamp_selection();
-        applied
-    }
-
-    /// Sets `key` to `value`: applied and re-solved if the parameters stay
+    /// Sets `key` to `value`: applied and re-solved if the model stays
     /// valid, else the error is kept beside the field. Returns whether it
     /// was applied.
-    pub fn set_value(&mut self, key: ParamKey, value: f64) -> bool {
-        let mut values = self.params().values();
-        values.set(key, value);
-        let i = key_index(key);
-        match Params::new(values) {
-            Ok(params) => {
-                let error = self.apply(params).err();
-                let applied = error.is_none();
-                self.fields[i] = ParamField {
-                    text: format_value(value),
-                    error,
-                };
-                applied
-            }
-            Err(e) => {
-                self.fields[i] = ParamField {
-                    text: format_value(value),
-                    error: Some(e.to_string()),
-                };
-                false
-            }
-        }
-    }
-
-    /// The user typed `text` into `key`'s field: it is checked (the error
-    /// shown while typing) but not applied until [`AppState::commit_text`].
-    pub fn edit_text(&mut self, key: ParamKey, text: &str) {
-        self.fields[key_index(key)] = ParamField::typed(text, |v| self.admits(key, v));
-    }
-
-    /// Applies the text of `key`'s field if it is valid (Enter or leaving
-    /// the field). Returns whether it was applied.
-    pub fn commit_text(&mut self, key: ParamKey) -> bool {
-        let i = key_index(key);
-        let mut field = self.fields[i].clone();
-        let proposed = field.proposed(self.params().get(key), |v| self.admits(key, v));
-        self.fields[i] = field;
-        proposed.is_some_and(|v| self.set_value(key, v))
-    }
-
-    /// Whether the parameter set takes `value` for `key`, and if not, why.
-    fn admits(&self, key: ParamKey, value: f64) -> Result<(), String> {
-        let mut values = self.params().values();
-        values.set(key, value);
-        Params::new(values).map(|_| ()).map_err(|e| e.to_string())
-    }
-
-    /// Re-solves with `params`; an analysis that fails leaves the last
-    /// solution in place and returns its message.
-    fn apply(&mut self, params: Params) -> Result<(), String> {
-        let solution = Solution::solve(params, Some(&self.solution)).map_err(|e| e.to_string())?;
-        self.solution = solution;
+    pub fn set_value(&mut self, key: Key, value: f64) -> bool {
+        let applied = self.net.set_value(key, value);
         self.clamp_selection();
-        Ok(())
+        applied
     }
 
-    /// Replaces every parameter (a preset or a file): the tracks start
-    /// afresh. An analysis that fails leaves everything as it was and
-    /// returns its message.
-    pub fn load(&mut self, params: Params, origin: &str) -> Result<(), String> {
-        let solution = Solution::solve(params, None).map_err(|e| format!("{origin}: {e}"))?;
-        self.leave_model();
-        self.origin = origin.to_string();
-        self.fields = fields_of(&params.values());
-        self.solution = solution;
-        self.net = None;
+    /// Applies the text of `key`'s field if valid (Enter or leaving the
+    /// field). Returns whether it was applied.
+    pub fn commit_text(&mut self, key: Key) -> bool {
+        let applied = self.net.commit_text(key);
         self.clamp_selection();
-        Ok(())
+        applied
     }
 
-    /// Replaces the model by `network` (a built-in model or a model file):
-    /// the seed arm's solvers where it is the seed arm (the same digits as
-    /// its presets), the network's otherwise. An analysis that fails leaves
-    /// everything as it was and returns its message.
+    /// Replaces the model by `network` (the seed arm, a built-in model or
+    /// a model file): a new session, the tracks afresh. An analysis that
+    /// fails leaves everything as it was and returns its message.
     pub fn load_network(&mut self, network: &Network, origin: &str) -> Result<(), String> {
-        if let Some(params) = network.as_seed() {
-            return self.load(params, origin);
-        }
         let solution = NetSolution::solve(network, None).map_err(|e| format!("{origin}: {e}"))?;
         self.leave_model();
         self.origin = origin.to_string();
@@ -578,30 +377,19 @@ impl AppState {
         if let Some(axis) = network.axis() {
             self.fit.axis = axis;
         }
-        self.net = Some(NetSession::new(solution));
+        self.net = NetSession::new(solution);
         self.clamp_selection();
         Ok(())
     }
 
     /// Stops what belongs to the model being left: its runs and fits.
     fn leave_model(&mut self) {
-        if let Some(job) = self.job.take() {
+        if let Some(job) = self.net.job.take() {
             job.cancel();
         }
-        if let Some(job) = self.fit_job.take() {
+        if let Some(job) = self.net.fit_job.take() {
             job.cancel();
         }
-        if let Some(net) = &mut self.net {
-            if let Some(job) = net.job.take() {
-                job.cancel();
-            }
-            if let Some(job) = net.fit_job.take() {
-                job.cancel();
-            }
-        }
-        self.run = None;
-        self.fit_result = None;
-        self.undo.clear();
         self.glove.worn = None;
         self.source = Source::Mode;
         self.anim.t_s = 0.0;
@@ -611,8 +399,7 @@ impl AppState {
     pub fn load_preset(&mut self, name: &str) {
         let origin = format!("preset `{name}`");
         let loaded = match builtin::load(name) {
-            Ok(Preset::Seed(p)) => self.load(p, &origin),
-            Ok(Preset::Network(n)) => self.load_network(&n, &origin),
+            Ok(preset) => self.load_network(&preset.network(name), &origin),
             Err(e) => Err(e.to_string()),
         };
         match loaded {
@@ -632,12 +419,9 @@ impl AppState {
         }
     }
 
-    /// The model in use as a network (the seed arm's as [`Network::seed`]).
+    /// The model in use.
     pub fn network(&self) -> Network {
-        match &self.net {
-            Some(net) => net.network().clone(),
-            None => Network::seed(self.params(), None),
-        }
+        self.net.network().clone()
     }
 
     /// The model without its glove: the bare one while a glove is worn,
@@ -682,17 +466,15 @@ impl AppState {
         let Some((mut bare, origin)) = self.glove.worn.take() else {
             return;
         };
-        if let Some(net) = &self.net {
-            let gloved = net.network();
-            let values: Vec<_> = (bare.keys().into_iter())
-                .filter_map(|k| {
-                    let same = gloved.key(&bare.key_name(k))?;
-                    Some((k, gloved.get(same)))
-                })
-                .collect();
-            if let Ok(edited) = bare.with_all(&values) {
-                bare = edited;
-            }
+        let gloved = self.net.network();
+        let values: Vec<_> = (bare.keys().into_iter())
+            .filter_map(|k| {
+                let same = gloved.key(&bare.key_name(k))?;
+                Some((k, gloved.get(same)))
+            })
+            .collect();
+        if let Ok(edited) = bare.with_all(&values) {
+            bare = edited;
         }
         match self.load_network(&bare, &origin) {
             Ok(()) => self.message(Level::Info, "the glove is off"),
@@ -711,20 +493,26 @@ impl AppState {
         }
     }
 
-    /// Loads the parameter file at `path`.
     pub fn load_file(&mut self, path: &Path) {
-        match Params::from_file(path) {
-            Ok(p) => match self.load(p, &path.display().to_string()) {
-                Ok(()) => self.message(Level::Info, format!("loaded {}", path.display())),
-                Err(e) => self.message(Level::Error, e),
-            },
-            Err(e) => self.message(Level::Error, e.to_string()),
+        let origin = path.display().to_string();
+        let loaded = (Params::from_file(path).map_err(|e| e.to_string()))
+            .and_then(|p| self.load_network(&Network::seed(&p, None), &origin));
+        match loaded {
+            Ok(()) => self.message(Level::Info, format!("loaded {}", path.display())),
+            Err(e) => self.message(Level::Error, e),
         }
     }
 
-    /// Saves the parameters in use to `path` (whole or not at all).
+    /// Saves the seed arm's parameters in use to `path` (whole or not at
+    /// all); a model that is not the seed arm is saved as a model file.
     pub fn save_file(&mut self, path: &Path) {
-        match write_file(path, self.params().values().to_toml().as_bytes()) {
+        let Some(params) = self.net.network().as_seed() else {
+            return self.message(
+                Level::Error,
+                "not the seed arm: it has no parameter file; save it as a model file",
+            );
+        };
+        match write_file(path, params.values().to_toml().as_bytes()) {
             Ok(()) => self.message(Level::Info, format!("saved {}", path.display())),
             Err(e) => self.message(Level::Error, e.to_string()),
         }
@@ -732,25 +520,17 @@ impl AppState {
 
     /// Number of mode tracks of the current motion in the model shown.
     pub fn track_count(&self) -> usize {
-        match &self.net {
-            Some(net) => net.solution.tracks.count(self.motion),
-            None => self.solution.tracks.count(self.motion),
-        }
+        self.net.solution.tracks.count(self.motion)
     }
 
     /// The 1-based index into the sorted modes of `track` (0-based).
     pub fn sorted_mode(&self, track: usize, motion: ModeMotion) -> Option<usize> {
-        match &self.net {
-            Some(net) => net.solution.tracks.sorted_mode(track, motion),
-            None => self.solution.tracks.sorted_mode(track, motion),
-        }
+        self.net.solution.tracks.sorted_mode(track, motion)
     }
 
     /// Wall time of the last solve, s.
     pub fn solve_s(&self) -> f64 {
-        self.net
-            .as_ref()
-            .map_or(self.solution.solve_s, |n| n.solution.solve_s)
+        self.net.solution.solve_s
     }
 
     /// The damped modes' resonances, numbered by track: the modes that
@@ -775,56 +555,33 @@ impl AppState {
     /// The modes table's rows, one per track: undamped ω and f, damped
     /// ω_n, ζ and whether it is overdamped.
     pub fn mode_rows(&self) -> Vec<ModeRow> {
-        fn rows<R, C>(modes: &Modes<R, C>, u: &[usize], d: &[usize]) -> Vec<ModeRow> {
-            (0..u.len().max(d.len()))
-                .map(|n| ModeRow {
-                    undamped: u.get(n).map(|&i| {
-                        let m = &modes.undamped[i];
-                        (m.omega_rad_s, m.freq_hz)
-                    }),
-                    damped: d.get(n).map(|&i| {
-                        let m = &modes.damped[i];
-                        (m.omega_n_rad_s, m.zeta, m.overdamped)
-                    }),
-                })
-                .collect()
-        }
-        match &self.net {
-            Some(net) => {
-                let s = &net.solution;
-                rows(&s.modes, &s.tracks.undamped, &s.tracks.damped)
-            }
-            None => {
-                let s = &self.solution;
-                rows(&s.modes, &s.tracks.undamped, &s.tracks.damped)
-            }
-        }
+        let s = &self.net.solution;
+        let (u, d) = (&s.tracks.undamped, &s.tracks.damped);
+        (0..u.len().max(d.len()))
+            .map(|n| ModeRow {
+                undamped: u.get(n).map(|&i| {
+                    let m = &s.modes.undamped[i];
+                    (m.omega_rad_s, m.freq_hz)
+                }),
+                damped: d.get(n).map(|&i| {
+                    let m = &s.modes.damped[i];
+                    (m.omega_n_rad_s, m.zeta, m.overdamped)
+                }),
+            })
+            .collect()
     }
 
     /// The selected track's undamped shape: each coordinate's name and
     /// its entry (m or rad per √kg).
     pub fn selected_shape(&self) -> Vec<(String, f64)> {
-        match &self.net {
-            Some(net) => {
-                let s = &net.solution;
-                let Some(&i) = s.tracks.undamped.get(self.selected) else {
-                    return Vec::new();
-                };
-                (s.lin.coordinates.iter())
-                    .zip(s.modes.undamped[i].shape.iter())
-                    .map(|(c, &v)| (c.name.clone(), v))
-                    .collect()
-            }
-            None => {
-                let s = &self.solution;
-                let Some(&i) = s.tracks.undamped.get(self.selected) else {
-                    return Vec::new();
-                };
-                (0..5)
-                    .map(|c| (coord::NAMES[c].to_owned(), s.modes.undamped[i].shape[c]))
-                    .collect()
-            }
-        }
+        let s = &self.net.solution;
+        let Some(&i) = s.tracks.undamped.get(self.selected) else {
+            return Vec::new();
+        };
+        (s.lin.coordinates.iter())
+            .zip(s.modes.undamped[i].shape.iter())
+            .map(|(c, &v)| (c.name.clone(), v))
+            .collect()
     }
 
     /// The latest run of the model shown, in figures.
@@ -840,16 +597,10 @@ impl AppState {
                     .map(|i| energy.imbalance(i).abs())
                     .fold(0.0, f64::max),
             };
-        match &self.net {
-            Some(net) => net.run.as_ref().map(|r| {
-                let tr = &r.trajectory;
-                info(&r.spec, &tr.t, &tr.energy, tr.stats.steps, r.wall_s)
-            }),
-            None => self.run.as_ref().map(|r| {
-                let tr = &r.trajectory;
-                info(&r.spec, &tr.t, &tr.energy, tr.stats.steps, r.wall_s)
-            }),
-        }
+        self.net.run.as_ref().map(|r| {
+            let tr = &r.trajectory;
+            info(&r.spec, &tr.t, &tr.energy, tr.stats.steps, r.wall_s)
+        })
     }
 
     fn clamp_selection(&mut self) {
@@ -874,9 +625,9 @@ impl AppState {
         self.clamp_selection();
     }
 
-    /// The selected mode's animation on the network shown.
-    pub fn net_animation(&self, net: &NetSession) -> Result<NetModeAnimation, String> {
-        let s = &net.solution;
+    /// The selected mode's animation.
+    pub fn animation(&self) -> Result<NetModeAnimation, String> {
+        let s = &self.net.solution;
         let mode = s
             .tracks
             .sorted_mode(self.selected, self.motion)
@@ -887,25 +638,12 @@ impl AppState {
     /// The selected mode's period and loop (wall time of one animation
     /// loop in model time), s.
     fn mode_times(&self) -> Result<(f64, f64), String> {
-        match &self.net {
-            Some(net) => self.net_animation(net).map(|a| (a.period_s(), a.loop_s())),
-            None => self.animation().map(|a| (a.period_s(), a.loop_s())),
-        }
+        self.animation().map(|a| (a.period_s(), a.loop_s()))
     }
 
     /// Whether the selected mode can be animated (and why not).
     pub fn mode_playable(&self) -> Result<(), String> {
         self.mode_times().map(|_| ())
-    }
-
-    /// The seed arm's selected mode's animation.
-    pub fn animation(&self) -> Result<ModeAnimation, String> {
-        let s = &self.solution;
-        let mode = s
-            .tracks
-            .sorted_mode(self.selected, self.motion)
-            .ok_or_else(|| "no mode selected".to_string())?;
-        ModeAnimation::new(&s.model, &s.modes, mode, self.motion).map_err(|e| e.to_string())
     }
 
     /// Model seconds per wall second.
@@ -954,30 +692,13 @@ impl AppState {
 
     /// The sample times of the model's latest run.
     fn run_times(&self) -> Option<&[f64]> {
-        match &self.net {
-            Some(net) => net.run.as_ref().map(|r| r.trajectory.t.as_slice()),
-            None => self.run.as_ref().map(|r| r.trajectory.t.as_slice()),
-        }
+        self.net.run.as_ref().map(|r| r.trajectory.t.as_slice())
     }
 
     /// The load/save path as a path.
     pub fn file_path(&self) -> PathBuf {
         PathBuf::from(self.file_path.trim())
     }
-}
-
-fn key_index(key: ParamKey) -> usize {
-    ParamKey::ALL.iter().position(|&k| k == key).unwrap_or(0)
-}
-
-fn fields_of(values: &ParamValues) -> Vec<ParamField> {
-    ParamKey::ALL
-        .iter()
-        .map(|&k| ParamField {
-            text: format_value(values.get(k)),
-            error: None,
-        })
-        .collect()
 }
 
 /// One row of the modes table.
@@ -1007,20 +728,11 @@ pub struct RunInfo {
     pub imbalance_j: f64,
 }
 
-/// A value of the model shown: a seed-arm key or a network's.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum AnyKey {
-    /// The seed arm's.
-    Seed(ParamKey),
-    /// A network's.
-    Net(Key),
-}
-
-/// A GIF's drawing and frames: the seed arm's or a network's.
+/// A GIF's drawing and frames: the network drawn, and its poses.
 #[derive(Debug, Clone)]
-pub enum Movie {
-    /// The seed arm with these parameters.
-    Seed(Params, Vec<Shown<Pose>>),
-    /// A network.
-    Net(Network, Vec<Shown<NetPose>>),
+pub struct Movie {
+    /// The model drawn.
+    pub network: Network,
+    /// Its frames.
+    pub frames: Vec<Shown<NetPose>>,
 }
