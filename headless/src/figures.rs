@@ -20,7 +20,7 @@ use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::glove::{glove_figure, glove_table};
 use handarm::draw::figure::net::{net_mode_figures, net_response_figures, oscillating_modes};
-use handarm::draw::figure::table::{Table, net_modes_table, net_params_table};
+use handarm::draw::figure::table::{Table, modes_table, params_table};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
@@ -327,14 +327,14 @@ fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Re
         (
             "modes",
             FigureKind::TableModes,
-            net_modes_table(&lin, &modes),
+            modes_table(&lin, &modes),
             captions::table_modes(set),
         ),
         (
             "params",
             FigureKind::TableParams,
-            net_params_table(n),
-            captions::net_table_params(set),
+            params_table(n),
+            captions::table_params(set),
         ),
     ];
     Ok(Set {

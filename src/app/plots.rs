@@ -85,7 +85,7 @@ fn bode(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
     remember(ui, "bode coordinate", c);
     let spec = net_bode_plot(lin, pts, c, res);
     let name = &lin.coordinates[c].name;
-    let caption = captions::net_bode(
+    let caption = captions::bode(
         &state.origin,
         name,
         ratio_unit(lin, c),
@@ -155,7 +155,7 @@ fn impedance_with_references(
     let mut spec = net_impedance_plot(&net.solution.response, res, &reference);
     let band =
         (reference.band).and_then(|axis| Some(compare_network(lin, axis).ok()?.magnitude_count()));
-    let mut caption = captions::net_impedance_with(
+    let mut caption = captions::impedance_with(
         &state.origin,
         BAND_HZ,
         &numbers(res),
@@ -214,7 +214,7 @@ fn coordinates(ui: &mut egui::Ui, state: &AppState) {
     let mut spec = net_trajectory_plot(&run.lin, &run.trajectory);
     now_marker(&mut spec, state.anim.t_s);
     let angles = spec.panels.len() > 1;
-    let caption = captions::net_trajectory(&state.origin, &run.spec, angles);
+    let caption = captions::trajectory(&state.origin, &run.spec, angles);
     show_spec(ui, "q(t)", &spec, &caption, MarkerNames::Own, &[]);
 }
 
@@ -269,7 +269,7 @@ fn show_sweep(ui: &mut egui::Ui, net: &mut NetSession, origin: &str) {
         sweep.steps.last().map_or(inputs.to, |s| s.value),
     );
     let name = network.key_name(key);
-    let caption = captions::net_sweep(
+    let caption = captions::sweep(
         origin,
         (&name, key.field.description(), key.field.unit()),
         from,

@@ -15,19 +15,6 @@ use crate::draw::number::{fixed, sig, trimmed};
 use crate::draw::scene::animate::{Animation, ModeMotion, Rest};
 use crate::physics::iso10068::Comparison;
 use crate::physics::modal::{DampedMode, UndampedMode};
-use crate::physics::params::ParamKey;
-
-/// What each coordinate is, in the order of `physics::model::coord`.
-pub const COORD_WORDS: [&str; 5] = [
-    "palm",
-    "forearm",
-    "elbow, along the forearm",
-    "elbow, vertical",
-    "upper-arm angle",
-];
-
-/// The coordinates as written in captions and plot labels.
-pub const COORD_SYMBOLS: [&str; 5] = ["x1", "x2", "x3", "y3", "θ3"];
 
 fn set_sentence(set: &str) -> String {
     format!("Parameter set: {set}.")
@@ -131,74 +118,9 @@ fn band(from_hz: f64, to_hz: f64) -> String {
     format!("{}–{} Hz", trimmed(from_hz, 6), trimmed(to_hz, 6))
 }
 
-/// A Bode plot of coordinate `coord` (0..5) over `from_hz`–`to_hz`, with
-/// markers at the damped modes `resonances` (1-based).
-pub fn bode(set: &str, coord: usize, band_hz: [f64; 2], resonances: &[usize]) -> String {
-    let c = coord.min(4);
-    let (sym, unit) = (COORD_SYMBOLS[c], if c == 4 { "rad/m" } else { "m/m" });
-    format!(
-        "Frequency response of {sym} ({}) to handle displacement x0: magnitude |{sym}/x0| in {unit} and phase in degrees, {}; {}. {}",
-        COORD_WORDS[c],
-        band(band_hz[0], band_hz[1]),
-        markers_phrase(resonances),
-        set_sentence(set)
-    )
-}
-
-/// The explorer's overview: the Bode plots of the coordinates `coords`
-/// (0..5) in one.
-pub fn bode_overview(
-    set: &str,
-    coords: &[usize],
-    band_hz: [f64; 2],
-    resonances: &[usize],
-) -> String {
-    let names: Vec<String> = coords
-        .iter()
-        .map(|&c| format!("{} ({})", COORD_SYMBOLS[c.min(4)], COORD_WORDS[c.min(4)]))
-        .collect();
-    format!(
-        "Frequency response of {} to handle displacement x0 (x runs along the forearm, ISO 5349-1's z_h): magnitude per unit x0 in m/m (θ3 in rad/m) and phase in degrees, {}; {}. {}",
-        names.join(", "),
-        band(band_hz[0], band_hz[1]),
-        markers_phrase(resonances),
-        set_sentence(set)
-    )
-}
-
-/// The driving-point impedance plot.
-pub fn impedance(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
-    format!(
-        "Driving-point impedance at the handle, Z = F/(iΩX0): magnitude |Z| in N s/m and phase in degrees, {}; {}. {}",
-        band(band_hz[0], band_hz[1]),
-        markers_phrase(resonances),
-        set_sentence(set)
-    )
-}
-
-/// The impedance plot with the ISO 10068 band of an axis behind it
-/// (`iso`: the axis, the bands |Z| lies inside, the bands) and measured
-/// data over it (`data`: what they are called).
-pub fn impedance_with(
-    set: &str,
-    band_hz: [f64; 2],
-    resonances: &[usize],
-    iso: Option<(&str, usize, usize)>,
-    data: Option<&str>,
-) -> String {
-    impedance_against(
-        set,
-        band_hz,
-        resonances,
-        iso,
-        data,
-        "the model's x, along the forearm, taken as",
-    )
-}
-
 /// [`impedance_with`] of a network, whose handle moves along the axis
 /// compared.
-pub fn net_impedance_with(
+pub fn impedance_with(
     set: &str,
     band_hz: [f64; 2],
     resonances: &[usize],
@@ -242,13 +164,7 @@ fn impedance_against(
 
 /// A network's Bode plot of coordinate `name` (`unit`: m/m, or rad/m for
 /// an angle).
-pub fn net_bode(
-    set: &str,
-    name: &str,
-    unit: &str,
-    band_hz: [f64; 2],
-    resonances: &[usize],
-) -> String {
+pub fn bode(set: &str, name: &str, unit: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
     format!(
         "Frequency response of {name} to handle displacement x0: magnitude |{name}/x0| in {unit} and phase in degrees, {}; {}. {}",
         band(band_hz[0], band_hz[1]),
@@ -283,7 +199,7 @@ pub fn impedance_shares(
 }
 
 /// A network's transmissibility to each of its `bodies`.
-pub fn net_transmissibility(
+pub fn transmissibility(
     set: &str,
     bodies: &[String],
     band_hz: [f64; 2],
@@ -325,16 +241,6 @@ pub fn apparent_mass(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> Stri
     )
 }
 
-/// The segment transmissibility plot.
-pub fn transmissibility(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
-    format!(
-        "Transmissibility from the handle to each segment: |x1/x0| (palm), |x2/x0| (forearm), |x3/x0| (elbow) and the shoulder's horizontal and vertical motion per handle displacement, m/m, {}; {}. {}",
-        band(band_hz[0], band_hz[1]),
-        markers_phrase(resonances),
-        set_sentence(set)
-    )
-}
-
 /// The damper power plot (per unit handle acceleration).
 pub fn damper_power(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> String {
     format!(
@@ -345,20 +251,8 @@ pub fn damper_power(set: &str, band_hz: [f64; 2], resonances: &[usize]) -> Strin
     )
 }
 
-/// The mode sweep of `key` from `from` to `to`, the set's own value
-/// `current`.
-pub fn sweep(set: &str, key: ParamKey, from: f64, to: f64, current: f64) -> String {
-    net_sweep(
-        set,
-        (key.name(), key.description(), key.unit()),
-        from,
-        to,
-        current,
-    )
-}
-
 /// [`sweep`] of any model's key: its name, description and unit.
-pub fn net_sweep(
+pub fn sweep(
     set: &str,
     (name, description, unit): (&str, &str, &str),
     from: f64,
@@ -374,17 +268,9 @@ pub fn net_sweep(
     )
 }
 
-/// The q(t) plot of a simulated run under `excitation`.
-pub fn trajectory(set: &str, excitation: &str) -> String {
-    format!(
-        "Simulated motion under the handle excitation {excitation}: handle x0 and coordinates x1, x2, x3, y3 in mm (top), upper-arm rotation θ3 − θ̃ in mrad (bottom), against time in s. {}",
-        set_sentence(set)
-    )
-}
-
 /// The q(t) plot of a network's run under `excitation`; `angles`: it has
 /// a link, whose rotation is plotted below.
-pub fn net_trajectory(set: &str, excitation: &str, angles: bool) -> String {
+pub fn trajectory(set: &str, excitation: &str, angles: bool) -> String {
     let below = if angles {
         " (top), each link's rotation θ − θ̃ in mrad (bottom)"
     } else {
@@ -448,7 +334,7 @@ pub fn table_modes(set: &str) -> String {
 }
 
 /// A network's table of values.
-pub fn net_table_params(set: &str) -> String {
+pub fn table_params(set: &str) -> String {
     format!(
         "Model values, by key (PART.FIELD): each body's and rigid mass's mass, each element's stiffness and damping, and the link's values, in SI units. {}",
         set_sentence(set)
@@ -488,14 +374,6 @@ pub fn fit_misfit(quantity: &str, ln: (f64, f64), phase_deg: Option<(f64, f64)>)
         s += &format!(", phase {}° → {}°", fixed(before, 2), fixed(after, 2));
     }
     s
-}
-
-/// The parameter table.
-pub fn table_params(set: &str) -> String {
-    format!(
-        "Model parameters: masses, inertia, lengths, stiffnesses and damping coefficients in SI units. {}",
-        set_sentence(set)
-    )
 }
 
 /// How many times slower than real time a motion plays, as "25× slower"
@@ -600,14 +478,16 @@ pub fn run_extremes(origin: &str, what: &str, scale: f64) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::modal::Modes;
-    use crate::physics::model::Model;
+    use crate::physics::modal::{NetModes, network_modes};
+    use crate::physics::network::Network;
+    use crate::physics::network::linear::NetLinear;
     use crate::physics::params::Params;
 
-    fn report() -> (Model, Modes) {
-        let model = Model::new(Params::preset("report").expect("report"));
-        let modes = Modes::of(&model.linearise()).expect("solves");
-        (model, modes)
+    fn report() -> (NetLinear, NetModes) {
+        let p = Params::preset("report").expect("report");
+        let lin = NetLinear::new(&Network::seed(&p, Some("report")));
+        let modes = network_modes(&lin).expect("solves");
+        (lin, modes)
     }
 
     #[test]
@@ -634,18 +514,23 @@ mod tests {
 
     #[test]
     fn plot_captions_name_quantity_units_and_set() {
-        let b = bode("my.toml", 0, [1.0, 1000.0], &[1, 2, 3]);
-        assert!(b.contains("x1 (palm)"), "{b}");
-        assert!(b.contains("|x1/x0| in m/m"), "{b}");
+        let b = bode("my.toml", "palm", "m/m", [1.0, 1000.0], &[1, 2, 3]);
+        assert!(b.contains("|palm/x0| in m/m"), "{b}");
         assert!(b.contains("1–1000 Hz"), "{b}");
         assert!(b.contains("modes 1, 2 and 3"), "{b}");
         assert!(b.ends_with("Parameter set: my.toml."), "{b}");
-        assert!(bode("r", 4, [1.0, 1000.0], &[1]).contains("rad/m"));
-        assert!(impedance("r", [1.0, 1000.0], &[]).contains("N s/m"));
+        let z = impedance_with("r", [1.0, 1000.0], &[], None, None);
+        assert!(z.contains("N s/m"), "{z}");
         assert!(apparent_mass("r", [1.0, 1000.0], &[]).contains("in kg"));
         assert!(damper_power("r", [1.0, 1000.0], &[]).contains("W/(m/s²)²"));
-        let s = sweep("report", ParamKey::K1, 1e5, 4e5, 195810.0);
-        assert!(s.contains("k1"), "{s}");
+        let s = sweep(
+            "report",
+            ("handle-palm.k", "stiffness", "N/m"),
+            1e5,
+            4e5,
+            195810.0,
+        );
+        assert!(s.contains("handle-palm.k (stiffness)"), "{s}");
         assert!(s.contains("195810"), "{s}");
         assert!(s.contains("N/m"), "{s}");
     }

@@ -11,13 +11,9 @@
 //! f_n = |λ|/2π of the oscillating damped modes inside the band (the
 //! undamped ω can sit where a damped response has no peak).
 
-use crate::draw::figure::table::damped_twins;
-use crate::draw::scene::animate::{AnimationError, ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use crate::draw::scene::drawing::{Drawing, SeedDrawing};
-use crate::draw::scene::shown::{second_extreme, strobe_overlays};
-use crate::draw::scene::{self, Layout, MAX_SIDE, Overlay, Scene, ViewOptions};
-use crate::physics::modal::{DampedMode, Modes, UndampedMode};
-use crate::physics::model::Model;
+use crate::draw::scene::animate::{AnimationError, UNIT_PEAK_M};
+use crate::draw::scene::drawing::Drawing;
+use crate::draw::scene::{MAX_SIDE, Overlay, Scene, ViewOptions};
 use crate::physics::params::ParamsError;
 use crate::physics::response::ResponseError;
 use crate::physics::sweep::SweepError;
@@ -240,30 +236,6 @@ pub struct Figure {
     pub scene: Scene,
 }
 
-/// Undamped mode `n` (1-based) and the damped mode of the same shape (the
-/// assignment maximising the mass-weighted MAC over all modes), for a
-/// caption ([`captions::mode_still`], [`captions::mode_gif`]); an error
-/// for a mode number out of range.
-pub fn mode_pair<'a>(
-    model: &Model,
-    modes: &'a Modes,
-    n: usize,
-) -> Result<(&'a UndampedMode, Option<&'a DampedMode>), FigureError> {
-    let u = modes
-        .undamped
-        .get(n.wrapping_sub(1))
-        .ok_or(AnimationError::NoSuchMode {
-            mode: n,
-            count: modes.undamped.len(),
-        })?;
-    let d = damped_twins(&model.linearise(), modes)
-        .get(n - 1)
-        .copied()
-        .flatten()
-        .and_then(|j| modes.damped.get(j));
-    Ok((u, d))
-}
-
 /// `drawing` (the seed arm or a network) at `size` with `overlays` behind
 /// `pose`, displacements drawn ×[`MODE_PEAK_DRAWN_M`]/[`UNIT_PEAK_M`]: the
 /// picture of a mode still or strobe.
@@ -284,62 +256,6 @@ pub(crate) fn print_scene<D: Drawing>(
     drawing.scene(pose, overlays, &[], (&view, scale, w_pt / h_pt))
 }
 
-/// The seed arm of `model` as drawn in its figures.
-fn seed_drawing(model: &Model) -> SeedDrawing {
-    SeedDrawing {
-        params: *model.params(),
-        layout: Layout::default(),
-    }
-}
-
-/// Undamped mode `n` (1-based) at its two extremes, the second in green,
-/// over the undeformed arm: `handarm-headless render --mode N --png`'s
-/// picture, sized for print. Stem `mode-N`.
-pub fn mode_still(
-    model: &Model,
-    modes: &Modes,
-    n: usize,
-    set: &str,
-    size: &PrintSize,
-) -> Result<Figure, FigureError> {
-    let (u, d) = mode_pair(model, modes, n)?;
-    let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
-    let [a, b] = anim.extremes();
-    let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
-    Ok(Figure {
-        kind: FigureKind::ModeStill,
-        stem: format!("mode-{n}"),
-        caption: captions::mode_still(set, n, u, d, scale),
-        size: *size,
-        scene: print_scene(&seed_drawing(model), &a, &[second_extreme(b)], true, size),
-    })
-}
-
-/// Undamped mode `n` (1-based) as [`STROBE_PHASES`] phases of half a cycle
-/// overlaid, graded from red (one extreme) to green (the other), over the
-/// undeformed arm in full colour: the print stand-in for the GIF. Stem
-/// `strobe-N`.
-pub fn mode_strobe(
-    model: &Model,
-    modes: &Modes,
-    n: usize,
-    set: &str,
-    size: &PrintSize,
-) -> Result<Figure, FigureError> {
-    let (u, d) = mode_pair(model, modes, n)?;
-    let anim = ModeAnimation::new(model, modes, n, ModeMotion::Undamped)?;
-    let overlays = strobe_overlays(anim.strobe(STROBE_PHASES));
-    let rest = scene::Pose::reference(model.params());
-    let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
-    Ok(Figure {
-        kind: FigureKind::ModeStrobe,
-        stem: format!("strobe-{n}"),
-        caption: captions::mode_strobe(set, n, u, d, STROBE_PHASES, scale),
-        size: *size,
-        scene: print_scene(&seed_drawing(model), &rest, &overlays, false, size),
-    })
-}
-
 pub mod captions;
 pub mod glove;
 pub mod net;
@@ -358,15 +274,21 @@ mod tests {
     use std::f64::consts::TAU;
 
     use super::*;
+    use crate::draw::figure::net::{net_mode_figures, net_response_figures};
+    use crate::draw::figure::sweep::net_sweep_figure;
     use crate::draw::scene::Primitive;
-    use crate::physics::params::ParamKey;
+    use crate::physics::modal::{NetModes, network_modes};
+    use crate::physics::network::Network;
+    use crate::physics::network::linear::NetLinear;
     use crate::physics::params::Params;
-    use crate::physics::sweep::{sweep_modes, sweep_values};
+    use crate::physics::sweep::sweep_values;
 
-    fn report() -> (Model, Modes) {
-        let model = Model::new(Params::preset("report").expect("report"));
-        let modes = Modes::of(&model.linearise()).expect("solves");
-        (model, modes)
+    /// The report arm as a network: its linearisation and modes.
+    fn report() -> (NetLinear, NetModes) {
+        let p = Params::preset("report").expect("report");
+        let lin = NetLinear::new(&Network::seed(&p, Some("report")));
+        let modes = network_modes(&lin).expect("solves");
+        (lin, modes)
     }
 
     fn texts(s: &Scene) -> Vec<(String, f32)> {
@@ -425,35 +347,29 @@ mod tests {
 
     #[test]
     fn response_figures_of_the_report_arm() {
-        let (model, modes) = report();
+        let (lin, modes) = report();
         let size = PrintSize::default();
-        let figs = response_figures(&model, &modes, "report", &size).expect("figures");
+        let figs = net_response_figures(&lin, &modes, "report", &size, &Default::default())
+            .expect("figures");
         let stems: Vec<&str> = figs.iter().map(|f| f.stem.as_str()).collect();
-        // y3 does not move at θ̃ = π/2: no Bode plot of rounding noise.
+        // The elbow's y does not move at θ̃ = π/2: no Bode plot of rounding
+        // noise.
         assert_eq!(
             stems,
             [
-                "bode-x1",
-                "bode-x2",
-                "bode-x3",
-                "bode-theta3",
+                "bode-palm",
+                "bode-forearm",
+                "bode-upper-arm.x",
+                "bode-upper-arm.theta",
                 "impedance",
+                "impedance-shares",
                 "apparent-mass",
                 "transmissibility",
-                "damper-power"
+                "damper-power",
+                "group-power"
             ]
         );
-        let kinds: Vec<&str> = figs.iter().map(|f| f.kind.name()).collect();
-        assert_eq!(kinds[0], "bode");
-        assert_eq!(
-            &kinds[4..],
-            [
-                "impedance",
-                "apparent-mass",
-                "transmissibility",
-                "damper-power"
-            ]
-        );
+        assert_eq!(figs[0].kind.name(), "bode");
         for f in &figs {
             // Plot scenes are in points: the view is the printed size.
             let [w, h] = f.size.points();
@@ -471,27 +387,33 @@ mod tests {
         }
         // Two-panel figures are drawn taller.
         assert!((figs[0].size.height_mm - 1.5 * size.height_mm).abs() < 1e-9);
-        assert_eq!(figs[6].size, size);
         // The resonance markers are labelled by damped mode number.
         let labels: Vec<String> = texts(&figs[0].scene).into_iter().map(|t| t.0).collect();
         for n in ["1", "2", "3", "4", "5"] {
             assert!(labels.iter().any(|l| l == n), "marker {n}: {labels:?}");
         }
-        let power: Vec<String> = texts(&figs[7].scene).into_iter().map(|t| t.0).collect();
-        for name in ["c1", "c2", "c3", "c4", "ct3", "total"] {
+        let power: Vec<String> = texts(&figs[8].scene).into_iter().map(|t| t.0).collect();
+        for name in [
+            "handle-palm",
+            "palm-forearm",
+            "forearm-elbow",
+            "upper-arm.shoulder-x",
+            "upper-arm.shoulder-rotation",
+        ] {
             assert!(power.iter().any(|l| l == name), "{name}: {power:?}");
         }
         assert!(
-            !power.iter().any(|l| l == "c5"),
-            "c5 does no work at θ̃ = π/2"
+            !power.iter().any(|l| l == "upper-arm.shoulder-y"),
+            "the shoulder's y damper does no work at θ̃ = π/2: {power:?}"
         );
     }
 
     #[test]
     fn mode_figures_and_their_errors() {
-        let (model, modes) = report();
+        let (lin, modes) = report();
         let size = PrintSize::default();
-        let still = mode_still(&model, &modes, 1, "report", &size).expect("mode 1");
+        let figs = net_mode_figures(&lin, &modes, "report", &size).expect("figures");
+        let still = &figs[0];
         assert_eq!(
             (still.stem.as_str(), still.kind),
             ("mode-1", FigureKind::ModeStill)
@@ -512,7 +434,7 @@ mod tests {
         let m_per_pt = still.scene.view.size().x / size.points()[0] as f32;
         let label = texts(&still.scene)
             .into_iter()
-            .find(|t| t.0 == "m1")
+            .find(|t| t.0 == "palm")
             .expect("labelled");
         assert!(
             (label.1 / m_per_pt - 7.0).abs() < 1e-3,
@@ -521,26 +443,25 @@ mod tests {
         );
         let aspect = still.scene.view.size().x / still.scene.view.size().y;
         assert!((aspect as f64 - size.width_mm / size.height_mm).abs() < 1e-4);
-        let strobe = mode_strobe(&model, &modes, 5, "report", &size).expect("mode 5");
-        assert_eq!(strobe.stem, "strobe-5");
+        // A still and a strobe per mode.
+        let stems: Vec<&str> = figs.iter().map(|f| f.stem.as_str()).collect();
+        assert_eq!(stems.len(), 10, "{stems:?}");
+        let strobe = figs
+            .iter()
+            .find(|f| f.stem == "strobe-5")
+            .expect("strobe 5");
         assert!(strobe.caption.contains("7 phases"), "{}", strobe.caption);
-        for bad in [0, 6] {
-            let e = mode_still(&model, &modes, bad, "report", &size).expect_err("no such mode");
-            assert_eq!(
-                e.to_string(),
-                format!("mode {bad}: the model has modes 1 to 5")
-            );
-            assert!(mode_strobe(&model, &modes, bad, "report", &size).is_err());
-        }
     }
 
     #[test]
     fn sweep_legend_names_modes() {
         let p = Params::preset("report").expect("report");
-        let values = sweep_values(ParamKey::K1, 1e5, 4e5, 12, true).expect("values");
-        let sweep = sweep_modes(&p.values(), ParamKey::K1, &values).expect("sweep");
-        let fig = sweep_figure(&sweep, &p, "report", &PrintSize::default()).expect("figure");
-        assert_eq!(fig.stem, "sweep-k1");
+        let n = Network::seed(&p, Some("report"));
+        let key = n.key("k1").expect("the seed's alias");
+        let values = sweep_values("handle-palm.k", 1e5, 4e5, 12, true).expect("values");
+        let sweep = crate::physics::sweep::sweep_network(&n, key, &values).expect("sweep");
+        let fig = net_sweep_figure(&sweep, &n, "report", &PrintSize::default()).expect("figure");
+        assert_eq!(fig.stem, "sweep-handle-palm.k");
         let labels: Vec<String> = texts(&fig.scene).into_iter().map(|t| t.0).collect();
         for n in 1..=5 {
             assert!(
@@ -549,7 +470,10 @@ mod tests {
             );
         }
         assert!(!labels.iter().any(|l| l.contains("curve")), "{labels:?}");
-        assert!(labels.iter().any(|l| l == "k1 = 195810"), "{labels:?}");
+        assert!(
+            labels.iter().any(|l| l == "handle-palm.k = 195810"),
+            "{labels:?}"
+        );
         assert!(log_spaced_values(&values));
         assert!(!log_spaced_values(&[1.0, 2.0, 3.0]));
     }
@@ -597,62 +521,16 @@ mod tests {
         }
     }
 
-    /// Renders the report figures to PNG for a look:
-    /// `HANDARM_FIGURE_DIR=/tmp/figs cargo test --lib figure::tests::render -- --ignored`.
-    #[test]
-    #[ignore = "writes PNGs for inspection; needs a GPU adapter"]
-    fn render_for_inspection() {
-        let dir = std::path::PathBuf::from(
-            std::env::var("HANDARM_FIGURE_DIR").unwrap_or_else(|_| "/tmp/handarm-figures".into()),
-        );
-        std::fs::create_dir_all(&dir).expect("dir");
-        let gpu = crate::draw::render::Gpu::headless().expect("a GPU adapter (lavapipe)");
-        let (model, modes) = report();
-        let size = PrintSize::default();
-        let mut figs = response_figures(&model, &modes, "report", &size).expect("figures");
-        figs.push(mode_still(&model, &modes, 1, "report", &size).expect("still"));
-        figs.push(mode_strobe(&model, &modes, 1, "report", &size).expect("strobe"));
-        figs.push(mode_strobe(&model, &modes, 3, "report", &size).expect("strobe"));
-        let p = *model.params();
-        let values = sweep_values(ParamKey::K1, 1e5, 4e5, 24, true).expect("values");
-        let sweep = sweep_modes(&p.values(), ParamKey::K1, &values).expect("sweep");
-        figs.push(sweep_figure(&sweep, &p, "report", &size).expect("sweep"));
-        let ex = crate::physics::excitation::Excitation::parse("sine:amp=1e-3,hz=20", 0.5)
-            .expect("spec");
-        let opts = crate::physics::simulate::SimOptions {
-            duration_s: 0.5,
-            sample_hz: 2000.0,
-            linear: false,
-            rtol: 1e-9,
-        };
-        let lin = crate::physics::network::linear::NetLinear::new(
-            &crate::physics::network::Network::seed(&p, Some("report")),
-        );
-        let traj =
-            crate::physics::network::dynamics::simulate_network(&lin, &ex, &opts).expect("runs");
-        figs.extend(trajectory_figures(
-            &lin,
-            &traj,
-            "report",
-            "sine 1 mm 20 Hz",
-            &size,
-        ));
-        for f in &figs {
-            let path = dir.join(format!("{}.png", f.stem));
-            crate::draw::export::movie::write_scene_png(&gpu, &f.scene, f.size.pixels(), &path)
-                .expect("png");
-            println!("{}: {}", path.display(), f.caption);
-        }
-    }
-
     #[test]
     fn sweep_curves_are_numbered_as_the_sets_own_modes() {
         // Along theta_eq the report arm's modes 3 and 4 cross: the curve
         // that is mode 3 (105.47 Hz, the palm) at π/2 is mode 4 at 0.3 rad.
         let p = Params::preset("report").expect("report");
-        let values = sweep_values(ParamKey::ThetaEq, 0.3, 2.8, 26, false).expect("values");
-        let sweep = sweep_modes(&p.values(), ParamKey::ThetaEq, &values).expect("sweep");
-        let plot = sweep_plot(&sweep, &p).expect("plot");
+        let n = Network::seed(&p, Some("report"));
+        let key = n.key("theta_eq").expect("the seed's alias");
+        let values = sweep_values("upper-arm.rest_angle", 0.3, 2.8, 26, false).expect("values");
+        let sweep = crate::physics::sweep::sweep_network(&n, key, &values).expect("sweep");
+        let plot = crate::draw::figure::sweep::net_sweep_plot(&sweep, &n).expect("plot");
         let step = sweep
             .steps
             .iter()

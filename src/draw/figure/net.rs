@@ -326,7 +326,7 @@ pub fn net_response_figures(
     let mut out = Vec::new();
     for c in net_moving_coords(lin, &pts) {
         let name = &lin.coordinates[c].name;
-        let caption = captions::net_bode(set, name, ratio_unit(lin, c), BAND_HZ, &numbers);
+        let caption = captions::bode(set, name, ratio_unit(lin, c), BAND_HZ, &numbers);
         let plot = net_bode_plot(lin, &pts, c, &res);
         out.push(figure(
             FigureKind::Bode,
@@ -350,7 +350,7 @@ pub fn net_response_figures(
         (
             FigureKind::Impedance,
             "impedance",
-            captions::net_impedance_with(set, BAND_HZ, &numbers, band, data),
+            captions::impedance_with(set, BAND_HZ, &numbers, band, data),
             net_impedance_plot(&pts, &res, reference),
             stacked,
         ),
@@ -371,7 +371,7 @@ pub fn net_response_figures(
         (
             FigureKind::Transmissibility,
             "transmissibility",
-            captions::net_transmissibility(set, &bodies, BAND_HZ, &numbers),
+            captions::transmissibility(set, &bodies, BAND_HZ, &numbers),
             net_transmissibility_plot(lin, &pts, &res),
             *size,
         ),

@@ -1,26 +1,23 @@
-//! The frequency-response figures: resonances and their markers, Bode
-//! plots per coordinate, impedance (with the ISO 10068 band and measured
-//! data), apparent mass, transmissibility and damper power, for the seed
-//! arm, and the plot helpers a network's figures share.
+//! The frequency-response figures' parts: resonances and their markers,
+//! the curves of a response over frequency, magnitude-and-phase panels,
+//! the ISO 10068 band and measured data behind and over an impedance
+//! plot ([`super::net`] draws the figures of a model from them).
 
 use std::f64::consts::TAU;
 
 use num_complex::Complex64;
 
-use crate::draw::figure::captions::{self, COORD_SYMBOLS};
 use crate::draw::figure::plot::{
     self, MARKER_GREY, Marker, Panel, Plot, SERIES_COLOURS, Series, Style,
 };
 use crate::draw::number::trimmed;
 use crate::draw::scene::Rgba;
-use crate::hav::iso10068::{Axis, Band, compare, reference};
+use crate::hav::iso10068::{Axis, Band, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::modal::Modes;
-use crate::physics::model::Model;
-use crate::physics::params::ParamKey;
-use crate::physics::response::{Harmonic, Point, PowerBasis, log_spaced};
+use crate::physics::response::PowerBasis;
 
-use super::{BAND_HZ, Figure, FigureError, FigureKind, PrintSize, RESPONSE_POINTS};
+use super::{BAND_HZ, Figure, FigureKind, PrintSize};
 
 /// A resonance marked on the frequency plots.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,26 +49,11 @@ pub fn resonances<R, C>(modes: &Modes<R, C>) -> Vec<Resonance> {
         .collect()
 }
 
-/// The harmonic response on the figures' grid ([`BAND_HZ`],
-/// [`RESPONSE_POINTS`]).
-pub fn response_points(model: &Model) -> Result<Vec<Point>, FigureError> {
-    let hz = log_spaced(BAND_HZ[0], BAND_HZ[1], RESPONSE_POINTS)?;
-    let harmonic = Harmonic::new(model);
-    // Only an undamped resonance hit exactly is singular: skip that point.
-    Ok(hz.iter().filter_map(|&f| harmonic.at(f).ok()).collect())
-}
-
 /// A response point's frequency, for the curves drawn from either
 /// model's points.
 pub(crate) trait AtHz {
     /// Frequency, Hz.
     fn at_hz(&self) -> f64;
-}
-
-impl AtHz for Point {
-    fn at_hz(&self) -> f64 {
-        self.hz
-    }
 }
 
 impl AtHz for crate::physics::network::response::NetPoint {
@@ -115,17 +97,6 @@ pub(crate) fn curve<P: AtHz>(points: &[P], f: impl Fn(&P) -> f64) -> Vec<[f64; 2
 pub(crate) fn moves<P>(points: &[P], largest: f64, f: impl Fn(&P) -> f64) -> bool {
     let peak = points.iter().map(f).fold(0.0, f64::max);
     peak > 1e-9 * largest.max(f64::MIN_POSITIVE)
-}
-
-/// The coordinates (0..5) that move more than rounding noise: θ3 always,
-/// y3 not at θ̃ = π/2.
-pub fn moving_coords(points: &[Point]) -> Vec<usize> {
-    let largest = (0..4)
-        .map(|c| points.iter().map(|p| p.h[c].norm()).fold(0.0, f64::max))
-        .fold(0.0, f64::max);
-    (0..5)
-        .filter(|&c| c == 4 || moves(points, largest, |p| p.h[c].norm()))
-        .collect()
 }
 
 pub(crate) fn line(label: &str, points: Vec<[f64; 2]>, color: Rgba) -> Series {
@@ -196,36 +167,6 @@ pub(crate) fn magnitude_phase(label: &str, traces: Vec<Trace>) -> Vec<Panel> {
     ]
 }
 
-/// The magnitude label of coordinate `c`'s response: "|x1/x0|, m/m".
-pub(super) fn bode_label(c: usize) -> String {
-    let unit = if c == 4 { "rad/m" } else { "m/m" };
-    format!("|{}/x0|, {unit}", COORD_SYMBOLS[c])
-}
-
-/// The Bode plot of coordinate `c` (0..5): |q_c/x0| over its phase.
-pub fn bode_plot(points: &[Point], c: usize, res: &[Resonance]) -> Plot {
-    let c = c.min(4);
-    let traces = vec![Trace::of("", points, |p| p.h[c], SERIES_COLOURS[0])];
-    frequency_plot(magnitude_phase(&bode_label(c), traces), res)
-}
-
-/// Every moving coordinate's Bode plot in one (the explorer's overview),
-/// legend by coordinate.
-pub fn bode_overview_plot(points: &[Point], res: &[Resonance]) -> Plot {
-    let series = moving_coords(points)
-        .into_iter()
-        .map(|c| Trace::of(COORD_SYMBOLS[c], points, |p| p.h[c], SERIES_COLOURS[c]))
-        .collect();
-    let label = "|q/x0|, m/m (θ3: rad/m)";
-    frequency_plot(magnitude_phase(label, series), res)
-}
-
-/// The driving-point impedance |Z| (N s/m) over its phase.
-pub fn impedance_plot(points: &[Point], res: &[Resonance]) -> Plot {
-    let traces = vec![Trace::of("", points, |p| p.impedance, SERIES_COLOURS[0])];
-    frequency_plot(magnitude_phase("|Z|, N s/m", traces), res)
-}
-
 /// What the impedance figure shows behind and over the model: the
 /// ISO 10068 band of an axis, and measured data (with the file's name).
 #[derive(Debug, Clone, Copy, Default)]
@@ -274,16 +215,6 @@ pub(super) fn band_series(axis: Axis) -> [Vec<Series>; 2] {
     ]
 }
 
-/// The impedance plot with `reference` behind (the band) and over (the
-/// data) the model's curve, which is then named in the legend.
-pub fn impedance_plot_with(
-    points: &[Point],
-    res: &[Resonance],
-    reference: &ImpedanceReference,
-) -> Plot {
-    with_reference(impedance_plot(points, res), reference)
-}
-
 /// An impedance plot (magnitude over phase, the model's curve first) with
 /// `reference` added: the band behind, the data over.
 pub(crate) fn with_reference(mut plot: Plot, reference: &ImpedanceReference) -> Plot {
@@ -326,75 +257,6 @@ pub(crate) fn with_reference(mut plot: Plot, reference: &ImpedanceReference) -> 
     plot
 }
 
-/// The apparent mass |M| (kg) over its phase.
-pub fn apparent_mass_plot(points: &[Point], res: &[Resonance]) -> Plot {
-    let traces = vec![Trace::of(
-        "",
-        points,
-        |p| p.apparent_mass(),
-        SERIES_COLOURS[1],
-    )];
-    frequency_plot(magnitude_phase("|M|, kg", traces), res)
-}
-
-/// Every moving coordinate's figure, then impedance, apparent mass,
-/// transmissibility and damper power: see [`response_figures`].
-pub(super) fn frequency_figures(
-    pts: &[Point],
-    res: &[Resonance],
-    (set, reference, model): (&str, &ImpedanceReference, &Model),
-    size: &PrintSize,
-) -> Result<Vec<Figure>, FigureError> {
-    let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
-    let stacked = size.taller(1.5);
-    let mut out = Vec::new();
-    for c in moving_coords(pts) {
-        let stem = format!("bode-{}", crate::physics::model::coord::NAMES[c]);
-        let caption = captions::bode(set, c, BAND_HZ, &numbers);
-        let plot = bode_plot(pts, c, res);
-        out.push(figure(FigureKind::Bode, stem, caption, &plot, stacked));
-    }
-    let band = match reference.band {
-        Some(axis) => Some(compare(model, axis)?.magnitude_count()),
-        None => None,
-    };
-    let data = reference.data.map(|(name, _)| name);
-    let rest = [
-        (
-            FigureKind::Impedance,
-            "impedance",
-            captions::impedance_with(set, BAND_HZ, &numbers, band, data),
-            impedance_plot_with(pts, res, reference),
-            stacked,
-        ),
-        (
-            FigureKind::ApparentMass,
-            "apparent-mass",
-            captions::apparent_mass(set, BAND_HZ, &numbers),
-            apparent_mass_plot(pts, res),
-            stacked,
-        ),
-        (
-            FigureKind::Transmissibility,
-            "transmissibility",
-            captions::transmissibility(set, BAND_HZ, &numbers),
-            transmissibility_plot(pts, res),
-            *size,
-        ),
-        (
-            FigureKind::DamperPower,
-            "damper-power",
-            captions::damper_power(set, BAND_HZ, &numbers),
-            damper_power_plot(pts, PowerBasis::Acceleration, None, res),
-            *size,
-        ),
-    ];
-    for (kind, stem, caption, plot, size) in rest {
-        out.push(figure(kind, stem.into(), caption, &plot, size));
-    }
-    Ok(out)
-}
-
 pub(crate) fn figure(
     kind: FigureKind,
     stem: String,
@@ -409,59 +271,6 @@ pub(crate) fn figure(
         size,
         scene: plot::build(plot, size.points()),
     }
-}
-
-/// Every frequency-response figure of `model`: a Bode plot per moving
-/// coordinate (stems `bode-x1`, `bode-x2`, `bode-x3`, `bode-y3`,
-/// `bode-theta3`; a coordinate that does not move, y3 at θ̃ = π/2, has
-/// none), `impedance` (with the ISO 10068 zh band behind it),
-/// `apparent-mass` (magnitude and phase panels, drawn 1.5 times `size`'s
-/// height), `transmissibility` and `damper-power` (per unit handle
-/// acceleration).
-pub fn response_figures(
-    model: &Model,
-    modes: &Modes,
-    set: &str,
-    size: &PrintSize,
-) -> Result<Vec<Figure>, FigureError> {
-    let reference = ImpedanceReference {
-        band: Some(Axis::Zh),
-        data: None,
-    };
-    response_figures_with(model, modes, set, size, &reference)
-}
-
-/// [`response_figures`] with the impedance figure's band and data chosen.
-pub fn response_figures_with(
-    model: &Model,
-    modes: &Modes,
-    set: &str,
-    size: &PrintSize,
-    reference: &ImpedanceReference,
-) -> Result<Vec<Figure>, FigureError> {
-    let pts = response_points(model)?;
-    frequency_figures(&pts, &resonances(modes), (set, reference, model), size)
-}
-
-/// |x1/x0|, |x2/x0|, |x3/x0| and the shoulder's two directions (those
-/// that move), legend by segment.
-pub fn transmissibility_plot(pts: &[Point], res: &[Resonance]) -> Plot {
-    type Of = fn(&Point) -> f64;
-    let all: [(&str, Of); 5] = [
-        ("x1 palm", |p| p.h[0].norm()),
-        ("x2 forearm", |p| p.h[1].norm()),
-        ("x3 elbow", |p| p.h[2].norm()),
-        ("shoulder x", |p| p.shoulder()[0].norm()),
-        ("shoulder y", |p| p.shoulder()[1].norm()),
-    ];
-    let largest = pts.iter().map(|p| p.h[0].norm()).fold(0.0, f64::max);
-    let series = all
-        .iter()
-        .enumerate()
-        .filter(|(_, (_, f))| moves(pts, largest, f))
-        .map(|(i, (name, f))| line(name, curve(pts, f), SERIES_COLOURS[i]))
-        .collect();
-    log_plot("transmissibility, m/m", series, res)
 }
 
 /// A frequency plot of one log-scaled panel.
@@ -484,42 +293,4 @@ pub(crate) fn power_label(basis: PowerBasis, amplitude_m: Option<f64>) -> String
         (None, PowerBasis::Velocity) => "power per unit velocity, W/(m/s)²".to_owned(),
         (None, PowerBasis::Displacement) => "power per unit displacement, W/m²".to_owned(),
     }
-}
-
-/// Power per damper (those that work) and the total, per unit amplitude
-/// of `basis`, or in W for a handle displacement amplitude `amplitude_m`
-/// where given; legend by element name (c1 … ct3).
-pub fn damper_power_plot(
-    pts: &[Point],
-    basis: PowerBasis,
-    amplitude_m: Option<f64>,
-    res: &[Resonance],
-) -> Plot {
-    let dampers = |p: &Point| match amplitude_m {
-        Some(a) => p.damper_power_w(a),
-        None => p.damper_power_per(basis),
-    };
-    let absorbed = |p: &Point| match amplitude_m {
-        Some(a) => p.absorbed_power_w(a),
-        None => p.absorbed_power_per(basis),
-    };
-    let total = pts.iter().map(absorbed).fold(0.0, f64::max);
-    let mut series: Vec<Series> = (0..6)
-        .filter(|&e| moves(pts, total, |p| dampers(p)[e]))
-        .map(|e| {
-            let name = ParamKey::DAMPINGS[e].name();
-            line(name, curve(pts, |p| dampers(p)[e]), SERIES_COLOURS[e])
-        })
-        .collect();
-    series.push(Series {
-        style: Style::Dashed,
-        ..line("total", curve(pts, absorbed), plot::INK)
-    });
-    let panel = Panel {
-        y_label: power_label(basis, amplitude_m),
-        y_log: true,
-        series,
-        ..Panel::default()
-    };
-    frequency_plot(vec![panel], res)
 }

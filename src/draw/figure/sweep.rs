@@ -9,7 +9,6 @@ use crate::draw::figure::plot::{
 };
 use crate::draw::number::trimmed;
 use crate::physics::network::Network;
-use crate::physics::params::Params;
 use crate::physics::sweep::{ModeSweep, NetSweep, SweepStep, SweptKey};
 
 use super::response::{figure, line};
@@ -23,32 +22,6 @@ pub(super) fn log_spaced_values(values: &[f64]) -> bool {
     let (a, b, c) = (values[0], values[1], values[2]);
     let linear = ((c - b) - (b - a)).abs() <= 1e-9 * (c - a).abs();
     !linear && ((c / b) - (b / a)).abs() <= 1e-9 * (c / a)
-}
-
-/// The mode sweep: each undamped curve (line, named by its mode number at
-/// the first value, "mode 1") and the damped f_n (markers
-/// in the colour of the undamped curve of the same shape) against the
-/// parameter; the set's own value `base.get(sweep.key)` as a dashed
-/// vertical marker. Stem `sweep-KEY`.
-pub fn sweep_figure(
-    sweep: &ModeSweep,
-    base: &Params,
-    set: &str,
-    size: &PrintSize,
-) -> Result<Figure, FigureError> {
-    let key = sweep.key;
-    let current = base.get(key);
-    let (from, to) = (
-        sweep.steps.first().map_or(current, |s| s.value),
-        sweep.steps.last().map_or(current, |s| s.value),
-    );
-    Ok(figure(
-        FigureKind::Sweep,
-        format!("sweep-{}", key.name()),
-        captions::sweep(set, key, from, to, current),
-        &sweep_plot(sweep, base)?,
-        *size,
-    ))
 }
 
 /// [`sweep_figure`] of a network's sweep; `base` is the model it varied.
@@ -73,17 +46,10 @@ pub fn net_sweep_figure(
     Ok(figure(
         FigureKind::Sweep,
         format!("sweep-{}", key.name),
-        captions::net_sweep(set, words, from, to, current),
+        captions::sweep(set, words, from, to, current),
         &net_sweep_plot(sweep, base)?,
         *size,
     ))
-}
-
-/// The plot of [`sweep_figure`], untitled (`handarm-headless sweep --png`
-/// adds a title).
-pub fn sweep_plot(sweep: &ModeSweep, base: &Params) -> Result<Plot, FigureError> {
-    let pairing = sweep.damped_pairing(&base.values())?;
-    Ok(sweep_plot_of(sweep, base.get(sweep.key), &pairing))
 }
 
 /// [`sweep_plot`] of a network's sweep; `base` is the model it varied.

@@ -8,10 +8,8 @@ use std::fmt::Write as _;
 
 use crate::draw::number::{sci, sig};
 use crate::physics::modal::{Modes, NetModes};
-use crate::physics::model::Linear;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::{Key, Network, Part};
-use crate::physics::params::{ParamKey, Params};
 use crate::physics::sweep::best_assignment;
 
 /// One column: its CSV name (as in the JSON outputs), its heading in
@@ -238,22 +236,14 @@ pub const MODE_COLUMNS: [Column; 7] = [
 /// Which damped mode (index into `modes.damped`) belongs to each undamped
 /// mode: the assignment of largest total mass-weighted MAC. `None` where
 /// there are more undamped modes than damped entries to share.
-pub fn damped_twins(lin: &Linear, modes: &Modes) -> Vec<Option<usize>> {
-    best_assignment(&modes.mac(&lin.m))
+pub fn damped_twins(lin: &NetLinear, modes: &NetModes) -> Vec<Option<usize>> {
+    best_assignment(&modes.net_mac(&lin.m))
 }
 
-/// The modes, one row per undamped mode n (ω, f) beside its damped twin
-/// (σ = Re λ, ω_d = Im λ, ω_n = |λ|, ζ), the twin chosen by the
-/// mass-weighted MAC ([`damped_twins`]). Damped entries no undamped mode
-/// claims (the extra real roots of an overdamped arm) follow as rows
-/// numbered on, with the undamped columns empty.
-pub fn modes_table(lin: &Linear, modes: &Modes) -> Table {
+/// The modes table: each undamped mode beside its damped twin
+/// ([`damped_twins`]), then each damped root without one.
+pub fn modes_table(lin: &NetLinear, modes: &NetModes) -> Table {
     modes_rows(modes, &damped_twins(lin, modes))
-}
-
-/// [`modes_table`] of a network, twins by its own mass-weighted MAC.
-pub fn net_modes_table(lin: &NetLinear, modes: &NetModes) -> Table {
-    modes_rows(modes, &best_assignment(&modes.net_mac(&lin.m)))
 }
 
 /// The rows of [`modes_table`], each undamped mode's damped twin given.
@@ -291,28 +281,9 @@ fn modes_rows<R, C>(modes: &Modes<R, C>, twins: &[Option<usize>]) -> Table {
     }
 }
 
-/// The parameter set: key, value, unit, what it is.
-pub fn params_table(params: &Params) -> Table {
-    let rows = ParamKey::ALL
-        .iter()
-        .map(|&k| {
-            vec![
-                Cell::Text(k.name().to_owned()),
-                Cell::Number(params.get(k)),
-                Cell::Text(k.unit().to_owned()),
-                Cell::Text(k.description().to_owned()),
-            ]
-        })
-        .collect();
-    Table {
-        columns: value_columns(),
-        rows,
-    }
-}
-
 /// A network's values as [`params_table`] gives the seed's: every key
 /// (`PART.FIELD`, file order), its value, unit and what it is.
-pub fn net_params_table(network: &Network) -> Table {
+pub fn params_table(network: &Network) -> Table {
     let rows = network
         .keys()
         .into_iter()
@@ -379,12 +350,17 @@ fn value_columns() -> Vec<Column> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::model::Model;
+    use crate::physics::modal::network_modes;
+    use crate::physics::params::Params;
 
-    fn report() -> (Linear, Modes) {
-        let lin = Model::new(Params::preset("report").expect("report")).linearise();
-        let modes = Modes::of(&lin).expect("modes");
+    fn seed(p: &Params) -> (NetLinear, NetModes) {
+        let lin = NetLinear::new(&Network::seed(p, Some("report")));
+        let modes = network_modes(&lin).expect("modes");
         (lin, modes)
+    }
+
+    fn report() -> (NetLinear, NetModes) {
+        seed(&Params::preset("report").expect("report"))
     }
 
     #[test]
@@ -428,9 +404,8 @@ mod tests {
     #[test]
     fn an_overdamped_root_gets_its_own_row() {
         let mut v = Params::preset("report").expect("report").values();
-        v.set(ParamKey::C1, 1e5);
-        let lin = Model::new(Params::new(v).expect("valid")).linearise();
-        let modes = Modes::of(&lin).expect("modes");
+        v.set(crate::physics::params::ParamKey::C1, 1e5);
+        let (lin, modes) = seed(&Params::new(v).expect("valid"));
         let t = modes_table(&lin, &modes);
         let extra = modes.damped.len() - 5;
         assert!(extra > 0, "c1 = 1e5 overdamps a mode");
@@ -467,13 +442,16 @@ mod tests {
     #[test]
     fn the_parameter_table_lists_all_19_keys_with_units() {
         let p = Params::preset("report").expect("report");
-        let t = params_table(&p);
+        let t = params_table(&Network::seed(&p, Some("report")));
         assert_eq!(t.rows.len(), 19);
         let csv = t.to_csv();
         assert!(csv.starts_with("key,value,unit,description\n"));
-        assert!(csv.contains("\nk1,195810,N/m,"), "{csv}");
+        assert!(csv.contains("\nhandle-palm.k,195810,N/m,"), "{csv}");
         let tex = t.to_latex("Parameters", "tab:params");
-        assert!(tex.contains("k1 & $1.958\\times10^{5}$ & N/m"), "{tex}");
-        assert!(tex.contains("theta\\_eq"));
+        assert!(
+            tex.contains("handle-palm.k & $1.958\\times10^{5}$ & N/m"),
+            "{tex}"
+        );
+        assert!(tex.contains("upper-arm.rest\\_angle"), "{tex}");
     }
 }
