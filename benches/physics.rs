@@ -11,17 +11,19 @@ use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitModel, FitOptions, FreeParam, Target, fit};
 use handarm::physics::iso10819::{self, GloveFit, GloveKey};
 use handarm::physics::modal::network_modes;
+use handarm::physics::network::Network;
 use handarm::physics::network::builtin;
+use handarm::physics::network::dynamics::simulate_network;
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, Glove};
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::network::response::NetHarmonic;
-use handarm::physics::response::{Harmonic, log_spaced};
-use handarm::physics::simulate::{SimOptions, simulate};
-use handarm::physics::sweep::{sweep_modes, sweep_values};
-use handarm::{Model, Modes, ParamKey, Params};
+use handarm::physics::response::log_spaced;
+use handarm::physics::simulate::SimOptions;
+use handarm::physics::sweep::{sweep_network, sweep_values};
 
-fn report() -> Model {
-    Model::new(Params::preset("report").expect("report preset"))
+/// The seed arm's report preset as the network it runs as.
+fn report() -> Network {
+    builtin::load("report").expect("built-in").network("report")
 }
 
 /// The models of the modal and response benchmarks: the seed arm
@@ -33,20 +35,10 @@ const MODELS: [(&str, &str); 3] = [
     ("report-fingers", "report-fingers"),
 ];
 
-/// The modes (linearisation included) of each model: the seed arm by its
-/// chain solver, the others by the network's, and the seed arm through
-/// the network's too (`seed-arm-as-network`).
+/// The modes (linearisation included) of each model by the one modal
+/// entry point (the seed arm's by its chain underneath).
 fn modal(c: &mut Criterion) {
-    let model = report();
-    c.bench_function("modes/seed-arm", |b| {
-        b.iter(|| Modes::of(&black_box(&model).linearise()))
-    });
     for (bench, name) in MODELS {
-        let bench = if bench == "seed-arm" {
-            "seed-arm-as-network"
-        } else {
-            bench
-        };
         let network = builtin::load(name).expect("built-in").network(name);
         c.bench_function(&format!("modes/{bench}"), |b| {
             b.iter(|| network_modes(&NetLinear::new(black_box(&network))))
@@ -55,19 +47,10 @@ fn modal(c: &mut Criterion) {
 }
 
 /// The response at 2000 log-spaced frequencies, 1 to 1000 Hz, of each
-/// model, as [`modal`] splits them.
+/// model, by the one harmonic-response path.
 fn frf(c: &mut Criterion) {
     let hz = log_spaced(1.0, 1000.0, 2000).expect("grid");
-    let model = report();
-    c.bench_function("frf/seed-arm", |b| {
-        b.iter(|| Harmonic::new(black_box(&model)).sweep(black_box(&hz)))
-    });
     for (bench, name) in MODELS {
-        let bench = if bench == "seed-arm" {
-            "seed-arm-as-network"
-        } else {
-            bench
-        };
         let lin = NetLinear::new(&builtin::load(name).expect("built-in").network(name));
         c.bench_function(&format!("frf/{bench}"), |b| {
             b.iter(|| NetHarmonic::new(black_box(&lin)).sweep(black_box(&hz)))
@@ -120,18 +103,19 @@ fn glove_fit(c: &mut Criterion) {
 /// The modes of the report arm at 100 values of k1 (log-spaced, 1e4 to
 /// 1e6 N/m), tracked: what a sweep figure or table costs.
 fn parameter_sweep(c: &mut Criterion) {
-    let base = Params::preset("report").expect("report preset").values();
-    let values = sweep_values(ParamKey::K1, 1e4, 1e6, 100, true).expect("range");
+    let base = report();
+    let key = base.key("k1").expect("the seed's alias");
+    let values = sweep_values("handle-palm.k", 1e4, 1e6, 100, true).expect("range");
     let mut group = c.benchmark_group("sweep");
     group.sample_size(20);
     group.bench_function("modes at 100 values of k1", |b| {
-        b.iter(|| sweep_modes(black_box(&base), ParamKey::K1, black_box(&values)))
+        b.iter(|| sweep_network(black_box(&base), key, black_box(&values)))
     });
     group.finish();
 }
 
 fn simulation(c: &mut Criterion) {
-    let model = report();
+    let lin = NetLinear::new(&report());
     let e = Excitation::parse("sine:amp=0.001,hz=50", 1.0).expect("spec");
     let opts = SimOptions {
         duration_s: 1.0,
@@ -142,7 +126,7 @@ fn simulation(c: &mut Criterion) {
     let mut group = c.benchmark_group("simulate");
     group.sample_size(20);
     group.bench_function("nonlinear 1 s, 50 Hz 1 mm sine, rtol 1e-9", |b| {
-        b.iter(|| simulate(black_box(&model), &e, &opts))
+        b.iter(|| simulate_network(black_box(&lin), &e, &opts))
     });
     group.finish();
 }
@@ -151,13 +135,19 @@ fn simulation(c: &mut Criterion) {
 /// impedance of another arm at 40 log-spaced points, 10–500 Hz, from the
 /// report values, one start (what each start of `fit` costs).
 fn identification(c: &mut Criterion) {
-    let start = Params::preset("report").expect("report preset");
-    let mut hidden = start.values();
-    hidden.set(ParamKey::K1, 1.4e5);
-    hidden.set(ParamKey::C1, 55.0);
-    hidden.set(ParamKey::M1, 0.32);
-    hidden.set(ParamKey::C2, 240.0);
-    let h = Harmonic::new(&Model::new(Params::new(hidden).expect("valid")));
+    let start = report();
+    let keys: Vec<_> = ["k1", "c1", "m1", "c2"]
+        .map(|k| start.key(k).expect("the seed's alias"))
+        .into();
+    let hidden = start
+        .with_all(&[
+            (keys[0], 1.4e5),
+            (keys[1], 55.0),
+            (keys[2], 0.32),
+            (keys[3], 240.0),
+        ])
+        .expect("valid");
+    let h = NetHarmonic::new(&NetLinear::new(&hidden));
     let hz = log_spaced(10.0, 500.0, 40).expect("grid");
     let z: Vec<_> = hz
         .iter()
@@ -170,9 +160,8 @@ fn identification(c: &mut Criterion) {
         hz,
         match_phase: true,
     };
-    let free: Vec<FreeParam> = [ParamKey::K1, ParamKey::C1, ParamKey::M1, ParamKey::C2]
-        .into_iter()
-        .map(|k| FreeParam::around(k, start.get(k)))
+    let free: Vec<_> = (keys.iter())
+        .map(|&k| FreeParam::around_in(k, start.value(k), start.key_range(k)))
         .collect();
     let mut group = c.benchmark_group("fit");
     for starts in [1, FitOptions::default().starts] {

@@ -13,9 +13,12 @@
 
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::Modes;
+use handarm::physics::network::Network;
+use handarm::physics::network::dynamics::simulate_network;
+use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::response::NetHarmonic;
 use handarm::physics::params::{ParamKey, ParamValues, Params};
-use handarm::physics::response::Harmonic;
-use handarm::physics::simulate::{SimOptions, simulate};
+use handarm::physics::simulate::SimOptions;
 use handarm::{Linear, Model};
 use nalgebra::{Matrix5, Vector5};
 use num_complex::Complex64;
@@ -207,8 +210,8 @@ fn check_undamped_agreement(params: &Params) -> Result<(), String> {
 /// 2 ms, or shorter for a stiff arm (at most about 2000 steps, so the
 /// debug build in CI keeps to seconds).
 fn check_response_and_simulation(params: &Params, modes: &Modes) -> Result<(), String> {
-    let model = Model::new(*params);
-    let harm = Harmonic::new(&model);
+    let lin = NetLinear::new(&Network::seed(params, None));
+    let harm = NetHarmonic::new(&lin);
     for hz in [1.0, 100.0, 1e4] {
         if let Ok(p) = harm.at(hz) {
             let values = p.h.iter().chain([&p.impedance]);
@@ -232,7 +235,7 @@ fn check_response_and_simulation(params: &Params, modes: &Modes) -> Result<(), S
         sample_hz: 10.0 / duration_s,
         ..SimOptions::default()
     };
-    match simulate(&model, &excitation, &opts) {
+    match simulate_network(&lin, &excitation, &opts) {
         Ok(t) => {
             if t.q.iter().flatten().any(|x| !x.is_finite()) {
                 return Err("simulation: not finite".into());
@@ -339,7 +342,8 @@ fn the_files_that_broke_the_old_solvers() {
         let (a, b) = (modes.undamped[r].omega_rad_s, cm.undamped[r].omega_rad_s);
         assert!((a - b).abs() < 1e-5 * b, "mode {r}: {a} vs clamped {b}");
     }
-    let x1 = Harmonic::new(&Model::new(p)).at(100.0).expect("response").h[0];
+    let lin = NetLinear::new(&Network::seed(&p, None));
+    let x1 = NetHarmonic::new(&lin).at(100.0).expect("response").h[0];
     assert!((x1 - 1.0).norm() < 1e-5, "|x1| = {}", x1.norm());
 }
 

@@ -5,15 +5,23 @@ use std::f64::consts::TAU;
 
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::undamped_modes;
-use handarm::physics::response::Harmonic;
-use handarm::physics::simulate::{SimOptions, Trajectory, simulate};
+use handarm::physics::network::Network;
+use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
+use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::simulate::SimOptions;
 use handarm::{Model, Params};
 
 fn model(preset: &str) -> Model {
     Model::new(Params::preset(preset).expect("preset"))
 }
 
-fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool) -> Trajectory {
+/// The seed arm `model` as the network it runs as.
+fn lin(model: &Model) -> NetLinear {
+    NetLinear::new(&Network::seed(model.params(), None))
+}
+
+fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool) -> NetTrajectory {
     let e = Excitation::parse(spec, duration_s).expect("spec");
     let opts = SimOptions {
         duration_s,
@@ -21,14 +29,20 @@ fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool)
         linear,
         rtol: 1e-10,
     };
-    simulate(model, &e, &opts).expect("simulation runs")
+    simulate_network(&lin(model), &e, &opts).expect("simulation runs")
 }
 
 /// Largest deviation, over the last `window_s` of the run, of each
 /// coordinate from the steady state Im(H X0 e^{iΩt}), relative to the
 /// largest steady amplitude among the translations (θ3 scaled by L).
-fn steady_state_error(model: &Model, tr: &Trajectory, amp_m: f64, hz: f64, window_s: f64) -> f64 {
-    let h = Harmonic::new(model).at(hz).expect("response").h;
+fn steady_state_error(
+    model: &Model,
+    tr: &NetTrajectory,
+    amp_m: f64,
+    hz: f64,
+    window_s: f64,
+) -> f64 {
+    let h = NetHarmonic::new(&lin(model)).at(hz).expect("response").h;
     let l = model.params().l;
     let theta_eq = model.params().theta_eq;
     let scale = (0..5)

@@ -6,7 +6,7 @@ use std::io::Write;
 
 use anyhow::Result;
 use clap::Args;
-use handarm::physics::linearity::{CheckOptions, LinearityCheck, check_network_linearity};
+use handarm::physics::linearity::{CheckOptions, LinearityCheck, check_linearity};
 use handarm::physics::network::Network;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::params::readable_number;
@@ -61,7 +61,7 @@ pub fn run(args: CheckLinearArgs, n: &Network, origin: &str, out: &mut Vec<u8>) 
         );
     }
     let lin = NetLinear::new(n);
-    let check = check_network_linearity(&lin, args.mode, args.amplitude, &args.options())?;
+    let check = check_linearity(&lin, args.mode, args.amplitude, &args.options())?;
     write(args, origin, &check, out)
 }
 

@@ -100,7 +100,7 @@ pub struct NetSession {
     /// The latest finished run.
     pub run: Option<NetRun>,
     /// The running simulation.
-    pub job: Option<SimJob<NetLinear, NetTrajectory>>,
+    pub job: Option<SimJob>,
     /// The sweep plot's inputs.
     pub sweep: SweepInputs,
     /// The last sweep.

@@ -1,7 +1,7 @@
-//! What the seed arm's state ([`super::state`]) and a network's
-//! ([`super::net_state`]) share: a value's text field and its digits, the
-//! plots' frequencies, the mode numbers shown ([`Tracks`]) and a
-//! simulation on its own thread.
+//! What the explorer's state ([`super::state`], [`super::net_state`])
+//! is made of: a value's text field and its digits, the plots'
+//! frequencies, the mode numbers shown ([`Tracks`]) and a simulation on
+//! its own thread.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -11,9 +11,10 @@ use super::worker::Worker;
 use handarm::draw::number::trimmed;
 use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::modal::Modes;
-use handarm::physics::params::Params;
+use handarm::physics::network::dynamics::NetTrajectory;
+use handarm::physics::network::linear::NetLinear;
 use handarm::physics::response::log_spaced;
-use handarm::physics::simulate::{SimError, Trajectory};
+use handarm::physics::simulate::SimError;
 use handarm::physics::sweep::{ToComplex, retrack};
 
 /// Frequency range of the plots, Hz.
@@ -149,10 +150,10 @@ impl Tracks {
 
 /// A simulation running on its own [`Worker`] thread, with progress and
 /// cancel.
-/// `P` is what the run was made with (the seed's parameters, a
-/// network's linearisation), `T` what it gives.
+/// `P` is what the run was made with (the model's linearisation), `T`
+/// what it gives.
 #[derive(Debug)]
-pub struct SimJob<P = Params, T = Trajectory> {
+pub struct SimJob<P = NetLinear, T = NetTrajectory> {
     /// The spec.
     pub spec: String,
     /// What the run was made with.

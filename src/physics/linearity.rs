@@ -6,10 +6,10 @@
 //! motion `a Re(ψ e^{λt})` of the linear model at t = 0 (for a real,
 //! overdamped λ the shape is real and this is `a ψ e^{λt}`). `a` is chosen so
 //! that the initial deviation moves some point of the arm by the amplitude
-//! asked for ([`Model::peak_point_displacement`]).
+//! asked for ([`peak_point_displacement`]).
 //!
 //! **Measure.** The nonlinear equations are integrated from there
-//! ([`crate::physics::simulate::simulate_free_from`]), and the motion is projected on
+//! ([`simulate_network_free`]), and the motion is projected on
 //! the mode. For symmetric M, C, K the first-order form `A y' + B y = 0`,
 //! `A = [[C, M], [M, 0]]`, `y = [q − q_eq; q']`, is symmetric, so its left
 //! eigenvectors are the right ones `u = [ψ; λψ]`, transposed without
@@ -28,15 +28,14 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::{DMatrix, DVector, Vector5};
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::physics::modal::{DampedMode, ModalError, Modes, network_modes};
-use crate::physics::model::{Linear, Model};
+use crate::physics::modal::{DampedMode, ModalError, network_modes};
 use crate::physics::network::dynamics::{peak_point_displacement, simulate_network_free};
 use crate::physics::network::linear::NetLinear;
-use crate::physics::simulate::{SimError, SimOptions, Trajectory, simulate_free_from};
+use crate::physics::simulate::{SimError, SimOptions};
 
 /// Why a linearity check could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -231,53 +230,6 @@ pub struct DifferencePct {
     pub zeta: Option<f64>,
 }
 
-/// The initial state (deviation from q_eq, velocity) that starts the linear
-/// model in `mode` with its largest point displacement `amplitude_m`; `None`
-/// where the shape moves no point (cannot happen for a valid model: the
-/// shape's largest component is real and non-zero).
-pub fn mode_initial_state(
-    model: &Model,
-    mode: &DampedMode,
-    amplitude_m: f64,
-) -> Option<(Vector5<f64>, Vector5<f64>)> {
-    let psi = mode.shape;
-    let re = psi.map(|z| z.re);
-    let peak = model.peak_point_displacement(&re);
-    if !(peak > 0.0 && peak.is_finite()) {
-        return None;
-    }
-    let a = amplitude_m / peak;
-    let velocity = psi.map(|z| (mode.lambda * z).re);
-    Some((re * a, velocity * a))
-}
-
-/// The modal coordinate z = uᵀ A y / (uᵀ A u) of the state (deviation `dq`,
-/// velocity `qd`) on `mode`; `None` for a defective (critically damped)
-/// eigenvalue, where uᵀ A u = 0.
-pub fn modal_coordinate(
-    lin: &Linear,
-    mode: &DampedMode,
-    dq: &Vector5<f64>,
-    qd: &Vector5<f64>,
-) -> Option<Complex64> {
-    let (psi, lambda) = (mode.shape, mode.lambda);
-    // ψᵀ X v for a real matrix X and vector v, no conjugation.
-    let form = |x: &nalgebra::Matrix5<f64>, v: &Vector5<Complex64>| -> Complex64 {
-        (0..5)
-            .map(|i| psi[i] * (0..5).map(|j| v[j] * x[(i, j)]).sum::<Complex64>())
-            .sum()
-    };
-    let cast = |v: &Vector5<f64>| v.map(|x| Complex64::new(x, 0.0));
-    let (dq, qd) = (cast(dq), cast(qd));
-    let norm = form(&lin.c, &psi) + form(&lin.m, &psi) * (lambda * 2.0);
-    let scale = form(&lin.m, &psi).norm() * lambda.norm().max(1.0) + form(&lin.c, &psi).norm();
-    if norm.norm() <= 1e-9 * scale {
-        return None;
-    }
-    let y = form(&lin.c, &dq) + form(&lin.m, &qd) + form(&lin.m, &dq) * lambda;
-    Some(y / norm)
-}
-
 /// Slope, intercept and r.m.s. residual of the least-squares line through
 /// (t, v).
 fn fit_line(t: &[f64], v: &[f64]) -> (f64, f64, f64) {
@@ -319,41 +271,11 @@ fn unwrap(phases: impl IntoIterator<Item = f64>) -> Vec<f64> {
     out
 }
 
-/// Runs the check of damped mode `mode` (1-based, [`Modes::damped`] order)
-/// at `amplitude_m`.
+/// Runs the check of damped mode `mode` (1-based, [`crate::physics::modal::Modes::damped`]
+/// order) of the model `lin` at `amplitude_m`: its link (if any) is the
+/// nonlinear element, its coordinates the model's (a link's θ as a
+/// deviation from θ̃).
 pub fn check_linearity(
-    model: &Model,
-    mode: usize,
-    amplitude_m: f64,
-    opts: &CheckOptions,
-) -> Result<LinearityCheck, LinearityError> {
-    check_options(amplitude_m, opts)?;
-    let lin = model.linearise();
-    let modes = Modes::of(&lin)?;
-    let dm = *pick(&modes.damped, mode)?;
-    let window_s = window(&dm, mode, opts)?;
-    let unusable = |reason| LinearityError::Unusable { mode, reason };
-    let (dq0, qd0) = mode_initial_state(model, &dm, amplitude_m)
-        .ok_or_else(|| unusable("its shape moves no point of the arm"))?;
-    if modal_coordinate(&lin, &dm, &dq0, &qd0).is_none() {
-        return Err(unusable(
-            "a defective (critically damped) eigenvalue: its modal coordinate is undefined",
-        ));
-    }
-    let tr = simulate_free_from(model, &dq0, &qd0, &sim_options(window_s, opts))?;
-    let z = modal_history(model, &lin, &dm, &tr);
-    Ok(measure(
-        (mode, &dm, amplitude_m),
-        (window_s, opts),
-        &tr.t,
-        &z,
-    ))
-}
-
-/// [`check_linearity`] on a network: its link (if any) is the nonlinear
-/// element; the start, projection and fits are the seed's, over the
-/// network's coordinates (a link's θ as a deviation from θ̃).
-pub fn check_network_linearity(
     lin: &NetLinear,
     mode: usize,
     amplitude_m: f64,
@@ -372,7 +294,7 @@ pub fn check_network_linearity(
     let a = amplitude_m / peak;
     let dq0: Vec<f64> = re.iter().map(|x| x * a).collect();
     let qd0: Vec<f64> = dm.shape.iter().map(|z| (dm.lambda * z).re * a).collect();
-    let z_of = |dq: &[f64], qd: &[f64]| net_modal_coordinate(lin, &dm, dq, qd);
+    let z_of = |dq: &[f64], qd: &[f64]| modal_coordinate(lin, &dm, dq, qd);
     if z_of(&dq0, &qd0).is_none() {
         return Err(unusable(
             "a defective (critically damped) eigenvalue: its modal coordinate is undefined",
@@ -407,9 +329,10 @@ pub fn check_network_linearity(
     ))
 }
 
-/// The modal coordinate of [`modal_coordinate`] over a network's
-/// coordinates.
-pub fn net_modal_coordinate(
+/// The modal coordinate z = uᵀ A y / (uᵀ A u) of the state (deviation `dq`,
+/// velocity `qd`) on `mode`; `None` for a defective (critically damped)
+/// eigenvalue, where uᵀ A u = 0.
+pub fn modal_coordinate(
     lin: &NetLinear,
     mode: &DampedMode<DVector<Complex64>>,
     dq: &[f64],
@@ -540,44 +463,31 @@ fn measure<S>(
     }
 }
 
-/// z(t) at every sample of a free motion.
-fn modal_history(
-    model: &Model,
-    lin: &Linear,
-    mode: &DampedMode,
-    tr: &Trajectory,
-) -> Vec<Complex64> {
-    let q_eq = model.q_eq();
-    tr.q.iter()
-        .zip(&tr.qd)
-        .map(|(q, qd)| {
-            // θ3 comes back absolute; q_eq holds θ̃ there.
-            let dq = Vector5::from(*q) - q_eq;
-            modal_coordinate(lin, mode, &dq, &Vector5::from(*qd))
-                .unwrap_or(Complex64::new(0.0, 0.0))
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::physics::params::Params;
 
-    fn report() -> Model {
-        Model::new(Params::preset("report").expect("report"))
+    fn seed(preset: &str) -> NetLinear {
+        let p = Params::preset(preset).expect("preset");
+        NetLinear::new(&crate::physics::network::Network::seed(&p, Some(preset)))
+    }
+
+    fn report() -> NetLinear {
+        seed("report")
     }
 
     #[test]
     fn the_modal_coordinate_of_the_start_is_half_the_scale() {
         // y(0) = a Re u = (a/2)(u + ū), and ū (the eigenvector of λ̄) is
         // A-orthogonal to u: z picks out a/2 exactly (a for a real mode).
-        let model = report();
-        let lin = model.linearise();
-        for dm in Modes::of(&lin).expect("solves").damped {
-            let (dq, qd) = mode_initial_state(&model, &dm, 1e-3).expect("moves");
+        let lin = report();
+        for dm in network_modes(&lin).expect("solves").damped {
+            let re: Vec<f64> = dm.shape.iter().map(|z| z.re).collect();
+            let a = 1e-3 / peak_point_displacement(&lin, &re);
+            let dq: Vec<f64> = re.iter().map(|x| x * a).collect();
+            let qd: Vec<f64> = dm.shape.iter().map(|z| (dm.lambda * z).re * a).collect();
             let z = modal_coordinate(&lin, &dm, &dq, &qd).expect("simple");
-            let a = 1e-3 / model.peak_point_displacement(&dm.shape.map(|z| z.re));
             let want = if dm.overdamped { a } else { a / 2.0 };
             // Rounding in sums of terms ~ |ψ|·1e6: 1e-9 relative is slack.
             assert!(
@@ -667,7 +577,7 @@ mod tests {
     fn an_undamped_mode_has_no_percentage_of_its_zero_decay() {
         // σ of the undamped arm is 0 up to rounding (~1e-14): a percentage
         // of it would be noise; ω_d still compares.
-        let model = Model::new(Params::preset("undamped").expect("undamped"));
+        let model = seed("undamped");
         let c = check_linearity(&model, 2, 1e-3, &CheckOptions::default()).expect("runs");
         let pct = c.difference_pct();
         assert_eq!((pct.sigma_1_s, pct.zeta), (None, None));
@@ -710,32 +620,6 @@ mod tests {
     }
 
     #[test]
-    fn the_seed_arm_as_a_network_shows_the_seeds_nonlinearity() {
-        // The same arm through the network's equations and integrator: the
-        // same eigenvalue, and at 5 mm the same measured shift (the
-        // integrators differ at their 1e-10 tolerance, the shift is ~1e-5).
-        let model = report();
-        let net = crate::physics::network::Network::seed(model.params(), None);
-        let lin = NetLinear::new(&net);
-        let opts = CheckOptions::default();
-        for mode in 1..=5 {
-            let seed = check_linearity(&model, mode, 5e-3, &opts).expect("seed");
-            let netc = check_network_linearity(&lin, mode, 5e-3, &opts).expect("network");
-            let rel = |a: Complex64, b: Complex64| (a - b).norm() / b.norm();
-            assert!(
-                rel(netc.linear.lambda(), seed.linear.lambda()) < 1e-9,
-                "mode {mode}"
-            );
-            let shift = rel(seed.measured.lambda(), seed.linear.lambda());
-            let apart = rel(netc.measured.lambda(), seed.measured.lambda());
-            assert!(
-                apart < 1e-8 + 1e-3 * shift,
-                "mode {mode}: shift {shift:e}, apart {apart:e}"
-            );
-        }
-    }
-
-    #[test]
     fn a_linear_network_shows_its_eigenvalues_and_a_bad_mode_is_named() {
         // Model 2 has no link: its free motion is linear, so the measured λ
         // is the eigenvalue to the integrator's accuracy, for every mode.
@@ -745,11 +629,10 @@ mod tests {
         let lin = NetLinear::new(&net);
         let count = network_modes(&lin).expect("solves").damped.len();
         for mode in 1..=count {
-            let c =
-                check_network_linearity(&lin, mode, 1e-3, &CheckOptions::default()).expect("runs");
+            let c = check_linearity(&lin, mode, 1e-3, &CheckOptions::default()).expect("runs");
             assert!(c.relative_distance() < 1e-8, "mode {mode}: {c:?}");
         }
-        let e = check_network_linearity(&lin, count + 1, 1e-3, &CheckOptions::default())
+        let e = check_linearity(&lin, count + 1, 1e-3, &CheckOptions::default())
             .expect_err("no such mode");
         assert_eq!(
             e.to_string(),

@@ -1,5 +1,6 @@
-//! Time simulation of the hand-arm under a prescribed handle motion, with an
-//! energy account.
+//! What every time simulation shares ([`crate::physics::network::dynamics`]
+//! integrates a model's equations with it): the options and their rules,
+//! the energy account, the choice of integrator and its longest step.
 //!
 //! **Method.** The nonlinear equations of motion (or, as an option, the
 //! linearised ones) are integrated by the Dormand–Prince 5(4) embedded
@@ -13,22 +14,14 @@
 //! The state carries, besides q and q', the dissipated energy ∫2D dt and the
 //! handle's work ∫F x0' dt, integrated with the same error control, so the
 //! account `T + V + E_diss − W_in = T(0) + V(0)` closes to the tolerance.
-//! θ3 is integrated as its deviation from θ̃ so that relative error control
-//! sees the vibration, not the rest angle.
+//! A link's θ is integrated as its deviation from θ̃ so that relative error
+//! control sees the vibration, not the rest angle.
 
-use nalgebra::{Matrix5, SVector, Vector5};
-
-use crate::physics::excitation::{Excitation, HandleMotion};
+use crate::physics::excitation::HandleMotion;
 pub use crate::physics::integrate::Vect;
 use crate::physics::integrate::integrate;
 pub use crate::physics::integrate::{MAX_STEPS, SimError, SolverStats};
-use crate::physics::modal::{ModalError, Modes, UndampedMode, undamped_modes};
-use crate::physics::model::{Linear, Model, coord};
 use crate::physics::stiff::integrate_radau;
-
-/// Length of the integrated state: q, q', dissipated energy, input work.
-const N: usize = 12;
-type State = SVector<f64, N>;
 
 /// How to run a simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,142 +73,6 @@ impl EnergyAccount {
     }
 }
 
-/// A simulated motion, sampled.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Trajectory {
-    /// Sample times, s.
-    pub t: Vec<f64>,
-    /// Coordinates `[x1, x2, x3, y3, θ3]` at each sample, θ3 absolute.
-    pub q: Vec<[f64; 5]>,
-    /// Velocities at each sample.
-    pub qd: Vec<[f64; 5]>,
-    /// Handle displacement x0 at each sample, m.
-    pub x0: Vec<f64>,
-    /// The energy account.
-    pub energy: EnergyAccount,
-    /// What the integrator did.
-    pub stats: SolverStats,
-}
-
-/// The equations being integrated, with their energy functions.
-#[allow(
-    clippy::large_enum_variant,
-    reason = "one value per simulation, on the stack"
-)]
-enum Equations {
-    Nonlinear(Model),
-    Linear {
-        lin: Linear,
-        minv_k: Matrix5<f64>,
-        minv_c: Matrix5<f64>,
-        minv_col0: Vector5<f64>,
-    },
-}
-
-impl Equations {
-    fn new(model: &Model, linear: bool) -> Equations {
-        if !linear {
-            return Equations::Nonlinear(*model);
-        }
-        let lin = model.linearise();
-        let chol = lin
-            .m
-            .cholesky()
-            .expect("M is positive definite: masses and J3g are validated > 0");
-        let mut e0 = Vector5::zeros();
-        e0[0] = 1.0;
-        Equations::Linear {
-            minv_k: chol.solve(&lin.k),
-            minv_c: chol.solve(&lin.c),
-            minv_col0: chol.solve(&e0),
-            lin,
-        }
-    }
-
-    /// dy/dt with the handle at (x0, x0'); q holds θ3 − θ̃.
-    fn rhs(&self, theta_eq: f64, y: &State, x0: f64, x0d: f64) -> State {
-        let q = y.fixed_rows::<5>(0).into_owned();
-        let qd = y.fixed_rows::<5>(5).into_owned();
-        let (qdd, power_diss, power_in) = match self {
-            Equations::Nonlinear(model) => {
-                let mut qa = q;
-                qa[coord::THETA3] += theta_eq;
-                (
-                    model.acceleration(&qa, &qd, x0, x0d),
-                    model.dissipated_power(&qa, &qd, x0d),
-                    model.handle_force(&qa, &qd, x0, x0d) * x0d,
-                )
-            }
-            Equations::Linear {
-                lin,
-                minv_k,
-                minv_c,
-                minv_col0,
-            } => {
-                let drive = lin.k1 * x0 + lin.c1 * x0d;
-                let qdd = minv_col0 * drive - minv_k * q - minv_c * qd;
-                let x1d = qd[coord::X1];
-                let p_diss = qd.dot(&(lin.c * qd)) - 2.0 * lin.c1 * x0d * x1d + lin.c1 * x0d * x0d;
-                let force = lin.k1 * (x0 - q[coord::X1]) + lin.c1 * (x0d - x1d);
-                (qdd, p_diss, force * x0d)
-            }
-        };
-        let mut dy = State::zeros();
-        dy.fixed_rows_mut::<5>(0).copy_from(&qd);
-        dy.fixed_rows_mut::<5>(5).copy_from(&qdd);
-        dy[10] = power_diss;
-        dy[11] = power_in;
-        dy
-    }
-
-    /// (T, V) at a state; q holds θ3 − θ̃.
-    fn energies(&self, theta_eq: f64, q: &Vector5<f64>, qd: &Vector5<f64>, x0: f64) -> (f64, f64) {
-        match self {
-            Equations::Nonlinear(model) => {
-                let mut qa = *q;
-                qa[coord::THETA3] += theta_eq;
-                (
-                    model.kinetic_energy(&qa, qd),
-                    model.potential_energy(&qa, x0),
-                )
-            }
-            Equations::Linear { lin, .. } => (
-                0.5 * qd.dot(&(lin.m * qd)),
-                0.5 * q.dot(&(lin.k * q)) - lin.k1 * x0 * q[coord::X1] + 0.5 * lin.k1 * x0 * x0,
-            ),
-        }
-    }
-}
-
-/// The initial deviation from q_eq for an excitation: zero, or the scaled
-/// mode shape of a free vibration.
-pub fn initial_deviation(
-    model: &Model,
-    excitation: &Excitation,
-) -> Result<Vector5<f64>, ModalError> {
-    Ok(deviation_from(
-        model,
-        &undamped_modes(&model.linearise())?,
-        excitation,
-    ))
-}
-
-/// [`initial_deviation`] with the undamped modes already solved.
-fn deviation_from(model: &Model, modes: &[UndampedMode], excitation: &Excitation) -> Vector5<f64> {
-    match excitation {
-        Excitation::Handle(_) => Vector5::zeros(),
-        Excitation::Free { mode, amp_m } => {
-            let shape = modes[mode.saturating_sub(1).min(modes.len() - 1)].shape;
-            let peak = model.peak_point_displacement(&shape);
-            if peak > 0.0 {
-                shape * (amp_m / peak)
-            } else {
-                shape * *amp_m
-            }
-        }
-    }
-}
-
 pub(crate) fn check_options(opts: &SimOptions) -> Result<usize, SimError> {
     let bad = |what, value, rule: &str| SimError::BadOption {
         what,
@@ -256,189 +113,10 @@ pub(crate) fn check_options(opts: &SimOptions) -> Result<usize, SimError> {
     Ok(count as usize)
 }
 
-/// Runs a simulation.
-pub fn simulate(
-    model: &Model,
-    excitation: &Excitation,
-    opts: &SimOptions,
-) -> Result<Trajectory, SimError> {
-    simulate_with_progress(model, excitation, opts, |_| true)
-}
-
-/// Runs a simulation, calling `progress` with the fraction done (0..1) now
-/// and then; it returns false to cancel.
-pub fn simulate_with_progress(
-    model: &Model,
-    excitation: &Excitation,
-    opts: &SimOptions,
-    progress: impl FnMut(f64) -> bool,
-) -> Result<Trajectory, SimError> {
-    let modes = Modes::of(&model.linearise())?;
-    let q0 = deviation_from(model, &modes.undamped, excitation);
-    let amp = match excitation {
-        Excitation::Free { amp_m, .. } => *amp_m,
-        Excitation::Handle(h) => h.amplitude_m(),
-    };
-    let qd0 = Vector5::zeros();
-    let scales = Scales::of(&modes);
-    simulate_from(
-        model,
-        excitation.handle(),
-        &q0,
-        &qd0,
-        amp,
-        scales,
-        opts,
-        progress,
-    )
-}
-
-/// Free motion (the handle at rest) from any initial state: the deviation
-/// `dq0` from q_eq (θ3 as θ3 − θ̃) and the velocity `qd0`. The trajectory's
-/// θ3 is absolute, as for [`simulate`].
-pub fn simulate_free_from(
-    model: &Model,
-    dq0: &Vector5<f64>,
-    qd0: &Vector5<f64>,
-    opts: &SimOptions,
-) -> Result<Trajectory, SimError> {
-    // The motion's size for the tolerances: the larger of the initial
-    // displacement and the displacement the initial velocity carries
-    // within 1/ω of the stiffest mode.
-    let scales = Scales::of(&Modes::of(&model.linearise())?);
-    let amp = model
-        .peak_point_displacement(dq0)
-        .max(model.peak_point_displacement(qd0) / scales.omega_rad_s);
-    simulate_from(
-        model,
-        &HandleMotion::Rest,
-        dq0,
-        qd0,
-        amp,
-        scales,
-        opts,
-        |_| true,
-    )
-}
-
-/// The model's time scales, from one modal analysis.
-#[derive(Debug, Clone, Copy)]
-struct Scales {
-    /// The largest undamped frequency, rad/s (at least 1): the time scale
-    /// of the velocity tolerances.
-    omega_rad_s: f64,
-    /// The stiffest mode's |λ|, rad/s (at least 1): the largest of the
-    /// undamped ω and the damped |λ| (a heavy damper gives a fast real root
-    /// −c/m that the undamped modes do not show).
-    rate: f64,
-}
-
-impl Scales {
-    fn of(modes: &Modes) -> Scales {
-        let undamped = modes.undamped.last().map_or(0.0, |m| m.omega_rad_s);
-        let damped = modes
-            .damped
-            .iter()
-            .map(|d| d.omega_n_rad_s)
-            .fold(0.0, f64::max);
-        Scales {
-            omega_rad_s: undamped.max(1.0),
-            rate: undamped.max(damped).max(1.0),
-        }
-    }
-}
-
 /// Stable step of Dormand–Prince 5(4) on a mode of rate |λ|: its stability
 /// region reaches about 3.3 along the negative real axis and 3 along the
 /// imaginary one; the error control keeps the step near that bound.
 const STABLE_STEP: f64 = 3.0;
-
-/// The integration behind [`simulate_with_progress`] and
-/// [`simulate_free_from`]: `motion` from the state (`q0`, `qd0`), with
-/// tolerances scaled from the amplitude `amp` (m) and the model's `scales`.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "two private call sites; a struct would only rename them"
-)]
-fn simulate_from(
-    model: &Model,
-    motion: &HandleMotion,
-    q0: &Vector5<f64>,
-    qd0: &Vector5<f64>,
-    amp: f64,
-    scales: Scales,
-    opts: &SimOptions,
-    mut progress: impl FnMut(f64) -> bool,
-) -> Result<Trajectory, SimError> {
-    let count = check_options(opts)?;
-    let implicit = needs_implicit(opts.duration_s, scales.rate);
-    let p = *model.params();
-    let theta_eq = p.theta_eq;
-    let eq = Equations::new(model, opts.linear);
-
-    // Absolute tolerances scaled from the motion's size, so that error
-    // control means the same at 1 µm and at 1 cm.
-    let amp = if amp > 0.0 { amp } else { 1e-3 };
-    let omega_scale = scales.omega_rad_s;
-    let atol_pos = 1e-2 * opts.rtol * amp;
-    let mut atol = State::zeros();
-    for i in 0..5 {
-        let per = if i == coord::THETA3 { 1.0 / p.l } else { 1.0 };
-        atol[i] = atol_pos * per;
-        atol[5 + i] = atol_pos * per * omega_scale;
-    }
-    let energy_scale = 0.5 * p.k1.max(p.k2).max(p.k3).max(1.0) * amp * amp;
-    atol[10] = 1e-2 * opts.rtol * energy_scale;
-    atol[11] = atol[10];
-
-    let mut y = State::zeros();
-    y.fixed_rows_mut::<5>(0).copy_from(q0);
-    y.fixed_rows_mut::<5>(5).copy_from(qd0);
-
-    let mut out = Trajectory {
-        t: Vec::with_capacity(count),
-        q: Vec::with_capacity(count),
-        qd: Vec::with_capacity(count),
-        x0: Vec::with_capacity(count),
-        ..Trajectory::default()
-    };
-    let mut record = |t: f64, y: &State| {
-        let (x0, _) = motion.eval(t);
-        let q = y.fixed_rows::<5>(0).into_owned();
-        let qd = y.fixed_rows::<5>(5).into_owned();
-        let (kin, pot) = eq.energies(theta_eq, &q, &qd, x0);
-        let mut qa: [f64; 5] = q.into();
-        qa[coord::THETA3] += theta_eq;
-        out.t.push(t);
-        out.q.push(qa);
-        out.qd.push(qd.into());
-        out.x0.push(x0);
-        out.energy.kinetic.push(kin);
-        out.energy.potential.push(pot);
-        out.energy.dissipated.push(y[10]);
-        out.energy.input.push(y[11]);
-    };
-
-    let f = |t: f64, y: &State| {
-        let (x0, x0d) = motion.eval(t);
-        eq.rhs(theta_eq, y, x0, x0d)
-    };
-    let max_step = max_step_s(motion, opts.duration_s);
-    let stats = integrate_with(
-        implicit,
-        f,
-        y,
-        opts.duration_s,
-        count,
-        opts.sample_hz,
-        (opts.rtol, &atol, N),
-        max_step,
-        &mut record,
-        &mut progress,
-    )?;
-    out.stats = stats;
-    Ok(out)
-}
 
 /// Whether a run of `duration_s` needs the implicit method: the explicit
 /// one's stable step is about [`STABLE_STEP`] / `rate` (the stiffest mode's
@@ -508,7 +186,30 @@ pub(crate) fn max_step_s(motion: &HandleMotion, duration_s: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::excitation::Excitation;
+    use crate::physics::model::Model;
+    use crate::physics::network::Network;
+    use crate::physics::network::dynamics::{NetTrajectory, simulate_network};
+    use crate::physics::network::linear::NetLinear;
     use crate::physics::params::Params;
+    use nalgebra::SVector;
+
+    /// A 12-state system, as the seed arm's q, q', energy and work.
+    const N: usize = 12;
+    type State = SVector<f64, N>;
+
+    /// The run of the seed arm `model` (as a network).
+    fn simulate(
+        model: &Model,
+        e: &Excitation,
+        opts: &SimOptions,
+    ) -> Result<NetTrajectory, SimError> {
+        simulate_network(
+            &NetLinear::new(&Network::seed(model.params(), None)),
+            e,
+            opts,
+        )
+    }
 
     #[test]
     fn integrator_reproduces_an_oscillator_to_tolerance() {
@@ -583,6 +284,7 @@ mod tests {
             assert!((t - k as f64 / 1000.0).abs() < 1e-15);
         }
         assert_eq!(tr.q[0], [0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+        assert_eq!(tr.coordinates[4], "upper-arm.theta");
     }
 
     #[test]

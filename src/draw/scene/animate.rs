@@ -19,7 +19,6 @@ use crate::physics::modal::{Modes, NetModes};
 use crate::physics::model::Model;
 use crate::physics::network::dynamics::{NetTrajectory, peak_point_displacement};
 use crate::physics::network::linear::NetLinear;
-use crate::physics::simulate::Trajectory;
 
 /// Peak point displacement of an animated mode, m (before display scaling).
 pub const UNIT_PEAK_M: f64 = 1e-3;
@@ -389,63 +388,6 @@ impl<R: Rest> Animation<R> {
                 .map(|k| self.pose_at(self.loop_s() * k as f64 / last))
                 .collect()
         }
-    }
-}
-
-/// A simulated trajectory as poses.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Playback<'a> {
-    trajectory: &'a Trajectory,
-}
-
-impl<'a> Playback<'a> {
-    /// Plays `trajectory`.
-    pub fn new(trajectory: &'a Trajectory) -> Playback<'a> {
-        Playback { trajectory }
-    }
-
-    /// Sample count.
-    pub fn len(&self) -> usize {
-        self.trajectory.t.len()
-    }
-
-    /// Whether there are no samples.
-    pub fn is_empty(&self) -> bool {
-        self.trajectory.t.is_empty()
-    }
-
-    /// The pose at sample `i`.
-    pub fn pose(&self, i: usize) -> Pose {
-        Pose {
-            q: self.trajectory.q[i],
-            x0: self.trajectory.x0[i],
-        }
-    }
-
-    /// Time of sample `i`, s.
-    pub fn time_s(&self, i: usize) -> f64 {
-        self.trajectory.t[i]
-    }
-
-    /// The largest point displacement (palm, forearm, elbow, shoulder, or
-    /// the handle) over the run, m.
-    pub fn peak_m(&self, model: &Model) -> f64 {
-        let theta_eq = model.params().theta_eq;
-        (0..self.len())
-            .map(|i| {
-                let q = self.trajectory.q[i];
-                let dq = Vector5::new(q[0], q[1], q[2], q[3], q[4] - theta_eq);
-                model
-                    .peak_point_displacement(&dq)
-                    .max(self.trajectory.x0[i].abs())
-            })
-            .fold(0.0, f64::max)
-    }
-
-    /// The samples where the largest-moving point is furthest out each way
-    /// (by the elbow's x, the palm's x… whichever moves most).
-    pub fn extremes(&self) -> [usize; 2] {
-        extreme_samples(&self.trajectory.q, 0..4)
     }
 }
 

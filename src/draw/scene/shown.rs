@@ -4,13 +4,11 @@
 //! behind it ([`Extras`]) and its caption ([`captions`]), as a [`Shown`].
 
 use crate::draw::figure::captions;
-use crate::draw::scene::animate::{Animation, NetPlayback, Playback, Rest, UNIT_PEAK_M};
+use crate::draw::scene::animate::{Animation, NetPlayback, Rest, UNIT_PEAK_M};
 use crate::draw::scene::net::NetPose;
-use crate::draw::scene::{Overlay, PALETTE, Pose, Rgba};
-use crate::physics::model::Model;
+use crate::draw::scene::{Overlay, PALETTE, Rgba};
 use crate::physics::network::dynamics::NetTrajectory;
 use crate::physics::network::linear::NetLinear;
-use crate::physics::simulate::Trajectory;
 
 /// What one frame shows: the pose, the faint configurations behind it
 /// (a motion's extremes, a trail) and the caption. The explorer's window
@@ -88,26 +86,6 @@ impl<P> Run<P> {
             peak_m,
             extremes,
         })
-    }
-}
-
-impl Run<Pose> {
-    /// A run of the seed arm `model` (`what`: in words) as drawn; `None`
-    /// without samples.
-    pub fn of_trajectory(
-        what: String,
-        trajectory: &Trajectory,
-        model: &Model,
-    ) -> Option<Run<Pose>> {
-        let p = Playback::new(trajectory);
-        let poses = (0..p.len()).map(|i| p.pose(i)).collect();
-        Run::new(
-            what,
-            poses,
-            trajectory.t.clone(),
-            p.peak_m(model),
-            p.extremes(),
-        )
     }
 }
 
