@@ -429,18 +429,18 @@ fn every_built_in_network_solves() {
 
 #[test]
 fn model_2_lies_inside_the_iso_10068_band_of_its_own_axis() {
-    use handarm::hav::iso10068::compare_network;
+    use handarm::hav::iso10068::compare;
     for preset in ["iso10068-c2-xh", "iso10068-c2-yh", "iso10068-c2-zh"] {
         let n = network(preset);
         let axis = n.axis().expect("the file names its axis");
-        let c = compare_network(&NetLinear::new(&n), axis).expect("solves");
+        let c = compare(&NetLinear::new(&n), axis).expect("solves");
         assert_eq!(c.bands.len(), 18);
         let inside_abs = c.bands.iter().filter(|b| b.inside_abs).count();
         let inside_deg = c.bands.iter().filter(|b| b.inside_deg).count();
         assert_eq!((inside_abs, inside_deg), (18, 18), "{preset}: {c:?}");
         // And not inside another axis's band: the axes differ.
         let other = if axis.name() == "zh" { "xh" } else { "zh" };
-        let c = compare_network(
+        let c = compare(
             &NetLinear::new(&n),
             handarm::hav::iso10068::Axis::from_name(other).expect("axis"),
         )

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use handarm::draw::figure::captions;
-use handarm::hav::iso10068::{Axis, Comparison, compare_network};
+use handarm::hav::iso10068::{Axis, Comparison, compare};
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Target, fit};
 use handarm::physics::iso10819::{self, GloveFit, GloveKey};
 use handarm::physics::measured::{DrivingPointData, TransmissibilityData};
@@ -112,7 +112,7 @@ pub fn run_iso(args: IsoArgs, network: &Network, origin: &str, out: &mut Vec<u8>
             "the model file gives no axis: taken as zh".to_owned(),
         ),
     };
-    let c = compare_network(&NetLinear::new(network), axis)?;
+    let c = compare(&NetLinear::new(network), axis)?;
     write_iso(&c, args.json, origin, &note, out)
 }
 

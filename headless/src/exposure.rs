@@ -63,7 +63,7 @@ pub fn run(args: ExposureArgs, network: &Network, origin: &str, out: &mut Vec<u8
     for task in &day.tasks {
         if let Some(freq_hz) = task.freq_hz {
             let motion = ToneMotion::from_weighted(task.accel_ms2, freq_hz)?;
-            responses.push((task.label.clone(), ArmResponse::of_network(&lin, &motion)?));
+            responses.push((task.label.clone(), ArmResponse::of(&lin, &motion)?));
         }
     }
     if args.json {

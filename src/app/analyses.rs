@@ -68,7 +68,7 @@ pub fn evaluate(inputs: &ExposureInputs, lin: &NetLinear) -> Result<ExposureView
     };
     let freq_hz = task.freq_hz.unwrap_or(inputs.freq_hz);
     let motion = ToneMotion::from_weighted(task.accel_ms2, freq_hz).map_err(|e| e.to_string())?;
-    let arm = ArmResponse::of_network(lin, &motion).map_err(|e| e.to_string())?;
+    let arm = ArmResponse::of(lin, &motion).map_err(|e| e.to_string())?;
     let day = DailyExposure::of(vec![task]).map_err(|e| e.to_string())?;
     Ok(ExposureView { tool, day, arm })
 }

@@ -9,7 +9,7 @@
 use egui::{Color32, RichText};
 use handarm::draw::figure::captions;
 use handarm::draw::number::sig;
-use handarm::hav::iso10068::{Axis, compare_network};
+use handarm::hav::iso10068::{Axis, compare};
 use handarm::physics::fit::{FitModel, FitReport};
 use handarm::physics::network::Network;
 
@@ -43,7 +43,7 @@ fn band_row(ui: &mut egui::Ui, state: &mut AppState) {
                 }
             });
     });
-    let compared = compare_network(&state.net.solution.lin, state.fit.axis);
+    let compared = compare(&state.net.solution.lin, state.fit.axis);
     match compared {
         Ok(c) => {
             ui.label(format!(

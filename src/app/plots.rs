@@ -22,7 +22,7 @@ use handarm::draw::figure::net::{
 };
 use handarm::draw::figure::plot::Plot;
 use handarm::draw::figure::{self, BAND_HZ, ImpedanceReference, Resonance};
-use handarm::hav::iso10068::compare_network;
+use handarm::hav::iso10068::compare;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::response::PowerBasis;
 
@@ -153,8 +153,7 @@ fn impedance_with_references(
         data: state.fit.data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
     let mut spec = net_impedance_plot(&net.solution.response, res, &reference);
-    let band =
-        (reference.band).and_then(|axis| Some(compare_network(lin, axis).ok()?.magnitude_count()));
+    let band = (reference.band).and_then(|axis| Some(compare(lin, axis).ok()?.magnitude_count()));
     let mut caption = captions::impedance_with(
         &state.origin,
         BAND_HZ,

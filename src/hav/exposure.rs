@@ -25,12 +25,11 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::hav::weighting::wh_magnitude;
-use crate::physics::model::Model;
 use crate::physics::network::Node;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::response::NetHarmonic;
-use crate::physics::params::{ParamKey, readable_number};
-use crate::physics::response::{Harmonic, ResponseError};
+use crate::physics::params::readable_number;
+use crate::physics::response::ResponseError;
 
 /// Exposure action value for hand-arm vibration, A(8), m/s²
 /// (Directive 2002/44/EC, art. 3).
@@ -344,28 +343,6 @@ impl ToneMotion {
     }
 }
 
-/// The points of the arm whose motion [`ArmResponse`] reports.
-pub const ARM_POINTS: [&str; 4] = ["palm", "forearm", "elbow", "shoulder"];
-
-/// Whether the weighted acceleration at each of [`ARM_POINTS`] is
-/// informative only: Wh (ISO 5349-1, ISO 8041-1) is defined for vibration
-/// entering the hand, so at the elbow and shoulder it is the hand's
-/// weighting applied to arm motion, for comparison, not an exposure.
-pub const WEIGHTED_INFORMATIVE: [bool; 4] = [false, false, true, true];
-
-/// The seed arm's dampers by name, in
-/// [`crate::physics::response::Point::damper_power_w`] order
-/// ([`ParamKey::DAMPINGS`]).
-pub const DAMPER_NAMES: [&str; 6] = {
-    let mut names = [""; 6];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = ParamKey::DAMPINGS[i].name();
-        i += 1;
-    }
-    names
-};
-
 /// The motion of one point of the arm under a tone.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PointMotion {
@@ -384,8 +361,10 @@ pub struct PointMotion {
 pub struct NamedPoint {
     /// The point's name: a body, or a link's elbow or shoulder.
     pub name: String,
-    /// Whether its weighted acceleration is informative only (not where
-    /// the vibration enters the hand; see [`WEIGHTED_INFORMATIVE`]).
+    /// Whether its weighted acceleration is informative only: Wh (ISO
+    /// 5349-1, ISO 8041-1) is defined for vibration entering the hand, so
+    /// at a point the handle does not touch it is the hand's weighting
+    /// applied to arm motion, for comparison, not an exposure.
     pub informative: bool,
     /// Its motion.
     pub motion: PointMotion,
@@ -396,26 +375,23 @@ pub struct NamedPoint {
 pub struct ArmResponse {
     /// The handle motion.
     pub motion: ToneMotion,
-    /// The arm's points: for the seed arm palm, forearm, elbow, shoulder
-    /// ([`ARM_POINTS`]); for a network each body, then each link's elbow
-    /// and shoulder.
+    /// The arm's points: each body, then each link's elbow and shoulder.
     pub points: Vec<NamedPoint>,
     /// Driving-point impedance at the handle, N s/m.
     pub impedance: Complex64,
     /// Time-averaged power absorbed at the handle, ½ |V|² Re Z, W.
     pub absorbed_power_w: f64,
     /// Time-averaged power dissipated in each damper, ½ c Ω² |Δ|², W, by
-    /// name (the seed arm's [`DAMPER_NAMES`], a network's elements and
-    /// link pairs).
+    /// name (the model's elements and link pairs).
     pub damper_power_w: Vec<(String, f64)>,
 }
 
 impl ArmResponse {
-    /// The response of a network to `motion`: the transmissibility to
+    /// The response of the model `lin` to `motion`: the transmissibility to
     /// every body (a body joined to the handle by an element is where the
     /// vibration enters the hand; the others are informative), a link's
     /// elbow and shoulder (informative), and the power per element.
-    pub fn of_network(lin: &NetLinear, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
+    pub fn of(lin: &NetLinear, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
         let p = NetHarmonic::new(lin).at(motion.freq_hz)?;
         let network = &lin.network;
         let point = |name: String, informative: bool, t: f64| NamedPoint {
@@ -462,46 +438,6 @@ impl ArmResponse {
                 .iter()
                 .map(|s| s.name.clone())
                 .zip(p.element_power_w(a))
-                .collect(),
-        })
-    }
-
-    /// The response of `model` to `motion`.
-    pub fn of(model: &Model, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
-        let p = Harmonic::new(model).at(motion.freq_hz)?;
-        let ratios = [
-            p.h[0].norm(),
-            p.h[1].norm(),
-            p.h[2].norm().hypot(p.h[3].norm()),
-            {
-                let [sx, sy] = p.shoulder();
-                sx.norm().hypot(sy.norm())
-            },
-        ];
-        let points = ARM_POINTS
-            .iter()
-            .zip(ratios)
-            .zip(WEIGHTED_INFORMATIVE)
-            .map(|((name, t), informative)| NamedPoint {
-                name: (*name).to_owned(),
-                informative,
-                motion: PointMotion {
-                    transmissibility: t,
-                    accel_ms2: t * motion.accel_ms2,
-                    // One tone: weighting scales every point by the same |Wh(f)|.
-                    weighted_accel_ms2: t * motion.weighted_accel_ms2,
-                },
-            })
-            .collect();
-        Ok(ArmResponse {
-            motion: *motion,
-            points,
-            impedance: p.impedance,
-            absorbed_power_w: p.absorbed_power_w(motion.amplitude_m),
-            damper_power_w: DAMPER_NAMES
-                .iter()
-                .map(|n| (*n).to_owned())
-                .zip(p.damper_power_w(motion.amplitude_m))
                 .collect(),
         })
     }
@@ -659,7 +595,8 @@ mod tests {
 
     #[test]
     fn absorbed_power_from_the_impedance_equals_the_dampers_sum() {
-        let model = Model::new(Params::preset("report").expect("report"));
+        let p = Params::preset("report").expect("report");
+        let model = NetLinear::new(&crate::physics::network::Network::seed(&p, None));
         for (a, f) in [
             (9.0, 72.0),
             (6.0, 203.0),
@@ -687,40 +624,51 @@ mod tests {
     }
 
     #[test]
-    fn a_network_response_is_the_seeds_on_the_seed_arm_and_balances_on_model_2() {
+    fn the_seed_arms_response_is_its_chains_and_model_2_balances() {
+        use crate::physics::model::Model;
         use crate::physics::network::Network;
         use crate::physics::network::builtin;
+        use crate::physics::response::Harmonic;
         let p = Params::preset("report").expect("report");
         let lin = NetLinear::new(&Network::seed(&p, None));
         for (a, f) in [(9.0, 72.0), (2.0, 8.0), (6.0, 203.0)] {
             let motion = ToneMotion::from_weighted(a, f).expect("valid");
-            let seed = ArmResponse::of(&Model::new(p), &motion).expect("seed");
-            let net = ArmResponse::of_network(&lin, &motion).expect("network");
+            let net = ArmResponse::of(&lin, &motion).expect("network");
+            // The seed's own transmissibilities from its chain: palm and
+            // forearm, the elbow's x and y, the shoulder's lever on θ3.
+            let h = Harmonic::new(&Model::new(p)).at(f).expect("chain");
+            let [sx, sy] = h.shoulder();
+            let chain = [
+                h.h[0].norm(),
+                h.h[1].norm(),
+                h.h[2].norm().hypot(h.h[3].norm()),
+                sx.norm().hypot(sy.norm()),
+            ];
             // palm, forearm: bodies; elbow, shoulder: the link's points.
             let names: Vec<&str> = net.points.iter().map(|p| p.name.as_str()).collect();
             assert_eq!(
                 names,
                 ["palm", "forearm", "upper-arm.elbow", "upper-arm.shoulder"]
             );
-            for (s, n) in seed.points.iter().zip(&net.points) {
-                let (s, n) = (s.motion.transmissibility, n.motion.transmissibility);
+            for (s, n) in chain.iter().zip(&net.points) {
+                let n = n.motion.transmissibility;
                 assert!((s - n).abs() < 1e-12 * s.max(1e-9), "{s} vs {n}");
             }
-            // Only the palm touches the handle: on a network every other
-            // point's weighted value is informative (the seed's own table
-            // counts the forearm with the hand).
+            // Only the palm touches the handle: every other point's
+            // weighted value is informative.
             assert_eq!(
                 net.points.iter().map(|p| p.informative).collect::<Vec<_>>(),
                 [false, true, true, true]
             );
-            let rel = (seed.absorbed_power_w - net.absorbed_power_w).abs() / seed.absorbed_power_w;
+            let seed_w = h.absorbed_power_w(motion.amplitude_m);
+            let rel = (seed_w - net.absorbed_power_w).abs() / seed_w;
             assert!(rel < 1e-12);
         }
         let model2 = builtin::load("iso10068-c2-zh")
             .expect("built-in")
             .network("iso10068-c2-zh");
         let motion = ToneMotion::from_weighted(5.0, 125.0).expect("valid");
-        let r = ArmResponse::of_network(&NetLinear::new(&model2), &motion).expect("solves");
+        let r = ArmResponse::of(&NetLinear::new(&model2), &motion).expect("solves");
         let sum = r.damper_power_sum_w();
         assert!(
             (sum - r.absorbed_power_w).abs() < 1e-10 * sum,

@@ -41,16 +41,14 @@ use num_complex::Complex64;
 
 use crate::physics::iso10068::{Axis, reference};
 use crate::physics::measured::DrivingPointData;
-use crate::physics::model::Model;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::response::NetHarmonic;
 use crate::physics::network::{Key, Network};
-use crate::physics::params::{ParamKey, ParamRange, Params, readable_number};
-use crate::physics::response::Harmonic;
+use crate::physics::params::{ParamRange, readable_number};
 
 /// A model the fit can change: its values by key, their ranges, and its
-/// driving-point impedance. The seed arm's [`Params`] (keys
-/// [`ParamKey`]) and any [`Network`] (keys `PART.FIELD`) are both.
+/// driving-point impedance: a [`Network`] (keys `PART.FIELD`), or a
+/// glove on one ([`crate::physics::iso10819::GloveFit`]).
 pub trait FitModel: Sized {
     /// What names one value.
     type Key: Copy + PartialEq + std::fmt::Debug;
@@ -69,35 +67,6 @@ pub trait FitModel: Sized {
     /// ([`crate::physics::iso10819::GloveFit`]); `None` where it cannot be
     /// computed (a singular response).
     fn response(&self, hz: &[f64]) -> Option<Vec<Complex64>>;
-}
-
-impl FitModel for Params {
-    type Key = ParamKey;
-    fn value(&self, key: ParamKey) -> f64 {
-        self.get(key)
-    }
-    fn key_name(&self, key: ParamKey) -> String {
-        key.name().to_owned()
-    }
-    fn key_range(&self, key: ParamKey) -> ParamRange {
-        key.range()
-    }
-    fn key_unit(&self, key: ParamKey) -> &'static str {
-        key.unit()
-    }
-    fn with_values(&self, values: &[(ParamKey, f64)]) -> Result<Params, String> {
-        let mut v = self.values();
-        for &(k, x) in values {
-            v.set(k, x);
-        }
-        Params::new(v).map_err(|e| e.to_string())
-    }
-    fn response(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
-        let harmonic = Harmonic::new(&Model::new(*self));
-        hz.iter()
-            .map(|&f| harmonic.at(f).ok().map(|p| p.impedance))
-            .collect()
-    }
 }
 
 impl FitModel for Network {
@@ -194,7 +163,7 @@ impl Target {
 /// One free parameter and its bounds (0 < lower < upper, in the key's
 /// documented range).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FreeParam<K = ParamKey> {
+pub struct FreeParam<K = Key> {
     /// The parameter.
     pub key: K,
     /// Lower bound, in the key's unit.
@@ -206,8 +175,8 @@ pub struct FreeParam<K = ParamKey> {
 impl FreeParam {
     /// `key` with the default bounds around `value`: a factor 100 either
     /// way, within the key's documented range.
-    pub fn around(key: ParamKey, value: f64) -> FreeParam {
-        FreeParam::around_in(key, value, key.range())
+    pub fn around(key: Key, value: f64) -> FreeParam {
+        FreeParam::around_in(key, value, key.field.range())
     }
 }
 
@@ -244,7 +213,7 @@ impl Default for FitOptions {
 
 /// A fitted parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FittedParam<K = ParamKey> {
+pub struct FittedParam<K = Key> {
     /// The parameter.
     pub key: K,
     /// The fitted value.
@@ -276,7 +245,7 @@ pub struct Residual {
 
 /// What a fit found.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FitReport<M: FitModel = Params> {
+pub struct FitReport<M: FitModel = Network> {
     /// The fitted parameter set (the fixed ones as given).
     pub params: M,
     /// The free parameters.
@@ -860,7 +829,46 @@ fn uncertainty(j: &DMatrix<f64>, r: &DVector<f64>) -> Uncertainty {
 mod tests {
     use super::*;
     use crate::physics::measured::DataPoint;
-    use crate::physics::response::log_spaced;
+    use crate::physics::model::Model;
+    use crate::physics::params::{ParamKey, Params};
+    use crate::physics::response::{Harmonic, log_spaced};
+
+    /// The seed arm by its flat keys and its chain's response: the test
+    /// model of the fit's own properties (the model the product fits is a
+    /// [`Network`], whose seed arm answers by the same chain).
+    impl FitModel for Params {
+        type Key = ParamKey;
+        fn value(&self, key: ParamKey) -> f64 {
+            self.get(key)
+        }
+        fn key_name(&self, key: ParamKey) -> String {
+            key.name().to_owned()
+        }
+        fn key_range(&self, key: ParamKey) -> ParamRange {
+            key.range()
+        }
+        fn key_unit(&self, key: ParamKey) -> &'static str {
+            key.unit()
+        }
+        fn with_values(&self, values: &[(ParamKey, f64)]) -> Result<Params, String> {
+            let mut v = self.values();
+            for &(k, x) in values {
+                v.set(k, x);
+            }
+            Params::new(v).map_err(|e| e.to_string())
+        }
+        fn response(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
+            let harmonic = Harmonic::new(&Model::new(*self));
+            hz.iter()
+                .map(|&f| harmonic.at(f).ok().map(|p| p.impedance))
+                .collect()
+        }
+    }
+
+    /// `key` free around `value` in its range.
+    fn around(key: ParamKey, value: f64) -> FreeParam<ParamKey> {
+        FreeParam::around_in(key, value, key.range())
+    }
 
     /// SplitMix64, then Box–Muller: a fixed stream of standard normals.
     struct Normal(u64);
@@ -918,10 +926,10 @@ mod tests {
         }
     }
 
-    fn free4() -> Vec<FreeParam> {
+    fn free4() -> Vec<FreeParam<ParamKey>> {
         [ParamKey::K1, ParamKey::C1, ParamKey::M1, ParamKey::C2]
             .into_iter()
-            .map(|k| FreeParam::around(k, report().get(k)))
+            .map(|k| around(k, report().get(k)))
             .collect()
     }
 
@@ -989,7 +997,7 @@ mod tests {
         // the handle's x motion does not excite: |Z| does not depend on it.
         let data = synthetic(&hidden(), 3);
         let mut free = free4();
-        free.push(FreeParam::around(ParamKey::K5, report().k5));
+        free.push(around(ParamKey::K5, report().k5));
         let fit = fit(
             &report(),
             &Target::from_data(&data),
@@ -1015,13 +1023,13 @@ mod tests {
     fn bad_requests_are_refused_with_the_rule() {
         let t = Target::iso(Axis::Zh);
         let p = report();
-        let e = |free: &[FreeParam]| {
+        let e = |free: &[FreeParam<ParamKey>]| {
             fit(&p, &t, free, &FitOptions::default(), |_| true)
                 .expect_err("refused")
                 .to_string()
         };
         assert_eq!(e(&[]), "no free parameters: name at least one");
-        let k1 = FreeParam::around(ParamKey::K1, p.k1);
+        let k1 = around(ParamKey::K1, p.k1);
         assert!(e(&[k1, k1]).contains("named twice"));
         let bad = FreeParam {
             lower: 5.0,
@@ -1044,7 +1052,7 @@ mod tests {
         };
         let free: Vec<_> = [ParamKey::K1, ParamKey::C1, ParamKey::M1]
             .into_iter()
-            .map(|k| FreeParam::around(k, p.get(k)))
+            .map(|k| around(k, p.get(k)))
             .collect();
         let e = fit(&p, &two, &free, &FitOptions::default(), |_| true)
             .expect_err("too few")
@@ -1071,7 +1079,7 @@ mod tests {
             (ParamKey::K4, 51532.0, 5153200.0),
             (ParamKey::C4, 13.468, 1346.8),
         ];
-        let free: Vec<FreeParam> = bounds
+        let free: Vec<FreeParam<ParamKey>> = bounds
             .iter()
             .map(|&(key, lower, upper)| FreeParam { key, lower, upper })
             .collect();

@@ -16,10 +16,9 @@ use std::sync::OnceLock;
 
 use num_complex::Complex64;
 
-use crate::physics::model::Model;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::response::NetHarmonic;
-use crate::physics::response::{Harmonic, ResponseError};
+use crate::physics::response::ResponseError;
 
 /// The table, as shipped.
 const TABLE: &str = include_str!("../../assets/iso10068/impedance.csv");
@@ -143,14 +142,8 @@ impl Comparison {
     }
 }
 
-/// Compares `model` with the reference of `axis`.
-pub fn compare(model: &Model, axis: Axis) -> Result<Comparison, ResponseError> {
-    let harmonic = Harmonic::new(model);
-    compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance))
-}
-
 /// Compares a network with the reference of `axis`.
-pub fn compare_network(lin: &NetLinear, axis: Axis) -> Result<Comparison, ResponseError> {
+pub fn compare(lin: &NetLinear, axis: Axis) -> Result<Comparison, ResponseError> {
     let harmonic = NetHarmonic::new(lin);
     compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance))
 }
@@ -237,7 +230,10 @@ mod tests {
         // bands, its r.m.s. log-misfit is ln-factor 0.68, and above
         // 100 Hz its phase has the wrong sign (spring-like, where the
         // hand-arm is mass-damper-like).
-        let model = Model::new(Params::preset("report").expect("report"));
+        let model = NetLinear::new(&crate::physics::network::Network::seed(
+            &Params::preset("report").expect("report"),
+            None,
+        ));
         let c = compare(&model, Axis::Zh).expect("compares");
         let inside = c.bands.iter().filter(|b| b.inside_abs).count();
         assert_eq!(inside, 6);
@@ -252,7 +248,10 @@ mod tests {
     fn the_calibrated_preset_lies_in_the_zh_band() {
         // |Z| and phase inside the limits in every one of the 18 bands, and
         // the misfit its file states (after rounding to 6 digits).
-        let model = Model::new(Params::preset("iso10068-zh").expect("preset"));
+        let model = NetLinear::new(&crate::physics::network::Network::seed(
+            &Params::preset("iso10068-zh").expect("preset"),
+            None,
+        ));
         let c = compare(&model, Axis::Zh).expect("compares");
         assert_eq!(c.bands.len(), 18);
         assert_eq!(c.bands.iter().filter(|b| b.inside_abs).count(), 18);

@@ -26,7 +26,7 @@
 //! shapes over [`NetLinear::coordinates`]) share the tracking: the same
 //! assignment on the same MAC, weighted by each step's own mass matrix.
 
-use nalgebra::{DMatrix, DVector, Matrix5, Vector5};
+use nalgebra::{DMatrix, DVector, Vector5};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
@@ -34,10 +34,9 @@ use crate::physics::modal::{
     DampedMode, ModalError, Modes, UndampedMode, complex_mass, net_mass_mac_complex, network_modes,
 };
 pub use crate::physics::modal::{mass_mac, mass_mac_real};
-use crate::physics::model::Model;
 use crate::physics::network::linear::NetLinear;
 use crate::physics::network::{Key, Network, NetworkError};
-use crate::physics::params::{ParamKey, ParamValues, Params, ParamsError};
+use crate::physics::params::{ParamKey, ParamsError};
 
 /// Largest number of steps one sweep may have.
 pub const MAX_POINTS: usize = 100_000;
@@ -151,27 +150,6 @@ pub fn sweep_values(
         .collect())
 }
 
-/// The parameter sets of a sweep, every one validated.
-pub fn sweep_params(
-    base: &ParamValues,
-    key: ParamKey,
-    values: &[f64],
-) -> Result<Vec<Params>, SweepError> {
-    values
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| {
-            let mut p = *base;
-            p.set(key, v);
-            Params::new(p).map_err(|error| SweepError::Step {
-                step: i + 1,
-                count: values.len(),
-                error,
-            })
-        })
-        .collect()
-}
-
 /// The modes at one step of a sweep, and which of them each curve follows;
 /// `R` and `C` are the real and complex shape vectors (as in [`Modes`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -213,15 +191,6 @@ pub trait SweptKey {
     fn key_unit(&self) -> &'static str;
 }
 
-impl SweptKey for ParamKey {
-    fn key_name(&self) -> &str {
-        self.name()
-    }
-    fn key_unit(&self) -> &'static str {
-        self.unit()
-    }
-}
-
 /// A network's key in a sweep, with its name in that network.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NetSweepKey {
@@ -240,8 +209,7 @@ impl SweptKey for NetSweepKey {
     }
 }
 
-/// A whole sweep: the seed arm's (the defaults) or a network's
-/// ([`NetSweep`]).
+/// A whole sweep; a model's is a [`NetSweep`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModeSweep<K = ParamKey, R = Vector5<f64>, C = Vector5<Complex64>> {
     /// The parameter swept.
@@ -279,31 +247,11 @@ impl<K, R, C> ModeSweep<K, R, C> {
     }
 }
 
-impl ModeSweep {
+impl NetSweep {
     /// For each damped curve, the undamped curve of the same physical mode:
     /// the assignment maximising the mass-weighted MAC of their shapes at
-    /// the first step (`base` is the parameter set the sweep varied). A
-    /// plot gives a pair one colour; an extra (overdamped) curve gets none.
-    pub fn damped_pairing(&self, base: &ParamValues) -> Result<Vec<Option<usize>>, SweepError> {
-        let Some(first) = self.steps.first() else {
-            return Ok(Vec::new());
-        };
-        let mut at_first = *base;
-        at_first.set(self.key, first.value);
-        let m = Model::new(Params::new(at_first).map_err(|error| SweepError::Step {
-            step: 1,
-            count: self.steps.len(),
-            error,
-        })?)
-        .linearise()
-        .m;
-        Ok(self.pairing_by(|d, u| mass_mac(&m, &u.map(|x| Complex64::new(x, 0.0)), d)))
-    }
-}
-
-impl NetSweep {
-    /// [`ModeSweep::damped_pairing`] of a network's sweep; `base` is the
-    /// model the sweep varied.
+    /// the first step (`base` is the model the sweep varied). A plot gives
+    /// a pair one colour; an extra (overdamped) curve gets none.
     pub fn damped_pairing(&self, base: &Network) -> Result<Vec<Option<usize>>, SweepError> {
         let Some(first) = self.steps.first() else {
             return Ok(Vec::new());
@@ -325,40 +273,8 @@ impl NetSweep {
 }
 
 /// Solves and tracks the modes of `base` with `key` set to each of
-/// `values`. Every step is validated first.
-pub fn sweep_modes(
-    base: &ParamValues,
-    key: ParamKey,
-    values: &[f64],
-) -> Result<ModeSweep, SweepError> {
-    let params = sweep_params(base, key, values)?;
-    let count = params.len();
-    // The steps solve independently, so in parallel; each is the same
-    // computation as serially, and the results are collected in step order
-    // (the first failing step is the error), so the sweep is identical.
-    let solved: Vec<Result<(Matrix5<f64>, Modes), SweepError>> = params
-        .par_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let lin = Model::new(*p).linearise();
-            let modes = Modes::of(&lin).map_err(|error| SweepError::Modal {
-                step: i + 1,
-                count,
-                key: key.name().to_owned(),
-                value: p.get(key),
-                error,
-            })?;
-            Ok((lin.m, modes))
-        })
-        .collect();
-    let solved: Vec<(Matrix5<f64>, Modes)> = solved.into_iter().collect::<Result<_, _>>()?;
-    let steps = tracked(values, solved, mass_mac);
-    Ok(ModeSweep { key, steps })
-}
-
-/// [`sweep_modes`] on a network: `key` set to each of `values`, every
-/// step's model checked against the model file's rules before any is
-/// solved.
+/// `values`: every step's model checked against the model file's rules
+/// before any is solved.
 pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSweep, SweepError> {
     let count = values.len();
     let nets: Vec<Network> = values
@@ -689,26 +605,33 @@ pub fn hungarian(weights: &DMatrix<f64>) -> Vec<Option<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::model::coord;
+    use crate::physics::model::{Model, coord};
+    use crate::physics::params::Params;
 
-    fn report() -> ParamValues {
-        Params::preset("report").expect("report").values()
+    /// The report arm as a network, and its key named `name` (a flat
+    /// alias).
+    fn report(name: &str) -> (Network, Key) {
+        let n = Network::seed(&Params::preset("report").expect("report"), Some("report"));
+        let key = n.key(name).expect("a key of the seed arm");
+        (n, key)
     }
 
     #[test]
     fn the_parallel_sweep_equals_serial_solves() {
         // Each step's modes must be exactly (bit for bit) what a serial
-        // Modes::of gives, whatever thread solved it, run after run.
-        let base = report();
-        let values = sweep_values(ParamKey::K1, 1e4, 1e6, 40, true).expect("range");
-        let sweep = sweep_modes(&base, ParamKey::K1, &values).expect("solves");
+        // solve gives, whatever thread solved it, run after run.
+        let (base, key) = report("k1");
+        let values = sweep_values("handle-palm.k", 1e4, 1e6, 40, true).expect("range");
+        let sweep = sweep_network(&base, key, &values).expect("solves");
         for (step, &value) in sweep.steps.iter().zip(&values) {
-            let mut v = base;
-            v.set(ParamKey::K1, value);
-            let lin = Model::new(Params::new(v).expect("valid")).linearise();
-            assert_eq!(step.modes, Modes::of(&lin).expect("solves"), "k1 = {value}");
+            let lin = NetLinear::new(&base.with(key, value).expect("valid"));
+            assert_eq!(
+                step.modes,
+                network_modes(&lin).expect("solves"),
+                "k1 = {value}"
+            );
         }
-        let again = sweep_modes(&base, ParamKey::K1, &values).expect("solves");
+        let again = sweep_network(&base, key, &values).expect("solves");
         assert_eq!(sweep, again);
     }
 
@@ -892,11 +815,12 @@ mod tests {
 
     #[test]
     fn an_invalid_step_is_named_before_anything_is_solved() {
-        let values = sweep_values(ParamKey::Lg, 0.1, 0.4, 7, false).expect("valid");
-        let e = sweep_modes(&report(), ParamKey::Lg, &values).expect_err("lg > l");
+        let (base, key) = report("lg");
+        let values = sweep_values("upper-arm.com", 0.1, 0.4, 7, false).expect("valid");
+        let e = sweep_network(&base, key, &values).expect_err("lg > l");
         assert_eq!(
             e.to_string(),
-            "sweep step 6 of 7: key `lg` = 0.35: must be <= l = 0.328 (the centre of mass lies on the upper arm)"
+            "sweep step 6 of 7: upper-arm.com = 0.35: must be <= upper-arm.length = 0.328 (the centre of mass lies on the link)"
         );
     }
 
@@ -906,18 +830,17 @@ mod tests {
         // the other four modes do not depend on k5. Sweeping k5 from 1e3 to
         // 2e6 N/m moves it from 3.5 Hz to 155 Hz, across the 16.6, 105.5 and
         // 122.6 Hz modes (true crossings, no veering).
-        let base = report();
-        let values = sweep_values(ParamKey::K5, 1e3, 2e6, 41, true).expect("valid");
-        let sweep = sweep_modes(&base, ParamKey::K5, &values).expect("valid");
+        let (base, key) = report("k5");
+        let values = sweep_values("upper-arm.ky", 1e3, 2e6, 41, true).expect("valid");
+        let sweep = sweep_network(&base, key, &values).expect("valid");
         assert_eq!(sweep.undamped_curves(), 5);
-        let coupled: Vec<f64> =
-            Modes::of(&Model::new(Params::new(base).expect("valid")).linearise())
-                .expect("solves")
-                .undamped
-                .iter()
-                .filter(|m| m.shape[coord::Y3].abs() < 1e-6 * m.shape.amax())
-                .map(|m| m.omega_rad_s)
-                .collect();
+        let coupled: Vec<f64> = network_modes(&NetLinear::new(&base))
+            .expect("solves")
+            .undamped
+            .iter()
+            .filter(|m| m.shape[coord::Y3].abs() < 1e-6 * m.shape.amax())
+            .map(|m| m.omega_rad_s)
+            .collect();
         assert_eq!(coupled.len(), 4);
         // At k5 = 1e3 the y3 mode is the lowest: curve 0.
         assert_eq!(sweep.steps[0].undamped_order, [0, 1, 2, 3, 4]);
@@ -957,8 +880,9 @@ mod tests {
         // The y3 mode alone: m3 y'' + c5 y' + k5 y = 0, critical at
         // c5 = 2 √(k5 m3) = 581.3 N s/m. Beyond it the pair becomes two real
         // eigenvalues, one damped entry more: a sixth curve starts.
-        let values = sweep_values(ParamKey::C5, 50.0, 1500.0, 30, false).expect("valid");
-        let sweep = sweep_modes(&report(), ParamKey::C5, &values).expect("valid");
+        let (base, key) = report("c5");
+        let values = sweep_values("upper-arm.cy", 50.0, 1500.0, 30, false).expect("valid");
+        let sweep = sweep_network(&base, key, &values).expect("valid");
         assert_eq!(sweep.damped_curves(), 6);
         for step in &sweep.steps {
             // Every entry belongs to exactly one curve.

@@ -22,7 +22,7 @@ use crate::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
 use crate::draw::scene::drawing::NetDrawing;
 use crate::draw::scene::net::NetPose;
 use crate::draw::scene::shown::{second_extreme, strobe_overlays};
-use crate::hav::iso10068::compare_network;
+use crate::hav::iso10068::compare;
 use crate::physics::modal::{DampedMode, NetModes, UndampedMode};
 use crate::physics::network::dynamics::NetTrajectory;
 use crate::physics::network::linear::NetLinear;
@@ -337,7 +337,7 @@ pub fn net_response_figures(
         ));
     }
     let band = match reference.band {
-        Some(axis) => Some(compare_network(lin, axis)?.magnitude_count()),
+        Some(axis) => Some(compare(lin, axis)?.magnitude_count()),
         None => None,
     };
     let data = reference.data.map(|(name, _)| name);
@@ -501,7 +501,7 @@ mod tests {
         );
         let imp = &figs[2].caption;
         // The preset's own band count, as `iso10068` prints it.
-        let inside = compare_network(&lin, crate::hav::iso10068::Axis::Zh)
+        let inside = compare(&lin, crate::hav::iso10068::Axis::Zh)
             .expect("compares")
             .bands
             .iter()
