@@ -30,8 +30,7 @@
 //! And the rules beside them: no function over 120 lines, no format
 //! string that fixes a precision past `draw::number`, no clock outside
 //! the explorer, no hashed collection that could be iterated into output,
-//! no GPU test that skips in CI, and (ignored until the explorer's
-//! parameter file is) every file written atomically.
+//! no GPU test that skips in CI, and every file written atomically.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};

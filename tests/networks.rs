@@ -161,6 +161,11 @@ fn element_power_sums_to_the_power_put_in_at_the_handle_on_every_model() {
 
 #[test]
 fn the_seed_arm_as_a_network_has_the_seeds_response() {
+    // NetHarmonic takes the seed's chain for the coordinates (the
+    // elimination is held to it in network/response.rs); what is checked
+    // here is the network's own part: the permutation, the stretches, the
+    // shares that sum to the impedance and the power per element, against
+    // the seed's formulas.
     for preset in ["report", "undamped", "iso10068-zh"] {
         let p = Params::preset(preset).expect("preset");
         let seed = Harmonic::new(&Model::new(p));

@@ -1,5 +1,5 @@
-//! `handarm-headless figures`: every figure and table of one parameter set
-//! for a report, in one directory: the mode stills and strobes, the
+//! `handarm-headless figures`: every figure and table of one model for a
+//! report, in one directory: the mode stills and strobes, the
 //! harmonic-response plots, the mode sweep (and, with `--simulate`, a
 //! trajectory and its energy account) in each format asked for, the mode
 //! GIFs, the tables as CSV, Markdown and LaTeX, `index.md` (a report draft
@@ -90,13 +90,14 @@ pub struct FiguresArgs {
     #[arg(long, value_name = "AXIS", value_enum)]
     iso_axis: Option<IsoAxisArg>,
     /// Measured driving-point data (the CSV of `fit --data`) drawn over the
-    /// impedance figure: with `--params FITTED.toml` from `fit --out`, the
+    /// impedance figure: with `--model FITTED.toml` from `fit --out`, the
     /// data beside the fit.
     #[arg(long, value_name = "FILE.csv")]
     data: Option<PathBuf>,
     /// The mode sweep's parameter and range, KEY=FROM..TO (SI units; any
-    /// model's keys as `model show` writes them) [default on the seed arm:
-    /// theta_eq=0.3..2.8; on other models no sweep unless asked].
+    /// model's keys as `model show` writes them, or the seed arm's flat
+    /// names) [default: a model's first link's rest angle over 0.3..2.8;
+    /// without a link, no sweep unless asked].
     #[arg(long, value_name = "KEY=A..B", value_parser = args::sweep_range)]
     sweep: Option<KeyRange>,
 }

@@ -1,7 +1,6 @@
-//! The analyses through the network's own path: `models`, `model show`,
-//! `modes` of every model (the seed arm's as a network), and `frf` and
-//! `simulate` of any network other than the seed arm, as tables, JSON and
-//! CSV. The JSON shapes are documented in docs/cli.md.
+//! `models`, `model show`, and `modes`, `frf` and `simulate` of every
+//! model (the seed arm's as a network), as tables, JSON and CSV. The JSON
+//! shapes are documented in docs/cli.md.
 
 use std::collections::BTreeMap;
 use std::io::Write;

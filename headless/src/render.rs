@@ -27,7 +27,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 #[command(group = clap::ArgGroup::new("motion").required(true).args(["mode", "excitation"]))]
 #[command(group = clap::ArgGroup::new("output").required(true).multiple(true).args(["out", "png_dir", "png", "svg", "pdf"]))]
 pub struct RenderArgs {
-    /// Animate mode N (1-5, ascending in frequency).
+    /// Animate mode N (from 1, ascending in frequency).
     #[arg(long, value_name = "N")]
     mode: Option<usize>,
     /// Use the damped complex mode instead of the undamped one.

@@ -75,8 +75,8 @@ pub struct Args {
     frame_times: bool,
     /// Move this parameter through ±20 % of its value every frame, one
     /// cycle per 60 frames, as a slider drag does (a scripted session for
-    /// frame-time measurements; the model's keys: m1 … on the seed arm,
-    /// PART.FIELD on a network).
+    /// frame-time measurements; the model's keys PART.FIELD, or the seed
+    /// arm's flat names m1 …).
     #[arg(long, value_name = "KEY")]
     drag: Option<String>,
 }

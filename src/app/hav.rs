@@ -193,5 +193,6 @@ fn arm(ui: &mut egui::Ui, view: &ExposureView, axis: &str) {
     ui.small(split.join(", "));
 }
 
-/// Why the elbow's and shoulder's weighted values are marked.
-const INFORMATIVE: &str = "informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at the elbow and shoulder a_hw is the hand weighting applied to arm motion";
+/// Why the weighted values of the points the handle does not touch are
+/// marked.
+const INFORMATIVE: &str = "informative: Wh (ISO 5349-1, ISO 8041-1) is defined for the hand only; at a point the handle does not touch a_hw is the hand weighting applied to arm motion";

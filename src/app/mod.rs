@@ -10,9 +10,9 @@
 //!   [`analyses`]: the GUI-free inputs and evaluation of the exposure tab,
 //!   the mode sweep and the Glove tab; [`calibration`]: those of the Fit
 //!   panel and the ISO band (the fit on its own thread).
-//! - [`ui`] and [`plots`] (every plot tab, the mode sweep included),
-//!   [`net_plots`] (a network's tabs), [`plot_common`] (the egui_plot
-//!   adapter and the helpers every plot tab shares): the egui panels; [`hav`]: the
+//! - [`ui`] and [`plots`] (every plot tab of the model shown, the mode
+//!   sweep included), [`plot_common`] (the egui_plot adapter and the
+//!   helpers every plot tab shares): the egui panels; [`hav`]: the
 //!   exposure tab; [`fit_panel`]: the ISO band and the Fit tab;
 //!   [`glove_panel`]: the Glove tab.
 //! - [`view`]: the linkage view, the library's renderer drawing into a
@@ -27,7 +27,7 @@
 //!   on its own thread, polled once a frame (simulations, fits, GIFs).
 //!
 //! Imports run one way: `window` → `canvas`, `frame_log`, `export` → `ui` →
-//! `plots`, `net_plots`, `plot_common`, `hav`, `fit_panel`, `glove_panel` → `state` →
+//! `plots`, `plot_common`, `hav`, `fit_panel`, `glove_panel` → `state` →
 //! `net_state` → `shared`, `analyses`, `calibration` → `worker` → the
 //! library.
 

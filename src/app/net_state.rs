@@ -1,13 +1,13 @@
-//! The explorer on a network (a built-in model or a model file that is not
-//! the seed arm): its solution, the parameter fields of its keys, its runs,
-//! its sweep and its fit. GUI-free, as [`super::state`], which holds one
-//! of these while a network is shown and routes every panel to it.
+//! The explorer's session of the model shown (the seed arm, a built-in
+//! model or a model file): its solution, the parameter fields of its keys,
+//! its runs, its sweep and its fit. GUI-free, as [`super::state`], which
+//! holds one and routes every panel to it.
 //!
 //! A network's keys are `PART.FIELD` ([`Network::keys`]); every edit is
 //! checked by the model file's rules ([`Network::with`]) and re-solved at
 //! once ([`NetSolution::solve`]: linearisation, modes over the forest, the
 //! harmonic response on the plots' frequencies). Mode tracks follow each
-//! mode by the mass-weighted MAC, as the seed arm's do.
+//! mode by the mass-weighted MAC.
 
 use std::time::Instant;
 
@@ -53,8 +53,7 @@ impl NetSolution {
         let mc = complex_mass(&lin.m);
         let tracks = Tracks::of(&modes, previous, |a, b| net_mass_mac_complex(&mc, a, b));
         let harmonic = NetHarmonic::new(&lin);
-        // A point on an undamped resonance hit exactly is skipped, as the
-        // seed arm's.
+        // A point on an undamped resonance hit exactly is skipped.
         let response = plot_hz()
             .iter()
             .filter_map(|&hz| harmonic.at(hz).ok())

@@ -1,11 +1,11 @@
-//! What every plot tab draws through, the seed arm's ([`super::plots`]),
-//! a network's ([`super::net_plots`]) and the Glove tab's: the one
+//! What every plot tab draws through, the model's ([`super::plots`]) and
+//! the Glove tab's: the one
 //! egui_plot adapter of the library's plot specs
 //! ([`handarm::draw::figure::plot::Plot`]: panels side by side, log axes,
 //! series, dashed markers, the hover readout), and what the tabs share
 //! (the resonance markers, the power basis menu, a fit not yet applied,
-//! a run's "now" marker). It imports neither tab module: `plots` hands a
-//! network to `net_plots`, and both import from here, one way.
+//! a run's "now" marker). It imports no tab module: the tabs import from
+//! here, one way.
 //!
 //! The resonances are the damped modes' natural frequencies
 //! f_n = ω_n/2π = |λ|/2π, not the undamped ω: with the arm's damping

@@ -2,7 +2,7 @@
 //! finish: the 3-stage Radau IIA collocation method (order 5, stage order
 //! 3, L-stable: a mode far faster than the step is damped out, never
 //! amplified), for the same state, samples and energy account as
-//! [`crate::physics::simulate`]'s Dormand–Prince.
+//! [`crate::physics::integrate`]'s Dormand–Prince.
 //!
 //! **A step.** The stages `Z_i = h Σ_j a_ij f(t + c_j h, y + Z_j)` are
 //! solved by simplified Newton iterations on the whole 3N-dimensional

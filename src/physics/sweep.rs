@@ -1,7 +1,7 @@
 //! Modes as one parameter varies, each followed as one physical mode.
 //!
 //! A parameter sweep solves the modes ([`crate::physics::modal`]) at each value of
-//! one [`ParamKey`]. Sorting by frequency at each step would swap two modes
+//! one key of a model. Sorting by frequency at each step would swap two modes
 //! where their frequencies cross; instead each *curve* follows a shape. From
 //! one step to the next, every curve is matched to one of the new modes by
 //! the mass-weighted modal assurance criterion
@@ -21,10 +21,10 @@
 //! Every step's parameters are validated before any mode is solved, so a bad
 //! value anywhere along the range is one error naming its step.
 //!
-//! The seed arm's sweep ([`sweep_modes`], keys [`ParamKey`], shapes of five
-//! coordinates) and a network's ([`sweep_network`], keys `PART.FIELD`,
-//! shapes over [`NetLinear::coordinates`]) share the tracking: the same
-//! assignment on the same MAC, weighted by each step's own mass matrix.
+//! A sweep ([`sweep_network`], keys `PART.FIELD`, shapes over
+//! [`NetLinear::coordinates`]) tracks by the assignment on the MAC,
+//! weighted by each step's own mass matrix; [`retrack`] is the same
+//! tracking for the explorer's edits.
 
 use nalgebra::{DMatrix, DVector, Vector5};
 use num_complex::Complex64;

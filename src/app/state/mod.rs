@@ -2,7 +2,8 @@
 //! being edited, the solved model, mode tracking, the animation settings
 //! and clock value, the trajectory runs, and the messages to show.
 //!
-//! Every accepted parameter change re-solves at once ([`Solution::solve`]:
+//! Every accepted parameter change re-solves at once
+//! ([`super::net_state::NetSolution::solve`]:
 //! linearisation, undamped and damped modes, the harmonic sweep for the
 //! plots). A rejected value stays in its text field with the error next to
 //! it, and the model keeps the last valid set.
@@ -16,7 +17,8 @@
 //! **Mode tracking.** Modes are solved sorted by frequency, but the mode
 //! numbers shown are *tracks*: after each change every track is matched to
 //! one new mode by the mass-weighted MAC with the optimal assignment
-//! ([`handarm::physics::sweep::mass_mac`], [`handarm::physics::sweep::best_assignment`]), so a
+//! ([`handarm::physics::modal::net_mass_mac_complex`],
+//! [`handarm::physics::sweep::best_assignment`]), so a
 //! track follows the same physical mode when two frequencies cross and the
 //! selected mode does not jump. Loading a preset or a file starts the
 //! tracks afresh in frequency order.
@@ -504,7 +506,8 @@ impl AppState {
     }
 
     /// Saves the seed arm's parameters in use to `path` (whole or not at
-    /// all); a model that is not the seed arm is saved as a model file.
+    /// all); a model that is not the seed arm has no parameter file, and
+    /// the message says to save it as a model file.
     pub fn save_file(&mut self, path: &Path) {
         let Some(params) = self.net.network().as_seed() else {
             return self.message(

@@ -1,5 +1,5 @@
 //! Figures for reports: a picture at a printed size with its caption and
-//! a file stem, built from the analyses of one parameter set.
+//! a file stem, built from the analyses of one model.
 //!
 //! A [`Figure`] holds a [`Scene`] (the linkage in metres with its pens set
 //! in points for the printed width, or a plot in points), so the GPU
@@ -226,7 +226,7 @@ impl FigureKind {
 pub struct Figure {
     /// What it shows.
     pub kind: FigureKind,
-    /// File name without extension, e.g. "mode-1", "strobe-1", "bode-x1".
+    /// File name without extension, e.g. "mode-1", "strobe-1", "bode-palm".
     pub stem: String,
     /// From [`captions`], plain UTF-8.
     pub caption: String,

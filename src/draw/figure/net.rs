@@ -419,9 +419,8 @@ pub fn oscillating_modes<'a>(lin: &NetLinear, modes: &'a NetModes) -> Vec<Number
 
 /// Each oscillating undamped mode of `lin` as a still (both extremes, the
 /// second in green, over the network at rest: stem `mode-N`) and a strobe
-/// ([`STROBE_PHASES`] phases of half a cycle: stem `strobe-N`), as the
-/// seed arm's [`crate::draw::figure::mode_still`] and
-/// [`crate::draw::figure::mode_strobe`]. Rigid-body modes have none.
+/// ([`STROBE_PHASES`] phases of half a cycle: stem `strobe-N`). Rigid-body
+/// modes have none.
 pub fn net_mode_figures(
     lin: &NetLinear,
     modes: &NetModes,

@@ -1,5 +1,5 @@
 //! The mode-sweep figure: each tracked mode's frequency and damping as one
-//! key varies, for the seed arm and for a network.
+//! key of a model varies.
 
 use std::f64::consts::TAU;
 
@@ -24,7 +24,7 @@ pub(super) fn log_spaced_values(values: &[f64]) -> bool {
     !linear && ((c / b) - (b / a)).abs() <= 1e-9 * (c / a)
 }
 
-/// [`sweep_figure`] of a network's sweep; `base` is the model it varied.
+/// The mode-sweep figure of a sweep; `base` is the model it varied.
 /// Stem `sweep-PART.FIELD`.
 pub fn net_sweep_figure(
     sweep: &NetSweep,
@@ -52,7 +52,7 @@ pub fn net_sweep_figure(
     ))
 }
 
-/// [`sweep_plot`] of a network's sweep; `base` is the model it varied.
+/// The mode-sweep plot of a sweep; `base` is the model it varied.
 pub fn net_sweep_plot(sweep: &NetSweep, base: &Network) -> Result<Plot, FigureError> {
     let pairing = sweep.damped_pairing(base)?;
     Ok(sweep_plot_of(sweep, base.get(sweep.key.key), &pairing))

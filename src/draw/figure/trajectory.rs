@@ -10,7 +10,8 @@ use super::{Figure, FigureKind, PrintSize};
 use crate::physics::network::dynamics::NetTrajectory;
 use crate::physics::network::linear::NetLinear;
 
-/// [`energy_plot`] of any run: its sample times and energy account.
+/// The energy account of a run: T, V, dissipated and handle work over
+/// the balance error, J, from its sample times and energy account.
 pub fn energy_account_plot(t: &[f64], e: &EnergyAccount) -> Plot {
     let at = |v: &[f64]| -> Vec<[f64; 2]> { t.iter().zip(v).map(|(&t, &y)| [t, y]).collect() };
     let balance = (0..t.len()).map(|i| [t[i], e.imbalance(i)]).collect();

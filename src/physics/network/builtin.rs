@@ -66,7 +66,8 @@ const MODEL_FILES: &[(&str, &str)] = &[
 /// A built-in preset: the seed arm's parameters, or a network.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Preset {
-    /// A seed-arm preset, solved by the seed's own solvers.
+    /// A seed-arm preset, by its flat parameters ([`Preset::network`]
+    /// gives it as [`Network::seed`]).
     Seed(Params),
     /// Any other model.
     Network(Network),

@@ -1,5 +1,5 @@
-//! Time simulation of any network under a prescribed handle motion, with
-//! the energy account of the seed's [`crate::physics::simulate`].
+//! Time simulation of any model under a prescribed handle motion, with the
+//! energy account of [`crate::physics::simulate`].
 //!
 //! The equations are the network's own: every element is linear in its
 //! nodes' displacements; a link's shoulder pairs stretch by
@@ -12,10 +12,11 @@
 //! form (eliminating x'' and y'' leaves J θ''), so the right-hand side
 //! needs no factorisation.
 //!
-//! The integrator is the seed's Dormand–Prince 5(4) with dense output,
-//! over a state padded to a fixed size; where the run would need more than
-//! [`crate::physics::simulate::MAX_STEPS`] explicit steps, Radau IIA takes over, as for the seed
-//! ([`crate::physics::stiff`]). Rigid masses move with the handle: their kinetic
+//! The integrator is Dormand–Prince 5(4) with dense output
+//! ([`crate::physics::integrate`]), over a state padded to a fixed size;
+//! where the run would need more than
+//! [`crate::physics::simulate::MAX_STEPS`] explicit steps, Radau IIA takes
+//! over ([`crate::physics::stiff`]). Rigid masses move with the handle: their kinetic
 //! energy ½ m x0'² is neither the arm's nor the handle's work on it, so the
 //! account `T + V + E_diss − W_in = T(0) + V(0)` is over the free
 //! coordinates, with W_in the work of the elements' forces on the handle.

@@ -16,9 +16,10 @@
 //! `docs/models.md` and [`file`](mod@file); the built-in models in [`builtin`].
 //!
 //! The seed arm of `model.md` is one network among them
-//! ([`Network::seed`]); [`Network::as_seed`] recognises it again, so a
-//! model file of the seed arm runs through the seed's own solvers and
-//! prints the seed's digits.
+//! ([`Network::seed`]); [`Network::as_seed`] recognises it again, so the
+//! modes and the harmonic response of a model of that topology take the
+//! seed's chain solver as their fast path (`network_modes`,
+//! `NetHarmonic`), to the seed's digits.
 
 pub mod builtin;
 pub mod dynamics;
@@ -752,8 +753,9 @@ impl Network {
     /// The seed arm's parameters, where this network is the seed arm: two
     /// bodies and one link joined handle – A – B – elbow by three elements,
     /// nothing else (names, groups and the order of `between` do not
-    /// matter). Such a model runs through the seed's own solvers, to the
-    /// seed's digits.
+    /// matter). Its modes and response take the seed's chain solver as
+    /// their fast path, to the seed's digits; its flat keys m1 … theta_eq
+    /// are aliases of its keys.
     pub fn as_seed(&self) -> Option<Params> {
         self.seed_params(&self.seed_layout()?)
     }
