@@ -6,10 +6,13 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use handarm::draw::export::movie::Exporter;
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::scene::ViewOptions;
+use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
+use handarm::draw::scene::drawing::NetDrawing;
 use handarm::draw::scene::shown::Shown;
-use handarm::draw::scene::{Layout, ViewOptions};
-use handarm::{Model, Modes, Params};
+use handarm::physics::modal::network_modes;
+use handarm::physics::network::builtin;
+use handarm::physics::network::linear::NetLinear;
 
 fn gif_export(c: &mut Criterion) {
     let gpu = match Gpu::headless() {
@@ -20,10 +23,10 @@ fn gif_export(c: &mut Criterion) {
         }
     };
     eprintln!("adapter: {} ({:?})", gpu.info.name, gpu.info.backend);
-    let params = Params::preset("report").expect("report");
-    let model = Model::new(params);
-    let modes = Modes::of(&model.linearise()).expect("solves");
-    let anim = ModeAnimation::new(&model, &modes, 1, ModeMotion::Undamped).expect("mode 1");
+    let network = builtin::load("report").expect("built-in").network("report");
+    let lin = NetLinear::new(&network);
+    let modes = network_modes(&lin).expect("solves");
+    let anim = NetModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
     let path = std::env::temp_dir().join(format!("handarm-bench-{}.gif", std::process::id()));
     let frames = 120;
     let mut group = c.benchmark_group("render");
@@ -33,10 +36,9 @@ fn gif_export(c: &mut Criterion) {
             // Built inside the loop: the measured job is the whole export,
             // target included (the pipelines are built once per device, on
             // the first iteration).
-            let mut exporter = Exporter::new(
+            let mut exporter = Exporter::of(
                 &gpu,
-                params,
-                Layout::default(),
+                NetDrawing::new(network.clone()),
                 ViewOptions::default(),
                 0.035 / UNIT_PEAK_M,
                 [800, 600],

@@ -22,15 +22,12 @@ use std::path::{Path, PathBuf};
 use handarm::draw::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use handarm::draw::export::GifPalette;
 use handarm::draw::render::{Gpu, Offscreen};
-use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, NetModeAnimation, UNIT_PEAK_M};
+use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
 use handarm::draw::scene::net::{NetFrame, NetLayout, build_network};
-use handarm::draw::scene::{
-    self, Frame, Layout, PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions,
-};
+use handarm::draw::scene::{PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions};
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::builtin;
 use handarm::physics::network::linear::NetLinear;
-use handarm::{Model, Modes, Params};
 
 const SIZE: [u32; 2] = [320, 240];
 
@@ -40,10 +37,11 @@ const SIZE: [u32; 2] = [320, 240];
 /// changes them by the full contrast (the spring blue on white: 224).
 const CHANNEL_TOLERANCE: u8 = 96;
 
-/// How many pixels may differ. Measured on lavapipe (mode 1): an identical
-/// render differs in 0 pixels, the whole picture shifted by 0.1 px in 0 and
-/// by 0.25 px in 10, k1 drawn with one zig-zag point fewer in 56. The limit
-/// sits at their geometric mean, a factor 2.4 from each. (Half a pixel is
+/// How many pixels may differ. Measured on lavapipe (the report's mode 1,
+/// drawn by the network's layout since 2026-12-21): an identical render
+/// differs in 0 pixels, the whole picture shifted by 0.1 px in 2 and by
+/// 0.25 px in 11, the palm drawn 2 mm (about 1 px) off in 35. The limit
+/// sits between the 0.25 px shift and the misplaced palm. (Half a pixel is
 /// not noise: it moves the pixel-snapped text by a whole pixel.)
 const PIXEL_LIMIT: usize = 24;
 
@@ -51,12 +49,12 @@ const PIXEL_LIMIT: usize = 24;
 /// difference over the drawing's pixels (those not background in the
 /// expected image). Anti-aliasing differences move edges both ways and
 /// cancel; a colour error moves every pixel of that colour one way.
-/// Measured on lavapipe (mode 1): a 0.1 px shift 0.10, a 0.25 px shift
-/// 0.35, k1 one link off 0.51; the springs drawn in the damper's grey 3.4,
-/// the masses' red 30 levels low 5.0, a doubled sRGB encode 46, a missing
-/// one 50. The limit sits near the geometric mean of the 0.25 px shift and
-/// the grey springs, a factor 3 from each.
-const BIAS_LIMIT: f64 = 1.0;
+/// Measured on lavapipe (the report's mode 1): a 0.1 px shift 0.08, a
+/// 0.25 px shift 0.89; the springs drawn in the damper's grey 3.95, a
+/// doubled sRGB encode 43.8, a missing one 49.7. The limit sits near the
+/// geometric mean of the 0.25 px shift and the grey springs, a factor 2
+/// from each.
+const BIAS_LIMIT: f64 = 1.9;
 
 fn gpu() -> Option<Gpu> {
     match Gpu::headless() {
@@ -70,9 +68,6 @@ fn gpu() -> Option<Gpu> {
 }
 
 struct Setup {
-    params: Params,
-    model: Model,
-    modes: Modes,
     gpu: Gpu,
     target: Offscreen,
 }
@@ -80,29 +75,34 @@ struct Setup {
 fn setup() -> Option<Setup> {
     let gpu = gpu()?;
     let target = Offscreen::new(&gpu, SIZE).expect("target");
-    let params = Params::preset("report").expect("report");
-    let model = Model::new(params);
-    let modes = Modes::of(&model.linearise()).expect("solves");
-    Some(Setup {
-        params,
-        model,
-        modes,
-        gpu,
-        target,
-    })
+    Some(Setup { gpu, target })
 }
 
-/// The scene of mode `r` at phase 90° (its extreme), drawn with `layout`
-/// and `view` for a picture of `size`.
-fn mode_scene(s: &Setup, r: usize, layout: &Layout, view: &ViewOptions, size: [u32; 2]) -> Scene {
-    let anim = ModeAnimation::new(&s.model, &s.modes, r, ModeMotion::Undamped).expect("mode");
-    let pose = anim.pose_at(anim.period_s() / 4.0);
-    let caption = vec![format!("mode {r}, phase 90°")];
-    scene::build(&Frame {
-        params: &s.params,
-        layout,
-        pose,
-        scale: 0.035 / UNIT_PEAK_M,
+/// Mode `r` of a built-in model at phase 90° (its extreme), drawn with
+/// `view` for a picture of `size`, with `nudge` (m, drawn) added to
+/// coordinate `c`'s displacement.
+fn mode_scene(
+    preset: &str,
+    r: usize,
+    view: &ViewOptions,
+    size: [u32; 2],
+    nudge: Option<(usize, f64)>,
+) -> Scene {
+    let n = builtin::load(preset).expect("built-in").network(preset);
+    let lin = NetLinear::new(&n);
+    let modes = network_modes(&lin).expect("solves");
+    let anim = NetModeAnimation::of_network(&lin, &modes, r, ModeMotion::Undamped).expect("mode");
+    let scale = 0.035 / UNIT_PEAK_M;
+    let mut pose = anim.pose_at(anim.period_s() / 4.0);
+    if let Some((c, drawn_m)) = nudge {
+        pose.q[c] += drawn_m / scale;
+    }
+    let caption = vec![format!("{preset} mode {r}, phase 90°")];
+    build_network(&NetFrame {
+        network: &n,
+        layout: &NetLayout::of(&n),
+        pose: &pose,
+        scale,
         overlays: &[],
         caption: &caption,
         view,
@@ -116,13 +116,14 @@ fn render(s: &Setup, scene: &Scene) -> Vec<u8> {
     pixels
 }
 
-/// Mode `r` at phase 90°, rendered at [`SIZE`] with `layout` and `pan`.
-fn render_mode(s: &Setup, r: usize, layout: &Layout, pan: [f64; 2]) -> Vec<u8> {
+/// The report arm's mode `r` at phase 90°, rendered at [`SIZE`] with `pan`
+/// and `nudge`.
+fn render_mode(s: &Setup, r: usize, pan: [f64; 2], nudge: Option<(usize, f64)>) -> Vec<u8> {
     let view = ViewOptions {
         pan,
         ..ViewOptions::default()
     };
-    render(s, &mode_scene(s, r, layout, &view, SIZE))
+    render(s, &mode_scene("report", r, &view, SIZE, nudge))
 }
 
 fn golden_path(name: &str) -> PathBuf {
@@ -254,21 +255,19 @@ fn check(name: &str, pixels: &[u8]) {
 #[test]
 fn report_modes_match_their_golden_images() {
     let Some(s) = setup() else { return };
-    let layout = Layout::default();
     for r in 1..=5 {
-        let pixels = render_mode(&s, r, &layout, [0.0, 0.0]);
+        let pixels = render_mode(&s, r, [0.0, 0.0], None);
         check(&format!("report_mode{r}_phase90"), &pixels);
     }
 }
 
 #[test]
-fn tolerance_accepts_subpixel_shifts_and_rejects_a_wrong_spring() {
+fn tolerance_accepts_subpixel_shifts_and_rejects_a_misplaced_body() {
     let Some(s) = setup() else { return };
-    let layout = Layout::default();
-    let reference = render_mode(&s, 1, &layout, [0.0, 0.0]);
+    let reference = render_mode(&s, 1, [0.0, 0.0], None);
     let verdict = |other: &[u8]| Verdict::of(&reference, other);
 
-    let same = verdict(&render_mode(&s, 1, &layout, [0.0, 0.0]));
+    let same = verdict(&render_mode(&s, 1, [0.0, 0.0], None));
     assert_eq!(
         (same.differing, same.bias),
         (0, 0.0),
@@ -277,21 +276,19 @@ fn tolerance_accepts_subpixel_shifts_and_rejects_a_wrong_spring() {
     // Rasteriser noise: the whole picture a fraction of a pixel off.
     for frac in [0.1, 0.25] {
         let shift = frac / SIZE[0] as f64;
-        let v = verdict(&render_mode(&s, 1, &layout, [shift, shift * 0.7]));
+        let v = verdict(&render_mode(&s, 1, [shift, shift * 0.7], None));
         eprintln!(
             "shift {frac} px: {} pixels differ, bias {:.3}",
             v.differing, v.bias
         );
         assert!(v.passes(), "a {frac}-pixel shift must pass");
     }
-    // k1 drawn one link off.
-    let mut wrong = layout;
-    wrong.coils[0] -= 1;
-    let v = verdict(&render_mode(&s, 1, &wrong, [0.0, 0.0]));
-    eprintln!("k1 one link off: {} pixels differ", v.differing);
+    // The palm drawn 2 mm (about 1 px) off.
+    let v = verdict(&render_mode(&s, 1, [0.0, 0.0], Some((0, 0.002))));
+    eprintln!("palm 2 mm off: {} pixels differ", v.differing);
     assert!(
         v.differing > PIXEL_LIMIT && !v.passes(),
-        "a spring one link off must fail: only {} differ",
+        "a misplaced body must fail: only {} differ",
         v.differing
     );
 }
@@ -336,7 +333,7 @@ fn recolour(mut scene: Scene, from: Rgba, to: Rgba) -> Scene {
 fn tolerance_rejects_a_recoloured_picture() {
     let Some(s) = setup() else { return };
     let golden = load(&golden_path("report_mode1_phase90"));
-    let scene = mode_scene(&s, 1, &Layout::default(), &ViewOptions::default(), SIZE);
+    let scene = mode_scene("report", 1, &ViewOptions::default(), SIZE, None);
     let cases = [
         // The stored bytes encoded once more (sRGB applied twice) ...
         ("a doubled sRGB encode", recode(&golden, srgb_from_linear)),
@@ -360,14 +357,13 @@ fn tolerance_rejects_a_recoloured_picture() {
 #[test]
 fn two_prepared_scenes_draw_in_one_submission_as_each_alone() {
     let Some(s) = setup() else { return };
-    let layout = Layout::default();
     let size_b = [240, 120];
-    let a = mode_scene(&s, 1, &layout, &ViewOptions::default(), SIZE);
+    let a = mode_scene("report", 1, &ViewOptions::default(), SIZE, None);
     let transparent = ViewOptions {
         transparent: true,
         ..ViewOptions::default()
     };
-    let b = mode_scene(&s, 3, &layout, &transparent, size_b);
+    let b = mode_scene("report", 3, &transparent, size_b, None);
     let target_b = Offscreen::new(&s.gpu, size_b).expect("target");
     let alone_a = render(&s, &a);
     let mut alone_b = Vec::new();
@@ -505,7 +501,7 @@ fn text_scene(text: &str, size: [u32; 2]) -> Scene {
 #[test]
 fn a_full_glyph_atlas_starts_over_without_disturbing_prepared_scenes() {
     let Some(s) = setup() else { return };
-    let a = mode_scene(&s, 1, &Layout::default(), &ViewOptions::default(), SIZE);
+    let a = mode_scene("report", 1, &ViewOptions::default(), SIZE, None);
     let alone_a = render(&s, &a);
     let renderer = s.gpu.renderer();
     let prepared_a = renderer.prepare(&s.gpu, &a, SIZE);
@@ -568,31 +564,6 @@ fn text_too_big_for_the_glyph_atlas_grows_it() {
     assert!(inked > 100_000, "the letters show: {inked} dark pixels");
 }
 
-/// Mode `r` of a built-in network at phase 90°, with `nudge` (m, drawn)
-/// added to coordinate `c`'s displacement, at [`SIZE`].
-fn net_mode_scene(preset: &str, r: usize, nudge: Option<(usize, f64)>) -> Scene {
-    let n = builtin::load(preset).expect("built-in").network(preset);
-    let lin = NetLinear::new(&n);
-    let modes = network_modes(&lin).expect("solves");
-    let anim = NetModeAnimation::of_network(&lin, &modes, r, ModeMotion::Undamped).expect("mode");
-    let scale = 0.035 / UNIT_PEAK_M;
-    let mut pose = anim.pose_at(anim.period_s() / 4.0);
-    if let Some((c, drawn_m)) = nudge {
-        pose.q[c] += drawn_m / scale;
-    }
-    let caption = vec![format!("{preset} mode {r}, phase 90°")];
-    build_network(&NetFrame {
-        network: &n,
-        layout: &NetLayout::of(&n),
-        pose: &pose,
-        scale,
-        overlays: &[],
-        caption: &caption,
-        view: &ViewOptions::default(),
-        aspect: SIZE[0] as f64 / SIZE[1] as f64,
-    })
-}
-
 #[test]
 fn network_modes_match_their_golden_images() {
     let Some(s) = setup() else { return };
@@ -602,7 +573,10 @@ fn network_modes_match_their_golden_images() {
         ("report-fingers", 1),
         ("report-fingers", 2),
     ] {
-        let pixels = render(&s, &net_mode_scene(preset, r, None));
+        let pixels = render(
+            &s,
+            &mode_scene(preset, r, &ViewOptions::default(), SIZE, None),
+        );
         check(&format!("{preset}_mode{r}_phase90"), &pixels);
     }
 }
@@ -610,10 +584,13 @@ fn network_modes_match_their_golden_images() {
 #[test]
 fn network_goldens_catch_a_wrong_colour_and_a_misplaced_body() {
     let Some(s) = setup() else { return };
-    let reference = render(&s, &net_mode_scene("iso10068-c2-zh", 2, None));
+    let reference = render(
+        &s,
+        &mode_scene("iso10068-c2-zh", 2, &ViewOptions::default(), SIZE, None),
+    );
     // The fingers (coordinate 1) filled in the palm's colour.
     let wrong = recolour(
-        net_mode_scene("iso10068-c2-zh", 2, None),
+        mode_scene("iso10068-c2-zh", 2, &ViewOptions::default(), SIZE, None),
         PALETTE.branch,
         PALETTE.mass,
     );
@@ -624,7 +601,16 @@ fn network_goldens_catch_a_wrong_colour_and_a_misplaced_body() {
     );
     assert!(!v.passes(), "a wrong fill must fail");
     // The fingers drawn 3 mm (about 1.5 px) off.
-    let moved = render(&s, &net_mode_scene("iso10068-c2-zh", 2, Some((1, 0.003))));
+    let moved = render(
+        &s,
+        &mode_scene(
+            "iso10068-c2-zh",
+            2,
+            &ViewOptions::default(),
+            SIZE,
+            Some((1, 0.003)),
+        ),
+    );
     let v = Verdict::of(&reference, &moved);
     eprintln!(
         "fingers 3 mm off: {} pixels, bias {:.2}",

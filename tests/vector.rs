@@ -19,10 +19,13 @@ use std::path::{Path, PathBuf};
 use handarm::draw::export::movie::write_scene_png;
 use handarm::draw::figure::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::scene::{self, Frame, Layout, Overlay, PALETTE, Primitive, Scene, ViewOptions};
+use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
+use handarm::draw::scene::net::{NetFrame, NetLayout, build_network};
+use handarm::draw::scene::{Overlay, PALETTE, Primitive, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
-use handarm::{Model, Modes, Params};
+use handarm::physics::modal::network_modes;
+use handarm::physics::network::builtin;
+use handarm::physics::network::linear::NetLinear;
 
 fn gpu() -> Option<Gpu> {
     match Gpu::headless() {
@@ -45,10 +48,10 @@ fn out_dir() -> PathBuf {
 /// `handarm-headless render --png` draws it, for a figure `size_mm` wide
 /// and high.
 fn linkage_scene(size_mm: [f64; 2]) -> Scene {
-    let params = Params::preset("report").expect("report");
-    let model = Model::new(params);
-    let modes = Modes::of(&model.linearise()).expect("solves");
-    let anim = ModeAnimation::new(&model, &modes, 1, ModeMotion::Undamped).expect("mode 1");
+    let network = builtin::load("report").expect("built-in").network("report");
+    let lin = NetLinear::new(&network);
+    let modes = network_modes(&lin).expect("solves");
+    let anim = NetModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
     let [a, b] = anim.extremes();
     let overlay = [Overlay {
         pose: b,
@@ -59,10 +62,10 @@ fn linkage_scene(size_mm: [f64; 2]) -> Scene {
         "Mode 1 & its extremes".to_owned(),
         "shape scaled to 35 mm peak; both extremes (the second in green)".to_owned(),
     ];
-    scene::build(&Frame {
-        params: &params,
-        layout: &Layout::default(),
-        pose: a,
+    build_network(&NetFrame {
+        network: &network,
+        layout: &NetLayout::of(&network),
+        pose: &a,
         scale: 0.035 / UNIT_PEAK_M,
         overlays: &overlay,
         caption: &caption,

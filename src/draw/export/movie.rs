@@ -12,10 +12,9 @@ use std::path::Path;
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
-use crate::draw::scene::drawing::{Drawing, SeedDrawing};
+use crate::draw::scene::drawing::{Drawing, NetDrawing};
 use crate::draw::scene::shown::Shown;
-use crate::draw::scene::{self, Layout, Overlay, ViewOptions};
-use crate::physics::params::Params;
+use crate::draw::scene::{self, Overlay, ViewOptions};
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]
@@ -43,7 +42,7 @@ pub fn write_scene_png(
 }
 
 /// Renders frames of one export.
-pub struct Exporter<'a, D: Drawing = SeedDrawing> {
+pub struct Exporter<'a, D: Drawing = NetDrawing> {
     gpu: &'a Gpu,
     target: Offscreen,
     /// A second target for animations, made on first use: one frame is
@@ -60,22 +59,6 @@ impl<D: Drawing> std::fmt::Debug for Exporter<'_, D> {
         f.debug_struct("Exporter")
             .field("size", &self.target.size())
             .finish()
-    }
-}
-
-impl<'a> Exporter<'a> {
-    /// An exporter of `size_px` images of `params`, drawn with `layout` and
-    /// `view`, displacements multiplied by `scale`, through `gpu`'s shared
-    /// renderer.
-    pub fn new(
-        gpu: &'a Gpu,
-        params: Params,
-        layout: Layout,
-        view: ViewOptions,
-        scale: f64,
-        size_px: [u32; 2],
-    ) -> Result<Exporter<'a>, RenderError> {
-        Exporter::of(gpu, SeedDrawing { params, layout }, view, scale, size_px)
     }
 }
 

@@ -10,13 +10,10 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::Vector5;
 use num_complex::Complex64;
 
-use crate::draw::scene::Pose;
 use crate::draw::scene::net::NetPose;
 use crate::physics::modal::{Modes, NetModes};
-use crate::physics::model::Model;
 use crate::physics::network::dynamics::{NetTrajectory, peak_point_displacement};
 use crate::physics::network::linear::NetLinear;
 
@@ -64,29 +61,13 @@ pub enum ModeMotion {
     DampedDecaying,
 }
 
-/// What turns a mode's displacement into a pose: the seed arm's rest
-/// angle, or a network's rest angles by coordinate.
+/// What turns a mode's displacement into a pose: a model's rest angles by
+/// coordinate ([`NetRest`]).
 pub trait Rest: Clone {
     /// The pose drawn.
     type Pose: Clone;
     /// The pose of the displacement `dq` from rest.
     fn pose(&self, dq: Vec<f64>) -> Self::Pose;
-}
-
-/// The seed arm at rest: θ3 = θ̃.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SeedRest {
-    theta_eq: f64,
-}
-
-impl Rest for SeedRest {
-    type Pose = Pose;
-    fn pose(&self, dq: Vec<f64>) -> Pose {
-        let mut q = [0.0; 5];
-        q.copy_from_slice(&dq);
-        q[4] += self.theta_eq;
-        Pose { q, x0: 0.0 }
-    }
 }
 
 /// A network at rest: each link's θ at its rest angle (coordinate, angle).
@@ -104,9 +85,6 @@ impl Rest for NetRest {
         NetPose { q, x0: 0.0 }
     }
 }
-
-/// One mode of the seed arm, ready to be sampled at any time.
-pub type ModeAnimation = Animation<SeedRest>;
 
 /// One mode of a network, ready to be sampled at any time.
 pub type NetModeAnimation = Animation<NetRest>;
@@ -223,29 +201,6 @@ fn pick<R, C>(
             (d.lambda, d.zeta, complex(&d.shape))
         }
     })
-}
-
-impl ModeAnimation {
-    /// Mode `mode` (1-based) of `modes`, for `model`.
-    pub fn new(
-        model: &Model,
-        modes: &Modes,
-        mode: usize,
-        motion: ModeMotion,
-    ) -> Result<ModeAnimation, AnimationError> {
-        let picked = pick(
-            modes,
-            mode,
-            motion,
-            |v| v.as_slice().to_vec(),
-            |v| v.as_slice().to_vec(),
-        )?;
-        let peak = |q: &[f64]| model.peak_point_displacement(&Vector5::from_column_slice(q));
-        let rest = SeedRest {
-            theta_eq: model.params().theta_eq,
-        };
-        Ok(Animation::of(mode, motion, picked, peak, rest))
-    }
 }
 
 impl NetModeAnimation {
@@ -490,32 +445,55 @@ impl<'a> NetPlayback<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::modal::network_modes;
+    use crate::physics::network::Network;
     use crate::physics::params::Params;
+    use nalgebra::Vector5;
 
-    fn setup(preset: &str) -> (Model, Modes) {
-        let model = Model::new(Params::preset(preset).expect("preset"));
-        let modes = Modes::of(&model.linearise()).expect("solves");
-        (model, modes)
+    /// The seed arm of a preset as a network, and its rest angle.
+    struct Seed {
+        lin: NetLinear,
+        theta_eq: f64,
     }
 
-    fn dq(model: &Model, pose: &Pose) -> Vector5<f64> {
-        let q = pose.q;
-        Vector5::new(q[0], q[1], q[2], q[3], q[4] - model.params().theta_eq)
+    impl Seed {
+        fn peak_point_displacement(&self, v: &Vector5<f64>) -> f64 {
+            peak_point_displacement(&self.lin, v.as_slice())
+        }
+    }
+
+    fn setup(preset: &str) -> (Seed, NetModes) {
+        let p = Params::preset(preset).expect("preset");
+        let lin = NetLinear::new(&Network::seed(&p, Some(preset)));
+        let modes = network_modes(&lin).expect("solves");
+        let theta_eq = p.theta_eq;
+        (Seed { lin, theta_eq }, modes)
+    }
+
+    fn dq(model: &Seed, pose: &NetPose) -> Vector5<f64> {
+        let q = &pose.q;
+        Vector5::new(q[0], q[1], q[2], q[3], q[4] - model.theta_eq)
+    }
+
+    fn real(v: &nalgebra::DVector<f64>) -> Vector5<f64> {
+        Vector5::from_column_slice(v.as_slice())
     }
 
     #[test]
     fn undamped_mode_is_phi_sin_omega_t() {
         let (model, modes) = setup("report");
         for r in 1..=5 {
-            let a = ModeAnimation::new(&model, &modes, r, ModeMotion::Undamped).expect("mode");
-            let m = modes.undamped[r - 1];
+            let a = NetModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
+                .expect("mode");
+            let m = &modes.undamped[r - 1];
             let t = 0.3 * a.period_s();
             let got = dq(&model, &a.pose_at(t));
             // Peak point displacement of φ, to scale it to UNIT_PEAK_M.
-            let phi = m.shape * (UNIT_PEAK_M / model.peak_point_displacement(&m.shape));
+            let shape = real(&m.shape);
+            let phi = shape * (UNIT_PEAK_M / model.peak_point_displacement(&shape));
             let want = phi * (m.omega_rad_s * t).sin();
             assert!((got - want).norm() < 1e-15, "mode {r}");
-            assert_eq!(a.pose_at(0.0).q[4], model.params().theta_eq);
+            assert_eq!(a.pose_at(0.0).q[4], model.theta_eq);
             let [hi, lo] = a.extremes();
             let peak = model.peak_point_displacement(&dq(&model, &hi));
             assert!((peak - UNIT_PEAK_M).abs() < 1e-12, "mode {r}: peak {peak}");
@@ -526,9 +504,10 @@ mod tests {
     #[test]
     fn damped_modes_decay_or_loop() {
         let (model, modes) = setup("report");
-        let decay =
-            ModeAnimation::new(&model, &modes, 1, ModeMotion::DampedDecaying).expect("mode");
-        let steady = ModeAnimation::new(&model, &modes, 1, ModeMotion::DampedSteady).expect("mode");
+        let decay = NetModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedDecaying)
+            .expect("mode");
+        let steady = NetModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedSteady)
+            .expect("mode");
         let p = decay.period_s();
         let t = 2.0 * p;
         let ratio = dq(&model, &decay.pose_at(t)).norm() / dq(&model, &steady.pose_at(t)).norm();
@@ -557,11 +536,11 @@ mod tests {
             (ModeMotion::DampedSteady, modes.damped.len()),
         ] {
             for r in 1..=count {
-                let Ok(a) = ModeAnimation::new(&model, &modes, r, motion) else {
+                let Ok(a) = NetModeAnimation::of_network(&model.lin, &modes, r, motion) else {
                     continue;
                 };
                 let [hi, lo] = a.extremes();
-                let peak = |p: &Pose| model.peak_point_displacement(&dq(&model, p));
+                let peak = |p: &NetPose| model.peak_point_displacement(&dq(&model, p));
                 // A fine scan of one cycle: nothing moves further.
                 let scan = (0..3600)
                     .map(|k| peak(&a.pose_at(a.period_s() * k as f64 / 3600.0)))
@@ -585,7 +564,8 @@ mod tests {
     fn strobe_runs_from_one_extreme_to_the_other() {
         let (model, modes) = setup("report");
         for r in 1..=5 {
-            let a = ModeAnimation::new(&model, &modes, r, ModeMotion::Undamped).expect("mode");
+            let a = NetModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
+                .expect("mode");
             let poses = a.strobe(7);
             assert_eq!(poses.len(), 7);
             let [hi, lo] = a.extremes();
@@ -607,11 +587,11 @@ mod tests {
     fn bad_requests_are_errors() {
         let (model, modes) = setup("report");
         assert_eq!(
-            ModeAnimation::new(&model, &modes, 6, ModeMotion::Undamped)
+            NetModeAnimation::of_network(&model.lin, &modes, 6, ModeMotion::Undamped)
                 .expect_err("no mode 6")
                 .to_string(),
             "mode 6: the model has modes 1 to 5"
         );
-        assert!(ModeAnimation::new(&model, &modes, 0, ModeMotion::Undamped).is_err());
+        assert!(NetModeAnimation::of_network(&model.lin, &modes, 0, ModeMotion::Undamped).is_err());
     }
 }

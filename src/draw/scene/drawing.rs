@@ -1,14 +1,12 @@
-//! What a picture of a model draws in each pose, the seed arm
-//! ([`SeedDrawing`]) or a network ([`NetDrawing`]): the one scene step
-//! behind every export's frames and every printed linkage figure.
+//! What a picture of a model draws in each pose ([`NetDrawing`]): the one
+//! scene step behind every export's frames and every printed linkage
+//! figure.
 
 use crate::draw::scene::net::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
-use crate::draw::scene::{self, Frame, Layout, Overlay, Pose, ViewOptions};
+use crate::draw::scene::{self, Overlay, ViewOptions};
 use crate::physics::network::Network;
-use crate::physics::params::Params;
 
-/// What a picture draws in each pose: the seed arm ([`SeedDrawing`]) or a
-/// network ([`NetDrawing`]).
+/// What a picture draws in each pose ([`NetDrawing`]).
 pub trait Drawing {
     /// A configuration.
     type Pose;
@@ -21,37 +19,6 @@ pub trait Drawing {
         caption: &[String],
         view_scale_aspect: (&ViewOptions, f64, f64),
     ) -> scene::Scene;
-}
-
-/// The seed arm with its parameters and drawing layout.
-#[derive(Debug, Clone, Copy)]
-pub struct SeedDrawing {
-    /// The parameters.
-    pub params: Params,
-    /// The layout.
-    pub layout: Layout,
-}
-
-impl Drawing for SeedDrawing {
-    type Pose = Pose;
-    fn scene(
-        &self,
-        pose: &Pose,
-        overlays: &[Overlay],
-        caption: &[String],
-        (view, scale, aspect): (&ViewOptions, f64, f64),
-    ) -> scene::Scene {
-        scene::build(&Frame {
-            params: &self.params,
-            layout: &self.layout,
-            pose: *pose,
-            scale,
-            overlays,
-            caption,
-            view,
-            aspect,
-        })
-    }
 }
 
 /// A network with its layout.

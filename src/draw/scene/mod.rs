@@ -308,57 +308,13 @@ impl Default for ViewOptions {
     }
 }
 
-/// Everything one picture depends on.
-#[derive(Debug, Clone, Copy)]
-pub struct Frame<'a> {
-    /// The model's parameters (L, Lg, θ̃).
-    pub params: &'a Params,
-    /// The drawing layout.
-    pub layout: &'a Layout,
-    /// The configuration to draw.
-    pub pose: Pose,
-    /// Drawn displacement per physical displacement (one factor for the
-    /// whole vector, angles included).
-    pub scale: f64,
-    /// Faint configurations behind the main one.
-    pub overlays: &'a [Overlay],
-    /// Caption lines, top-left.
-    pub caption: &'a [String],
-    /// What else to show.
-    pub view: &'a ViewOptions,
-    /// Width / height of the target, to fit the view.
-    pub aspect: f64,
-}
-
-/// The world positions of one drawn configuration.
+/// The world positions of a link in one drawn configuration.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Geometry {
-    pub(crate) handle: DVec2,
-    pub(crate) palm: DVec2,
-    pub(crate) forearm: DVec2,
     pub(crate) elbow: DVec2,
     pub(crate) shoulder: DVec2,
     pub(crate) com: DVec2,
     pub(crate) theta: f64,
-}
-
-impl Geometry {
-    fn of(p: &Params, layout: &Layout, pose: &Pose, scale: f64) -> Geometry {
-        let q = pose.q;
-        let d = |i: usize| scale * q[i];
-        let theta = p.theta_eq + scale * (q[4] - p.theta_eq);
-        let elbow = DVec2::new(d(2), d(3));
-        let dir = DVec2::new(theta.cos(), theta.sin());
-        Geometry {
-            handle: DVec2::new(layout.handle_x + scale * pose.x0, 0.0),
-            palm: DVec2::new(layout.palm_x + d(0), 0.0),
-            forearm: DVec2::new(layout.forearm_x + d(1), 0.0),
-            elbow,
-            shoulder: elbow + dir * p.l,
-            com: elbow + dir * p.lg,
-            theta,
-        }
-    }
 }
 
 fn v(p: DVec2) -> Vec2 {
@@ -430,14 +386,6 @@ impl Style {
 const SPRING_HALF_WIDTH: f64 = 0.008;
 const DAMPER_HALF_WIDTH: f64 = 0.007;
 
-/// The view and the pens of `frame`. For print the pens depend on the
-/// view's width and the caption band on the pens: a few rounds settle it
-/// (the band is a small part of the height).
-fn view_and_pens(rest: &Geometry, frame: &Frame) -> (Rect, Pens) {
-    let (min, max) = drawing_extent(rest, frame.layout);
-    view_and_pens_for(min, max, frame.caption.len(), frame.view, frame.aspect)
-}
-
 /// The view and the pens of a drawing covering `min`..`max` at rest, with
 /// `caption_lines` of caption, for `view` at `aspect`.
 pub(crate) fn view_and_pens_for(
@@ -459,50 +407,6 @@ pub(crate) fn view_and_pens_for(
     (rect, pens)
 }
 
-/// The scene step.
-pub fn build(frame: &Frame) -> Scene {
-    let p = frame.params;
-    let layout = frame.layout;
-    let rest = Geometry::of(p, layout, &Pose::reference(p), 1.0);
-    let mut prims = Vec::with_capacity(512);
-
-    let (view, pens) = view_and_pens(&rest, frame);
-    draw_link_ground(&mut prims, &rest, layout, pens);
-    if frame.view.ghost {
-        let ghost = Style {
-            tint: Some(PALETTE.ghost),
-            alpha: 0.9,
-            pens,
-        };
-        draw_arm(&mut prims, p, layout, &rest, &rest, ghost);
-    }
-    for o in frame.overlays {
-        let g = Geometry::of(p, layout, &o.pose, frame.scale);
-        let style = Style {
-            tint: Some(o.color),
-            alpha: o.alpha,
-            pens,
-        };
-        draw_arm(&mut prims, p, layout, &rest, &g, style);
-    }
-    let main = Geometry::of(p, layout, &frame.pose, frame.scale);
-    let full = Style {
-        tint: None,
-        alpha: 1.0,
-        pens,
-    };
-    draw_arm(&mut prims, p, layout, &rest, &main, full);
-    if frame.view.labels {
-        draw_labels(&mut prims, layout, &main, pens.label);
-    }
-    push_caption(&mut prims, view, frame.caption, pens.caption);
-    Scene {
-        view,
-        background: (!frame.view.transparent).then_some(PALETTE.background),
-        primitives: prims,
-    }
-}
-
 /// The caption's lines in text of `size`, top-left in `view`.
 pub(crate) fn push_caption(prims: &mut Vec<Primitive>, view: Rect, caption: &[String], size: f32) {
     let mut y = view.max.y - 0.6 * size;
@@ -516,35 +420,6 @@ pub(crate) fn push_caption(prims: &mut Vec<Primitive>, view: Rect, caption: &[St
         });
         y -= 1.35 * size;
     }
-}
-
-/// The rectangle the seed arm's drawing covers at rest.
-fn drawing_extent(rest: &Geometry, layout: &Layout) -> (DVec2, DVec2) {
-    let s0 = rest.shoulder;
-    let xs = [
-        layout.handle_x - 0.12,
-        layout.palm_x,
-        s0.x + layout.anchor_gap + 0.04,
-        s0.x - 0.08,
-        0.04,
-    ];
-    let ys = [
-        -0.11,
-        0.10,
-        s0.y + layout.anchor_gap + 0.035,
-        s0.y - 0.08,
-        0.0,
-    ];
-    (
-        DVec2::new(
-            xs.iter().copied().fold(f64::INFINITY, f64::min),
-            ys.iter().copied().fold(f64::INFINITY, f64::min),
-        ),
-        DVec2::new(
-            xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        ),
-    )
 }
 
 /// The world rectangle showing `min`..`max` (and a band for
@@ -773,21 +648,6 @@ fn joint(prims: &mut Vec<Primitive>, at: DVec2, radius: f64, style: Style) {
     });
 }
 
-/// One configuration of the arm: tool, the chain of bodies, the shoulder's
-/// springs and dampers, the upper arm.
-fn draw_arm(
-    prims: &mut Vec<Primitive>,
-    p: &Params,
-    layout: &Layout,
-    rest: &Geometry,
-    g: &Geometry,
-    style: Style,
-) {
-    draw_tool_at(prims, layout, g.handle, style);
-    draw_chain(prims, layout, rest, g, style);
-    draw_link(prims, layout, p.theta_eq, rest, g, style);
-}
-
 /// The upper arm: its shoulder's springs and dampers, the spiral and the
 /// rotary damper, and the link itself; `rest` the link at rest (its angle
 /// `theta_eq`), `g` as drawn.
@@ -832,69 +692,6 @@ pub(crate) fn element(
         (true, false) => spring(prims, a, b, layout.coils[0], w, style.c(PALETTE.spring)),
         _ => dashpot(prims, a, b, rest_len, w, style.c(PALETTE.damper)),
     }
-}
-
-/// The tool: the grip the hand holds and the housing behind it.
-fn draw_tool_at(prims: &mut Vec<Primitive>, layout: &Layout, handle: DVec2, style: Style) {
-    let hh = layout.handle_half;
-    prims.push(Primitive::RoundedBox {
-        center: v(handle + DVec2::new(-hh[0] - 0.045, hh[1] * 0.55)),
-        half: Vec2::new(0.045, 0.026),
-        angle: 0.0,
-        corner: 0.01,
-        fill: style.fill(PALETTE.handle),
-        stroke: style.c(PALETTE.ink),
-        stroke_width: style.line(),
-    });
-    prims.push(Primitive::RoundedBox {
-        center: v(handle),
-        half: Vec2::new(hh[0] as f32, hh[1] as f32),
-        angle: 0.0,
-        corner: 0.008,
-        fill: style.fill(PALETTE.handle),
-        stroke: style.c(PALETTE.ink),
-        stroke_width: style.line(),
-    });
-}
-
-/// k1, c1: handle – palm; k2, c2: palm – forearm; k3, c3: forearm – elbow;
-/// and the palm and forearm blocks.
-fn draw_chain(
-    prims: &mut Vec<Primitive>,
-    layout: &Layout,
-    rest: &Geometry,
-    g: &Geometry,
-    style: Style,
-) {
-    let (ph, fh, hh) = (layout.palm_half, layout.forearm_half, layout.handle_half);
-    let right = |c: DVec2, half: [f64; 2]| c + DVec2::new(half[0], 0.0);
-    let left = |c: DVec2, half: [f64; 2]| c - DVec2::new(half[0], 0.0);
-    let yoke = DVec2::new(0.012, 0.0);
-    // (drawn from, to), (rest from, to) of each pair.
-    let chain = [
-        (
-            [right(g.handle, hh), left(g.palm, ph)],
-            [right(rest.handle, hh), left(rest.palm, ph)],
-        ),
-        (
-            [right(g.palm, ph), left(g.forearm, fh)],
-            [right(rest.palm, ph), left(rest.forearm, fh)],
-        ),
-        (
-            [right(g.forearm, fh), g.elbow - yoke],
-            [right(rest.forearm, fh), rest.elbow - yoke],
-        ),
-    ];
-    for (i, ([a, b], [ra, rb])) in chain.into_iter().enumerate() {
-        let rest_len = (rb - ra).length();
-        let (off, coils) = (layout.element_offset, layout.coils[i]);
-        spring_damper(prims, a, b, rest_len, off, coils, style);
-    }
-    // The elbow's yoke joins k3 and c3 to the pin.
-    let ink = style.c(PALETTE.ink);
-    polyline(prims, &[g.elbow - yoke, g.elbow], style.line(), ink);
-    block(prims, g.palm, ph, PALETTE.mass, style);
-    block(prims, g.forearm, fh, PALETTE.mass, style);
 }
 
 /// Shoulder to body: k4 along x to the wall, k5 along y to the ceiling.
@@ -1026,36 +823,6 @@ pub(crate) fn label(
     });
 }
 
-fn draw_labels(prims: &mut Vec<Primitive>, layout: &Layout, g: &Geometry, size: f32) {
-    let off = layout.element_offset;
-    let (ph, fh, hh) = (layout.palm_half, layout.forearm_half, layout.handle_half);
-    let above = [0.5, 1.0];
-    let below = [0.5, 0.0];
-    let pad = 0.006;
-    let mut put = |at: DVec2, text: &str, anchor: [f32; 2]| label(prims, at, text, anchor, size);
-    put(g.palm + DVec2::new(0.0, ph[1] + pad), "m1", above);
-    put(g.forearm + DVec2::new(0.0, fh[1] + pad), "m2", above);
-    put(g.handle - DVec2::new(0.0, hh[1] + pad), "x0(t)", below);
-    let mids = [
-        ((g.handle.x + hh[0] + g.palm.x - ph[0]) / 2.0, "1"),
-        ((g.palm.x + ph[0] + g.forearm.x - fh[0]) / 2.0, "2"),
-        ((g.forearm.x + fh[0] + g.elbow.x) / 2.0, "3"),
-    ];
-    let spring_top = off + SPRING_HALF_WIDTH + pad;
-    let damper_bottom = off + DAMPER_HALF_WIDTH + pad;
-    for (x, n) in mids {
-        put(DVec2::new(x, spring_top), &format!("k{n}"), above);
-        put(DVec2::new(x, -damper_bottom), &format!("c{n}"), below);
-    }
-    draw_link_labels(
-        prims,
-        layout,
-        g,
-        ["m3", "k4", "c4", "k5", "c5", "kt3", "ct3"],
-        size,
-    );
-}
-
 /// The labels of the upper arm `g`: `names` of the link, its shoulder's
 /// x spring and damper, its y pair, its rotational pair.
 pub(crate) fn draw_link_labels(
@@ -1095,25 +862,44 @@ pub mod shown;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::draw::scene::net::{NetFrame, NetLayout, NetPose, build_network};
+    use crate::physics::network::Network;
 
-    fn frame_scene(pose: Pose, scale: f64, labels: bool) -> Scene {
+    /// The report arm as a network: the seed arm's drawing.
+    fn seed() -> (Params, Network) {
         let p = Params::preset("report").expect("report");
-        let layout = Layout::default();
-        let view = ViewOptions {
-            labels,
-            ..ViewOptions::default()
-        };
+        (p, Network::seed(&p, Some("report")))
+    }
+
+    fn rest_pose() -> NetPose {
+        let (p, _) = seed();
+        NetPose {
+            q: vec![0.0, 0.0, 0.0, 0.0, p.theta_eq],
+            x0: 0.0,
+        }
+    }
+
+    fn scene_of(pose: &NetPose, scale: f64, view: &ViewOptions, aspect: f64) -> Scene {
+        let (_, n) = seed();
         let caption = vec!["Mode 1".to_owned()];
-        build(&Frame {
-            params: &p,
-            layout: &layout,
+        build_network(&NetFrame {
+            network: &n,
+            layout: &NetLayout::of(&n),
             pose,
             scale,
             overlays: &[],
             caption: &caption,
-            view: &view,
-            aspect: 4.0 / 3.0,
+            view,
+            aspect,
         })
+    }
+
+    fn frame_scene(pose: NetPose, scale: f64, labels: bool) -> Scene {
+        let view = ViewOptions {
+            labels,
+            ..ViewOptions::default()
+        };
+        scene_of(&pose, scale, &view, 4.0 / 3.0)
     }
 
     fn texts(s: &Scene) -> Vec<String> {
@@ -1128,41 +914,39 @@ mod tests {
 
     #[test]
     fn every_element_is_labelled() {
-        let p = Params::preset("report").expect("report");
-        let s = frame_scene(Pose::reference(&p), 1.0, true);
+        let s = frame_scene(rest_pose(), 1.0, true);
         let t = texts(&s);
         for name in [
-            "m1", "m2", "m3", "k1", "k2", "k3", "k4", "k5", "kt3", "c1", "c2", "c3", "c4", "c5",
-            "ct3", "Mode 1",
+            "palm",
+            "forearm",
+            "upper-arm",
+            "handle-palm",
+            "palm-forearm",
+            "forearm-elbow",
+            "kx",
+            "ky",
+            "kt",
+            "cx",
+            "cy",
+            "ct",
+            "Mode 1",
         ] {
-            assert!(t.iter().any(|x| x == name), "missing label {name}");
+            assert!(t.iter().any(|x| x == name), "missing label {name}: {t:?}");
         }
         assert_eq!(
-            texts(&frame_scene(Pose::reference(&p), 1.0, false)),
+            texts(&frame_scene(rest_pose(), 1.0, false)),
             vec!["Mode 1".to_owned()]
         );
     }
 
     #[test]
     fn print_width_sets_text_and_lines_in_points() {
-        let p = Params::preset("report").expect("report");
-        let layout = Layout::default();
-        let caption = vec!["Mode 1".to_owned()];
         let scene = |print_width_pt| {
             let view = ViewOptions {
                 print_width_pt,
                 ..ViewOptions::default()
             };
-            build(&Frame {
-                params: &p,
-                layout: &layout,
-                pose: Pose::reference(&p),
-                scale: 1.0,
-                overlays: &[],
-                caption: &caption,
-                view: &view,
-                aspect: 1.5,
-            })
+            scene_of(&rest_pose(), 1.0, &view, 1.5)
         };
         let size_of = |s: &Scene, what: &str| {
             s.primitives.iter().find_map(|prim| match prim {
@@ -1172,12 +956,12 @@ mod tests {
         };
         // The screen look: sizes fixed in metres.
         let screen = scene(None);
-        assert_eq!(size_of(&screen, "m1"), Some(Pens::SCREEN.label));
+        assert_eq!(size_of(&screen, "palm"), Some(Pens::SCREEN.label));
         assert_eq!(size_of(&screen, "Mode 1"), Some(Pens::SCREEN.caption));
         // 85 mm = 240.9 pt wide: 7 pt labels, 8 pt caption, 0.8 pt lines.
         let print = scene(Some(240.9));
         let m_per_pt = print.view.size().x / 240.9;
-        let label = size_of(&print, "m1").expect("labelled") / m_per_pt;
+        let label = size_of(&print, "palm").expect("labelled") / m_per_pt;
         let caption = size_of(&print, "Mode 1").expect("captioned") / m_per_pt;
         assert!(
             (label - 7.0).abs() < 1e-3 && (caption - 8.0).abs() < 1e-3,
@@ -1202,8 +986,7 @@ mod tests {
 
     #[test]
     fn view_has_the_target_aspect_and_contains_the_drawing() {
-        let p = Params::preset("report").expect("report");
-        let s = frame_scene(Pose::reference(&p), 1.0, true);
+        let s = frame_scene(rest_pose(), 1.0, true);
         let size = s.view.size();
         assert!((size.x / size.y - 4.0 / 3.0).abs() < 1e-5);
         for prim in &s.primitives {
@@ -1242,9 +1025,8 @@ mod tests {
         // Moving the palm by 1 cm (drawn) moves exactly two springs: k1's
         // palm end and k2's palm end, each by (1 cm, 0); their other ends
         // and every other spring's stay where they were.
-        let p = Params::preset("report").expect("report");
-        let rest = frame_scene(Pose::reference(&p), 1.0, false);
-        let mut pose = Pose::reference(&p);
+        let rest = frame_scene(rest_pose(), 1.0, false);
+        let mut pose = rest_pose();
         pose.q[0] = 0.01;
         let moved = frame_scene(pose, 1.0, false);
         let (a, b) = (spring_ends(&rest), spring_ends(&moved));
@@ -1273,11 +1055,11 @@ mod tests {
     #[test]
     fn one_scale_factor_multiplies_the_whole_pose() {
         // Drawing q with scale 2 is drawing 2q with scale 1.
-        let p = Params::preset("report").expect("report");
-        let mut pose = Pose::reference(&p);
-        pose.q = [1e-3, 2e-3, -1e-3, 5e-4, p.theta_eq + 0.01];
+        let (p, _) = seed();
+        let mut pose = rest_pose();
+        pose.q = vec![1e-3, 2e-3, -1e-3, 5e-4, p.theta_eq + 0.01];
         pose.x0 = 4e-4;
-        let a = frame_scene(pose, 2.0, true);
+        let a = frame_scene(pose.clone(), 2.0, true);
         let mut doubled = pose;
         for i in 0..4 {
             doubled.q[i] *= 2.0;
@@ -1301,9 +1083,9 @@ mod tests {
     fn spiral_winds_with_the_rotation() {
         // The spiral's outer end is fixed to the body: rotating the arm
         // moves the inner end only.
-        let p = Params::preset("report").expect("report");
-        let rest = frame_scene(Pose::reference(&p), 1.0, false);
-        let mut pose = Pose::reference(&p);
+        let (p, n) = seed();
+        let rest = frame_scene(rest_pose(), 1.0, false);
+        let mut pose = rest_pose();
         pose.q[4] += 0.2;
         let turned = frame_scene(pose, 1.0, false);
         let spiral = |s: &Scene| -> Vec<(Vec2, Vec2)> {
@@ -1322,7 +1104,8 @@ mod tests {
         };
         let (r, t) = (spiral(&rest), spiral(&turned));
         assert_eq!(r.len(), 90);
-        let shoulder = |theta: f64| (DVec2::new(theta.cos(), theta.sin()) * p.l).as_vec2();
+        let elbow = NetLayout::of(&n).elbow(0);
+        let shoulder = |theta: f64| (elbow + DVec2::new(theta.cos(), theta.sin()) * p.l).as_vec2();
         let (s0, s1) = (shoulder(p.theta_eq), shoulder(p.theta_eq + 0.2));
         assert!(
             ((r[89].1 - s0) - (t[89].1 - s1)).length() < 1e-6,

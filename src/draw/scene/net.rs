@@ -337,6 +337,12 @@ impl Tree {
 }
 
 impl NetLayout {
+    /// Link `link`'s elbow at rest, m.
+    #[cfg(test)]
+    pub(crate) fn elbow(&self, link: usize) -> DVec2 {
+        self.elbows[link]
+    }
+
     /// The layout of `network` (see the module's description).
     pub fn of(network: &Network) -> NetLayout {
         let tree = Tree::of(network);
@@ -811,9 +817,6 @@ fn link_geometry(network: &Network, l: usize, elbow: DVec2, theta: f64) -> scene
     let v = &network.links()[l].values;
     let dir = DVec2::new(theta.cos(), theta.sin());
     scene::Geometry {
-        handle: DVec2::ZERO,
-        palm: DVec2::ZERO,
-        forearm: DVec2::ZERO,
         elbow,
         shoulder: elbow + dir * v.length,
         com: elbow + dir * v.com,
