@@ -16,7 +16,7 @@ use handarm::physics::network::builtin;
 use handarm::physics::network::dynamics::simulate_network;
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, Glove};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::network::response::Harmonic;
 use handarm::physics::response::log_spaced;
 use handarm::physics::simulate::SimOptions;
 use handarm::physics::sweep::{sweep_network, sweep_values};
@@ -53,7 +53,7 @@ fn frf(c: &mut Criterion) {
     for (bench, name) in MODELS {
         let lin = NetLinear::new(&builtin::load(name).expect("built-in").network(name));
         c.bench_function(&format!("frf/{bench}"), |b| {
-            b.iter(|| NetHarmonic::new(black_box(&lin)).sweep(black_box(&hz)))
+            b.iter(|| Harmonic::new(black_box(&lin)).sweep(black_box(&hz)))
         });
     }
 }
@@ -147,7 +147,7 @@ fn identification(c: &mut Criterion) {
             (keys[3], 240.0),
         ])
         .expect("valid");
-    let h = NetHarmonic::new(&NetLinear::new(&hidden));
+    let h = Harmonic::new(&NetLinear::new(&hidden));
     let hz = log_spaced(10.0, 500.0, 40).expect("grid");
     let z: Vec<_> = hz
         .iter()

@@ -7,8 +7,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use handarm::draw::export::movie::Exporter;
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::ViewOptions;
-use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
-use handarm::draw::scene::drawing::NetDrawing;
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::scene::drawing::ModelDrawing;
 use handarm::draw::scene::shown::Shown;
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::builtin;
@@ -26,7 +26,7 @@ fn gif_export(c: &mut Criterion) {
     let network = builtin::load("report").expect("built-in").network("report");
     let lin = NetLinear::new(&network);
     let modes = network_modes(&lin).expect("solves");
-    let anim = NetModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
+    let anim = ModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
     let path = std::env::temp_dir().join(format!("handarm-bench-{}.gif", std::process::id()));
     let frames = 120;
     let mut group = c.benchmark_group("render");
@@ -38,7 +38,7 @@ fn gif_export(c: &mut Criterion) {
             // the first iteration).
             let mut exporter = Exporter::of(
                 &gpu,
-                NetDrawing::new(network.clone()),
+                ModelDrawing::new(network.clone()),
                 ViewOptions::default(),
                 0.035 / UNIT_PEAK_M,
                 [800, 600],

@@ -11,7 +11,7 @@ use handarm::physics::network::builtin;
 use handarm::physics::network::dynamics::simulate_network;
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, Glove};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{Field, Network};
 use handarm::physics::simulate::SimOptions;
 use num_complex::Complex64;
@@ -56,8 +56,8 @@ fn an_almost_rigid_glove_transmits_everything_and_adds_only_the_adapter() {
                 - bare.rigids().iter().map(|r| r.mass).sum::<f64>())
             .abs();
         let (zb, zg) = (
-            NetHarmonic::new(&NetLinear::new(&bare)),
-            NetHarmonic::new(&NetLinear::new(&gloved.network)),
+            Harmonic::new(&NetLinear::new(&bare)),
+            Harmonic::new(&NetLinear::new(&gloved.network)),
         );
         for hz in [10.0, 100.0, 1000.0] {
             let w = TAU * hz;

@@ -22,8 +22,8 @@ use std::path::{Path, PathBuf};
 use handarm::draw::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use handarm::draw::export::GifPalette;
 use handarm::draw::render::{Gpu, Offscreen};
-use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
-use handarm::draw::scene::net::{NetFrame, NetLayout, build_network};
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::scene::net::{Frame, Layout, build_network};
 use handarm::draw::scene::{PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions};
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::builtin;
@@ -91,16 +91,16 @@ fn mode_scene(
     let n = builtin::load(preset).expect("built-in").network(preset);
     let lin = NetLinear::new(&n);
     let modes = network_modes(&lin).expect("solves");
-    let anim = NetModeAnimation::of_network(&lin, &modes, r, ModeMotion::Undamped).expect("mode");
+    let anim = ModeAnimation::of_network(&lin, &modes, r, ModeMotion::Undamped).expect("mode");
     let scale = 0.035 / UNIT_PEAK_M;
     let mut pose = anim.pose_at(anim.period_s() / 4.0);
     if let Some((c, drawn_m)) = nudge {
         pose.q[c] += drawn_m / scale;
     }
     let caption = vec![format!("{preset} mode {r}, phase 90°")];
-    build_network(&NetFrame {
+    build_network(&Frame {
         network: &n,
-        layout: &NetLayout::of(&n),
+        layout: &Layout::of(&n),
         pose: &pose,
         scale,
         overlays: &[],

@@ -70,7 +70,7 @@ use std::time::Instant;
 use handarm::physics::modal::{NetModes, network_modes};
 use handarm::physics::network::builtin::{Preset, all_presets, load};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{
     Body, Element, Field, Link, LinkValues, Network, NetworkParts, Node, Rigid,
 };
@@ -702,7 +702,7 @@ fn check_dense(lin: &NetLinear, modes: &NetModes, stats: &mut Stats) -> Result<(
 /// A frequency response at a few frequencies: finite, or a clear error;
 /// the dampers' power is the power put in (module doc).
 fn check_response(lin: &NetLinear, stats: &mut Stats) -> Result<(), String> {
-    let harm = NetHarmonic::new(lin);
+    let harm = Harmonic::new(lin);
     for hz in [1.0, 100.0, 1e4] {
         stats.responses += 1;
         let p = match harm.at(hz) {

@@ -9,10 +9,10 @@ use handarm::Model;
 use handarm::physics::modal::{Modes, network_modes};
 use handarm::physics::network::builtin::{self, Preset, all_presets};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{Network, NetworkError};
 use handarm::physics::params::Params;
-use handarm::physics::response::{Harmonic, PowerBasis};
+use handarm::physics::response::{ChainResponse, PowerBasis};
 use num_complex::Complex64;
 
 fn network(preset: &str) -> Network {
@@ -52,7 +52,7 @@ fn model_2_impedance_and_shares_match_the_closed_form() {
     for preset in ["iso10068-c2-xh", "iso10068-c2-yh", "iso10068-c2-zh"] {
         let n = network(preset);
         let lin = NetLinear::new(&n);
-        let harmonic = NetHarmonic::new(&lin);
+        let harmonic = Harmonic::new(&lin);
         let palm = lin.group_index("palm");
         let fingers = lin.group_index("fingers");
         let arm = lin.group_index("arm");
@@ -142,7 +142,7 @@ fn model_2_undamped_frequencies_with_the_handle_held() {
 fn element_power_sums_to_the_power_put_in_at_the_handle_on_every_model() {
     for preset in all_presets() {
         let lin = NetLinear::new(&network(preset));
-        let harmonic = NetHarmonic::new(&lin);
+        let harmonic = Harmonic::new(&lin);
         for hz in [2.0, 16.0, 63.0, 200.0, 800.0] {
             let p = harmonic.at(hz).expect("solves");
             for basis in PowerBasis::ALL {
@@ -161,15 +161,15 @@ fn element_power_sums_to_the_power_put_in_at_the_handle_on_every_model() {
 
 #[test]
 fn the_seed_arm_as_a_network_has_the_seeds_response() {
-    // NetHarmonic takes the seed's chain for the coordinates (the
+    // Harmonic takes the seed's chain for the coordinates (the
     // elimination is held to it in network/response.rs); what is checked
     // here is the network's own part: the permutation, the stretches, the
     // shares that sum to the impedance and the power per element, against
     // the seed's formulas.
     for preset in ["report", "undamped", "iso10068-zh"] {
         let p = Params::preset(preset).expect("preset");
-        let seed = Harmonic::new(&Model::new(p));
-        let net = NetHarmonic::new(&NetLinear::new(&Network::seed(&p, None)));
+        let seed = ChainResponse::new(&Model::new(p));
+        let net = Harmonic::new(&NetLinear::new(&Network::seed(&p, None)));
         for hz in [3.0, 22.0, 110.0, 480.0, 1000.0] {
             let (a, b) = (seed.at(hz).expect("seed"), net.at(hz).expect("network"));
             let rel = (a.impedance - b.impedance).norm() / a.impedance.norm();
@@ -242,8 +242,8 @@ fn report_fingers_without_its_finger_elements_is_the_report_arm() {
     }
     let report = Params::preset("report").expect("report");
     // The response: the fingers, held by nothing, carry nothing.
-    let seed = Harmonic::new(&Model::new(report));
-    let net = NetHarmonic::new(&NetLinear::new(&without));
+    let seed = ChainResponse::new(&Model::new(report));
+    let net = Harmonic::new(&NetLinear::new(&without));
     for hz in [5.0, 40.0, 300.0] {
         let (a, b) = (seed.at(hz).expect("seed"), net.at(hz));
         // The free fingers make K − Ω²M + iΩC singular only at Ω = 0.
@@ -519,7 +519,7 @@ fn model_2_steady_state_matches_its_harmonic_response() {
     let n = network("iso10068-c2-zh");
     let lin = NetLinear::new(&n);
     let hz = 40.0;
-    let h = NetHarmonic::new(&lin).at(hz).expect("solves").h[0];
+    let h = Harmonic::new(&lin).at(hz).expect("solves").h[0];
     let e = Excitation::parse("sine:amp=0.001,hz=40", 0.5).expect("spec");
     let opts = SimOptions {
         duration_s: 0.5,

@@ -16,7 +16,7 @@ use handarm::physics::modal::Modes;
 use handarm::physics::network::Network;
 use handarm::physics::network::dynamics::simulate_network;
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::network::response::Harmonic;
 use handarm::physics::params::{ParamKey, ParamValues, Params};
 use handarm::physics::simulate::SimOptions;
 use handarm::{Linear, Model};
@@ -211,7 +211,7 @@ fn check_undamped_agreement(params: &Params) -> Result<(), String> {
 /// debug build in CI keeps to seconds).
 fn check_response_and_simulation(params: &Params, modes: &Modes) -> Result<(), String> {
     let lin = NetLinear::new(&Network::seed(params, None));
-    let harm = NetHarmonic::new(&lin);
+    let harm = Harmonic::new(&lin);
     for hz in [1.0, 100.0, 1e4] {
         if let Ok(p) = harm.at(hz) {
             let values = p.h.iter().chain([&p.impedance]);
@@ -343,7 +343,7 @@ fn the_files_that_broke_the_old_solvers() {
         assert!((a - b).abs() < 1e-5 * b, "mode {r}: {a} vs clamped {b}");
     }
     let lin = NetLinear::new(&Network::seed(&p, None));
-    let x1 = NetHarmonic::new(&lin).at(100.0).expect("response").h[0];
+    let x1 = Harmonic::new(&lin).at(100.0).expect("response").h[0];
     assert!((x1 - 1.0).norm() < 1e-5, "|x1| = {}", x1.norm());
 }
 

@@ -6,9 +6,9 @@ use std::f64::consts::TAU;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::undamped_modes;
 use handarm::physics::network::Network;
-use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
+use handarm::physics::network::dynamics::{Trajectory, simulate_network};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::network::response::Harmonic;
 use handarm::physics::simulate::SimOptions;
 use handarm::{Model, Params};
 
@@ -21,7 +21,7 @@ fn lin(model: &Model) -> NetLinear {
     NetLinear::new(&Network::seed(model.params(), None))
 }
 
-fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool) -> NetTrajectory {
+fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool) -> Trajectory {
     let e = Excitation::parse(spec, duration_s).expect("spec");
     let opts = SimOptions {
         duration_s,
@@ -35,14 +35,8 @@ fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool)
 /// Largest deviation, over the last `window_s` of the run, of each
 /// coordinate from the steady state Im(H X0 e^{iΩt}), relative to the
 /// largest steady amplitude among the translations (θ3 scaled by L).
-fn steady_state_error(
-    model: &Model,
-    tr: &NetTrajectory,
-    amp_m: f64,
-    hz: f64,
-    window_s: f64,
-) -> f64 {
-    let h = NetHarmonic::new(&lin(model)).at(hz).expect("response").h;
+fn steady_state_error(model: &Model, tr: &Trajectory, amp_m: f64, hz: f64, window_s: f64) -> f64 {
+    let h = Harmonic::new(&lin(model)).at(hz).expect("response").h;
     let l = model.params().l;
     let theta_eq = model.params().theta_eq;
     let scale = (0..5)

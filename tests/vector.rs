@@ -19,8 +19,8 @@ use std::path::{Path, PathBuf};
 use handarm::draw::export::movie::write_scene_png;
 use handarm::draw::figure::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
-use handarm::draw::scene::net::{NetFrame, NetLayout, build_network};
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::scene::net::{Frame, Layout, build_network};
 use handarm::draw::scene::{Overlay, PALETTE, Primitive, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
 use handarm::physics::modal::network_modes;
@@ -51,7 +51,7 @@ fn linkage_scene(size_mm: [f64; 2]) -> Scene {
     let network = builtin::load("report").expect("built-in").network("report");
     let lin = NetLinear::new(&network);
     let modes = network_modes(&lin).expect("solves");
-    let anim = NetModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
+    let anim = ModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
     let [a, b] = anim.extremes();
     let overlay = [Overlay {
         pose: b,
@@ -62,9 +62,9 @@ fn linkage_scene(size_mm: [f64; 2]) -> Scene {
         "Mode 1 & its extremes".to_owned(),
         "shape scaled to 35 mm peak; both extremes (the second in green)".to_owned(),
     ];
-    build_network(&NetFrame {
+    build_network(&Frame {
         network: &network,
-        layout: &NetLayout::of(&network),
+        layout: &Layout::of(&network),
         pose: &a,
         scale: 0.035 / UNIT_PEAK_M,
         overlays: &overlay,

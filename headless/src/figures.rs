@@ -19,14 +19,14 @@ use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::glove::{glove_figure, glove_table};
-use handarm::draw::figure::net::{net_mode_figures, net_response_figures, oscillating_modes};
+use handarm::draw::figure::net::{mode_figures, oscillating_modes, response_figures};
 use handarm::draw::figure::table::{Table, modes_table, params_table};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::ViewOptions;
-use handarm::draw::scene::animate::{Animation, ModeMotion, NetModeAnimation, Rest, UNIT_PEAK_M};
-use handarm::draw::scene::drawing::{Drawing, NetDrawing};
+use handarm::draw::scene::animate::{Animation, ModeAnimation, ModeMotion, Rest, UNIT_PEAK_M};
+use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
 use handarm::draw::vector::{pdf, svg};
 use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
@@ -291,8 +291,8 @@ fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Re
         band: iso_band(args, n.axis()),
         data: data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
-    let mut figures = net_mode_figures(&lin, &modes, set, size)?;
-    figures.extend(net_response_figures(&lin, &modes, set, size, &reference)?);
+    let mut figures = mode_figures(&lin, &modes, set, size)?;
+    figures.extend(response_figures(&lin, &modes, set, size, &reference)?);
     let swept = match (&args.sweep, n.links().first()) {
         (Some(range), _) => Some(sweep_key(range, |k| n.key(k))?),
         (None, Some(link)) => {
@@ -305,7 +305,7 @@ fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Re
         let name = n.key_name(key);
         let values = sweep_values(&name, from, to, SWEEP_POINTS, false)?;
         let sweep = sweep_network(n, key, &values)?;
-        figures.push(figure::net_sweep_figure(&sweep, n, set, size)?);
+        figures.push(figure::sweep_figure(&sweep, n, set, size)?);
     }
     if let (Some(spec), Some(duration)) = (&args.simulate, args.duration) {
         let excitation = Excitation::parse_for(spec, duration, lin.dof())?;
@@ -402,10 +402,10 @@ fn write_gifs(
     gpu: &Gpu,
 ) -> Result<Vec<Entry>> {
     let scale = GIF_AMPLITUDE_M / UNIT_PEAK_M;
-    let drawing = NetDrawing::new(lin.network.clone());
+    let drawing = ModelDrawing::new(lin.network.clone());
     let mut entries = Vec::new();
     for (n, u, d) in oscillating_modes(lin, modes) {
-        let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
+        let anim = ModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
         let caption = captions::mode_gif(name, n, u, d, scale);
         let pair = (anim, drawing.clone());
         entries.push(write_gif(dir, pair, (n, caption), origin, gpu)?);

@@ -10,7 +10,7 @@ use handarm::physics::modal::{NetModes, network_modes};
 use handarm::physics::network::Network;
 use handarm::physics::network::builtin::{self, MODELS};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::{NetHarmonic, NetPoint};
+use handarm::physics::network::response::{Harmonic, Point};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -21,7 +21,7 @@ use crate::output::{
 };
 use handarm::draw::number::{Digits, cell, fixed, sci};
 use handarm::physics::excitation::Excitation;
-use handarm::physics::network::dynamics::{NetTrajectory, simulate_network};
+use handarm::physics::network::dynamics::{Trajectory, simulate_network};
 use handarm::physics::simulate::SimOptions;
 
 /// `models`: the built-in models and their presets.
@@ -102,7 +102,7 @@ pub fn modes(out: &mut Vec<u8>, origin: &str, network: &Network, json: bool) -> 
     let lin = NetLinear::new(network);
     let modes = network_modes(&lin)?;
     if json {
-        let mac = modes.net_mac(&lin.m);
+        let mac = modes.mac(&lin.m);
         let (undamped, damped) = modes_json(&modes);
         let value = ModesJson {
             model: network.name().map(str::to_owned),
@@ -190,7 +190,7 @@ fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &NetLinear, modes: &NetMode
             .collect();
         writeln!(out, "{:>4}  {}", r + 1, cells.join(" "))?;
     }
-    mac_table(out, &modes.net_mac(&lin.m))
+    mac_table(out, &modes.mac(&lin.m))
 }
 
 #[derive(Serialize)]
@@ -200,7 +200,7 @@ struct Series {
 }
 
 impl Series {
-    fn of(points: &[NetPoint], f: impl Fn(&NetPoint) -> Complex64) -> Series {
+    fn of(points: &[Point], f: impl Fn(&Point) -> Complex64) -> Series {
         Series {
             re: points.iter().map(|p| f(p).re).collect(),
             im: points.iter().map(|p| f(p).im).collect(),
@@ -245,7 +245,7 @@ struct FrfJson {
 }
 
 /// Power per element and per group at each point.
-fn power_tables(lin: &NetLinear, points: &[NetPoint], spec: PowerSpec) -> PowerJson {
+fn power_tables(lin: &NetLinear, points: &[Point], spec: PowerSpec) -> PowerJson {
     let per_point: Vec<Vec<f64>> = points.iter().map(|p| spec.elements(p)).collect();
     let mut elements = BTreeMap::new();
     let mut groups: BTreeMap<String, Vec<f64>> = lin
@@ -289,7 +289,7 @@ pub fn frf(
     format: FrfFormat,
 ) -> Result<()> {
     let lin = NetLinear::new(network);
-    let points = NetHarmonic::new(&lin).sweep(hz)?;
+    let points = Harmonic::new(&lin).sweep(hz)?;
     match format {
         FrfFormat::Json => {
             let power = power_tables(&lin, &points, spec);
@@ -322,7 +322,7 @@ pub fn frf(
                     })
                     .collect(),
                 impedance: Series::of(&points, |p| p.impedance),
-                apparent_mass: Series::of(&points, NetPoint::apparent_mass),
+                apparent_mass: Series::of(&points, Point::apparent_mass),
                 impedance_share: lin
                     .groups
                     .iter()
@@ -340,7 +340,7 @@ pub fn frf(
     }
 }
 
-fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &[NetPoint], spec: PowerSpec) -> Result<()> {
+fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &[Point], spec: PowerSpec) -> Result<()> {
     let mut header = vec!["hz".to_owned()];
     let shoulders = lin.shoulders();
     let complex = lin
@@ -392,7 +392,7 @@ fn frf_table(
     out: &mut Vec<u8>,
     origin: &str,
     lin: &NetLinear,
-    points: &[NetPoint],
+    points: &[Point],
     spec: PowerSpec,
 ) -> Result<()> {
     writeln!(
@@ -532,7 +532,7 @@ pub fn simulate(
     }
 }
 
-fn trajectory_csv(out: &mut Vec<u8>, lin: &NetLinear, tr: &NetTrajectory) -> Result<()> {
+fn trajectory_csv(out: &mut Vec<u8>, lin: &NetLinear, tr: &Trajectory) -> Result<()> {
     let mut header = vec!["t_s".to_owned(), "x0_m".to_owned()];
     for c in &lin.coordinates {
         header.push(format!("{}_{}", c.name, c.unit));
@@ -559,7 +559,7 @@ fn trajectory_summary(
     (origin, spec): (&str, &str),
     lin: &NetLinear,
     opts: &SimOptions,
-    tr: &NetTrajectory,
+    tr: &Trajectory,
 ) -> Result<()> {
     let kind = if opts.linear {
         "linearised"

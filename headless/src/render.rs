@@ -9,8 +9,8 @@ use clap::Args;
 use handarm::draw::export::AtomicFile;
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation, NetRest, Rest};
-use handarm::draw::scene::drawing::{Drawing, NetDrawing};
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, Rest, RestAngles};
+use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
 use handarm::draw::scene::shown::{Extras, Motion, Reading, Run};
 use handarm::draw::scene::{Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
@@ -203,9 +203,9 @@ fn motion(
     lin: &NetLinear,
     modes: &handarm::physics::modal::NetModes,
     frames: usize,
-) -> Result<Motion<NetRest>> {
+) -> Result<Motion<RestAngles>> {
     Ok(match (&args.mode, &args.excitation) {
-        (Some(n), _) => Motion::Mode(NetModeAnimation::of_network(
+        (Some(n), _) => Motion::Mode(ModeAnimation::of_network(
             lin,
             modes,
             *n,
@@ -266,7 +266,7 @@ pub fn run(args: RenderArgs, network: &Network, origin: &str) -> Result<()> {
     let motion = motion(&args, &lin, &modes, frames)?;
     draw(
         &args,
-        NetDrawing::new(network.clone()),
+        ModelDrawing::new(network.clone()),
         &motion,
         origin,
         frames,

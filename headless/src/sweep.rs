@@ -82,7 +82,7 @@ pub fn run(args: SweepArgs, n: &Network, origin: &str, out: &mut Vec<u8>) -> Res
     let values = sweep_values(&name, args.from, args.to, args.points, args.log)?;
     let sweep = sweep_network(n, key, &values)?;
     if let Some(path) = &args.png {
-        let plot = handarm::draw::figure::net_sweep_plot(&sweep, n)?;
+        let plot = handarm::draw::figure::sweep_plot(&sweep, n)?;
         write_png(
             path,
             args.size,

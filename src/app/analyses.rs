@@ -11,9 +11,9 @@ use handarm::hav::tools::Tool;
 use handarm::physics::iso10819::{self, Transmissibility};
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, DEFAULT_SKIN_KG, Glove, Material};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::NetHarmonic;
+use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{Field, Key, Network};
-use handarm::physics::sweep::{NetSweep, sweep_network, sweep_values};
+use handarm::physics::sweep::{Sweep, sweep_network, sweep_values};
 
 /// What the exposure tab evaluates.
 #[derive(Debug, Clone, PartialEq)]
@@ -122,7 +122,7 @@ pub struct SweepCache {
     inputs: SweepInputs,
     network: Network,
     /// The curves, or why there are none.
-    pub result: Result<NetSweep, String>,
+    pub result: Result<Sweep, String>,
 }
 
 /// The sweep of `inputs` around `network`, from `cache` when it is current.
@@ -130,7 +130,7 @@ pub fn sweep<'a>(
     cache: &'a mut Option<SweepCache>,
     inputs: &SweepInputs,
     network: &Network,
-) -> &'a Result<NetSweep, String> {
+) -> &'a Result<Sweep, String> {
     let stale = cache
         .as_ref()
         .is_none_or(|c| c.inputs != *inputs || c.network != *network);
@@ -273,7 +273,7 @@ pub fn evaluate_glove(
     };
     let tone = ToneMotion::from_weighted(accel, hz).map_err(|e| e.to_string())?;
     let power = |lin: &NetLinear, glove: &[usize]| -> Result<Vec<(String, f64)>, String> {
-        let p = NetHarmonic::new(lin).at(hz).map_err(|e| e.to_string())?;
+        let p = Harmonic::new(lin).at(hz).map_err(|e| e.to_string())?;
         Ok(iso10819::power_by_group(lin, &p, glove, tone.amplitude_m))
     };
     let elements: Vec<usize> = gloved.contacts.iter().map(|c| c.glove).collect();

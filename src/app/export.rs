@@ -11,7 +11,7 @@ use super::ui::{Chrome, StillFormat};
 use super::worker::Worker;
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::drawing::{Drawing, NetDrawing};
+use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
 use handarm::draw::scene::shown::Shown;
 use handarm::draw::scene::{Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
@@ -100,7 +100,7 @@ pub(super) fn start_gif(state: &mut AppState, chrome: &Chrome, gpu: Arc<Gpu>) ->
         let tick = || {
             done.fetch_add(1, Ordering::Relaxed);
         };
-        let drawing = NetDrawing::new(movie.network);
+        let drawing = ModelDrawing::new(movie.network);
         let written = write_gif(
             &gpu,
             drawing,

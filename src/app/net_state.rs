@@ -5,7 +5,7 @@
 //!
 //! A network's keys are `PART.FIELD` ([`Network::keys`]); every edit is
 //! checked by the model file's rules ([`Network::with`]) and re-solved at
-//! once ([`NetSolution::solve`]: linearisation, modes over the forest, the
+//! once ([`Solution::solve`]: linearisation, modes over the forest, the
 //! harmonic response on the plots' frequencies). Mode tracks follow each
 //! mode by the mass-weighted MAC.
 
@@ -14,19 +14,19 @@ use std::time::Instant;
 use super::analyses::{SweepCache, SweepInputs};
 use super::calibration::FitJob;
 use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
-use handarm::draw::scene::net::NetLayout;
-use handarm::draw::scene::net::NetPose;
+use handarm::draw::scene::net::Layout;
+use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Run;
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{NetModes, complex_mass, net_mass_mac_complex, network_modes};
-use handarm::physics::network::dynamics::NetTrajectory;
+use handarm::physics::network::dynamics::Trajectory;
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::{NetHarmonic, NetPoint};
+use handarm::physics::network::response::{Harmonic, Point};
 use handarm::physics::network::{Key, Network};
 
 /// Everything solved from one network.
 #[derive(Debug, Clone)]
-pub struct NetSolution {
+pub struct Solution {
     /// The linearised equations (the network inside).
     pub lin: NetLinear,
     /// Undamped and damped modes, sorted as `modal` sorts them.
@@ -34,17 +34,17 @@ pub struct NetSolution {
     /// The mode numbers shown.
     pub tracks: Tracks,
     /// The harmonic response on the plots' frequencies ([`plot_hz`]).
-    pub response: Vec<NetPoint>,
+    pub response: Vec<Point>,
     /// Its drawing's layout (body sizes follow the masses).
-    pub layout: NetLayout,
+    pub layout: Layout,
     /// Wall time the solve took, s.
     pub solve_s: f64,
 }
 
-impl NetSolution {
+impl Solution {
     /// Solves `network`; with `previous` (the same topology), tracks its
     /// modes by the mass MAC.
-    pub fn solve(network: &Network, previous: Option<&NetSolution>) -> Result<NetSolution, String> {
+    pub fn solve(network: &Network, previous: Option<&Solution>) -> Result<Solution, String> {
         let start = Instant::now();
         let lin = NetLinear::new(network);
         let modes = network_modes(&lin).map_err(|e| e.to_string())?;
@@ -52,14 +52,14 @@ impl NetSolution {
             (previous.filter(|p| p.lin.dof() == lin.dof())).map(|p| (&p.tracks, &p.modes));
         let mc = complex_mass(&lin.m);
         let tracks = Tracks::of(&modes, previous, |a, b| net_mass_mac_complex(&mc, a, b));
-        let harmonic = NetHarmonic::new(&lin);
+        let harmonic = Harmonic::new(&lin);
         // A point on an undamped resonance hit exactly is skipped.
         let response = plot_hz()
             .iter()
             .filter_map(|&hz| harmonic.at(hz).ok())
             .collect();
-        Ok(NetSolution {
-            layout: NetLayout::of(network),
+        Ok(Solution {
+            layout: Layout::of(network),
             lin,
             modes,
             tracks,
@@ -76,28 +76,28 @@ impl NetSolution {
 
 /// A finished run of a network.
 #[derive(Debug, Clone)]
-pub struct NetRun {
+pub struct SimRun {
     /// The excitation spec it ran.
     pub spec: String,
     /// The equations it ran (the network as it was).
     pub lin: NetLinear,
     /// The result.
-    pub trajectory: NetTrajectory,
+    pub trajectory: Trajectory,
     /// Its poses as drawn.
-    pub drawn: Run<NetPose>,
+    pub drawn: Run<Pose>,
     /// Wall time, s.
     pub wall_s: f64,
 }
 
 /// The explorer's state of the network shown.
 #[derive(Debug)]
-pub struct NetSession {
+pub struct Session {
     /// The current solution (of the last valid values).
-    pub solution: NetSolution,
+    pub solution: Solution,
     keys: Vec<Key>,
     fields: Vec<ParamField>,
     /// The latest finished run.
-    pub run: Option<NetRun>,
+    pub run: Option<SimRun>,
     /// The running simulation.
     pub job: Option<SimJob>,
     /// The sweep plot's inputs.
@@ -112,13 +112,13 @@ pub struct NetSession {
     pub undo: Vec<(Network, String)>,
 }
 
-impl NetSession {
+impl Session {
     /// The explorer's state on `solution`.
-    pub fn new(solution: NetSolution) -> NetSession {
+    pub fn new(solution: Solution) -> Session {
         let network = solution.network();
         let keys = network.keys();
         let sweep = SweepInputs::around(network, keys[0]);
-        let mut session = NetSession {
+        let mut session = Session {
             fields: Vec::new(),
             keys,
             solution,
@@ -207,7 +207,7 @@ impl NetSession {
     /// Re-solves with `network` (the same topology); an analysis that
     /// fails leaves the last solution in place and returns its message.
     pub fn apply(&mut self, network: &Network) -> Result<(), String> {
-        self.solution = NetSolution::solve(network, Some(&self.solution))?;
+        self.solution = Solution::solve(network, Some(&self.solution))?;
         Ok(())
     }
 }

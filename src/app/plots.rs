@@ -9,16 +9,16 @@
 use egui::Color32;
 
 use super::analyses::{SweepInputs, sweep};
-use super::net_state::NetSession;
+use super::net_state::Session;
 use super::plot_common::{
     MarkerNames, add_fit, basis_label, no_run, now_marker, power_basis_menu, resonances, show_spec,
 };
 use super::state::{AppState, PlotTab};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::net::{
-    PowerUnit, carrying_group_names, group_power_plot_in, impedance_shares_plot,
-    net_apparent_mass_plot, net_bode_plot, net_damper_power_plot_in, net_impedance_plot,
-    net_moving_coords, net_response_points, net_trajectory_plot, ratio_unit,
+    PowerUnit, apparent_mass_plot, bode_plot, carrying_group_names, damper_power_plot_in,
+    group_power_plot_in, impedance_plot, impedance_shares_plot, moving_coords, ratio_unit,
+    response_points, trajectory_plot,
 };
 use handarm::draw::figure::plot::Plot;
 use handarm::draw::figure::{self, BAND_HZ, ImpedanceReference, Resonance};
@@ -63,7 +63,7 @@ fn bode(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
     let net = &state.net;
     let lin = &net.solution.lin;
     let pts = &net.solution.response;
-    let moving = net_moving_coords(lin, pts);
+    let moving = moving_coords(lin, pts);
     let Some(&first) = moving.first() else {
         ui.label("No coordinate moves with the handle.");
         return;
@@ -83,7 +83,7 @@ fn bode(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
             });
     });
     remember(ui, "bode coordinate", c);
-    let spec = net_bode_plot(lin, pts, c, res);
+    let spec = bode_plot(lin, pts, c, res);
     let name = &lin.coordinates[c].name;
     let caption = captions::bode(
         &state.origin,
@@ -126,7 +126,7 @@ fn impedance(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
             captions::impedance_shares(&state.origin, &carrying_group_names(lin, pts), BAND_HZ, &n),
         ),
         ImpedanceView::ApparentMass => (
-            net_apparent_mass_plot(pts, res),
+            apparent_mass_plot(pts, res),
             captions::apparent_mass(&state.origin, BAND_HZ, &n),
         ),
     };
@@ -142,17 +142,13 @@ fn impedance(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
 
 /// The impedance with the ISO band, the loaded data, and a fit not yet
 /// applied dashed.
-fn impedance_with_references(
-    state: &AppState,
-    net: &NetSession,
-    res: &[Resonance],
-) -> (Plot, String) {
+fn impedance_with_references(state: &AppState, net: &Session, res: &[Resonance]) -> (Plot, String) {
     let lin = &net.solution.lin;
     let reference = ImpedanceReference {
         band: state.fit.show_band.then_some(state.fit.axis),
         data: state.fit.data.as_ref().map(|(name, d)| (name.as_str(), d)),
     };
-    let mut spec = net_impedance_plot(&net.solution.response, res, &reference);
+    let mut spec = impedance_plot(&net.solution.response, res, &reference);
     let band = (reference.band).and_then(|axis| Some(compare(lin, axis).ok()?.magnitude_count()));
     let mut caption = captions::impedance_with(
         &state.origin,
@@ -162,9 +158,9 @@ fn impedance_with_references(
         reference.data.map(|(name, _)| name),
     );
     if let Some((report, _)) = &net.fit_result
-        && let Ok(fitted) = net_response_points(&NetLinear::new(&report.params))
+        && let Ok(fitted) = response_points(&NetLinear::new(&report.params))
     {
-        let fit = net_impedance_plot(&fitted, &[], &ImpedanceReference::default());
+        let fit = impedance_plot(&fitted, &[], &ImpedanceReference::default());
         add_fit(&mut spec, fit, &mut caption);
     }
     (spec, caption)
@@ -195,7 +191,7 @@ fn power(ui: &mut egui::Ui, state: &mut AppState, res: &[Resonance]) {
         )
     } else {
         (
-            net_damper_power_plot_in(lin, pts, unit, res),
+            damper_power_plot_in(lin, pts, unit, res),
             captions::damper_power(&state.origin, BAND_HZ, &n),
         )
     };
@@ -210,7 +206,7 @@ fn coordinates(ui: &mut egui::Ui, state: &AppState) {
     let Some(run) = state.net.run.as_ref() else {
         return no_run(ui);
     };
-    let mut spec = net_trajectory_plot(&run.lin, &run.trajectory);
+    let mut spec = trajectory_plot(&run.lin, &run.trajectory);
     now_marker(&mut spec, state.anim.t_s);
     let angles = spec.panels.len() > 1;
     let caption = captions::trajectory(&state.origin, &run.spec, angles);
@@ -228,7 +224,7 @@ fn energy(ui: &mut egui::Ui, state: &AppState) {
 }
 
 /// The sweep tab on a network: any of its keys.
-fn show_sweep(ui: &mut egui::Ui, net: &mut NetSession, origin: &str) {
+fn show_sweep(ui: &mut egui::Ui, net: &mut Session, origin: &str) {
     let network = net.network().clone();
     let keys = net.keys().to_vec();
     let inputs = &mut net.sweep;
@@ -256,7 +252,7 @@ fn show_sweep(ui: &mut egui::Ui, net: &mut NetSession, origin: &str) {
             return;
         }
     };
-    let spec = match figure::net_sweep_plot(sweep, &network) {
+    let spec = match figure::sweep_plot(sweep, &network) {
         Ok(spec) => spec,
         Err(e) => {
             ui.colored_label(ERROR, e.to_string());

@@ -11,7 +11,7 @@ use super::worker::Worker;
 use handarm::draw::number::trimmed;
 use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::modal::Modes;
-use handarm::physics::network::dynamics::NetTrajectory;
+use handarm::physics::network::dynamics::Trajectory;
 use handarm::physics::network::linear::NetLinear;
 use handarm::physics::response::log_spaced;
 use handarm::physics::simulate::SimError;
@@ -153,7 +153,7 @@ impl Tracks {
 /// `P` is what the run was made with (the model's linearisation), `T`
 /// what it gives.
 #[derive(Debug)]
-pub struct SimJob<P = NetLinear, T = NetTrajectory> {
+pub struct SimJob<P = NetLinear, T = Trajectory> {
     /// The spec.
     pub spec: String,
     /// What the run was made with.

@@ -10,7 +10,7 @@ use super::state::{AppState, ExcitationKind, Extras, Level, Movie, Source};
 use super::ui::{self, Chrome, UiActions};
 use handarm::draw::scene::Scene;
 use handarm::draw::scene::animate::ModeMotion;
-use handarm::draw::scene::drawing::{Drawing, NetDrawing};
+use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
 use handarm::physics::network::Key;
 use handarm::{ParamKey, Params};
 
@@ -547,7 +547,7 @@ fn window_scene_at(app: &mut AppState, t_s: f64, aspect: f64) -> Scene {
 /// model's drawing, as [`super::export::start_gif`] hands them to the
 /// exporter.
 fn export_scenes(app: &AppState, movie: &Movie, aspect: f64) -> Vec<Scene> {
-    let drawing = NetDrawing::new(movie.network.clone());
+    let drawing = ModelDrawing::new(movie.network.clone());
     (movie.frames.iter())
         .map(|f| {
             let frame = (&app.anim.view, app.scale(), aspect);

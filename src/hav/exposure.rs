@@ -27,7 +27,7 @@ use serde::Serialize;
 use crate::hav::weighting::wh_magnitude;
 use crate::physics::network::Node;
 use crate::physics::network::linear::NetLinear;
-use crate::physics::network::response::NetHarmonic;
+use crate::physics::network::response::Harmonic;
 use crate::physics::params::readable_number;
 use crate::physics::response::ResponseError;
 
@@ -392,7 +392,7 @@ impl ArmResponse {
     /// vibration enters the hand; the others are informative), a link's
     /// elbow and shoulder (informative), and the power per element.
     pub fn of(lin: &NetLinear, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
-        let p = NetHarmonic::new(lin).at(motion.freq_hz)?;
+        let p = Harmonic::new(lin).at(motion.freq_hz)?;
         let network = &lin.network;
         let point = |name: String, informative: bool, t: f64| NamedPoint {
             name,
@@ -628,7 +628,7 @@ mod tests {
         use crate::physics::model::Model;
         use crate::physics::network::Network;
         use crate::physics::network::builtin;
-        use crate::physics::response::Harmonic;
+        use crate::physics::response::ChainResponse;
         let p = Params::preset("report").expect("report");
         let lin = NetLinear::new(&Network::seed(&p, None));
         for (a, f) in [(9.0, 72.0), (2.0, 8.0), (6.0, 203.0)] {
@@ -636,7 +636,7 @@ mod tests {
             let net = ArmResponse::of(&lin, &motion).expect("network");
             // The seed's own transmissibilities from its chain: palm and
             // forearm, the elbow's x and y, the shoulder's lever on θ3.
-            let h = Harmonic::new(&Model::new(p)).at(f).expect("chain");
+            let h = ChainResponse::new(&Model::new(p)).at(f).expect("chain");
             let [sx, sy] = h.shoulder();
             let chain = [
                 h.h[0].norm(),

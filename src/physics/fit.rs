@@ -42,7 +42,7 @@ use num_complex::Complex64;
 use crate::physics::iso10068::{Axis, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::network::linear::NetLinear;
-use crate::physics::network::response::NetHarmonic;
+use crate::physics::network::response::Harmonic;
 use crate::physics::network::{Key, Network};
 use crate::physics::params::{ParamRange, readable_number};
 
@@ -87,7 +87,7 @@ impl FitModel for Network {
         self.with_all(values).map_err(|e| e.to_string())
     }
     fn response(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
-        let harmonic = NetHarmonic::new(&NetLinear::new(self));
+        let harmonic = Harmonic::new(&NetLinear::new(self));
         hz.iter()
             .map(|&f| harmonic.at(f).ok().map(|p| p.impedance))
             .collect()
@@ -831,7 +831,7 @@ mod tests {
     use crate::physics::measured::DataPoint;
     use crate::physics::model::Model;
     use crate::physics::params::{ParamKey, Params};
-    use crate::physics::response::{Harmonic, log_spaced};
+    use crate::physics::response::{ChainResponse, log_spaced};
 
     /// The seed arm by its flat keys and its chain's response: the test
     /// model of the fit's own properties (the model the product fits is a
@@ -858,7 +858,7 @@ mod tests {
             Params::new(v).map_err(|e| e.to_string())
         }
         fn response(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
-            let harmonic = Harmonic::new(&Model::new(*self));
+            let harmonic = ChainResponse::new(&Model::new(*self));
             hz.iter()
                 .map(|&f| harmonic.at(f).ok().map(|p| p.impedance))
                 .collect()
@@ -904,7 +904,7 @@ mod tests {
     /// Impedance of `p` at 40 log-spaced frequencies, 10 to 500 Hz, with 1 %
     /// modulus and 0.5° phase noise.
     fn synthetic(p: &Params, seed: u64) -> DrivingPointData {
-        let h = Harmonic::new(&Model::new(*p));
+        let h = ChainResponse::new(&Model::new(*p));
         let mut noise = Normal(seed);
         let points = log_spaced(10.0, 500.0, 40)
             .expect("sweep")

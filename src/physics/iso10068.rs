@@ -17,7 +17,7 @@ use std::sync::OnceLock;
 use num_complex::Complex64;
 
 use crate::physics::network::linear::NetLinear;
-use crate::physics::network::response::NetHarmonic;
+use crate::physics::network::response::Harmonic;
 use crate::physics::response::ResponseError;
 
 /// The table, as shipped.
@@ -144,7 +144,7 @@ impl Comparison {
 
 /// Compares a network with the reference of `axis`.
 pub fn compare(lin: &NetLinear, axis: Axis) -> Result<Comparison, ResponseError> {
-    let harmonic = NetHarmonic::new(lin);
+    let harmonic = Harmonic::new(lin);
     compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance))
 }
 

@@ -23,7 +23,7 @@ use crate::physics::measured::TransmissibilityData;
 use crate::physics::network::Network;
 use crate::physics::network::glove::{Glove, GloveField, Gloved};
 use crate::physics::network::linear::NetLinear;
-use crate::physics::network::response::{NetHarmonic, NetPoint};
+use crate::physics::network::response::{Harmonic, Point};
 use crate::physics::params::ParamRange;
 use crate::physics::response::ResponseError;
 
@@ -86,8 +86,8 @@ pub struct Transmissibility {
 }
 
 /// The gloved model's harmonic response at each band centre.
-pub fn band_points(gloved: &Gloved) -> Result<Vec<NetPoint>, ResponseError> {
-    NetHarmonic::new(&NetLinear::new(&gloved.network)).sweep(&BANDS_HZ)
+pub fn band_points(gloved: &Gloved) -> Result<Vec<Point>, ResponseError> {
+    Harmonic::new(&NetLinear::new(&gloved.network)).sweep(&BANDS_HZ)
 }
 
 /// The band transmissibility of every contact and the palm's verdict.
@@ -96,7 +96,7 @@ pub fn transmissibility(gloved: &Gloved) -> Result<Transmissibility, ResponseErr
 }
 
 /// [`transmissibility`] from the band points of [`band_points`].
-pub fn of_points(gloved: &Gloved, points: &[NetPoint]) -> Transmissibility {
+pub fn of_points(gloved: &Gloved, points: &[Point]) -> Transmissibility {
     let mut contacts: Vec<_> = gloved.contacts.iter().collect();
     contacts.sort_by_key(|c| !c.palm);
     let branches: Vec<Branch> = contacts
@@ -126,12 +126,7 @@ pub fn of_points(gloved: &Gloved, points: &[NetPoint]) -> Transmissibility {
 /// pairs (in [`NetLinear::groups`] order), then the glove's elements
 /// (`glove`, their indices; left out where there are none), then the
 /// total the handle puts in.
-pub fn power_by_group(
-    lin: &NetLinear,
-    p: &NetPoint,
-    glove: &[usize],
-    a: f64,
-) -> Vec<(String, f64)> {
+pub fn power_by_group(lin: &NetLinear, p: &Point, glove: &[usize], a: f64) -> Vec<(String, f64)> {
     let mut out: Vec<(String, f64)> = lin.groups.iter().map(|g| (g.clone(), 0.0)).collect();
     let mut worn = 0.0;
     for (i, (s, w)) in lin.stretches.iter().zip(p.element_power_w(a)).enumerate() {
@@ -242,7 +237,7 @@ impl FitModel for GloveFit {
     fn response(&self, hz: &[f64]) -> Option<Vec<num_complex::Complex64>> {
         let gloved = self.glove.apply(&self.bare).ok()?;
         let node = gloved.palm().node;
-        let harmonic = NetHarmonic::new(&NetLinear::new(&gloved.network));
+        let harmonic = Harmonic::new(&NetLinear::new(&gloved.network));
         hz.iter()
             .map(|&f| harmonic.at(f).ok().map(|p| p.h[node]))
             .collect()

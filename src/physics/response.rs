@@ -142,7 +142,7 @@ impl PowerBasis {
 
 /// The harmonic-response calculator of one model.
 #[derive(Debug, Clone, Copy)]
-pub struct Harmonic {
+pub struct ChainResponse {
     lin: Linear,
     /// M, C and K in chain order: the part of the dynamic stiffness that
     /// does not depend on the frequency.
@@ -156,7 +156,7 @@ pub struct Harmonic {
 
 /// The response at one frequency, per unit handle displacement.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Point {
+pub struct ChainPoint {
     /// Frequency, Hz.
     pub hz: f64,
     /// Transmissibility of each coordinate (m/m; θ3 in rad/m).
@@ -168,7 +168,7 @@ pub struct Point {
     damping: [f64; 6],
 }
 
-impl Point {
+impl ChainPoint {
     /// Shoulder displacement (x, y) per unit X0.
     pub fn shoulder(&self) -> [Complex64; 2] {
         let h = &self.h;
@@ -218,7 +218,7 @@ impl Point {
 
     /// Time-averaged power dissipated in each damper per unit handle
     /// amplitude of `basis`, in [`PowerBasis::unit`]: the power of
-    /// [`Point::damper_power_w`] at the displacement a unit amplitude has
+    /// [`ChainPoint::damper_power_w`] at the displacement a unit amplitude has
     /// at this frequency.
     pub fn damper_power_per(&self, basis: PowerBasis) -> [f64; 6] {
         self.damper_power_w(basis.displacement_per_unit_m(self.omega_rad_s()))
@@ -231,12 +231,12 @@ impl Point {
     }
 }
 
-impl Harmonic {
+impl ChainResponse {
     /// The calculator of `model`, linearised about its reference configuration.
-    pub fn new(model: &Model) -> Harmonic {
+    pub fn new(model: &Model) -> ChainResponse {
         let p = model.params();
         let lin = model.linearise();
-        Harmonic {
+        ChainResponse {
             lin,
             chain: ChainMatrices::new(&lin.m, &lin.c, &lin.k),
             l: p.l,
@@ -248,7 +248,7 @@ impl Harmonic {
 
     /// The response at `hz` (> 0).
     #[inline]
-    pub fn at(&self, hz: f64) -> Result<Point, ResponseError> {
+    pub fn at(&self, hz: f64) -> Result<ChainPoint, ResponseError> {
         if !(hz.is_finite() && hz > 0.0) {
             return Err(ResponseError::BadFrequency { hz });
         }
@@ -260,7 +260,7 @@ impl Harmonic {
             .solve_first(drive)
             .ok_or(ResponseError::Singular { hz })?;
         let force = drive * (Complex64::new(1.0, 0.0) - h[0]);
-        Ok(Point {
+        Ok(ChainPoint {
             hz,
             h,
             lever: [self.l * self.sin_eq, self.l * self.cos_eq],
@@ -271,7 +271,7 @@ impl Harmonic {
     }
 
     /// The response at every frequency of `hz`.
-    pub fn sweep(&self, hz: &[f64]) -> Result<Vec<Point>, ResponseError> {
+    pub fn sweep(&self, hz: &[f64]) -> Result<Vec<ChainPoint>, ResponseError> {
         let mut out = Vec::with_capacity(hz.len());
         for &f in hz {
             out.push(self.at(f)?);
@@ -294,7 +294,7 @@ mod tests {
     fn response_solves_the_linear_equations() {
         let m = model("report");
         let lin = m.linearise();
-        let harm = Harmonic::new(&m);
+        let harm = ChainResponse::new(&m);
         for hz in [3.0, 22.0, 110.0, 480.0] {
             let p = harm.at(hz).expect("damped: never singular");
             let w = TAU * hz;
@@ -316,7 +316,7 @@ mod tests {
         // palm follows the handle nearly one to one, the shoulder far less.
         let m = model("report");
         let lin = m.linearise();
-        let p = Harmonic::new(&m).at(0.01).expect("response");
+        let p = ChainResponse::new(&m).at(0.01).expect("response");
         let statics = lin
             .k
             .lu()
@@ -335,7 +335,7 @@ mod tests {
 
     #[test]
     fn absorbed_power_equals_the_sum_over_dampers() {
-        let harm = Harmonic::new(&model("report"));
+        let harm = ChainResponse::new(&model("report"));
         for hz in [5.0, 16.6, 22.0, 63.0, 150.0, 400.0, 1000.0] {
             let p = harm.at(hz).expect("response");
             let total: f64 = p.damper_power_w(1e-3).iter().sum();
@@ -349,7 +349,7 @@ mod tests {
 
     #[test]
     fn power_per_unit_acceleration_velocity_and_displacement_agree() {
-        let harm = Harmonic::new(&model("report"));
+        let harm = ChainResponse::new(&model("report"));
         for hz in [5.0, 63.0, 1000.0] {
             let p = harm.at(hz).expect("response");
             let w = TAU * hz;
@@ -384,7 +384,7 @@ mod tests {
         let mut v = Params::preset("report").expect("report").values();
         v.set(ParamKey::K2, 0.0);
         v.set(ParamKey::C2, 0.0);
-        let p = Harmonic::new(&Model::new(Params::new(v).expect("valid")))
+        let p = ChainResponse::new(&Model::new(Params::new(v).expect("valid")))
             .at(50.0)
             .expect("response");
         let w = TAU * 50.0;
@@ -413,7 +413,7 @@ mod tests {
             (w - (40225.0f64 / 2.1).sqrt()).abs() < 1e-12 * w,
             "the y3 mode"
         );
-        let p = Harmonic::new(&m).at(w / TAU).expect("finite");
+        let p = ChainResponse::new(&m).at(w / TAU).expect("finite");
         assert!(p.h.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
         let a = (lin.k - lin.m * (w * w)).map(|x| Complex64::new(x, 0.0));
         let b = lin.excitation(1.0, 0.0).map(|x| Complex64::new(x, 0.0));
@@ -422,7 +422,9 @@ mod tests {
         assert!(residual < 1e-12 * scale, "{residual:e} of {scale:e}");
         // The handle's own chain (x1, x2, x3, θ3) does not see y3: its
         // response is the undamped arm's just off the y3 mode.
-        let off = Harmonic::new(&m).at(w * (1.0 + 1e-9) / TAU).expect("off");
+        let off = ChainResponse::new(&m)
+            .at(w * (1.0 + 1e-9) / TAU)
+            .expect("off");
         for c in [0, 1, 2, 4] {
             assert!(
                 (p.h[c] - off.h[c]).norm() < 1e-6 * off.h[c].norm().max(1e-3),
@@ -442,7 +444,7 @@ mod tests {
         assert!(log_spaced(0.0, 10.0, 5).is_err());
         assert!(log_spaced(10.0, 10.0, 5).is_err());
         assert!(log_spaced(1.0, 10.0, 1).is_err());
-        let harm = Harmonic::new(&model("report"));
+        let harm = ChainResponse::new(&model("report"));
         assert_eq!(
             harm.at(-1.0).expect_err("negative").to_string(),
             "frequency -1 Hz: must be a finite number > 0"

@@ -189,7 +189,7 @@ mod tests {
     use crate::physics::excitation::Excitation;
     use crate::physics::model::Model;
     use crate::physics::network::Network;
-    use crate::physics::network::dynamics::{NetTrajectory, simulate_network};
+    use crate::physics::network::dynamics::{Trajectory, simulate_network};
     use crate::physics::network::linear::NetLinear;
     use crate::physics::params::Params;
     use nalgebra::SVector;
@@ -199,11 +199,7 @@ mod tests {
     type State = SVector<f64, N>;
 
     /// The run of the seed arm `model` (as a network).
-    fn simulate(
-        model: &Model,
-        e: &Excitation,
-        opts: &SimOptions,
-    ) -> Result<NetTrajectory, SimError> {
+    fn simulate(model: &Model, e: &Excitation, opts: &SimOptions) -> Result<Trajectory, SimError> {
         simulate_network(
             &NetLinear::new(&Network::seed(model.params(), None)),
             e,

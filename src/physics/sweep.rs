@@ -193,14 +193,14 @@ pub trait SweptKey {
 
 /// A network's key in a sweep, with its name in that network.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NetSweepKey {
+pub struct SweptName {
     /// The key.
     pub key: Key,
     /// `PART.FIELD`.
     pub name: String,
 }
 
-impl SweptKey for NetSweepKey {
+impl SweptKey for SweptName {
     fn key_name(&self) -> &str {
         &self.name
     }
@@ -209,7 +209,7 @@ impl SweptKey for NetSweepKey {
     }
 }
 
-/// A whole sweep; a model's is a [`NetSweep`].
+/// A whole sweep; a model's is a [`Sweep`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModeSweep<K = ParamKey, R = Vector5<f64>, C = Vector5<Complex64>> {
     /// The parameter swept.
@@ -219,7 +219,7 @@ pub struct ModeSweep<K = ParamKey, R = Vector5<f64>, C = Vector5<Complex64>> {
 }
 
 /// A network's sweep: shapes over its coordinates.
-pub type NetSweep = ModeSweep<NetSweepKey, DVector<f64>, DVector<Complex64>>;
+pub type Sweep = ModeSweep<SweptName, DVector<f64>, DVector<Complex64>>;
 
 impl<K, R, C> ModeSweep<K, R, C> {
     /// Number of undamped curves (the degrees of freedom).
@@ -247,7 +247,7 @@ impl<K, R, C> ModeSweep<K, R, C> {
     }
 }
 
-impl NetSweep {
+impl Sweep {
     /// For each damped curve, the undamped curve of the same physical mode:
     /// the assignment maximising the mass-weighted MAC of their shapes at
     /// the first step (`base` is the model the sweep varied). A plot gives
@@ -275,7 +275,7 @@ impl NetSweep {
 /// Solves and tracks the modes of `base` with `key` set to each of
 /// `values`: every step's model checked against the model file's rules
 /// before any is solved.
-pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSweep, SweepError> {
+pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<Sweep, SweepError> {
     let count = values.len();
     let nets: Vec<Network> = values
         .iter()
@@ -310,7 +310,7 @@ pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<NetSwee
     let solved: Vec<Solved> = solved.into_iter().collect::<Result<_, _>>()?;
     let steps = tracked(values, solved, net_mass_mac_complex);
     Ok(ModeSweep {
-        key: NetSweepKey { key, name },
+        key: SweptName { key, name },
         steps,
     })
 }

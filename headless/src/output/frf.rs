@@ -1,7 +1,7 @@
 //! The power columns every response table shares: what the damper power
 //! is per (unit acceleration, unit velocity, or a displacement amplitude).
 
-use handarm::physics::network::response::NetPoint;
+use handarm::physics::network::response::Point;
 use handarm::physics::response::PowerBasis;
 
 /// What `frf`'s damper power is reckoned per: a unit handle acceleration
@@ -31,7 +31,7 @@ impl PowerSpec {
     }
 
     /// The power in each element of a network's point.
-    pub fn elements(&self, p: &NetPoint) -> Vec<f64> {
+    pub fn elements(&self, p: &Point) -> Vec<f64> {
         match self.amplitude_m {
             Some(a) => p.element_power_w(a),
             None => p.element_power_per(self.basis),

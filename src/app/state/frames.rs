@@ -2,9 +2,10 @@
 //! a mode or a run (the pose, its overlays and caption) for the view, and
 //! the movie its GIF export renders.
 
+use handarm::draw::scene::Overlay;
 use handarm::draw::scene::Scene;
 use handarm::draw::scene::animate::UNIT_PEAK_M;
-use handarm::draw::scene::net::{NetFrame, NetOverlay, NetPose, build_network};
+use handarm::draw::scene::net::{Frame, Pose, build_network};
 use handarm::draw::scene::shown::{Reading, Shown, mode_shown};
 use handarm::physics::network::linear::NetLinear;
 
@@ -25,7 +26,7 @@ impl AppState {
 
     /// What to draw now: the pose, faint extras, the caption.
     #[cfg(test)]
-    pub fn frame_content(&self) -> (NetPose, Vec<NetOverlay>, Vec<String>) {
+    pub fn frame_content(&self) -> (Pose, Vec<Overlay>, Vec<String>) {
         self.frame_at(self.anim.t_s)
     }
 
@@ -48,7 +49,7 @@ impl AppState {
     /// The scene at animation time `t_s`.
     pub fn scene_at(&self, t_s: f64, aspect: f64) -> Scene {
         let (pose, overlays, caption) = self.frame_at(t_s);
-        build_network(&NetFrame {
+        build_network(&Frame {
             network: self.net.network(),
             layout: &self.net.solution.layout,
             pose: &pose,
@@ -62,7 +63,7 @@ impl AppState {
 
     /// What to draw at animation time `t_s`: the pose, its overlays and
     /// the caption.
-    pub fn frame_at(&self, t_s: f64) -> (NetPose, Vec<NetOverlay>, Vec<String>) {
+    pub fn frame_at(&self, t_s: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
         let lin = &self.net.solution.lin;
         let extras = self.anim.extras;
         let shown = match (self.source, &self.net.run) {
@@ -119,10 +120,10 @@ impl AppState {
 }
 
 /// A network at rest.
-fn rest_pose(lin: &NetLinear) -> NetPose {
+fn rest_pose(lin: &NetLinear) -> Pose {
     let mut q = vec![0.0; lin.dof()];
     for (i, a) in lin.rest_angles() {
         q[i] = a;
     }
-    NetPose { q, x0: 0.0 }
+    Pose { q, x0: 0.0 }
 }

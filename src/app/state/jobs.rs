@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use crate::app::calibration::{FitJob, misfit};
-use crate::app::net_state::NetRun;
+use crate::app::net_state::SimRun;
 use crate::app::shared::SimJob;
 use handarm::draw::number::fixed;
 use handarm::draw::scene::animate::ModeMotion;
@@ -210,7 +210,7 @@ impl AppState {
                     trajectory.stats.steps,
                     &job.started,
                 );
-                net.run = Some(NetRun {
+                net.run = Some(SimRun {
                     spec: job.spec,
                     lin: job.params,
                     trajectory,

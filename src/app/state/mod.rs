@@ -3,7 +3,7 @@
 //! and clock value, the trajectory runs, and the messages to show.
 //!
 //! Every accepted parameter change re-solves at once
-//! ([`super::net_state::NetSolution::solve`]:
+//! ([`super::net_state::Solution::solve`]:
 //! linearisation, undamped and damped modes, the harmonic sweep for the
 //! plots). A rejected value stays in its text field with the error next to
 //! it, and the model keeps the last valid set.
@@ -29,12 +29,12 @@
 use std::path::{Path, PathBuf};
 
 use super::calibration::FitInputs;
-use super::net_state::{NetSession, NetSolution};
+use super::net_state::{Session, Solution};
 use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
 use handarm::draw::scene::ViewOptions;
-use handarm::draw::scene::animate::{ModeMotion, NetModeAnimation};
-use handarm::draw::scene::net::NetPose;
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
+use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Shown;
 use handarm::physics::network::builtin;
 use handarm::physics::network::{Key, Network};
@@ -242,7 +242,7 @@ pub struct AppState {
     /// Where the model came from (a preset name or a file).
     pub origin: String,
     /// The model shown: its solution, fields, runs, sweep and fit.
-    pub net: NetSession,
+    pub net: Session,
     /// The selected mode track, 0-based.
     pub selected: usize,
     /// Undamped, damped steady or damped decaying.
@@ -284,12 +284,12 @@ impl AppState {
     /// cannot solve still opens the explorer, on the reference arm, with
     /// the reason in the message bar.
     pub fn new(network: &Network, origin: &str) -> AppState {
-        let (solution, origin, failure) = match NetSolution::solve(network, None) {
+        let (solution, origin, failure) = match Solution::solve(network, None) {
             Ok(s) => (s, origin.to_string(), None),
             Err(e) => {
                 let report = Params::preset("report").expect("the report preset is valid");
                 (
-                    NetSolution::solve(&Network::seed(&report, Some("report")), None)
+                    Solution::solve(&Network::seed(&report, Some("report")), None)
                         .expect("the report preset solves (tests/reference.rs)"),
                     "preset `report`".to_string(),
                     Some(format!("{origin}: {e}; showing preset `report` instead")),
@@ -299,7 +299,7 @@ impl AppState {
         let fit = FitInputs::new(solution.network());
         let mut state = AppState {
             origin,
-            net: NetSession::new(solution),
+            net: Session::new(solution),
             selected: 0,
             motion: ModeMotion::Undamped,
             anim: Animation::default(),
@@ -371,7 +371,7 @@ impl AppState {
     /// a model file): a new session, the tracks afresh. An analysis that
     /// fails leaves everything as it was and returns its message.
     pub fn load_network(&mut self, network: &Network, origin: &str) -> Result<(), String> {
-        let solution = NetSolution::solve(network, None).map_err(|e| format!("{origin}: {e}"))?;
+        let solution = Solution::solve(network, None).map_err(|e| format!("{origin}: {e}"))?;
         self.leave_model();
         self.origin = origin.to_string();
         self.fit.set_network(network);
@@ -379,7 +379,7 @@ impl AppState {
         if let Some(axis) = network.axis() {
             self.fit.axis = axis;
         }
-        self.net = NetSession::new(solution);
+        self.net = Session::new(solution);
         self.clamp_selection();
         Ok(())
     }
@@ -629,13 +629,13 @@ impl AppState {
     }
 
     /// The selected mode's animation.
-    pub fn animation(&self) -> Result<NetModeAnimation, String> {
+    pub fn animation(&self) -> Result<ModeAnimation, String> {
         let s = &self.net.solution;
         let mode = s
             .tracks
             .sorted_mode(self.selected, self.motion)
             .ok_or_else(|| "no mode selected".to_string())?;
-        NetModeAnimation::of_network(&s.lin, &s.modes, mode, self.motion).map_err(|e| e.to_string())
+        ModeAnimation::of_network(&s.lin, &s.modes, mode, self.motion).map_err(|e| e.to_string())
     }
 
     /// The selected mode's period and loop (wall time of one animation
@@ -737,5 +737,5 @@ pub struct Movie {
     /// The model drawn.
     pub network: Network,
     /// Its frames.
-    pub frames: Vec<Shown<NetPose>>,
+    pub frames: Vec<Shown<Pose>>,
 }

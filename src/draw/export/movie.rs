@@ -12,7 +12,7 @@ use std::path::Path;
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
-use crate::draw::scene::drawing::{Drawing, NetDrawing};
+use crate::draw::scene::drawing::{Drawing, ModelDrawing};
 use crate::draw::scene::shown::Shown;
 use crate::draw::scene::{self, Overlay, ViewOptions};
 
@@ -42,7 +42,7 @@ pub fn write_scene_png(
 }
 
 /// Renders frames of one export.
-pub struct Exporter<'a, D: Drawing = NetDrawing> {
+pub struct Exporter<'a, D: Drawing = ModelDrawing> {
     gpu: &'a Gpu,
     target: Offscreen,
     /// A second target for animations, made on first use: one frame is

@@ -274,8 +274,8 @@ mod tests {
     use std::f64::consts::TAU;
 
     use super::*;
-    use crate::draw::figure::net::{net_mode_figures, net_response_figures};
-    use crate::draw::figure::sweep::net_sweep_figure;
+    use crate::draw::figure::net::{mode_figures, response_figures};
+    use crate::draw::figure::sweep::sweep_figure;
     use crate::draw::scene::Primitive;
     use crate::physics::modal::{NetModes, network_modes};
     use crate::physics::network::Network;
@@ -349,8 +349,8 @@ mod tests {
     fn response_figures_of_the_report_arm() {
         let (lin, modes) = report();
         let size = PrintSize::default();
-        let figs = net_response_figures(&lin, &modes, "report", &size, &Default::default())
-            .expect("figures");
+        let figs =
+            response_figures(&lin, &modes, "report", &size, &Default::default()).expect("figures");
         let stems: Vec<&str> = figs.iter().map(|f| f.stem.as_str()).collect();
         // The elbow's y does not move at θ̃ = π/2: no Bode plot of rounding
         // noise.
@@ -412,7 +412,7 @@ mod tests {
     fn mode_figures_and_their_errors() {
         let (lin, modes) = report();
         let size = PrintSize::default();
-        let figs = net_mode_figures(&lin, &modes, "report", &size).expect("figures");
+        let figs = mode_figures(&lin, &modes, "report", &size).expect("figures");
         let still = &figs[0];
         assert_eq!(
             (still.stem.as_str(), still.kind),
@@ -460,7 +460,7 @@ mod tests {
         let key = n.key("k1").expect("the seed's alias");
         let values = sweep_values("handle-palm.k", 1e5, 4e5, 12, true).expect("values");
         let sweep = crate::physics::sweep::sweep_network(&n, key, &values).expect("sweep");
-        let fig = net_sweep_figure(&sweep, &n, "report", &PrintSize::default()).expect("figure");
+        let fig = sweep_figure(&sweep, &n, "report", &PrintSize::default()).expect("figure");
         assert_eq!(fig.stem, "sweep-handle-palm.k");
         let labels: Vec<String> = texts(&fig.scene).into_iter().map(|t| t.0).collect();
         for n in 1..=5 {
@@ -530,7 +530,7 @@ mod tests {
         let key = n.key("theta_eq").expect("the seed's alias");
         let values = sweep_values("upper-arm.rest_angle", 0.3, 2.8, 26, false).expect("values");
         let sweep = crate::physics::sweep::sweep_network(&n, key, &values).expect("sweep");
-        let plot = crate::draw::figure::sweep::net_sweep_plot(&sweep, &n).expect("plot");
+        let plot = crate::draw::figure::sweep::sweep_plot(&sweep, &n).expect("plot");
         let step = sweep
             .steps
             .iter()

@@ -18,15 +18,15 @@ use crate::draw::figure::{
     resonances, with_reference,
 };
 use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, power_label, print_scene};
-use crate::draw::scene::animate::{ModeMotion, NetModeAnimation, UNIT_PEAK_M};
-use crate::draw::scene::drawing::NetDrawing;
-use crate::draw::scene::net::NetPose;
+use crate::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use crate::draw::scene::drawing::ModelDrawing;
+use crate::draw::scene::net::Pose;
 use crate::draw::scene::shown::{second_extreme, strobe_overlays};
 use crate::hav::iso10068::compare;
 use crate::physics::modal::{DampedMode, NetModes, UndampedMode};
-use crate::physics::network::dynamics::NetTrajectory;
+use crate::physics::network::dynamics::Trajectory;
 use crate::physics::network::linear::NetLinear;
-use crate::physics::network::response::{NetHarmonic, NetPoint};
+use crate::physics::network::response::{Harmonic, Point};
 use crate::physics::response::{PowerBasis, log_spaced};
 use crate::physics::sweep::best_assignment;
 use nalgebra::DVector;
@@ -35,9 +35,9 @@ use num_complex::Complex64;
 /// The harmonic response of `lin` on the figures' grid ([`BAND_HZ`],
 /// [`RESPONSE_POINTS`]); a point exactly on an undamped resonance (a
 /// singular system) is skipped.
-pub fn net_response_points(lin: &NetLinear) -> Result<Vec<NetPoint>, FigureError> {
+pub fn response_points(lin: &NetLinear) -> Result<Vec<Point>, FigureError> {
     let hz = log_spaced(BAND_HZ[0], BAND_HZ[1], RESPONSE_POINTS)?;
-    let harmonic = NetHarmonic::new(lin);
+    let harmonic = Harmonic::new(lin);
     Ok(hz.iter().filter_map(|&f| harmonic.at(f).ok()).collect())
 }
 
@@ -48,7 +48,7 @@ fn colour(i: usize) -> crate::draw::scene::Rgba {
 /// The coordinates that move more than rounding noise beside the largest
 /// of their unit (a coordinate no element reaches at this posture has no
 /// figure).
-pub fn net_moving_coords(lin: &NetLinear, pts: &[NetPoint]) -> Vec<usize> {
+pub fn moving_coords(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
     let peak = |c: usize| pts.iter().map(|p| p.h[c].norm()).fold(0.0, f64::max);
     let largest = |unit: &str| {
         (0..lin.dof())
@@ -73,7 +73,7 @@ pub fn ratio_unit(lin: &NetLinear, c: usize) -> &'static str {
 /// q(t) of a network's run: x0 and every moving displacement coordinate
 /// in mm over the links' θ − θ̃ in mrad (the second panel only with a
 /// link).
-pub fn net_trajectory_plot(lin: &NetLinear, traj: &NetTrajectory) -> Plot {
+pub fn trajectory_plot(lin: &NetLinear, traj: &Trajectory) -> Plot {
     let t = &traj.t;
     let of = |f: &dyn Fn(usize) -> f64| -> Vec<[f64; 2]> {
         (0..t.len()).map(|i| [t[i], f(i)]).collect()
@@ -129,18 +129,14 @@ pub fn net_trajectory_plot(lin: &NetLinear, traj: &NetTrajectory) -> Plot {
 }
 
 /// The Bode plot of coordinate `c`: |q_c/x0| over its phase.
-pub fn net_bode_plot(lin: &NetLinear, pts: &[NetPoint], c: usize, res: &[Resonance]) -> Plot {
+pub fn bode_plot(lin: &NetLinear, pts: &[Point], c: usize, res: &[Resonance]) -> Plot {
     let label = format!("|{}/x0|, {}", lin.coordinates[c].name, ratio_unit(lin, c));
     let traces = vec![Trace::of("", pts, |p| p.h[c], SERIES_COLOURS[0])];
     frequency_plot(magnitude_phase(&label, traces), res)
 }
 
 /// The impedance plot with `reference` (the band behind, data over).
-pub fn net_impedance_plot(
-    pts: &[NetPoint],
-    res: &[Resonance],
-    reference: &ImpedanceReference,
-) -> Plot {
+pub fn impedance_plot(pts: &[Point], res: &[Resonance], reference: &ImpedanceReference) -> Plot {
     let traces = vec![Trace::of("", pts, |p| p.impedance, SERIES_COLOURS[0])];
     with_reference(
         frequency_plot(magnitude_phase("|Z|, N s/m", traces), res),
@@ -150,7 +146,7 @@ pub fn net_impedance_plot(
 
 /// The groups that carry part of the impedance (a group with no element
 /// at the handle and no rigid mass carries none).
-fn carrying_groups(lin: &NetLinear, pts: &[NetPoint]) -> Vec<usize> {
+fn carrying_groups(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
     let total = pts.iter().map(|p| p.impedance.norm()).fold(0.0, f64::max);
     (0..lin.groups.len())
         .filter(|&g| moves(pts, total, |p| p.share[g].norm()))
@@ -158,7 +154,7 @@ fn carrying_groups(lin: &NetLinear, pts: &[NetPoint]) -> Vec<usize> {
 }
 
 /// The names of the groups that carry part of the impedance.
-pub fn carrying_group_names(lin: &NetLinear, pts: &[NetPoint]) -> Vec<String> {
+pub fn carrying_group_names(lin: &NetLinear, pts: &[Point]) -> Vec<String> {
     (carrying_groups(lin, pts).into_iter())
         .map(|g| lin.groups[g].clone())
         .collect()
@@ -166,7 +162,7 @@ pub fn carrying_group_names(lin: &NetLinear, pts: &[NetPoint]) -> Vec<String> {
 
 /// The impedance each group carries (those that carry any), magnitude
 /// over phase, and their sum Z dashed in ink.
-pub fn impedance_shares_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
+pub fn impedance_shares_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
     let mut traces: Vec<Trace> = carrying_groups(lin, pts)
         .into_iter()
         .map(|g| Trace::of(&lin.groups[g], pts, |p| p.share[g], colour(g)))
@@ -182,21 +178,21 @@ pub fn impedance_shares_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance
 }
 
 /// The apparent mass |M| (kg) over its phase.
-pub fn net_apparent_mass_plot(pts: &[NetPoint], res: &[Resonance]) -> Plot {
+pub fn apparent_mass_plot(pts: &[Point], res: &[Resonance]) -> Plot {
     let traces = vec![Trace::of("", pts, |p| p.apparent_mass(), SERIES_COLOURS[1])];
     frequency_plot(magnitude_phase("|M|, kg", traces), res)
 }
 
 /// The translational coordinates that move, by name.
-fn moving_bodies(lin: &NetLinear, pts: &[NetPoint]) -> Vec<usize> {
-    net_moving_coords(lin, pts)
+fn moving_bodies(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
+    moving_coords(lin, pts)
         .into_iter()
         .filter(|&c| lin.coordinates[c].unit == "m")
         .collect()
 }
 
 /// |q/x0| of every translational coordinate that moves, legend by name.
-pub fn net_transmissibility_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
+pub fn transmissibility_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
     let series = moving_bodies(lin, pts)
         .into_iter()
         .enumerate()
@@ -226,7 +222,7 @@ impl PowerUnit {
     };
 
     /// The handle displacement amplitude at `p`, m.
-    fn amplitude(self, p: &NetPoint) -> f64 {
+    fn amplitude(self, p: &Point) -> f64 {
         self.amplitude_m
             .unwrap_or_else(|| self.basis.displacement_per_unit_m(p.omega_rad_s()))
     }
@@ -235,12 +231,12 @@ impl PowerUnit {
 /// One power plot: each part that works (its name, and its power at each
 /// point of `pts`), and the total dashed.
 fn power_plot(
-    pts: &[NetPoint],
+    pts: &[Point],
     parts: Vec<(String, Vec<f64>)>,
     unit: PowerUnit,
     res: &[Resonance],
 ) -> Plot {
-    let absorbed = |p: &NetPoint| p.absorbed_power_w(unit.amplitude(p));
+    let absorbed = |p: &Point| p.absorbed_power_w(unit.amplitude(p));
     let total = pts.iter().map(absorbed).fold(0.0, f64::max);
     let mut series: Vec<Series> = parts
         .iter()
@@ -260,8 +256,8 @@ fn power_plot(
 
 /// `per_point(p)[i]` at every point p, for each (i, name) of `names`.
 fn columns(
-    pts: &[NetPoint],
-    per_point: impl Fn(&NetPoint) -> Vec<f64>,
+    pts: &[Point],
+    per_point: impl Fn(&Point) -> Vec<f64>,
     names: impl Iterator<Item = (usize, String)>,
 ) -> Vec<(String, Vec<f64>)> {
     let rows: Vec<Vec<f64>> = pts.iter().map(per_point).collect();
@@ -272,38 +268,38 @@ fn columns(
 
 /// The power each damper absorbs (elements and the link's shoulder pairs
 /// with c > 0), legend by name, and the total.
-pub fn net_damper_power_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
-    net_damper_power_plot_in(lin, pts, PowerUnit::ACCELERATION, res)
+pub fn damper_power_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
+    damper_power_plot_in(lin, pts, PowerUnit::ACCELERATION, res)
 }
 
-/// [`net_damper_power_plot`] per `unit`.
-pub fn net_damper_power_plot_in(
+/// [`damper_power_plot`] per `unit`.
+pub fn damper_power_plot_in(
     lin: &NetLinear,
-    pts: &[NetPoint],
+    pts: &[Point],
     unit: PowerUnit,
     res: &[Resonance],
 ) -> Plot {
     let names = (0..lin.stretches.len())
         .filter(|&e| lin.stretches[e].c > 0.0)
         .map(|e| (e, lin.stretches[e].name.clone()));
-    let per = |p: &NetPoint| p.element_power_w(unit.amplitude(p));
+    let per = |p: &Point| p.element_power_w(unit.amplitude(p));
     power_plot(pts, columns(pts, per, names), unit, res)
 }
 
 /// The power each group's dampers absorb, and the total.
-pub fn group_power_plot(lin: &NetLinear, pts: &[NetPoint], res: &[Resonance]) -> Plot {
+pub fn group_power_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
     group_power_plot_in(lin, pts, PowerUnit::ACCELERATION, res)
 }
 
 /// [`group_power_plot`] per `unit`.
 pub fn group_power_plot_in(
     lin: &NetLinear,
-    pts: &[NetPoint],
+    pts: &[Point],
     unit: PowerUnit,
     res: &[Resonance],
 ) -> Plot {
     let names = lin.groups.iter().cloned().enumerate();
-    let per = |p: &NetPoint| p.group_power_w(unit.amplitude(p));
+    let per = |p: &Point| p.group_power_w(unit.amplitude(p));
     power_plot(pts, columns(pts, per, names), unit, res)
 }
 
@@ -312,22 +308,22 @@ pub fn group_power_plot_in(
 /// `apparent-mass` (the magnitude-and-phase figures drawn 1.5 times
 /// `size`'s height), `transmissibility`, `damper-power` and `group-power`
 /// (per unit handle acceleration).
-pub fn net_response_figures(
+pub fn response_figures(
     lin: &NetLinear,
     modes: &NetModes,
     set: &str,
     size: &PrintSize,
     reference: &ImpedanceReference,
 ) -> Result<Vec<Figure>, FigureError> {
-    let pts = net_response_points(lin)?;
+    let pts = response_points(lin)?;
     let res = resonances(modes);
     let numbers: Vec<usize> = res.iter().map(|r| r.mode).collect();
     let stacked = size.taller(1.5);
     let mut out = Vec::new();
-    for c in net_moving_coords(lin, &pts) {
+    for c in moving_coords(lin, &pts) {
         let name = &lin.coordinates[c].name;
         let caption = captions::bode(set, name, ratio_unit(lin, c), BAND_HZ, &numbers);
-        let plot = net_bode_plot(lin, &pts, c, &res);
+        let plot = bode_plot(lin, &pts, c, &res);
         out.push(figure(
             FigureKind::Bode,
             format!("bode-{name}"),
@@ -351,7 +347,7 @@ pub fn net_response_figures(
             FigureKind::Impedance,
             "impedance",
             captions::impedance_with(set, BAND_HZ, &numbers, band, data),
-            net_impedance_plot(&pts, &res, reference),
+            impedance_plot(&pts, &res, reference),
             stacked,
         ),
         (
@@ -365,21 +361,21 @@ pub fn net_response_figures(
             FigureKind::ApparentMass,
             "apparent-mass",
             captions::apparent_mass(set, BAND_HZ, &numbers),
-            net_apparent_mass_plot(&pts, &res),
+            apparent_mass_plot(&pts, &res),
             stacked,
         ),
         (
             FigureKind::Transmissibility,
             "transmissibility",
             captions::transmissibility(set, &bodies, BAND_HZ, &numbers),
-            net_transmissibility_plot(lin, &pts, &res),
+            transmissibility_plot(lin, &pts, &res),
             *size,
         ),
         (
             FigureKind::DamperPower,
             "damper-power",
             captions::damper_power(set, BAND_HZ, &numbers),
-            net_damper_power_plot(lin, &pts, &res),
+            damper_power_plot(lin, &pts, &res),
             *size,
         ),
         (
@@ -407,7 +403,7 @@ pub type NumberedMode<'a> = (
 /// damped twin (the best match by the mass-weighted MAC), where it has
 /// one; rigid-body modes left out.
 pub fn oscillating_modes<'a>(lin: &NetLinear, modes: &'a NetModes) -> Vec<NumberedMode<'a>> {
-    let twins = best_assignment(&modes.net_mac(&lin.m));
+    let twins = best_assignment(&modes.mac(&lin.m));
     (modes.undamped.iter().enumerate())
         .filter(|(_, u)| !u.rigid_body)
         .map(|(i, u)| {
@@ -421,17 +417,17 @@ pub fn oscillating_modes<'a>(lin: &NetLinear, modes: &'a NetModes) -> Vec<Number
 /// second in green, over the network at rest: stem `mode-N`) and a strobe
 /// ([`STROBE_PHASES`] phases of half a cycle: stem `strobe-N`). Rigid-body
 /// modes have none.
-pub fn net_mode_figures(
+pub fn mode_figures(
     lin: &NetLinear,
     modes: &NetModes,
     set: &str,
     size: &PrintSize,
 ) -> Result<Vec<Figure>, FigureError> {
     let scale = MODE_PEAK_DRAWN_M / UNIT_PEAK_M;
-    let drawing = NetDrawing::new(lin.network.clone());
+    let drawing = ModelDrawing::new(lin.network.clone());
     let mut out = Vec::new();
     for (n, u, d) in oscillating_modes(lin, modes) {
-        let anim = NetModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
+        let anim = ModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
         let [a, b] = anim.extremes();
         let overlay = [second_extreme(b)];
         out.push(Figure {
@@ -442,7 +438,7 @@ pub fn net_mode_figures(
             scene: print_scene(&drawing, &a, &overlay, true, size),
         });
         let overlays = strobe_overlays(anim.strobe(STROBE_PHASES));
-        let rest = NetPose::reference(&lin.network);
+        let rest = Pose::reference(&lin.network);
         out.push(Figure {
             kind: FigureKind::ModeStrobe,
             stem: format!("strobe-{n}"),
@@ -482,8 +478,8 @@ mod tests {
             band: lin.network.axis(),
             data: None,
         };
-        let figs = net_response_figures(&lin, &modes, "iso10068-c2-zh", &size, &reference)
-            .expect("figures");
+        let figs =
+            response_figures(&lin, &modes, "iso10068-c2-zh", &size, &reference).expect("figures");
         let stems: Vec<&str> = figs.iter().map(|f| f.stem.as_str()).collect();
         assert_eq!(
             stems,
@@ -521,7 +517,7 @@ mod tests {
     #[test]
     fn the_share_plot_draws_each_group_and_their_sum() {
         let (lin, modes) = model2();
-        let pts = net_response_points(&lin).expect("points");
+        let pts = response_points(&lin).expect("points");
         let plot = impedance_shares_plot(&lin, &pts, &resonances(&modes));
         // The tie to the body joins no handle: the arm carries nothing.
         assert_eq!(labels(&plot.panels[0]), ["fingers", "palm", "Z"]);
@@ -546,7 +542,7 @@ mod tests {
             let total = power.panels[0].series[3].points[i][1];
             assert!((parts - total).abs() <= 1e-9 * total, "{}", pts[i].hz);
         }
-        let dampers = net_damper_power_plot(&lin, &pts, &resonances(&modes));
+        let dampers = damper_power_plot(&lin, &pts, &resonances(&modes));
         assert_eq!(
             labels(&dampers.panels[0]),
             [

@@ -56,7 +56,7 @@ pub(crate) trait AtHz {
     fn at_hz(&self) -> f64;
 }
 
-impl AtHz for crate::physics::network::response::NetPoint {
+impl AtHz for crate::physics::network::response::Point {
     fn at_hz(&self) -> f64 {
         self.hz
     }

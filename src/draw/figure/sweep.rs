@@ -9,7 +9,7 @@ use crate::draw::figure::plot::{
 };
 use crate::draw::number::trimmed;
 use crate::physics::network::Network;
-use crate::physics::sweep::{ModeSweep, NetSweep, SweepStep, SweptKey};
+use crate::physics::sweep::{ModeSweep, Sweep, SweepStep, SweptKey};
 
 use super::response::{figure, line};
 use super::{Figure, FigureError, FigureKind, PrintSize};
@@ -26,8 +26,8 @@ pub(super) fn log_spaced_values(values: &[f64]) -> bool {
 
 /// The mode-sweep figure of a sweep; `base` is the model it varied.
 /// Stem `sweep-PART.FIELD`.
-pub fn net_sweep_figure(
-    sweep: &NetSweep,
+pub fn sweep_figure(
+    sweep: &Sweep,
     base: &Network,
     set: &str,
     size: &PrintSize,
@@ -47,13 +47,13 @@ pub fn net_sweep_figure(
         FigureKind::Sweep,
         format!("sweep-{}", key.name),
         captions::sweep(set, words, from, to, current),
-        &net_sweep_plot(sweep, base)?,
+        &sweep_plot(sweep, base)?,
         *size,
     ))
 }
 
 /// The mode-sweep plot of a sweep; `base` is the model it varied.
-pub fn net_sweep_plot(sweep: &NetSweep, base: &Network) -> Result<Plot, FigureError> {
+pub fn sweep_plot(sweep: &Sweep, base: &Network) -> Result<Plot, FigureError> {
     let pairing = sweep.damped_pairing(base)?;
     Ok(sweep_plot_of(sweep, base.get(sweep.key.key), &pairing))
 }

@@ -237,7 +237,7 @@ pub const MODE_COLUMNS: [Column; 7] = [
 /// mode: the assignment of largest total mass-weighted MAC. `None` where
 /// there are more undamped modes than damped entries to share.
 pub fn damped_twins(lin: &NetLinear, modes: &NetModes) -> Vec<Option<usize>> {
-    best_assignment(&modes.net_mac(&lin.m))
+    best_assignment(&modes.mac(&lin.m))
 }
 
 /// The modes table: each undamped mode beside its damped twin
@@ -292,7 +292,7 @@ pub fn params_table(network: &Network) -> Table {
                 Cell::Text(network.key_name(k)),
                 Cell::Number(network.get(k)),
                 Cell::Text(k.field.unit().to_owned()),
-                Cell::Text(net_key_words(network, k)),
+                Cell::Text(key_words(network, k)),
             ]
         })
         .collect();
@@ -303,7 +303,7 @@ pub fn params_table(network: &Network) -> Table {
 }
 
 /// What a network's key is, in words: "stiffness, handle–hand (palm)".
-fn net_key_words(network: &Network, key: Key) -> String {
+fn key_words(network: &Network, key: Key) -> String {
     let what = key.field.description();
     match key.part {
         Part::Body(i) => format!("{what} ({})", network.bodies()[i].group),

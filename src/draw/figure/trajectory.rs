@@ -4,10 +4,10 @@ use crate::draw::figure::captions::{self};
 use crate::draw::figure::plot::{self, Panel, Plot, SERIES_COLOURS};
 use crate::physics::simulate::EnergyAccount;
 
-use super::net::net_trajectory_plot;
+use super::net::trajectory_plot;
 use super::response::{figure, line};
 use super::{Figure, FigureKind, PrintSize};
-use crate::physics::network::dynamics::NetTrajectory;
+use crate::physics::network::dynamics::Trajectory;
 use crate::physics::network::linear::NetLinear;
 
 /// The energy account of a run: T, V, dissipated and handle work over
@@ -38,18 +38,18 @@ pub fn energy_account_plot(t: &[f64], e: &EnergyAccount) -> Plot {
     }
 }
 
-/// A simulated run's figures: `trajectory` ([`net_trajectory_plot`]) and
+/// A simulated run's figures: `trajectory` ([`trajectory_plot`]) and
 /// `energy` ([`energy_account_plot`]), both 1.5 times `size`'s height.
 /// `excitation` gives the run's handle motion in words.
 pub fn trajectory_figures(
     lin: &NetLinear,
-    traj: &NetTrajectory,
+    traj: &Trajectory,
     set: &str,
     excitation: &str,
     size: &PrintSize,
 ) -> Vec<Figure> {
     let stacked = size.taller(1.5);
-    let q = net_trajectory_plot(lin, traj);
+    let q = trajectory_plot(lin, traj);
     let angles = q.panels.len() > 1;
     vec![
         figure(

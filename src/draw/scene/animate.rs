@@ -12,9 +12,9 @@ use std::f64::consts::TAU;
 
 use num_complex::Complex64;
 
-use crate::draw::scene::net::NetPose;
+use crate::draw::scene::net::Pose;
 use crate::physics::modal::{Modes, NetModes};
-use crate::physics::network::dynamics::{NetTrajectory, peak_point_displacement};
+use crate::physics::network::dynamics::{Trajectory, peak_point_displacement};
 use crate::physics::network::linear::NetLinear;
 
 /// Peak point displacement of an animated mode, m (before display scaling).
@@ -62,7 +62,7 @@ pub enum ModeMotion {
 }
 
 /// What turns a mode's displacement into a pose: a model's rest angles by
-/// coordinate ([`NetRest`]).
+/// coordinate ([`RestAngles`]).
 pub trait Rest: Clone {
     /// The pose drawn.
     type Pose: Clone;
@@ -72,22 +72,22 @@ pub trait Rest: Clone {
 
 /// A network at rest: each link's θ at its rest angle (coordinate, angle).
 #[derive(Debug, Clone, PartialEq)]
-pub struct NetRest {
+pub struct RestAngles {
     angles: Vec<(usize, f64)>,
 }
 
-impl Rest for NetRest {
-    type Pose = NetPose;
-    fn pose(&self, mut q: Vec<f64>) -> NetPose {
+impl Rest for RestAngles {
+    type Pose = Pose;
+    fn pose(&self, mut q: Vec<f64>) -> Pose {
         for &(i, a) in &self.angles {
             q[i] += a;
         }
-        NetPose { q, x0: 0.0 }
+        Pose { q, x0: 0.0 }
     }
 }
 
 /// One mode of a network, ready to be sampled at any time.
-pub type NetModeAnimation = Animation<NetRest>;
+pub type ModeAnimation = Animation<RestAngles>;
 
 /// One mode, ready to be sampled at any time.
 #[derive(Debug, Clone, PartialEq)]
@@ -203,14 +203,14 @@ fn pick<R, C>(
     })
 }
 
-impl NetModeAnimation {
+impl ModeAnimation {
     /// Mode `mode` (1-based) of `modes`, for the network `lin`.
     pub fn of_network(
         lin: &NetLinear,
         modes: &NetModes,
         mode: usize,
         motion: ModeMotion,
-    ) -> Result<NetModeAnimation, AnimationError> {
+    ) -> Result<ModeAnimation, AnimationError> {
         let picked = pick(
             modes,
             mode,
@@ -219,7 +219,7 @@ impl NetModeAnimation {
             |v| v.as_slice().to_vec(),
         )?;
         let peak = |q: &[f64]| peak_point_displacement(lin, q);
-        let rest = NetRest {
+        let rest = RestAngles {
             angles: lin.rest_angles(),
         };
         Ok(Animation::of(mode, motion, picked, peak, rest))
@@ -373,15 +373,15 @@ fn extreme_samples<Q: AsRef<[f64]>>(q: &[Q], coords: impl Iterator<Item = usize>
 
 /// A simulated run of a network as poses.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NetPlayback<'a> {
-    trajectory: &'a NetTrajectory,
+pub struct Playback<'a> {
+    trajectory: &'a Trajectory,
     lin: &'a NetLinear,
 }
 
-impl<'a> NetPlayback<'a> {
+impl<'a> Playback<'a> {
     /// Plays `trajectory`, a run of `lin`.
-    pub fn new(lin: &'a NetLinear, trajectory: &'a NetTrajectory) -> NetPlayback<'a> {
-        NetPlayback { trajectory, lin }
+    pub fn new(lin: &'a NetLinear, trajectory: &'a Trajectory) -> Playback<'a> {
+        Playback { trajectory, lin }
     }
 
     /// Sample count.
@@ -395,8 +395,8 @@ impl<'a> NetPlayback<'a> {
     }
 
     /// The pose at sample `i`.
-    pub fn pose(&self, i: usize) -> NetPose {
-        NetPose {
+    pub fn pose(&self, i: usize) -> Pose {
+        Pose {
             q: self.trajectory.q[i].clone(),
             x0: self.trajectory.x0[i],
         }
@@ -470,7 +470,7 @@ mod tests {
         (Seed { lin, theta_eq }, modes)
     }
 
-    fn dq(model: &Seed, pose: &NetPose) -> Vector5<f64> {
+    fn dq(model: &Seed, pose: &Pose) -> Vector5<f64> {
         let q = &pose.q;
         Vector5::new(q[0], q[1], q[2], q[3], q[4] - model.theta_eq)
     }
@@ -483,7 +483,7 @@ mod tests {
     fn undamped_mode_is_phi_sin_omega_t() {
         let (model, modes) = setup("report");
         for r in 1..=5 {
-            let a = NetModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
+            let a = ModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
                 .expect("mode");
             let m = &modes.undamped[r - 1];
             let t = 0.3 * a.period_s();
@@ -504,9 +504,9 @@ mod tests {
     #[test]
     fn damped_modes_decay_or_loop() {
         let (model, modes) = setup("report");
-        let decay = NetModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedDecaying)
+        let decay = ModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedDecaying)
             .expect("mode");
-        let steady = NetModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedSteady)
+        let steady = ModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedSteady)
             .expect("mode");
         let p = decay.period_s();
         let t = 2.0 * p;
@@ -536,11 +536,11 @@ mod tests {
             (ModeMotion::DampedSteady, modes.damped.len()),
         ] {
             for r in 1..=count {
-                let Ok(a) = NetModeAnimation::of_network(&model.lin, &modes, r, motion) else {
+                let Ok(a) = ModeAnimation::of_network(&model.lin, &modes, r, motion) else {
                     continue;
                 };
                 let [hi, lo] = a.extremes();
-                let peak = |p: &NetPose| model.peak_point_displacement(&dq(&model, p));
+                let peak = |p: &Pose| model.peak_point_displacement(&dq(&model, p));
                 // A fine scan of one cycle: nothing moves further.
                 let scan = (0..3600)
                     .map(|k| peak(&a.pose_at(a.period_s() * k as f64 / 3600.0)))
@@ -564,7 +564,7 @@ mod tests {
     fn strobe_runs_from_one_extreme_to_the_other() {
         let (model, modes) = setup("report");
         for r in 1..=5 {
-            let a = NetModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
+            let a = ModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
                 .expect("mode");
             let poses = a.strobe(7);
             assert_eq!(poses.len(), 7);
@@ -587,11 +587,11 @@ mod tests {
     fn bad_requests_are_errors() {
         let (model, modes) = setup("report");
         assert_eq!(
-            NetModeAnimation::of_network(&model.lin, &modes, 6, ModeMotion::Undamped)
+            ModeAnimation::of_network(&model.lin, &modes, 6, ModeMotion::Undamped)
                 .expect_err("no mode 6")
                 .to_string(),
             "mode 6: the model has modes 1 to 5"
         );
-        assert!(NetModeAnimation::of_network(&model.lin, &modes, 0, ModeMotion::Undamped).is_err());
+        assert!(ModeAnimation::of_network(&model.lin, &modes, 0, ModeMotion::Undamped).is_err());
     }
 }

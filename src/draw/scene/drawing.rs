@@ -1,12 +1,12 @@
-//! What a picture of a model draws in each pose ([`NetDrawing`]): the one
+//! What a picture of a model draws in each pose ([`ModelDrawing`]): the one
 //! scene step behind every export's frames and every printed linkage
 //! figure.
 
-use crate::draw::scene::net::{NetFrame, NetLayout, NetOverlay, NetPose, build_network};
+use crate::draw::scene::net::{Frame, Layout, Pose, build_network};
 use crate::draw::scene::{self, Overlay, ViewOptions};
 use crate::physics::network::Network;
 
-/// What a picture draws in each pose ([`NetDrawing`]).
+/// What a picture draws in each pose ([`ModelDrawing`]).
 pub trait Drawing {
     /// A configuration.
     type Pose;
@@ -23,33 +23,33 @@ pub trait Drawing {
 
 /// A network with its layout.
 #[derive(Debug, Clone)]
-pub struct NetDrawing {
+pub struct ModelDrawing {
     /// The model.
     pub network: Network,
     /// Its layout.
-    pub layout: NetLayout,
+    pub layout: Layout,
 }
 
-impl NetDrawing {
-    /// `network` on its own layout ([`NetLayout::of`]).
-    pub fn new(network: Network) -> NetDrawing {
-        NetDrawing {
-            layout: NetLayout::of(&network),
+impl ModelDrawing {
+    /// `network` on its own layout ([`Layout::of`]).
+    pub fn new(network: Network) -> ModelDrawing {
+        ModelDrawing {
+            layout: Layout::of(&network),
             network,
         }
     }
 }
 
-impl Drawing for NetDrawing {
-    type Pose = NetPose;
+impl Drawing for ModelDrawing {
+    type Pose = Pose;
     fn scene(
         &self,
-        pose: &NetPose,
-        overlays: &[NetOverlay],
+        pose: &Pose,
+        overlays: &[Overlay],
         caption: &[String],
         (view, scale, aspect): (&ViewOptions, f64, f64),
     ) -> scene::Scene {
-        build_network(&NetFrame {
+        build_network(&Frame {
             network: &self.network,
             layout: &self.layout,
             pose,

@@ -15,8 +15,6 @@
 
 use glam::{DVec2, Vec2};
 
-use crate::physics::params::Params;
-
 /// A colour in sRGB, straight (not premultiplied) alpha, components 0..1.
 pub type Rgba = [f32; 4];
 
@@ -201,7 +199,7 @@ pub struct Scene {
 /// elements are drawn. The model has no forearm length; this is drawing
 /// only.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Layout {
+pub struct LinkLayout {
     /// Handle centre on the x axis, m.
     pub handle_x: f64,
     /// Palm block centre, m.
@@ -225,9 +223,9 @@ pub struct Layout {
     pub spiral_turns: f64,
 }
 
-impl Default for Layout {
-    fn default() -> Layout {
-        Layout {
+impl Default for LinkLayout {
+    fn default() -> LinkLayout {
+        LinkLayout {
             handle_x: -0.43,
             palm_x: -0.30,
             forearm_x: -0.15,
@@ -242,31 +240,10 @@ impl Default for Layout {
     }
 }
 
-/// A configuration of the arm and the handle: `q = [x1, x2, x3, y3, θ3]`
-/// (θ3 absolute) and x0, physical (unscaled) values.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
-    /// Coordinates, m and rad.
-    pub q: [f64; 5],
-    /// Handle displacement, m.
-    pub x0: f64,
-}
-
-impl Pose {
-    /// The reference configuration of `p`.
-    pub fn reference(p: &Params) -> Pose {
-        Pose {
-            q: [0.0, 0.0, 0.0, 0.0, p.theta_eq],
-            x0: 0.0,
-        }
-    }
-}
-
 /// A faint extra configuration drawn behind the main one (an extreme of
-/// the motion, a trail sample): of the seed arm's linkage, or of any
-/// network's (`Overlay<NetPose>`, [`crate::draw::scene::net::NetOverlay`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Overlay<P = Pose> {
+/// the motion, a trail sample).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Overlay<P = net::Pose> {
     /// The configuration.
     pub pose: P,
     /// Colour every part of it is drawn in.
@@ -496,7 +473,7 @@ pub(crate) fn hatch(prims: &mut Vec<Primitive>, a: DVec2, b: DVec2, side: DVec2,
 pub(crate) fn draw_link_ground(
     prims: &mut Vec<Primitive>,
     rest: &Geometry,
-    layout: &Layout,
+    layout: &LinkLayout,
     pens: Pens,
 ) {
     let s0 = rest.shoulder;
@@ -653,7 +630,7 @@ fn joint(prims: &mut Vec<Primitive>, at: DVec2, radius: f64, style: Style) {
 /// `theta_eq`), `g` as drawn.
 pub(crate) fn draw_link(
     prims: &mut Vec<Primitive>,
-    layout: &Layout,
+    layout: &LinkLayout,
     theta_eq: f64,
     rest: &Geometry,
     g: &Geometry,
@@ -677,7 +654,7 @@ pub(crate) fn element(
     (has_spring, has_damper): (bool, bool),
     style: Style,
 ) {
-    let layout = Layout::default();
+    let layout = LinkLayout::default();
     let w = style.line();
     match (has_spring, has_damper) {
         (true, true) => spring_damper(
@@ -699,7 +676,7 @@ pub(crate) fn element(
 /// axis each), so they stay straight.
 fn draw_shoulder_springs(
     prims: &mut Vec<Primitive>,
-    layout: &Layout,
+    layout: &LinkLayout,
     rest: &Geometry,
     g: &Geometry,
     style: Style,
@@ -723,7 +700,7 @@ fn draw_shoulder_springs(
 /// fixed to the body at `anchor`, so it winds up by `twist` = θ3 − θ̃.
 fn draw_spiral(
     prims: &mut Vec<Primitive>,
-    layout: &Layout,
+    layout: &LinkLayout,
     g: &Geometry,
     twist: f64,
     anchor: DVec2,
@@ -827,7 +804,7 @@ pub(crate) fn label(
 /// x spring and damper, its y pair, its rotational pair.
 pub(crate) fn draw_link_labels(
     prims: &mut Vec<Primitive>,
-    layout: &Layout,
+    layout: &LinkLayout,
     g: &Geometry,
     names: [&str; 7],
     size: f32,
@@ -862,8 +839,9 @@ pub mod shown;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::draw::scene::net::{NetFrame, NetLayout, NetPose, build_network};
+    use crate::draw::scene::net::{Frame, Layout, Pose, build_network};
     use crate::physics::network::Network;
+    use crate::physics::params::Params;
 
     /// The report arm as a network: the seed arm's drawing.
     fn seed() -> (Params, Network) {
@@ -871,20 +849,20 @@ mod tests {
         (p, Network::seed(&p, Some("report")))
     }
 
-    fn rest_pose() -> NetPose {
+    fn rest_pose() -> Pose {
         let (p, _) = seed();
-        NetPose {
+        Pose {
             q: vec![0.0, 0.0, 0.0, 0.0, p.theta_eq],
             x0: 0.0,
         }
     }
 
-    fn scene_of(pose: &NetPose, scale: f64, view: &ViewOptions, aspect: f64) -> Scene {
+    fn scene_of(pose: &Pose, scale: f64, view: &ViewOptions, aspect: f64) -> Scene {
         let (_, n) = seed();
         let caption = vec!["Mode 1".to_owned()];
-        build_network(&NetFrame {
+        build_network(&Frame {
             network: &n,
-            layout: &NetLayout::of(&n),
+            layout: &Layout::of(&n),
             pose,
             scale,
             overlays: &[],
@@ -894,7 +872,7 @@ mod tests {
         })
     }
 
-    fn frame_scene(pose: NetPose, scale: f64, labels: bool) -> Scene {
+    fn frame_scene(pose: Pose, scale: f64, labels: bool) -> Scene {
         let view = ViewOptions {
             labels,
             ..ViewOptions::default()
@@ -1104,7 +1082,7 @@ mod tests {
         };
         let (r, t) = (spiral(&rest), spiral(&turned));
         assert_eq!(r.len(), 90);
-        let elbow = NetLayout::of(&n).elbow(0);
+        let elbow = Layout::of(&n).elbow(0);
         let shoulder = |theta: f64| (elbow + DVec2::new(theta.cos(), theta.sin()) * p.l).as_vec2();
         let (s0, s1) = (shoulder(p.theta_eq), shoulder(p.theta_eq + 0.2));
         assert!(

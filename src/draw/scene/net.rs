@@ -1,7 +1,7 @@
 //! The scene step for any network: a layout from the topology, then a pose
 //! of the network drawn as the seed arm is drawn ([`crate::draw::scene`]).
 //!
-//! The layout ([`NetLayout::of`]) is a layered drawing of the network as a
+//! The layout ([`Layout::of`]) is a layered drawing of the network as a
 //! tree grown from the handle:
 //!
 //! - the handle's grip sits at the left, as the seed's, tall enough for
@@ -44,42 +44,39 @@ use crate::physics::network::{Network, Node};
 /// [`crate::physics::network::linear::NetLinear::coordinates`] order (a
 /// link's θ absolute, rad), and the handle's displacement x0.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NetPose {
+pub struct Pose {
     /// Coordinates, m and rad.
     pub q: Vec<f64>,
     /// Handle displacement, m.
     pub x0: f64,
 }
 
-impl NetPose {
+impl Pose {
     /// The reference configuration of `network`: every body at rest, each
     /// link at its rest angle.
-    pub fn reference(network: &Network) -> NetPose {
+    pub fn reference(network: &Network) -> Pose {
         let nb = network.bodies().len();
         let mut q = vec![0.0; nb + 3 * network.links().len()];
         for (i, l) in network.links().iter().enumerate() {
             q[nb + 3 * i + 2] = l.values.rest_angle;
         }
-        NetPose { q, x0: 0.0 }
+        Pose { q, x0: 0.0 }
     }
 }
 
-/// A faint extra configuration of a network drawn behind the main one.
-pub type NetOverlay = Overlay<NetPose>;
-
 /// Everything one picture of a network depends on.
 #[derive(Debug, Clone, Copy)]
-pub struct NetFrame<'a> {
+pub struct Frame<'a> {
     /// The model.
     pub network: &'a Network,
-    /// Its layout ([`NetLayout::of`] of the same network).
-    pub layout: &'a NetLayout,
+    /// Its layout ([`Layout::of`] of the same network).
+    pub layout: &'a Layout,
     /// The configuration to draw.
-    pub pose: &'a NetPose,
+    pub pose: &'a Pose,
     /// Drawn displacement per physical displacement.
     pub scale: f64,
     /// Faint configurations behind the main one.
-    pub overlays: &'a [NetOverlay],
+    pub overlays: &'a [Overlay],
     /// Caption lines, top-left.
     pub caption: &'a [String],
     /// What else to show.
@@ -120,7 +117,7 @@ struct Placed {
 
 /// The drawing's layout of one network, at rest.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NetLayout {
+pub struct Layout {
     /// Each body's block centre and half size, m.
     bodies: Vec<(DVec2, [f64; 2])>,
     /// Whether each body is filled in the branch colour.
@@ -336,7 +333,7 @@ impl Tree {
     }
 }
 
-impl NetLayout {
+impl Layout {
     /// Link `link`'s elbow at rest, m.
     #[cfg(test)]
     pub(crate) fn elbow(&self, link: usize) -> DVec2 {
@@ -344,7 +341,7 @@ impl NetLayout {
     }
 
     /// The layout of `network` (see the module's description).
-    pub fn of(network: &Network) -> NetLayout {
+    pub fn of(network: &Network) -> Layout {
         let tree = Tree::of(network);
         let font = font::font();
         let nb = network.bodies().len();
@@ -414,7 +411,7 @@ impl NetLayout {
         let grip_half = [0.016, (top - bottom) / 2.0];
         let grip = (DVec2::new(column_x[0], (top + bottom) / 2.0), grip_half);
 
-        let mut layout = NetLayout {
+        let mut layout = Layout {
             label_below: vec![false; bodies.len()],
             bodies,
             branch,
@@ -663,9 +660,9 @@ fn slot_of(tree: &Tree, n: Node) -> Option<usize> {
 
 /// The drawn positions of one configuration.
 struct Moved<'a> {
-    layout: &'a NetLayout,
+    layout: &'a Layout,
     network: &'a Network,
-    pose: &'a NetPose,
+    pose: &'a Pose,
     scale: f64,
 }
 
@@ -696,9 +693,9 @@ impl Moved<'_> {
 }
 
 /// The scene step for a network.
-pub fn build_network(frame: &NetFrame) -> Scene {
+pub fn build_network(frame: &Frame) -> Scene {
     let mut prims = Vec::with_capacity(512);
-    let rest_pose = NetPose::reference(frame.network);
+    let rest_pose = Pose::reference(frame.network);
     let (min, mut max) = extent(frame.network, frame.layout);
     if frame.view.print_width_pt.is_none() {
         // On screen the caption's size is fixed in metres: the view is at
@@ -715,7 +712,7 @@ pub fn build_network(frame: &NetFrame) -> Scene {
     let (view, pens) =
         scene::view_and_pens_for(min, max, frame.caption.len(), frame.view, frame.aspect);
     draw_ground(&mut prims, frame.network, frame.layout, pens);
-    let draw = |prims: &mut Vec<Primitive>, pose: &NetPose, scale: f64, style: Style| {
+    let draw = |prims: &mut Vec<Primitive>, pose: &Pose, scale: f64, style: Style| {
         let moved = Moved {
             layout: frame.layout,
             network: frame.network,
@@ -764,7 +761,7 @@ pub fn build_network(frame: &NetFrame) -> Scene {
 }
 
 /// The rectangle the drawing at rest covers, with the seed's margins.
-fn extent(network: &Network, layout: &NetLayout) -> (DVec2, DVec2) {
+fn extent(network: &Network, layout: &Layout) -> (DVec2, DVec2) {
     let mut min = DVec2::splat(f64::INFINITY);
     let mut max = DVec2::splat(f64::NEG_INFINITY);
     let mut take = |p: DVec2| {
@@ -792,7 +789,7 @@ fn extent(network: &Network, layout: &NetLayout) -> (DVec2, DVec2) {
         let e = layout.elbows[l];
         let v = &link.values;
         let s = e + DVec2::new(v.rest_angle.cos(), v.rest_angle.sin()) * v.length;
-        let gap = scene::Layout::default().anchor_gap;
+        let gap = scene::LinkLayout::default().anchor_gap;
         take(e - DVec2::new(0.04, 0.08));
         take(s + DVec2::new(gap + 0.04, gap + 0.035));
         take(s - DVec2::new(0.12, 0.08));
@@ -801,13 +798,13 @@ fn extent(network: &Network, layout: &NetLayout) -> (DVec2, DVec2) {
 }
 
 /// The walls of the ground elements and each link's body anchors.
-fn draw_ground(prims: &mut Vec<Primitive>, network: &Network, layout: &NetLayout, pens: Pens) {
+fn draw_ground(prims: &mut Vec<Primitive>, network: &Network, layout: &Layout, pens: Pens) {
     for w in &layout.walls {
         hatch(prims, w[0], w[1], DVec2::X, pens);
     }
     for (l, link) in network.links().iter().enumerate() {
         let g = link_geometry(network, l, layout.elbows[l], link.values.rest_angle);
-        scene::draw_link_ground(prims, &g, &scene::Layout::default(), pens);
+        scene::draw_link_ground(prims, &g, &scene::LinkLayout::default(), pens);
     }
 }
 
@@ -873,7 +870,14 @@ fn draw_network(prims: &mut Vec<Primitive>, m: &Moved, style: Style) {
         let rest_g = link_geometry(network, l, layout.elbows[l], rest);
         let elbow = layout.elbows[l] + m.shift(Mover::Elbow(l));
         let g = link_geometry(network, l, elbow, m.theta(l));
-        scene::draw_link(prims, &scene::Layout::default(), rest, &rest_g, &g, style);
+        scene::draw_link(
+            prims,
+            &scene::LinkLayout::default(),
+            rest,
+            &rest_g,
+            &g,
+            style,
+        );
     }
 }
 
@@ -910,7 +914,7 @@ fn draw_labels(prims: &mut Vec<Primitive>, m: &Moved, size: f32) {
         let g = link_geometry(network, l, elbow, m.theta(l));
         scene::draw_link_labels(
             prims,
-            &scene::Layout::default(),
+            &scene::LinkLayout::default(),
             &g,
             [&link.name, "kx", "cx", "ky", "cy", "kt", "ct"],
             size,
@@ -953,11 +957,11 @@ mod tests {
     use crate::physics::network::builtin;
     use crate::physics::network::{Body, Element, Link, NetworkParts, Rigid};
 
-    fn scene_of(n: &Network, layout: &NetLayout) -> Scene {
-        build_network(&NetFrame {
+    fn scene_of(n: &Network, layout: &Layout) -> Scene {
+        build_network(&Frame {
             network: n,
             layout,
-            pose: &NetPose::reference(n),
+            pose: &Pose::reference(n),
             scale: 1.0,
             overlays: &[],
             caption: &["caption".to_owned()],
@@ -997,7 +1001,7 @@ mod tests {
     }
 
     /// The drawing's boxes at rest: (what, box, the nodes it joins).
-    fn boxes(n: &Network, layout: &NetLayout) -> Vec<(String, Rect, Vec<Mover>)> {
+    fn boxes(n: &Network, layout: &Layout) -> Vec<(String, Rect, Vec<Mover>)> {
         let mut out = Vec::new();
         let (gc, gh) = layout.grip;
         out.push(("grip".to_owned(), centred(gc, gh), vec![Mover::Handle]));
@@ -1026,7 +1030,7 @@ mod tests {
     /// only where they join (an element and its end nodes, the grip and
     /// what rides on it).
     fn assert_nothing_overlaps(what: &str, n: &Network) {
-        let layout = NetLayout::of(n);
+        let layout = Layout::of(n);
         let scene = scene_of(n, &layout);
         let labels = label_boxes(&scene);
         let parts = boxes(n, &layout);

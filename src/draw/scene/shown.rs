@@ -4,10 +4,10 @@
 //! behind it ([`Extras`]) and its caption ([`captions`]), as a [`Shown`].
 
 use crate::draw::figure::captions;
-use crate::draw::scene::animate::{Animation, NetPlayback, Rest, UNIT_PEAK_M};
-use crate::draw::scene::net::NetPose;
+use crate::draw::scene::animate::{Animation, Playback, Rest, UNIT_PEAK_M};
+use crate::draw::scene::net::Pose;
 use crate::draw::scene::{Overlay, PALETTE, Rgba};
-use crate::physics::network::dynamics::NetTrajectory;
+use crate::physics::network::dynamics::Trajectory;
 use crate::physics::network::linear::NetLinear;
 
 /// What one frame shows: the pose, the faint configurations behind it
@@ -89,15 +89,11 @@ impl<P> Run<P> {
     }
 }
 
-impl Run<NetPose> {
+impl Run<Pose> {
     /// A run of the network `lin` (`what`: in words) as drawn; `None`
     /// without samples.
-    pub fn of_network(
-        what: String,
-        lin: &NetLinear,
-        trajectory: &NetTrajectory,
-    ) -> Option<Run<NetPose>> {
-        let p = NetPlayback::new(lin, trajectory);
+    pub fn of_network(what: String, lin: &NetLinear, trajectory: &Trajectory) -> Option<Run<Pose>> {
+        let p = Playback::new(lin, trajectory);
         let poses = (0..p.len()).map(|i| p.pose(i)).collect();
         Run::new(what, poses, trajectory.t.clone(), p.peak_m(), p.extremes())
     }

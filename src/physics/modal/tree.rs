@@ -135,7 +135,7 @@ pub fn net_mass_mac_complex(
 
 impl NetModes {
     /// The mass-weighted MAC matrix, rows undamped modes, columns damped.
-    pub fn net_mac(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
+    pub fn mac(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
         let mc = complex_mass(m);
         DMatrix::from_fn(self.undamped.len(), self.damped.len(), |i, j| {
             let u = self.undamped[i].shape.map(|x| Complex64::new(x, 0.0));

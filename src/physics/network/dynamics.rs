@@ -36,7 +36,7 @@ const D: usize = 2 * MAX_DOF + 2;
 
 /// A simulated motion of a network, sampled.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct NetTrajectory {
+pub struct Trajectory {
     /// The coordinates' names, the order of `q` and `qd`.
     pub coordinates: Vec<String>,
     /// Sample times, s.
@@ -249,7 +249,7 @@ pub fn simulate_network(
     lin: &NetLinear,
     excitation: &Excitation,
     opts: &SimOptions,
-) -> Result<NetTrajectory, SimError> {
+) -> Result<Trajectory, SimError> {
     simulate_network_with_progress(lin, excitation, opts, |_| true)
 }
 
@@ -261,7 +261,7 @@ pub fn simulate_network_with_progress(
     excitation: &Excitation,
     opts: &SimOptions,
     mut progress: impl FnMut(f64) -> bool,
-) -> Result<NetTrajectory, SimError> {
+) -> Result<Trajectory, SimError> {
     let (count, modes, omega, implicit) = time_scales(lin, opts)?;
     let dynamics = Dynamics::new(lin, opts.linear);
     let n = lin.dof();
@@ -325,7 +325,7 @@ pub fn simulate_network_free(
     lin: &NetLinear,
     (dq, qd): (&[f64], &[f64]),
     opts: &SimOptions,
-) -> Result<NetTrajectory, SimError> {
+) -> Result<Trajectory, SimError> {
     let (count, _, omega, implicit) = time_scales(lin, opts)?;
     let dynamics = Dynamics::new(lin, opts.linear);
     let n = lin.dof();
@@ -366,7 +366,7 @@ fn simulate_from(
     (omega, count, implicit): (f64, usize, bool),
     opts: &SimOptions,
     progress: &mut dyn FnMut(f64) -> bool,
-) -> Result<NetTrajectory, SimError> {
+) -> Result<Trajectory, SimError> {
     let n = lin.dof();
     // Tolerances as the seed's: positions from the motion's size, angles
     // per link length, velocities per the stiffest frequency, energies per
@@ -393,9 +393,9 @@ fn simulate_from(
     atol[2 * n + 1] = atol[2 * n];
 
     let rests: Vec<(usize, f64)> = dynamics.links.iter().map(|l| (l.x + 2, l.rest)).collect();
-    let mut out = NetTrajectory {
+    let mut out = Trajectory {
         coordinates: lin.coordinates.iter().map(|c| c.name.clone()).collect(),
-        ..NetTrajectory::default()
+        ..Trajectory::default()
     };
     let mut record = |t: f64, y: &Vect<D>| {
         let (x0, _) = motion.eval(t);

@@ -19,7 +19,7 @@
 //! ([`Network::seed`]); [`Network::as_seed`] recognises it again, so the
 //! modes and the harmonic response of a model of that topology take the
 //! seed's chain solver as their fast path (`network_modes`,
-//! `NetHarmonic`), to the seed's digits.
+//! `Harmonic`), to the seed's digits.
 
 pub mod builtin;
 pub mod dynamics;

@@ -10,7 +10,7 @@
 //! right-hand side take in its children's, then the coordinates are found
 //! from the roots down, O(n) work per frequency as the chain's continued
 //! fraction is (`physics::tridiagonal`); the seed arm runs on that chain
-//! itself (`Harmonic`), faster there and to its digits. Where a pivot cancels to below
+//! itself (`ChainResponse`), faster there and to its digits. Where a pivot cancels to below
 //! [`PIVOT_FLOOR`] of its row (a subtree at the frequency it resonates at
 //! with its parent held, lightly damped), that frequency is solved by LU
 //! with partial pivoting instead. Each element's stretch is `Δ = (h + g·H) X0`; the handle
@@ -30,12 +30,12 @@ use num_complex::Complex64;
 use super::MAX_DOF;
 use super::linear::{NetLinear, post_order};
 use crate::physics::model::Model;
-use crate::physics::response::{Harmonic, PowerBasis, ResponseError};
+use crate::physics::response::{ChainResponse, PowerBasis, ResponseError};
 
 /// The response of a network at one frequency, per unit handle
 /// displacement.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NetPoint {
+pub struct Point {
     /// Frequency, Hz.
     pub hz: f64,
     /// Response of each coordinate, per unit X0 (m/m; rad/m for an angle).
@@ -55,7 +55,7 @@ pub struct NetPoint {
     groups: usize,
 }
 
-impl NetPoint {
+impl Point {
     /// Angular frequency Ω, rad/s.
     pub fn omega_rad_s(&self) -> f64 {
         TAU * self.hz
@@ -77,18 +77,18 @@ impl NetPoint {
             .collect()
     }
 
-    /// [`NetPoint::element_power_w`] per unit handle amplitude of `basis`.
+    /// [`Point::element_power_w`] per unit handle amplitude of `basis`.
     pub fn element_power_per(&self, basis: PowerBasis) -> Vec<f64> {
         self.element_power_w(basis.displacement_per_unit_m(self.omega_rad_s()))
     }
 
-    /// The power per group, from [`NetPoint::element_power_per`].
+    /// The power per group, from [`Point::element_power_per`].
     pub fn group_power_per(&self, basis: PowerBasis) -> Vec<f64> {
         self.group_power_w(basis.displacement_per_unit_m(self.omega_rad_s()))
     }
 
     /// The power per group for a handle displacement amplitude
-    /// `amplitude_m`, W: its elements' [`NetPoint::element_power_w`] summed.
+    /// `amplitude_m`, W: its elements' [`Point::element_power_w`] summed.
     pub fn group_power_w(&self, amplitude_m: f64) -> Vec<f64> {
         let mut out = vec![0.0; self.groups];
         for (p, g) in self
@@ -117,7 +117,7 @@ impl NetPoint {
 
 /// The harmonic-response calculator of one linearised network.
 #[derive(Debug, Clone)]
-pub struct NetHarmonic {
+pub struct Harmonic {
     lin: NetLinear,
     /// The elimination order, where the couplings form a forest.
     forest: Option<Forest>,
@@ -127,13 +127,13 @@ pub struct NetHarmonic {
     /// The seed arm's chain and where its coordinates sit among the
     /// network's, where the network is the seed arm: its continued
     /// fraction is faster there and gives the seed's digits.
-    chain: Option<(Harmonic, [usize; 5])>,
+    chain: Option<(ChainResponse, [usize; 5])>,
 }
 
-impl NetHarmonic {
+impl Harmonic {
     /// The calculator of `lin`.
-    pub fn new(lin: &NetLinear) -> NetHarmonic {
-        NetHarmonic {
+    pub fn new(lin: &NetLinear) -> Harmonic {
+        Harmonic {
             group_of: lin
                 .stretches
                 .iter()
@@ -146,7 +146,8 @@ impl NetHarmonic {
                 .collect(),
             damping: lin.stretches.iter().map(|s| s.c).collect(),
             forest: Forest::of(lin),
-            chain: (lin.network.as_seed_at()).map(|(p, at)| (Harmonic::new(&Model::new(p)), at)),
+            chain: (lin.network.as_seed_at())
+                .map(|(p, at)| (ChainResponse::new(&Model::new(p)), at)),
             lin: lin.clone(),
         }
     }
@@ -157,7 +158,7 @@ impl NetHarmonic {
     }
 
     /// The response at `hz` (> 0).
-    pub fn at(&self, hz: f64) -> Result<NetPoint, ResponseError> {
+    pub fn at(&self, hz: f64) -> Result<Point, ResponseError> {
         if !(hz.is_finite() && hz > 0.0) {
             return Err(ResponseError::BadFrequency { hz });
         }
@@ -196,7 +197,7 @@ impl NetHarmonic {
             // −Ω² m / (iΩ) = iΩ m.
             share[g] += Complex64::new(0.0, w * m);
         }
-        Ok(NetPoint {
+        Ok(Point {
             hz,
             h,
             stretch,
@@ -209,7 +210,7 @@ impl NetHarmonic {
     }
 
     /// The response at every frequency of `hz`.
-    pub fn sweep(&self, hz: &[f64]) -> Result<Vec<NetPoint>, ResponseError> {
+    pub fn sweep(&self, hz: &[f64]) -> Result<Vec<Point>, ResponseError> {
         hz.iter().map(|&f| self.at(f)).collect()
     }
 
@@ -428,7 +429,7 @@ mod tests {
     use crate::physics::network::{Network, builtin};
 
     /// The handle's drive at `hz`, the right-hand side of the solve.
-    fn rhs(h: &NetHarmonic, hz: f64) -> Vec<Complex64> {
+    fn rhs(h: &Harmonic, hz: f64) -> Vec<Complex64> {
         let w = TAU * hz;
         let mut b = vec![Complex64::new(0.0, 0.0); h.lin.dof()];
         for s in h.lin.stretches.iter().filter(|s| s.handle != 0.0) {
@@ -440,7 +441,7 @@ mod tests {
     }
 
     /// The response by elimination and by the pivoted LU, at `hz`.
-    fn both(h: &NetHarmonic, hz: f64) -> (Option<Vec<Complex64>>, Vec<Complex64>) {
+    fn both(h: &Harmonic, hz: f64) -> (Option<Vec<Complex64>>, Vec<Complex64>) {
         let w = TAU * hz;
         let mut b = rhs(h, hz);
         let mut lu = b.clone();
@@ -497,7 +498,7 @@ mod tests {
         models.push(("model 2 undamped".to_owned(), undamped_model2()));
         for (name, network) in &models {
             let lin = NetLinear::new(network);
-            let h = NetHarmonic::new(&lin);
+            let h = Harmonic::new(&lin);
             let mut eliminated = 0;
             for i in 0..400 {
                 let hz = 0.5 * 1.02f64.powi(i);
@@ -532,7 +533,7 @@ mod tests {
         // every other network takes, must give the same response on it.
         for name in ["report", "undamped", "iso10068-zh"] {
             let network = builtin::load(name).expect("built-in").network(name);
-            let h = NetHarmonic::new(&NetLinear::new(&network));
+            let h = Harmonic::new(&NetLinear::new(&network));
             assert!(h.chain.is_some(), "{name}: the seed arm is recognised");
             for hz in [3.0, 22.0, 110.0, 480.0, 1000.0] {
                 let by_chain = h.at(hz).expect("chain").h;
@@ -559,7 +560,7 @@ mod tests {
         let hz = ((value("finger-link.k") + value("finger-contact.k")) / value("fingers.mass"))
             .sqrt()
             / TAU;
-        let h = NetHarmonic::new(&lin);
+        let h = Harmonic::new(&lin);
         let (tree, lu) = both(&h, hz);
         assert!(
             tree.is_none(),
