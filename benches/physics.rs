@@ -149,10 +149,7 @@ fn identification(c: &mut Criterion) {
         .expect("valid");
     let h = Harmonic::new(&NetLinear::new(&hidden));
     let hz = log_spaced(10.0, 500.0, 40).expect("grid");
-    let z: Vec<_> = hz
-        .iter()
-        .map(|&f| h.at(f).expect("response").impedance)
-        .collect();
+    let z = h.sweep(&hz).expect("response").impedance().to_vec();
     let target = Target {
         ln_abs: z.iter().map(|z| z.norm().ln()).collect(),
         phase_rad: z.iter().map(|z| z.arg()).collect(),

@@ -61,8 +61,8 @@ fn an_almost_rigid_glove_transmits_everything_and_adds_only_the_adapter() {
         );
         for hz in [10.0, 100.0, 1000.0] {
             let w = TAU * hz;
-            let want = zb.at(hz).expect("bare").impedance + Complex64::new(0.0, w * added);
-            let got = zg.at(hz).expect("gloved").impedance;
+            let want = zb.at(hz).expect("bare").impedance()[0] + Complex64::new(0.0, w * added);
+            let got = zg.at(hz).expect("gloved").impedance()[0];
             assert!(
                 (got - want).norm() < 5e-3 * want.norm(),
                 "{preset} at {hz} Hz: {got} vs {want}"

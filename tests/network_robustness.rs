@@ -705,8 +705,8 @@ fn check_response(lin: &NetLinear, stats: &mut Stats) -> Result<(), String> {
     let harm = Harmonic::new(lin);
     for hz in [1.0, 100.0, 1e4] {
         stats.responses += 1;
-        let p = match harm.at(hz) {
-            Ok(p) => p,
+        let frf = match harm.at(hz) {
+            Ok(frf) => frf,
             Err(e) => {
                 let text = e.to_string();
                 if text.is_empty() || text.contains("NaN") {
@@ -716,9 +716,10 @@ fn check_response(lin: &NetLinear, stats: &mut Stats) -> Result<(), String> {
                 continue;
             }
         };
+        let p = frf.point(0);
         let finite = |z: &Complex64| z.re.is_finite() && z.im.is_finite();
         if !(p.h.iter().all(finite)
-            && p.stretch.iter().all(finite)
+            && (0..lin.stretches.len()).all(|i| finite(&p.stretch(i)))
             && p.share.iter().all(finite)
             && finite(&p.impedance))
         {
@@ -732,7 +733,7 @@ fn check_response(lin: &NetLinear, stats: &mut Stats) -> Result<(), String> {
         let dampers: f64 = powers.iter().sum();
         let absorbed = p.absorbed_power_per(basis);
         let w = p.omega_rad_s();
-        let h = p.h.map(|z| z.norm());
+        let h = DVector::from_iterator(p.h.len(), p.h.iter().map(|z| z.norm()));
         let mut energy = w * w * h.dot(&(lin.m.abs() * &h));
         for s in &lin.stretches {
             let a = s.handle.abs() + s.terms.iter().map(|&(j, g)| g.abs() * h[j]).sum::<f64>();

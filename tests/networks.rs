@@ -57,7 +57,8 @@ fn model_2_impedance_and_shares_match_the_closed_form() {
         let fingers = lin.group_index("fingers");
         let arm = lin.group_index("arm");
         for hz in [6.3, 10.0, 31.5, 100.0, 250.0, 500.0, 1250.0] {
-            let p = harmonic.at(hz).expect("solves");
+            let frf = harmonic.at(hz).expect("solves");
+            let p = frf.point(0);
             let (z, [zp, zf]) = model2_closed_form(&n, hz);
             let rel = |a: Complex64, b: Complex64| (a - b).norm() / b.norm();
             assert!(
@@ -82,15 +83,15 @@ fn model_2_impedance_and_shares_match_the_closed_form() {
             let w = TAU * hz;
             assert_eq!(
                 lin.stretches.len(),
-                p.stretch.len(),
+                p.stretches().len(),
                 "{preset}: a stretch per element"
             );
             let force: Complex64 = lin
                 .stretches
                 .iter()
-                .zip(&p.stretch)
+                .zip(p.stretches())
                 .filter(|(s, _)| s.handle != 0.0)
-                .map(|(s, d)| Complex64::new(s.k, w * s.c) * *d * s.handle)
+                .map(|(s, d)| Complex64::new(s.k, w * s.c) * d * s.handle)
                 .sum::<Complex64>()
                 - w * w * lin.rigid.iter().map(|(_, m)| m).sum::<f64>();
             let z_force = force / Complex64::new(0.0, w);
@@ -144,7 +145,8 @@ fn element_power_sums_to_the_power_put_in_at_the_handle_on_every_model() {
         let lin = NetLinear::new(&network(preset));
         let harmonic = Harmonic::new(&lin);
         for hz in [2.0, 16.0, 63.0, 200.0, 800.0] {
-            let p = harmonic.at(hz).expect("solves");
+            let frf = harmonic.at(hz).expect("solves");
+            let p = frf.point(0);
             for basis in PowerBasis::ALL {
                 let elements: f64 = p.element_power_per(basis).iter().sum();
                 let handle = p.absorbed_power_per(basis);
@@ -171,7 +173,8 @@ fn the_seed_arm_as_a_network_has_the_seeds_response() {
         let seed = ChainResponse::new(&Model::new(p));
         let net = Harmonic::new(&NetLinear::new(&Network::seed(&p, None)));
         for hz in [3.0, 22.0, 110.0, 480.0, 1000.0] {
-            let (a, b) = (seed.at(hz).expect("seed"), net.at(hz).expect("network"));
+            let (a, frf) = (seed.at(hz).expect("seed"), net.at(hz).expect("network"));
+            let b = frf.point(0);
             let rel = (a.impedance - b.impedance).norm() / a.impedance.norm();
             assert!(
                 rel < 1e-12,
@@ -247,8 +250,8 @@ fn report_fingers_without_its_finger_elements_is_the_report_arm() {
     for hz in [5.0, 40.0, 300.0] {
         let (a, b) = (seed.at(hz).expect("seed"), net.at(hz));
         // The free fingers make K − Ω²M + iΩC singular only at Ω = 0.
-        let b = b.expect("solves at Ω > 0");
-        assert!((a.impedance - b.impedance).norm() < 1e-12 * a.impedance.norm());
+        let b = b.expect("solves at Ω > 0").impedance()[0];
+        assert!((a.impedance - b).norm() < 1e-12 * a.impedance.norm());
     }
     // The modes: the report arm's, and the fingers free (a double zero:
     // no spring and no damper holds them).
@@ -519,7 +522,7 @@ fn model_2_steady_state_matches_its_harmonic_response() {
     let n = network("iso10068-c2-zh");
     let lin = NetLinear::new(&n);
     let hz = 40.0;
-    let h = Harmonic::new(&lin).at(hz).expect("solves").h[0];
+    let h = Harmonic::new(&lin).at(hz).expect("solves").point(0).h[0];
     let e = Excitation::parse("sine:amp=0.001,hz=40", 0.5).expect("spec");
     let opts = SimOptions {
         duration_s: 0.5,

@@ -213,7 +213,8 @@ fn check_response_and_simulation(params: &Params, modes: &Modes) -> Result<(), S
     let lin = NetLinear::new(&Network::seed(params, None));
     let harm = Harmonic::new(&lin);
     for hz in [1.0, 100.0, 1e4] {
-        if let Ok(p) = harm.at(hz) {
+        if let Ok(frf) = harm.at(hz) {
+            let p = frf.point(0);
             let values = p.h.iter().chain([&p.impedance]);
             if values
                 .clone()
@@ -343,7 +344,7 @@ fn the_files_that_broke_the_old_solvers() {
         assert!((a - b).abs() < 1e-5 * b, "mode {r}: {a} vs clamped {b}");
     }
     let lin = NetLinear::new(&Network::seed(&p, None));
-    let x1 = Harmonic::new(&lin).at(100.0).expect("response").h[0];
+    let x1 = Harmonic::new(&lin).at(100.0).expect("response").point(0).h[0];
     assert!((x1 - 1.0).norm() < 1e-5, "|x1| = {}", x1.norm());
 }
 

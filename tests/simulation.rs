@@ -36,7 +36,8 @@ fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool)
 /// coordinate from the steady state Im(H X0 e^{iΩt}), relative to the
 /// largest steady amplitude among the translations (θ3 scaled by L).
 fn steady_state_error(model: &Model, tr: &Trajectory, amp_m: f64, hz: f64, window_s: f64) -> f64 {
-    let h = Harmonic::new(&lin(model)).at(hz).expect("response").h;
+    let frf = Harmonic::new(&lin(model)).at(hz).expect("response");
+    let h = frf.point(0).h;
     let l = model.params().l;
     let theta_eq = model.params().theta_eq;
     let scale = (0..5)

@@ -159,7 +159,8 @@ fn powers(
     hz: f64,
     a: impl Fn(f64) -> f64,
 ) -> Result<PowerJson> {
-    let (pb, pg) = (bare.at(hz)?, gloved.at(hz)?);
+    let (bare_frf, gloved_frf) = (bare.at(hz)?, gloved.at(hz)?);
+    let (pb, pg) = (bare_frf.point(0), gloved_frf.point(0));
     let amp = a(pb.omega_rad_s());
     Ok(PowerJson {
         bare: power_at(bare.linear(), &pb, &[], amp),
@@ -268,8 +269,8 @@ fn exposure(
     let tool = Tool::preset(name)?;
     let motion = ToneMotion::from_weighted(tool.accel_ms2, tool.freq_hz)
         .with_context(|| format!("--tool {name}"))?;
-    let p = harmonics.1.at(tool.freq_hz)?;
-    let ratio = p.h[gloved.palm().node].norm();
+    let frf = harmonics.1.at(tool.freq_hz)?;
+    let ratio = frf.point(0).h[gloved.palm().node].norm();
     Ok(ExposureJson {
         tool: name.to_owned(),
         hz: tool.freq_hz,

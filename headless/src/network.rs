@@ -10,7 +10,7 @@ use handarm::physics::modal::{NetModes, network_modes};
 use handarm::physics::network::Network;
 use handarm::physics::network::builtin::{self, MODELS};
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::{Harmonic, Point};
+use handarm::physics::network::response::{Frf, Harmonic, Point};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -200,10 +200,10 @@ struct Series {
 }
 
 impl Series {
-    fn of(points: &[Point], f: impl Fn(&Point) -> Complex64) -> Series {
+    fn of(points: &Frf, f: impl Fn(&Point) -> Complex64) -> Series {
         Series {
-            re: points.iter().map(|p| f(p).re).collect(),
-            im: points.iter().map(|p| f(p).im).collect(),
+            re: points.points().map(|p| f(&p).re).collect(),
+            im: points.points().map(|p| f(&p).im).collect(),
         }
     }
 }
@@ -245,8 +245,8 @@ struct FrfJson {
 }
 
 /// Power per element and per group at each point.
-fn power_tables(lin: &NetLinear, points: &[Point], spec: PowerSpec) -> PowerJson {
-    let per_point: Vec<Vec<f64>> = points.iter().map(|p| spec.elements(p)).collect();
+fn power_tables(lin: &NetLinear, points: &Frf, spec: PowerSpec) -> PowerJson {
+    let per_point: Vec<Vec<f64>> = points.points().map(|p| spec.elements(&p)).collect();
     let mut elements = BTreeMap::new();
     let mut groups: BTreeMap<String, Vec<f64>> = lin
         .groups
@@ -301,7 +301,7 @@ pub fn frf(
                 _ => watts = Some(power),
             }
             let value = FrfJson {
-                hz: points.iter().map(|p| p.hz).collect(),
+                hz: points.points().map(|p| p.hz).collect(),
                 power_basis: basis,
                 amplitude_m,
                 coordinates: lin.coordinates.iter().map(|c| c.name.clone()).collect(),
@@ -315,14 +315,14 @@ pub fn frf(
                 shoulder: (lin.shoulders().into_iter())
                     .map(|(name, [x, y])| {
                         let json = ShoulderJson {
-                            x: Series::of(&points, |p| p.stretch[x]),
-                            y: Series::of(&points, |p| p.stretch[y]),
+                            x: Series::of(&points, |p| p.stretch(x)),
+                            y: Series::of(&points, |p| p.stretch(y)),
                         };
                         (name.to_owned(), json)
                     })
                     .collect(),
                 impedance: Series::of(&points, |p| p.impedance),
-                apparent_mass: Series::of(&points, Point::apparent_mass),
+                apparent_mass: Series::of(&points, |p| p.apparent_mass()),
                 impedance_share: lin
                     .groups
                     .iter()
@@ -340,7 +340,7 @@ pub fn frf(
     }
 }
 
-fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &[Point], spec: PowerSpec) -> Result<()> {
+fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &Frf, spec: PowerSpec) -> Result<()> {
     let mut header = vec!["hz".to_owned()];
     let shoulders = lin.shoulders();
     let complex = lin
@@ -367,12 +367,12 @@ fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &[Point], spec: PowerSpec
     }
     header.push(format!("power_total_{unit}"));
     writeln!(out, "{}", header.join(","))?;
-    for (i, p) in points.iter().enumerate() {
+    for (i, p) in points.points().enumerate() {
         let mut row = vec![p.hz];
         for z in
             p.h.iter()
                 .copied()
-                .chain(shoulders.iter().flat_map(|(_, s)| s.map(|i| p.stretch[i])))
+                .chain(shoulders.iter().flat_map(|(_, s)| s.map(|i| p.stretch(i))))
                 .chain([p.impedance, p.apparent_mass()])
                 .chain(p.share.iter().copied())
         {
@@ -392,7 +392,7 @@ fn frf_table(
     out: &mut Vec<u8>,
     origin: &str,
     lin: &NetLinear,
-    points: &[Point],
+    points: &Frf,
     spec: PowerSpec,
 ) -> Result<()> {
     writeln!(
@@ -447,7 +447,7 @@ fn frf_table(
     head += &format!(" {:>11}", "power");
     units += &format!(" {:>11}", spec.unit());
     writeln!(out, "{head}\n{units}")?;
-    for p in points {
+    for p in points.points() {
         let mut line = cell(p.hz, 10, Digits::Places(3));
         // A coordinate that does not move (the seed's elbow y at
         // theta_eq = pi/2) shows rounding noise, ~1e-16 of the others:
@@ -467,7 +467,7 @@ fn frf_table(
             line += &format!(" {}", cell(v, w, Digits::Places(4)));
         }
         for (l, [x, y]) in &shoulders {
-            let v = p.stretch[*x].norm().hypot(p.stretch[*y].norm());
+            let v = p.stretch(*x).norm().hypot(p.stretch(*y).norm());
             line += &format!(" {}", cell(v, sw(l), Digits::Places(4)));
         }
         line += &format!(
@@ -478,7 +478,7 @@ fn frf_table(
         for s in touching.iter().map(|&g| p.share[g]) {
             line += &format!(" {}", cell(s.norm(), gw, Digits::Places(2)));
         }
-        let total: f64 = spec.elements(p).iter().sum();
+        let total: f64 = spec.elements(&p).iter().sum();
         line += &format!(" {:>11}", sci(total, 4));
         writeln!(out, "{line}")?;
     }

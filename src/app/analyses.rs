@@ -273,8 +273,13 @@ pub fn evaluate_glove(
     };
     let tone = ToneMotion::from_weighted(accel, hz).map_err(|e| e.to_string())?;
     let power = |lin: &NetLinear, glove: &[usize]| -> Result<Vec<(String, f64)>, String> {
-        let p = Harmonic::new(lin).at(hz).map_err(|e| e.to_string())?;
-        Ok(iso10819::power_by_group(lin, &p, glove, tone.amplitude_m))
+        let frf = Harmonic::new(lin).at(hz).map_err(|e| e.to_string())?;
+        Ok(iso10819::power_by_group(
+            lin,
+            &frf.point(0),
+            glove,
+            tone.amplitude_m,
+        ))
     };
     let elements: Vec<usize> = gloved.contacts.iter().map(|c| c.glove).collect();
     let bare_power = power(&NetLinear::new(bare), &[])?;

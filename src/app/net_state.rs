@@ -21,7 +21,7 @@ use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{NetModes, complex_mass, net_mass_mac_complex, network_modes};
 use handarm::physics::network::dynamics::Trajectory;
 use handarm::physics::network::linear::NetLinear;
-use handarm::physics::network::response::{Harmonic, Point};
+use handarm::physics::network::response::{Frf, Harmonic};
 use handarm::physics::network::{Key, Network};
 
 /// Everything solved from one network.
@@ -34,7 +34,7 @@ pub struct Solution {
     /// The mode numbers shown.
     pub tracks: Tracks,
     /// The harmonic response on the plots' frequencies ([`plot_hz`]).
-    pub response: Vec<Point>,
+    pub response: Frf,
     /// Its drawing's layout (body sizes follow the masses).
     pub layout: Layout,
     /// Wall time the solve took, s.
@@ -52,12 +52,8 @@ impl Solution {
             (previous.filter(|p| p.lin.dof() == lin.dof())).map(|p| (&p.tracks, &p.modes));
         let mc = complex_mass(&lin.m);
         let tracks = Tracks::of(&modes, previous, |a, b| net_mass_mac_complex(&mc, a, b));
-        let harmonic = Harmonic::new(&lin);
         // A point on an undamped resonance hit exactly is skipped.
-        let response = plot_hz()
-            .iter()
-            .filter_map(|&hz| harmonic.at(hz).ok())
-            .collect();
+        let response = Harmonic::new(&lin).sweep_regular(&plot_hz());
         Ok(Solution {
             layout: Layout::of(network),
             lin,

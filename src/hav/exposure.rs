@@ -392,7 +392,8 @@ impl ArmResponse {
     /// vibration enters the hand; the others are informative), a link's
     /// elbow and shoulder (informative), and the power per element.
     pub fn of(lin: &NetLinear, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
-        let p = Harmonic::new(lin).at(motion.freq_hz)?;
+        let frf = Harmonic::new(lin).at(motion.freq_hz)?;
+        let p = frf.point(0);
         let network = &lin.network;
         let point = |name: String, informative: bool, t: f64| NamedPoint {
             name,

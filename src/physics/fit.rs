@@ -87,10 +87,8 @@ impl FitModel for Network {
         self.with_all(values).map_err(|e| e.to_string())
     }
     fn response(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
-        let harmonic = Harmonic::new(&NetLinear::new(self));
-        hz.iter()
-            .map(|&f| harmonic.at(f).ok().map(|p| p.impedance))
-            .collect()
+        let frf = Harmonic::new(&NetLinear::new(self)).sweep(hz).ok()?;
+        Some(frf.impedance().to_vec())
     }
 }
 

@@ -145,7 +145,7 @@ impl Comparison {
 /// Compares a network with the reference of `axis`.
 pub fn compare(lin: &NetLinear, axis: Axis) -> Result<Comparison, ResponseError> {
     let harmonic = Harmonic::new(lin);
-    compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance))
+    compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance()[0]))
 }
 
 /// Compares the driving-point impedance `impedance(hz)` (N s/m) with the

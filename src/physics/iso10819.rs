@@ -23,7 +23,7 @@ use crate::physics::measured::TransmissibilityData;
 use crate::physics::network::Network;
 use crate::physics::network::glove::{Glove, GloveField, Gloved};
 use crate::physics::network::linear::NetLinear;
-use crate::physics::network::response::{Harmonic, Point};
+use crate::physics::network::response::{Frf, Harmonic, Point};
 use crate::physics::params::ParamRange;
 use crate::physics::response::ResponseError;
 
@@ -86,7 +86,7 @@ pub struct Transmissibility {
 }
 
 /// The gloved model's harmonic response at each band centre.
-pub fn band_points(gloved: &Gloved) -> Result<Vec<Point>, ResponseError> {
+pub fn band_points(gloved: &Gloved) -> Result<Frf, ResponseError> {
     Harmonic::new(&NetLinear::new(&gloved.network)).sweep(&BANDS_HZ)
 }
 
@@ -96,13 +96,13 @@ pub fn transmissibility(gloved: &Gloved) -> Result<Transmissibility, ResponseErr
 }
 
 /// [`transmissibility`] from the band points of [`band_points`].
-pub fn of_points(gloved: &Gloved, points: &[Point]) -> Transmissibility {
+pub fn of_points(gloved: &Gloved, points: &Frf) -> Transmissibility {
     let mut contacts: Vec<_> = gloved.contacts.iter().collect();
     contacts.sort_by_key(|c| !c.palm);
     let branches: Vec<Branch> = contacts
         .into_iter()
         .map(|c| {
-            let tr: Vec<f64> = points.iter().map(|p| p.h[c.node].norm()).collect();
+            let tr: Vec<f64> = points.points().map(|p| p.h[c.node].norm()).collect();
             Branch {
                 group: c.group.clone(),
                 element: c.element.clone(),
@@ -237,10 +237,10 @@ impl FitModel for GloveFit {
     fn response(&self, hz: &[f64]) -> Option<Vec<num_complex::Complex64>> {
         let gloved = self.glove.apply(&self.bare).ok()?;
         let node = gloved.palm().node;
-        let harmonic = Harmonic::new(&NetLinear::new(&gloved.network));
-        hz.iter()
-            .map(|&f| harmonic.at(f).ok().map(|p| p.h[node]))
-            .collect()
+        let frf = Harmonic::new(&NetLinear::new(&gloved.network))
+            .sweep(hz)
+            .ok()?;
+        Some(frf.points().map(|p| p.h[node]).collect())
     }
 }
 

@@ -26,7 +26,7 @@ use crate::hav::iso10068::compare;
 use crate::physics::modal::{DampedMode, NetModes, UndampedMode};
 use crate::physics::network::dynamics::Trajectory;
 use crate::physics::network::linear::NetLinear;
-use crate::physics::network::response::{Harmonic, Point};
+use crate::physics::network::response::{Frf, Harmonic, Point};
 use crate::physics::response::{PowerBasis, log_spaced};
 use crate::physics::sweep::best_assignment;
 use nalgebra::DVector;
@@ -35,10 +35,9 @@ use num_complex::Complex64;
 /// The harmonic response of `lin` on the figures' grid ([`BAND_HZ`],
 /// [`RESPONSE_POINTS`]); a point exactly on an undamped resonance (a
 /// singular system) is skipped.
-pub fn response_points(lin: &NetLinear) -> Result<Vec<Point>, FigureError> {
+pub fn response_points(lin: &NetLinear) -> Result<Frf, FigureError> {
     let hz = log_spaced(BAND_HZ[0], BAND_HZ[1], RESPONSE_POINTS)?;
-    let harmonic = Harmonic::new(lin);
-    Ok(hz.iter().filter_map(|&f| harmonic.at(f).ok()).collect())
+    Ok(Harmonic::new(lin).sweep_regular(&hz))
 }
 
 fn colour(i: usize) -> crate::draw::scene::Rgba {
@@ -48,8 +47,8 @@ fn colour(i: usize) -> crate::draw::scene::Rgba {
 /// The coordinates that move more than rounding noise beside the largest
 /// of their unit (a coordinate no element reaches at this posture has no
 /// figure).
-pub fn moving_coords(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
-    let peak = |c: usize| pts.iter().map(|p| p.h[c].norm()).fold(0.0, f64::max);
+pub fn moving_coords(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
+    let peak = |c: usize| pts.points().map(|p| p.h[c].norm()).fold(0.0, f64::max);
     let largest = |unit: &str| {
         (0..lin.dof())
             .filter(|&c| lin.coordinates[c].unit == unit)
@@ -57,7 +56,11 @@ pub fn moving_coords(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
             .fold(0.0, f64::max)
     };
     (0..lin.dof())
-        .filter(|&c| moves(pts, largest(lin.coordinates[c].unit), |p| p.h[c].norm()))
+        .filter(|&c| {
+            moves(pts.points(), largest(lin.coordinates[c].unit), |p| {
+                p.h[c].norm()
+            })
+        })
         .collect()
 }
 
@@ -129,14 +132,14 @@ pub fn trajectory_plot(lin: &NetLinear, traj: &Trajectory) -> Plot {
 }
 
 /// The Bode plot of coordinate `c`: |q_c/x0| over its phase.
-pub fn bode_plot(lin: &NetLinear, pts: &[Point], c: usize, res: &[Resonance]) -> Plot {
+pub fn bode_plot(lin: &NetLinear, pts: &Frf, c: usize, res: &[Resonance]) -> Plot {
     let label = format!("|{}/x0|, {}", lin.coordinates[c].name, ratio_unit(lin, c));
     let traces = vec![Trace::of("", pts, |p| p.h[c], SERIES_COLOURS[0])];
     frequency_plot(magnitude_phase(&label, traces), res)
 }
 
 /// The impedance plot with `reference` (the band behind, data over).
-pub fn impedance_plot(pts: &[Point], res: &[Resonance], reference: &ImpedanceReference) -> Plot {
+pub fn impedance_plot(pts: &Frf, res: &[Resonance], reference: &ImpedanceReference) -> Plot {
     let traces = vec![Trace::of("", pts, |p| p.impedance, SERIES_COLOURS[0])];
     with_reference(
         frequency_plot(magnitude_phase("|Z|, N s/m", traces), res),
@@ -146,15 +149,15 @@ pub fn impedance_plot(pts: &[Point], res: &[Resonance], reference: &ImpedanceRef
 
 /// The groups that carry part of the impedance (a group with no element
 /// at the handle and no rigid mass carries none).
-fn carrying_groups(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
-    let total = pts.iter().map(|p| p.impedance.norm()).fold(0.0, f64::max);
+fn carrying_groups(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
+    let total = pts.points().map(|p| p.impedance.norm()).fold(0.0, f64::max);
     (0..lin.groups.len())
-        .filter(|&g| moves(pts, total, |p| p.share[g].norm()))
+        .filter(|&g| moves(pts.points(), total, |p| p.share[g].norm()))
         .collect()
 }
 
 /// The names of the groups that carry part of the impedance.
-pub fn carrying_group_names(lin: &NetLinear, pts: &[Point]) -> Vec<String> {
+pub fn carrying_group_names(lin: &NetLinear, pts: &Frf) -> Vec<String> {
     (carrying_groups(lin, pts).into_iter())
         .map(|g| lin.groups[g].clone())
         .collect()
@@ -162,7 +165,7 @@ pub fn carrying_group_names(lin: &NetLinear, pts: &[Point]) -> Vec<String> {
 
 /// The impedance each group carries (those that carry any), magnitude
 /// over phase, and their sum Z dashed in ink.
-pub fn impedance_shares_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
+pub fn impedance_shares_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
     let mut traces: Vec<Trace> = carrying_groups(lin, pts)
         .into_iter()
         .map(|g| Trace::of(&lin.groups[g], pts, |p| p.share[g], colour(g)))
@@ -178,13 +181,13 @@ pub fn impedance_shares_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) 
 }
 
 /// The apparent mass |M| (kg) over its phase.
-pub fn apparent_mass_plot(pts: &[Point], res: &[Resonance]) -> Plot {
+pub fn apparent_mass_plot(pts: &Frf, res: &[Resonance]) -> Plot {
     let traces = vec![Trace::of("", pts, |p| p.apparent_mass(), SERIES_COLOURS[1])];
     frequency_plot(magnitude_phase("|M|, kg", traces), res)
 }
 
 /// The translational coordinates that move, by name.
-fn moving_bodies(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
+fn moving_bodies(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
     moving_coords(lin, pts)
         .into_iter()
         .filter(|&c| lin.coordinates[c].unit == "m")
@@ -192,7 +195,7 @@ fn moving_bodies(lin: &NetLinear, pts: &[Point]) -> Vec<usize> {
 }
 
 /// |q/x0| of every translational coordinate that moves, legend by name.
-pub fn transmissibility_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
+pub fn transmissibility_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
     let series = moving_bodies(lin, pts)
         .into_iter()
         .enumerate()
@@ -231,19 +234,19 @@ impl PowerUnit {
 /// One power plot: each part that works (its name, and its power at each
 /// point of `pts`), and the total dashed.
 fn power_plot(
-    pts: &[Point],
+    pts: &Frf,
     parts: Vec<(String, Vec<f64>)>,
     unit: PowerUnit,
     res: &[Resonance],
 ) -> Plot {
     let absorbed = |p: &Point| p.absorbed_power_w(unit.amplitude(p));
-    let total = pts.iter().map(absorbed).fold(0.0, f64::max);
+    let total = pts.points().map(|p| absorbed(&p)).fold(0.0, f64::max);
     let mut series: Vec<Series> = parts
         .iter()
         .enumerate()
-        .filter(|(_, (_, power))| moves(power, total, |w| *w))
+        .filter(|(_, (_, power))| moves(power.iter(), total, |w| *w))
         .map(|(i, (name, power))| {
-            let points = pts.iter().zip(power).map(|(p, w)| [p.hz, *w]).collect();
+            let points = pts.points().zip(power).map(|(p, w)| [p.hz, *w]).collect();
             line(name, points, colour(i))
         })
         .collect();
@@ -256,11 +259,11 @@ fn power_plot(
 
 /// `per_point(p)[i]` at every point p, for each (i, name) of `names`.
 fn columns(
-    pts: &[Point],
+    pts: &Frf,
     per_point: impl Fn(&Point) -> Vec<f64>,
     names: impl Iterator<Item = (usize, String)>,
 ) -> Vec<(String, Vec<f64>)> {
-    let rows: Vec<Vec<f64>> = pts.iter().map(per_point).collect();
+    let rows: Vec<Vec<f64>> = pts.points().map(|p| per_point(&p)).collect();
     names
         .map(|(i, name)| (name, rows.iter().map(|r| r[i]).collect()))
         .collect()
@@ -268,14 +271,14 @@ fn columns(
 
 /// The power each damper absorbs (elements and the link's shoulder pairs
 /// with c > 0), legend by name, and the total.
-pub fn damper_power_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
+pub fn damper_power_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
     damper_power_plot_in(lin, pts, PowerUnit::ACCELERATION, res)
 }
 
 /// [`damper_power_plot`] per `unit`.
 pub fn damper_power_plot_in(
     lin: &NetLinear,
-    pts: &[Point],
+    pts: &Frf,
     unit: PowerUnit,
     res: &[Resonance],
 ) -> Plot {
@@ -287,17 +290,12 @@ pub fn damper_power_plot_in(
 }
 
 /// The power each group's dampers absorb, and the total.
-pub fn group_power_plot(lin: &NetLinear, pts: &[Point], res: &[Resonance]) -> Plot {
+pub fn group_power_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
     group_power_plot_in(lin, pts, PowerUnit::ACCELERATION, res)
 }
 
 /// [`group_power_plot`] per `unit`.
-pub fn group_power_plot_in(
-    lin: &NetLinear,
-    pts: &[Point],
-    unit: PowerUnit,
-    res: &[Resonance],
-) -> Plot {
+pub fn group_power_plot_in(lin: &NetLinear, pts: &Frf, unit: PowerUnit, res: &[Resonance]) -> Plot {
     let names = lin.groups.iter().cloned().enumerate();
     let per = |p: &Point| p.group_power_w(unit.amplitude(p));
     power_plot(pts, columns(pts, per, names), unit, res)
@@ -525,7 +523,7 @@ mod tests {
         // The drawn shares add up to the drawn Z, point by point: the
         // magnitudes bound it (|a + b| <= |a| + |b|) and the complex sum
         // is Z itself.
-        for (i, p) in pts.iter().enumerate() {
+        for (i, p) in pts.points().enumerate() {
             let sum: num_complex::Complex64 = p.share.iter().sum();
             assert!((sum - p.impedance).norm() <= 1e-9 * p.impedance.norm());
             let [f, m, z] = [0, 1, 2].map(|s| plot.panels[0].series[s].points[i][1]);
@@ -540,7 +538,7 @@ mod tests {
         for i in 0..pts.len() {
             let parts: f64 = (0..3).map(|s| power.panels[0].series[s].points[i][1]).sum();
             let total = power.panels[0].series[3].points[i][1];
-            assert!((parts - total).abs() <= 1e-9 * total, "{}", pts[i].hz);
+            assert!((parts - total).abs() <= 1e-9 * total, "{}", pts.hz()[i]);
         }
         let dampers = damper_power_plot(&lin, &pts, &resonances(&modes));
         assert_eq!(

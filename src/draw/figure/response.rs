@@ -15,6 +15,7 @@ use crate::draw::scene::Rgba;
 use crate::hav::iso10068::{Axis, Band, reference};
 use crate::physics::measured::DrivingPointData;
 use crate::physics::modal::Modes;
+use crate::physics::network::response::{Frf, Point};
 use crate::physics::response::PowerBasis;
 
 use super::{BAND_HZ, Figure, FigureKind, PrintSize};
@@ -49,19 +50,6 @@ pub fn resonances<R, C>(modes: &Modes<R, C>) -> Vec<Resonance> {
         .collect()
 }
 
-/// A response point's frequency, for the curves drawn from either
-/// model's points.
-pub(crate) trait AtHz {
-    /// Frequency, Hz.
-    fn at_hz(&self) -> f64;
-}
-
-impl AtHz for crate::physics::network::response::Point {
-    fn at_hz(&self) -> f64 {
-        self.hz
-    }
-}
-
 pub(super) fn resonance_markers(res: &[Resonance]) -> Vec<Marker> {
     res.iter()
         .map(|r| Marker {
@@ -73,29 +61,33 @@ pub(super) fn resonance_markers(res: &[Resonance]) -> Vec<Marker> {
 }
 
 /// Phase in degrees, unwrapped along the sweep (no ±180° jumps).
-pub(super) fn unwrapped_deg<P: AtHz>(points: &[P], f: impl Fn(&P) -> f64) -> Vec<[f64; 2]> {
+pub(super) fn unwrapped_deg(points: &Frf, f: impl Fn(&Point) -> f64) -> Vec<[f64; 2]> {
     let mut prev: Option<f64> = None;
     points
-        .iter()
+        .points()
         .map(|p| {
-            let mut a = f(p).to_degrees();
+            let mut a = f(&p).to_degrees();
             if let Some(q) = prev {
                 a -= 360.0 * ((a - q) / 360.0).round();
             }
             prev = Some(a);
-            [p.at_hz(), a]
+            [p.hz, a]
         })
         .collect()
 }
 
-pub(crate) fn curve<P: AtHz>(points: &[P], f: impl Fn(&P) -> f64) -> Vec<[f64; 2]> {
-    points.iter().map(|p| [p.at_hz(), f(p)]).collect()
+pub(crate) fn curve(points: &Frf, f: impl Fn(&Point) -> f64) -> Vec<[f64; 2]> {
+    points.points().map(|p| [p.hz, f(&p)]).collect()
 }
 
 /// Whether a response `f` is more than rounding noise beside `largest`
 /// (y3 at θ̃ = π/2, c5's power there).
-pub(crate) fn moves<P>(points: &[P], largest: f64, f: impl Fn(&P) -> f64) -> bool {
-    let peak = points.iter().map(f).fold(0.0, f64::max);
+pub(crate) fn moves<T>(
+    values: impl Iterator<Item = T>,
+    largest: f64,
+    f: impl Fn(T) -> f64,
+) -> bool {
+    let peak = values.map(f).fold(0.0, f64::max);
     peak > 1e-9 * largest.max(f64::MIN_POSITIVE)
 }
 
@@ -129,10 +121,10 @@ pub(crate) struct Trace {
 }
 
 impl Trace {
-    pub(crate) fn of<P: AtHz>(
+    pub(crate) fn of(
         name: &str,
-        points: &[P],
-        f: impl Fn(&P) -> Complex64,
+        points: &Frf,
+        f: impl Fn(&Point) -> Complex64,
         color: Rgba,
     ) -> Trace {
         Trace {

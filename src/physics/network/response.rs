@@ -24,38 +24,94 @@ use std::f64::consts::TAU;
 
 use std::sync::Arc;
 
-use nalgebra::DVector;
 use num_complex::Complex64;
 
 use super::MAX_DOF;
-use super::linear::{NetLinear, post_order};
+use super::linear::{NetLinear, Stretch, post_order};
 use crate::physics::model::Model;
 use crate::physics::response::{ChainResponse, PowerBasis, ResponseError};
 
+/// What every point of a sweep reads to give its stretches and powers:
+/// each stretch's terms, damping and group.
+#[derive(Debug)]
+struct Terms {
+    stretches: Vec<Stretch>,
+    group_of: Vec<usize>,
+    groups: usize,
+}
+
+/// The harmonic response of a network on a grid of frequencies, per unit
+/// handle displacement, stored field by field (each field's values of
+/// every point in one allocation).
+#[derive(Debug, Clone)]
+pub struct Frf {
+    hz: Vec<f64>,
+    dof: usize,
+    /// Point-major: point i's coordinates at `i * dof..`.
+    h: Vec<Complex64>,
+    impedance: Vec<Complex64>,
+    /// Point-major: point i's groups at `i * groups..`.
+    share: Vec<Complex64>,
+    terms: Arc<Terms>,
+}
+
+impl Frf {
+    /// Frequencies, Hz.
+    pub fn hz(&self) -> &[f64] {
+        &self.hz
+    }
+
+    /// The number of points.
+    pub fn len(&self) -> usize {
+        self.hz.len()
+    }
+
+    /// Whether there is no point.
+    pub fn is_empty(&self) -> bool {
+        self.hz.is_empty()
+    }
+
+    /// Driving-point impedance F/(iΩX0) at each point, N s/m.
+    pub fn impedance(&self) -> &[Complex64] {
+        &self.impedance
+    }
+
+    /// Point `i` (< [`Frf::len`]).
+    pub fn point(&self, i: usize) -> Point<'_> {
+        let (n, g) = (self.dof, self.terms.groups);
+        Point {
+            hz: self.hz[i],
+            h: &self.h[i * n..(i + 1) * n],
+            impedance: self.impedance[i],
+            share: &self.share[i * g..(i + 1) * g],
+            terms: &self.terms,
+        }
+    }
+
+    /// Every point, in frequency order.
+    pub fn points(&self) -> impl DoubleEndedIterator<Item = Point<'_>> + ExactSizeIterator + Clone {
+        (0..self.len()).map(|i| self.point(i))
+    }
+}
+
 /// The response of a network at one frequency, per unit handle
-/// displacement.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Point {
+/// displacement: a view of one point of an [`Frf`].
+#[derive(Debug, Clone, Copy)]
+pub struct Point<'a> {
     /// Frequency, Hz.
     pub hz: f64,
     /// Response of each coordinate, per unit X0 (m/m; rad/m for an angle).
-    pub h: DVector<Complex64>,
-    /// Stretch of each of [`NetLinear::stretches`], per unit X0.
-    pub stretch: Vec<Complex64>,
+    pub h: &'a [Complex64],
     /// Driving-point impedance F/(iΩX0), N s/m.
     pub impedance: Complex64,
     /// The part of the impedance each group carries (its handle elements
     /// and rigid masses), in [`NetLinear::groups`] order; they sum to
     /// `impedance`.
-    pub share: Vec<Complex64>,
-    /// Each stretch's damping, for its power.
-    damping: Arc<[f64]>,
-    /// Each stretch's group index.
-    group_of: Arc<[usize]>,
-    groups: usize,
+    pub share: &'a [Complex64],
+    terms: &'a Terms,
 }
 
-impl Point {
+impl Point<'_> {
     /// Angular frequency Ω, rad/s.
     pub fn omega_rad_s(&self) -> f64 {
         TAU * self.hz
@@ -66,14 +122,27 @@ impl Point {
         self.impedance / Complex64::new(0.0, self.omega_rad_s())
     }
 
+    /// Stretch `i` of [`NetLinear::stretches`], per unit X0: `(h + g·H)`.
+    pub fn stretch(&self, i: usize) -> Complex64 {
+        stretch_of(&self.terms.stretches[i], self.h)
+    }
+
+    /// Every stretch of [`NetLinear::stretches`], per unit X0.
+    pub fn stretches(&self) -> impl ExactSizeIterator<Item = Complex64> + '_ {
+        self.terms.stretches.iter().map(|s| stretch_of(s, self.h))
+    }
+
     /// Time-averaged power each element absorbs for a handle displacement
     /// amplitude `amplitude_m`: ½ c Ω² |Δ|², W.
     pub fn element_power_w(&self, amplitude_m: f64) -> Vec<f64> {
         let w = self.omega_rad_s();
-        self.stretch
+        self.terms
+            .stretches
             .iter()
-            .zip(self.damping.iter())
-            .map(|(d, c)| 0.5 * c * w * w * d.norm_sqr() * amplitude_m * amplitude_m)
+            .map(|s| {
+                let d = stretch_of(s, self.h);
+                0.5 * s.c * w * w * d.norm_sqr() * amplitude_m * amplitude_m
+            })
             .collect()
     }
 
@@ -90,11 +159,11 @@ impl Point {
     /// The power per group for a handle displacement amplitude
     /// `amplitude_m`, W: its elements' [`Point::element_power_w`] summed.
     pub fn group_power_w(&self, amplitude_m: f64) -> Vec<f64> {
-        let mut out = vec![0.0; self.groups];
+        let mut out = vec![0.0; self.terms.groups];
         for (p, g) in self
             .element_power_w(amplitude_m)
             .into_iter()
-            .zip(self.group_of.iter())
+            .zip(&self.terms.group_of)
         {
             out[*g] += p;
         }
@@ -115,14 +184,22 @@ impl Point {
     }
 }
 
+/// A stretch's value for the coordinates' response `h`: `handle + Σ g h_j`.
+fn stretch_of(s: &Stretch, h: &[Complex64]) -> Complex64 {
+    s.terms
+        .iter()
+        .fold(Complex64::new(s.handle, 0.0), |acc, &(j, g)| acc + h[j] * g)
+}
+
 /// The harmonic-response calculator of one linearised network.
 #[derive(Debug, Clone)]
 pub struct Harmonic {
     lin: NetLinear,
     /// The elimination order, where the couplings form a forest.
     forest: Option<Forest>,
-    group_of: Arc<[usize]>,
-    damping: Arc<[f64]>,
+    terms: Arc<Terms>,
+    /// The stretches touching the handle, by index.
+    handle: Vec<usize>,
     rigid_of: Vec<(usize, f64)>,
     /// The seed arm's chain and where its coordinates sit among the
     /// network's, where the network is the seed arm: its continued
@@ -133,18 +210,25 @@ pub struct Harmonic {
 impl Harmonic {
     /// The calculator of `lin`.
     pub fn new(lin: &NetLinear) -> Harmonic {
+        let group_of: Vec<usize> = lin
+            .stretches
+            .iter()
+            .map(|s| lin.group_index(&s.group))
+            .collect();
         Harmonic {
-            group_of: lin
-                .stretches
-                .iter()
-                .map(|s| lin.group_index(&s.group))
+            handle: (0..lin.stretches.len())
+                .filter(|&i| lin.stretches[i].handle != 0.0)
                 .collect(),
+            terms: Arc::new(Terms {
+                stretches: lin.stretches.clone(),
+                group_of,
+                groups: lin.groups.len(),
+            }),
             rigid_of: lin
                 .rigid
                 .iter()
                 .map(|(g, m)| (lin.group_index(g), *m))
                 .collect(),
-            damping: lin.stretches.iter().map(|s| s.c).collect(),
             forest: Forest::of(lin),
             chain: (lin.network.as_seed_at())
                 .map(|(p, at)| (ChainResponse::new(&Model::new(p)), at)),
@@ -157,84 +241,99 @@ impl Harmonic {
         &self.lin
     }
 
-    /// The response at `hz` (> 0).
-    pub fn at(&self, hz: f64) -> Result<Point, ResponseError> {
+    /// The response at `hz` (> 0), as a sweep of one point.
+    pub fn at(&self, hz: f64) -> Result<Frf, ResponseError> {
+        self.sweep(&[hz])
+    }
+
+    /// The response at every frequency of `hz` (each > 0).
+    pub fn sweep(&self, hz: &[f64]) -> Result<Frf, ResponseError> {
+        let mut out = self.empty(hz.len());
+        for &f in hz {
+            self.push(&mut out, f)?;
+        }
+        Ok(out)
+    }
+
+    /// The response at every frequency of `hz` the system is regular at: a
+    /// frequency exactly on an undamped resonance (a singular system) or
+    /// not > 0 is left out.
+    pub fn sweep_regular(&self, hz: &[f64]) -> Frf {
+        let mut out = self.empty(hz.len());
+        for &f in hz {
+            // A point that fails leaves `out` as it was.
+            let _ = self.push(&mut out, f);
+        }
+        out
+    }
+
+    fn empty(&self, points: usize) -> Frf {
+        let n = self.lin.dof();
+        Frf {
+            hz: Vec::with_capacity(points),
+            dof: n,
+            h: Vec::with_capacity(points * n),
+            impedance: Vec::with_capacity(points),
+            share: Vec::with_capacity(points * self.terms.groups),
+            terms: Arc::clone(&self.terms),
+        }
+    }
+
+    /// Appends the response at `hz` to `out`; `out` unchanged on an error.
+    fn push(&self, out: &mut Frf, hz: f64) -> Result<(), ResponseError> {
         if !(hz.is_finite() && hz > 0.0) {
             return Err(ResponseError::BadFrequency { hz });
         }
         let w = TAU * hz;
-        let lin = &self.lin;
-        let n = lin.dof();
-        let h = match &self.chain {
+        let n = self.lin.dof();
+        let mut h = [Complex64::new(0.0, 0.0); MAX_DOF];
+        match &self.chain {
             Some((chain, at)) => {
                 let seed = chain.at(hz)?.h;
-                let mut h = DVector::zeros(n);
                 for (i, &j) in at.iter().enumerate() {
                     h[j] = seed[i];
                 }
-                h
             }
-            None => self.solve(hz, w)?,
-        };
-        let stretch: Vec<Complex64> = lin
-            .stretches
-            .iter()
-            .map(|s| {
-                s.terms
-                    .iter()
-                    .fold(Complex64::new(s.handle, 0.0), |acc, &(j, g)| acc + h[j] * g)
-            })
-            .collect();
+            None => self.solve(hz, w, &mut h[..n])?,
+        }
         // F/(iΩ) = −iF/Ω.
         let per_velocity = Complex64::new(0.0, -1.0 / w);
-        let mut share = vec![Complex64::new(0.0, 0.0); lin.groups.len()];
-        for ((s, d), g) in lin.stretches.iter().zip(&stretch).zip(self.group_of.iter()) {
-            if s.handle != 0.0 {
-                share[*g] += Complex64::new(s.k, w * s.c) * *d * s.handle * per_velocity;
-            }
+        let start = out.share.len();
+        out.share
+            .resize(start + self.terms.groups, Complex64::new(0.0, 0.0));
+        let share = &mut out.share[start..];
+        for &i in &self.handle {
+            let s = &self.terms.stretches[i];
+            let d = stretch_of(s, &h[..n]);
+            share[self.terms.group_of[i]] +=
+                Complex64::new(s.k, w * s.c) * d * s.handle * per_velocity;
         }
         for &(g, m) in &self.rigid_of {
             // −Ω² m / (iΩ) = iΩ m.
             share[g] += Complex64::new(0.0, w * m);
         }
-        Ok(Point {
-            hz,
-            h,
-            stretch,
-            impedance: share.iter().sum(),
-            share,
-            damping: Arc::clone(&self.damping),
-            group_of: Arc::clone(&self.group_of),
-            groups: lin.groups.len(),
-        })
+        out.impedance.push(share.iter().sum());
+        out.h.extend_from_slice(&h[..n]);
+        out.hz.push(hz);
+        Ok(())
     }
 
-    /// The response at every frequency of `hz`.
-    pub fn sweep(&self, hz: &[f64]) -> Result<Vec<Point>, ResponseError> {
-        hz.iter().map(|&f| self.at(f)).collect()
-    }
-
-    /// Each coordinate's response at Ω = `w` (`hz`), by elimination from
-    /// the leaves, or LU where a pivot cancels or the couplings hold a
-    /// loop.
-    fn solve(&self, hz: f64, w: f64) -> Result<DVector<Complex64>, ResponseError> {
-        let lin = &self.lin;
-        let n = lin.dof();
-        let mut b = [Complex64::new(0.0, 0.0); MAX_DOF];
-        for s in lin.stretches.iter().filter(|s| s.handle != 0.0) {
+    /// Each coordinate's response at Ω = `w` (`hz`) into `x`, by
+    /// elimination from the leaves, or LU where a pivot cancels or the
+    /// couplings hold a loop.
+    fn solve(&self, hz: f64, w: f64, x: &mut [Complex64]) -> Result<(), ResponseError> {
+        x.fill(Complex64::new(0.0, 0.0));
+        for s in self.handle.iter().map(|&i| &self.terms.stretches[i]) {
             let drive = Complex64::new(s.k, w * s.c) * s.handle;
             for &(j, g) in &s.terms {
-                b[j] -= drive * g;
+                x[j] -= drive * g;
             }
         }
-        let eliminated = self
-            .forest
-            .as_ref()
-            .is_some_and(|f| f.solve(w, &mut b[..n]));
-        if !eliminated && !self.solve_dense(w, &mut b[..n]) {
+        let eliminated = self.forest.as_ref().is_some_and(|f| f.solve(w, x));
+        if !eliminated && !self.solve_dense(w, x) {
             return Err(ResponseError::Singular { hz });
         }
-        Ok(DVector::from_column_slice(&b[..n]))
+        Ok(())
     }
 
     /// Solves `(K − Ω²M + iΩC) x = b` at Ω = `w` by LU with partial
@@ -536,8 +635,10 @@ mod tests {
             let h = Harmonic::new(&NetLinear::new(&network));
             assert!(h.chain.is_some(), "{name}: the seed arm is recognised");
             for hz in [3.0, 22.0, 110.0, 480.0, 1000.0] {
-                let by_chain = h.at(hz).expect("chain").h;
-                let by_tree = h.solve(hz, TAU * hz).expect("tree");
+                let frf = h.at(hz).expect("chain");
+                let by_chain = frf.point(0).h;
+                let mut by_tree = vec![Complex64::new(0.0, 0.0); by_chain.len()];
+                h.solve(hz, TAU * hz, &mut by_tree).expect("tree");
                 let scale = by_chain.iter().map(|z| z.norm()).fold(0.0, f64::max);
                 for (a, b) in by_chain.iter().zip(by_tree.iter()) {
                     assert!(
@@ -566,8 +667,8 @@ mod tests {
             tree.is_none(),
             "the elimination must refuse the cancelled pivot"
         );
-        let point = h.at(hz).expect("the LU solves it");
-        for (a, b) in point.h.iter().zip(&lu) {
+        let frf = h.at(hz).expect("the LU solves it");
+        for (a, b) in frf.point(0).h.iter().zip(&lu) {
             assert_eq!(a, b);
         }
         assert!(relative_residual(&lin, hz, &lu, &rhs(&h, hz)) < 1e-15);
