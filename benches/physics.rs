@@ -13,13 +13,13 @@ use handarm::physics::iso10819::{self, GloveFit, GloveKey};
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::Network;
 use handarm::physics::network::builtin;
-use handarm::physics::network::dynamics::simulate_network;
+use handarm::physics::network::dynamics::simulate;
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, Glove};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::Harmonic;
 use handarm::physics::response::log_spaced;
 use handarm::physics::simulate::SimOptions;
-use handarm::physics::sweep::{sweep_network, sweep_values};
+use handarm::physics::sweep::{sweep_modes, sweep_values};
 
 /// The seed arm's report preset as the network it runs as.
 fn report() -> Network {
@@ -41,7 +41,7 @@ fn modal(c: &mut Criterion) {
     for (bench, name) in MODELS {
         let network = builtin::load(name).expect("built-in").network(name);
         c.bench_function(&format!("modes/{bench}"), |b| {
-            b.iter(|| network_modes(&NetLinear::new(black_box(&network))))
+            b.iter(|| network_modes(&Linear::new(black_box(&network))))
         });
     }
 }
@@ -51,7 +51,7 @@ fn modal(c: &mut Criterion) {
 fn frf(c: &mut Criterion) {
     let hz = log_spaced(1.0, 1000.0, 2000).expect("grid");
     for (bench, name) in MODELS {
-        let lin = NetLinear::new(&builtin::load(name).expect("built-in").network(name));
+        let lin = Linear::new(&builtin::load(name).expect("built-in").network(name));
         c.bench_function(&format!("frf/{bench}"), |b| {
             b.iter(|| Harmonic::new(black_box(&lin)).sweep(black_box(&hz)))
         });
@@ -109,13 +109,13 @@ fn parameter_sweep(c: &mut Criterion) {
     let mut group = c.benchmark_group("sweep");
     group.sample_size(20);
     group.bench_function("modes at 100 values of k1", |b| {
-        b.iter(|| sweep_network(black_box(&base), key, black_box(&values)))
+        b.iter(|| sweep_modes(black_box(&base), key, black_box(&values)))
     });
     group.finish();
 }
 
 fn simulation(c: &mut Criterion) {
-    let lin = NetLinear::new(&report());
+    let lin = Linear::new(&report());
     let e = Excitation::parse("sine:amp=0.001,hz=50", 1.0).expect("spec");
     let opts = SimOptions {
         duration_s: 1.0,
@@ -126,7 +126,7 @@ fn simulation(c: &mut Criterion) {
     let mut group = c.benchmark_group("simulate");
     group.sample_size(20);
     group.bench_function("nonlinear 1 s, 50 Hz 1 mm sine, rtol 1e-9", |b| {
-        b.iter(|| simulate_network(black_box(&lin), &e, &opts))
+        b.iter(|| simulate(black_box(&lin), &e, &opts))
     });
     group.finish();
 }
@@ -147,7 +147,7 @@ fn identification(c: &mut Criterion) {
             (keys[3], 240.0),
         ])
         .expect("valid");
-    let h = Harmonic::new(&NetLinear::new(&hidden));
+    let h = Harmonic::new(&Linear::new(&hidden));
     let hz = log_spaced(10.0, 500.0, 40).expect("grid");
     let z = h.sweep(&hz).expect("response").impedance().to_vec();
     let target = Target {

@@ -12,7 +12,7 @@ use handarm::draw::scene::drawing::ModelDrawing;
 use handarm::draw::scene::shown::Shown;
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::builtin;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 
 fn gif_export(c: &mut Criterion) {
     let gpu = match Gpu::headless() {
@@ -24,9 +24,9 @@ fn gif_export(c: &mut Criterion) {
     };
     eprintln!("adapter: {} ({:?})", gpu.info.name, gpu.info.backend);
     let network = builtin::load("report").expect("built-in").network("report");
-    let lin = NetLinear::new(&network);
+    let lin = Linear::new(&network);
     let modes = network_modes(&lin).expect("solves");
-    let anim = ModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
+    let anim = ModeAnimation::of_mode(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
     let path = std::env::temp_dir().join(format!("handarm-bench-{}.gif", std::process::id()));
     let frames = 120;
     let mut group = c.benchmark_group("render");

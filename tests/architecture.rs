@@ -22,7 +22,7 @@
 //! own is a file like any other: nothing imports it back). A `pub use`
 //! re-export is a facade, not a dependency, and is left out of the cycle
 //! check. A path is resolved to the deepest file module it names
-//! (`crate::physics::network::linear::NetLinear` → `physics/network/linear.rs`),
+//! (`crate::physics::network::linear::Linear` → `physics/network/linear.rs`),
 //! `super::` and `self::` from the importing file's module; a path that
 //! starts at a child module's bare name (`fast::damped_roots` in
 //! `modal.rs`) is not resolved.
@@ -578,7 +578,7 @@ fn no_file_imports_itself_through_others() {
 fn the_checker_sees_imports_it_must_refuse() {
     // The parser and resolver on known text, so the two tests above cannot
     // pass by seeing nothing.
-    let text = "use crate::physics::{fit, network::{linear::NetLinear, Network}};\n\
+    let text = "use crate::physics::{fit, network::{linear::Linear, Network}};\n\
                 pub use super::colour::Rgba;\n// use crate::app::x;\nfn f() {}\n\
                 #[cfg(test)]\nmod tests {\n    use crate::app::state;\n}\n";
     let found = paths(text);
@@ -587,7 +587,7 @@ fn the_checker_sees_imports_it_must_refuse() {
         [
             (
                 false,
-                "crate::physics::{fit,network::{linear::NetLinear,Network}}".to_owned()
+                "crate::physics::{fit,network::{linear::Linear,Network}}".to_owned()
             ),
             (true, "super::colour::Rgba".to_owned())
         ]
@@ -596,7 +596,7 @@ fn the_checker_sees_imports_it_must_refuse() {
         expand(&found[0].1),
         [
             "crate::physics::fit",
-            "crate::physics::network::linear::NetLinear",
+            "crate::physics::network::linear::Linear",
             "crate::physics::network::Network"
         ]
     );
@@ -607,11 +607,7 @@ fn the_checker_sees_imports_it_must_refuse() {
         Some(vec!["draw".into(), "render".into(), "pipelines".into()])
     );
     assert_eq!(
-        resolve(
-            &modules,
-            &from,
-            "crate::physics::network::linear::NetLinear"
-        ),
+        resolve(&modules, &from, "crate::physics::network::linear::Linear"),
         Some(vec!["physics".into(), "network".into(), "linear".into()])
     );
     // The real graph holds the edges the layers allow.
@@ -737,7 +733,7 @@ fn app_rank(m: &Module) -> Option<u8> {
         "ui" => 5,
         "plots" | "plot_common" | "hav" | "fit_panel" | "glove_panel" => 4,
         "state" => 3,
-        "net_state" => 2,
+        "session" => 2,
         "shared" | "analyses" | "calibration" => 1,
         "worker" => 0,
         _ => return None,
@@ -765,7 +761,7 @@ fn the_app_imports_in_its_stated_order() {
         "fit_panel",
         "glove_panel",
         "state",
-        "net_state",
+        "session",
         "shared",
         "analyses",
         "calibration",

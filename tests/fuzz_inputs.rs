@@ -6,7 +6,9 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use handarm::physics::excitation::{Excitation, Recording};
-use handarm::{Model, Modes, ParamKey, Params};
+use handarm::physics::modal::ChainModes;
+use handarm::physics::model::Model;
+use handarm::{ParamKey, Params};
 use proptest::prelude::*;
 
 /// A value of any TOML type, biased towards numbers near the rules' edges.
@@ -70,7 +72,7 @@ proptest! {
         if let Ok(p) = Params::from_toml_str(&text, "fuzz.toml") {
             assert_obeys_rules(&p);
             // Whatever is accepted can be analysed without NaN.
-            let modes = Modes::of(&Model::new(p).linearise()).expect("whatever is accepted solves");
+            let modes = ChainModes::of(&Model::new(p).linearise()).expect("whatever is accepted solves");
             for m in &modes.undamped {
                 prop_assert!(m.omega_rad_s.is_finite());
                 prop_assert!(m.shape.iter().all(|x| x.is_finite()));

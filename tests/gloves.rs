@@ -8,9 +8,9 @@ use std::f64::consts::TAU;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::iso10819::{self, BANDS_HZ, TR_H_LIMIT, TR_M_LIMIT};
 use handarm::physics::network::builtin;
-use handarm::physics::network::dynamics::simulate_network;
+use handarm::physics::network::dynamics::simulate;
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, Glove};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{Field, Network};
 use handarm::physics::simulate::SimOptions;
@@ -56,8 +56,8 @@ fn an_almost_rigid_glove_transmits_everything_and_adds_only_the_adapter() {
                 - bare.rigids().iter().map(|r| r.mass).sum::<f64>())
             .abs();
         let (zb, zg) = (
-            Harmonic::new(&NetLinear::new(&bare)),
-            Harmonic::new(&NetLinear::new(&gloved.network)),
+            Harmonic::new(&Linear::new(&bare)),
+            Harmonic::new(&Linear::new(&gloved.network)),
         );
         for hz in [10.0, 100.0, 1000.0] {
             let w = TAU * hz;
@@ -121,14 +121,14 @@ fn the_gloved_model_keeps_its_energy_balance() {
         .expect("valid")
         .apply(&network("report-fingers"))
         .expect("gloved");
-    let lin = NetLinear::new(&gloved.network);
+    let lin = Linear::new(&gloved.network);
     let opts = SimOptions {
         duration_s: 0.2,
         sample_hz: 5000.0,
         ..SimOptions::default()
     };
     let e = Excitation::parse("sine:amp=0.001,hz=120", opts.duration_s).expect("spec");
-    let tr = simulate_network(&lin, &e, &opts).expect("runs");
+    let tr = simulate(&lin, &e, &opts).expect("runs");
     let input = tr.energy.input.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
     let worst = (0..tr.t.len())
         .map(|i| tr.energy.imbalance(i).abs())

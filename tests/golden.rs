@@ -23,11 +23,11 @@ use handarm::draw::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use handarm::draw::export::GifPalette;
 use handarm::draw::render::{Gpu, Offscreen};
 use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::scene::net::{Frame, Layout, build_network};
+use handarm::draw::scene::net::{Frame, Layout, build};
 use handarm::draw::scene::{PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions};
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::builtin;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 
 const SIZE: [u32; 2] = [320, 240];
 
@@ -89,16 +89,16 @@ fn mode_scene(
     nudge: Option<(usize, f64)>,
 ) -> Scene {
     let n = builtin::load(preset).expect("built-in").network(preset);
-    let lin = NetLinear::new(&n);
+    let lin = Linear::new(&n);
     let modes = network_modes(&lin).expect("solves");
-    let anim = ModeAnimation::of_network(&lin, &modes, r, ModeMotion::Undamped).expect("mode");
+    let anim = ModeAnimation::of_mode(&lin, &modes, r, ModeMotion::Undamped).expect("mode");
     let scale = 0.035 / UNIT_PEAK_M;
     let mut pose = anim.pose_at(anim.period_s() / 4.0);
     if let Some((c, drawn_m)) = nudge {
         pose.q[c] += drawn_m / scale;
     }
     let caption = vec![format!("{preset} mode {r}, phase 90°")];
-    build_network(&Frame {
+    build(&Frame {
         network: &n,
         layout: &Layout::of(&n),
         pose: &pose,

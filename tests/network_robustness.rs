@@ -67,9 +67,9 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::Instant;
 
-use handarm::physics::modal::{NetModes, network_modes};
+use handarm::physics::modal::{Modes, network_modes};
 use handarm::physics::network::builtin::{Preset, all_presets, load};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{
     Body, Element, Field, Link, LinkValues, Network, NetworkParts, Node, Rigid,
@@ -210,7 +210,7 @@ fn handle_or_ground(rng: &mut Rng) -> Node {
 }
 
 /// A random network inside the rules (module doc).
-fn draw_network(rng: &mut Rng) -> Network {
+fn draw_model(rng: &mut Rng) -> Network {
     let nb = 1 + rng.below(8);
     let has_link = rng.below(3) == 0;
     let bodies: Vec<Body> = (0..nb)
@@ -477,7 +477,7 @@ fn free_parts(net: &Network, present: impl Fn(f64, f64) -> bool) -> usize {
 
 /// Everything `network_modes` promises, checked for one network (as
 /// `tests/robustness.rs`'s `check_modes`); `Err` says what broke.
-fn check_modes(lin: &NetLinear, stats: &mut Stats) -> Result<NetModes, String> {
+fn check_modes(lin: &Linear, stats: &mut Stats) -> Result<Modes, String> {
     let n = lin.dof();
     let modes = network_modes(lin).map_err(|e| e.to_string())?;
     if modes.undamped.len() != n {
@@ -571,7 +571,7 @@ fn check_modes(lin: &NetLinear, stats: &mut Stats) -> Result<NetModes, String> {
 
 /// The rigid-body modes are the free parts the structure has (counted
 /// here independently of the solver).
-fn check_rigid_count(net: &Network, lin: &NetLinear, modes: &NetModes) -> Result<(), String> {
+fn check_rigid_count(net: &Network, lin: &Linear, modes: &Modes) -> Result<(), String> {
     let springs = free_parts(net, |k, _| k > 0.0);
     let both = free_parts(net, |k, c| k > 0.0 || c > 0.0);
     let rigid_u = modes.undamped.iter().filter(|m| m.rigid_body).count();
@@ -614,7 +614,7 @@ fn without_dampers(net: &Network) -> Network {
 /// modes: Sturm bisection and Aberth must agree to 1e-9 of each frequency.
 fn check_undamped_agreement(net: &Network, stats: &mut Stats) -> Result<(), String> {
     let bare = without_dampers(net);
-    let lin = NetLinear::new(&bare);
+    let lin = Linear::new(&bare);
     let modes = check_modes(&lin, stats).map_err(|e| format!("undamped variant: {e}"))?;
     check_rigid_count(&bare, &lin, &modes).map_err(|e| format!("undamped variant: {e}"))?;
     let mut damped: Vec<Complex64> = modes
@@ -646,7 +646,7 @@ fn check_undamped_agreement(net: &Network, stats: &mut Stats) -> Result<(), Stri
 
 /// The undamped ω² against nalgebra's dense symmetric eigensolver, where
 /// M is well conditioned (module doc).
-fn check_dense(lin: &NetLinear, modes: &NetModes, stats: &mut Stats) -> Result<(), String> {
+fn check_dense(lin: &Linear, modes: &Modes, stats: &mut Stats) -> Result<(), String> {
     // M is diagonal but for each link's 3 × 3 block: a diagonal entry's
     // square root and reciprocal are exact to rounding, so the reduction
     // below perturbs each ω² by a few ε relative to itself, whatever the
@@ -701,7 +701,7 @@ fn check_dense(lin: &NetLinear, modes: &NetModes, stats: &mut Stats) -> Result<(
 
 /// A frequency response at a few frequencies: finite, or a clear error;
 /// the dampers' power is the power put in (module doc).
-fn check_response(lin: &NetLinear, stats: &mut Stats) -> Result<(), String> {
+fn check_response(lin: &Linear, stats: &mut Stats) -> Result<(), String> {
     let harm = Harmonic::new(lin);
     for hz in [1.0, 100.0, 1e4] {
         stats.responses += 1;
@@ -768,7 +768,7 @@ fn check_network(net: &Network, stats: &mut Stats) -> Result<(), String> {
     if &back != net {
         return Err("the model file reads back to another network".into());
     }
-    let lin = NetLinear::new(net);
+    let lin = Linear::new(net);
     stats.networks += 1;
     stats.by_dof[lin.dof()] += 1;
     stats.with_link += usize::from(!net.links().is_empty());
@@ -810,7 +810,7 @@ fn run_random(count: usize, seed: u64) {
     let mut failures = Vec::new();
     let start = Instant::now();
     for i in 0..count {
-        let net = draw_network(&mut rng);
+        let net = draw_model(&mut rng);
         if trace {
             eprintln!("network {i}\n{}", net.to_toml());
         }
@@ -888,7 +888,7 @@ fn the_generator_covers_the_model_space() {
         ([0usize; 9], 0, 0, 0, 0, 0);
     let count = 3000;
     for _ in 0..count {
-        let net = draw_network(&mut rng);
+        let net = draw_model(&mut rng);
         sizes[net.bodies().len()] += 1;
         links += usize::from(!net.links().is_empty());
         let e = net.elements();
@@ -921,7 +921,7 @@ fn proportional(count: usize, seed: u64) -> (usize, Vec<String>) {
     let mut compared = 0;
     let mut failures = Vec::new();
     for _ in 0..count {
-        let net = draw_network(&mut rng);
+        let net = draw_model(&mut rng);
         let mut pairs: Vec<(f64, Field)> = Vec::new();
         for e in net.elements() {
             pairs.push((e.k, Field::C));
@@ -954,7 +954,7 @@ fn proportional(count: usize, seed: u64) -> (usize, Vec<String>) {
         }
         let net = Network::new(parts).expect("inside the ranges");
         compared += 1;
-        let lin = NetLinear::new(&net);
+        let lin = Linear::new(&net);
         let modes = match network_modes(&lin) {
             Ok(m) => m,
             Err(e) => {

@@ -5,10 +5,10 @@
 
 use std::f64::consts::TAU;
 
-use handarm::Model;
-use handarm::physics::modal::{Modes, network_modes};
+use handarm::physics::modal::{ChainModes, network_modes};
+use handarm::physics::model::Model;
 use handarm::physics::network::builtin::{self, Preset, all_presets};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{Network, NetworkError};
 use handarm::physics::params::Params;
@@ -51,7 +51,7 @@ fn model2_closed_form(n: &Network, hz: f64) -> (Complex64, [Complex64; 2]) {
 fn model_2_impedance_and_shares_match_the_closed_form() {
     for preset in ["iso10068-c2-xh", "iso10068-c2-yh", "iso10068-c2-zh"] {
         let n = network(preset);
-        let lin = NetLinear::new(&n);
+        let lin = Linear::new(&n);
         let harmonic = Harmonic::new(&lin);
         let palm = lin.group_index("palm");
         let fingers = lin.group_index("fingers");
@@ -119,7 +119,7 @@ fn model_2_undamped_frequencies_with_the_handle_held() {
         // The smaller root without cancellation: c / (m1 m2 σ_big).
         let big = (-b + disc) / (2.0 * m1 * m2);
         let small = c / (m1 * m2 * big);
-        let modes = network_modes(&NetLinear::new(&n)).expect("solves");
+        let modes = network_modes(&Linear::new(&n)).expect("solves");
         assert_eq!(modes.undamped.len(), 2);
         for (m, sigma) in modes.undamped.iter().zip([small, big]) {
             let rel = (m.omega_rad_s - sigma.sqrt()).abs() / sigma.sqrt();
@@ -142,7 +142,7 @@ fn model_2_undamped_frequencies_with_the_handle_held() {
 #[test]
 fn element_power_sums_to_the_power_put_in_at_the_handle_on_every_model() {
     for preset in all_presets() {
-        let lin = NetLinear::new(&network(preset));
+        let lin = Linear::new(&network(preset));
         let harmonic = Harmonic::new(&lin);
         for hz in [2.0, 16.0, 63.0, 200.0, 800.0] {
             let frf = harmonic.at(hz).expect("solves");
@@ -171,7 +171,7 @@ fn the_seed_arm_as_a_network_has_the_seeds_response() {
     for preset in ["report", "undamped", "iso10068-zh"] {
         let p = Params::preset(preset).expect("preset");
         let seed = ChainResponse::new(&Model::new(p));
-        let net = Harmonic::new(&NetLinear::new(&Network::seed(&p, None)));
+        let net = Harmonic::new(&Linear::new(&Network::seed(&p, None)));
         for hz in [3.0, 22.0, 110.0, 480.0, 1000.0] {
             let (a, frf) = (seed.at(hz).expect("seed"), net.at(hz).expect("network"));
             let b = frf.point(0);
@@ -246,7 +246,7 @@ fn report_fingers_without_its_finger_elements_is_the_report_arm() {
     let report = Params::preset("report").expect("report");
     // The response: the fingers, held by nothing, carry nothing.
     let seed = ChainResponse::new(&Model::new(report));
-    let net = Harmonic::new(&NetLinear::new(&without));
+    let net = Harmonic::new(&Linear::new(&without));
     for hz in [5.0, 40.0, 300.0] {
         let (a, b) = (seed.at(hz).expect("seed"), net.at(hz));
         // The free fingers make K − Ω²M + iΩC singular only at Ω = 0.
@@ -255,8 +255,8 @@ fn report_fingers_without_its_finger_elements_is_the_report_arm() {
     }
     // The modes: the report arm's, and the fingers free (a double zero:
     // no spring and no damper holds them).
-    let seed_modes = Modes::of(&Model::new(report).linearise()).expect("seed");
-    let modes = network_modes(&NetLinear::new(&without)).expect("solves");
+    let seed_modes = ChainModes::of(&Model::new(report).linearise()).expect("seed");
+    let modes = network_modes(&Linear::new(&without)).expect("solves");
     assert_eq!(modes.undamped.iter().filter(|m| m.rigid_body).count(), 1);
     let elastic: Vec<f64> = modes
         .undamped
@@ -429,8 +429,8 @@ fn every_built_in_network_solves() {
     for preset in all_presets() {
         let p = builtin::load(preset).expect("loads");
         let n = p.network(preset);
-        let modes = network_modes(&NetLinear::new(&n)).unwrap_or_else(|e| panic!("{preset}: {e}"));
-        assert_eq!(modes.undamped.len(), NetLinear::new(&n).dof());
+        let modes = network_modes(&Linear::new(&n)).unwrap_or_else(|e| panic!("{preset}: {e}"));
+        assert_eq!(modes.undamped.len(), Linear::new(&n).dof());
         assert!(matches!(p, Preset::Seed(_)) == n.as_seed().is_some());
     }
 }
@@ -441,7 +441,7 @@ fn model_2_lies_inside_the_iso_10068_band_of_its_own_axis() {
     for preset in ["iso10068-c2-xh", "iso10068-c2-yh", "iso10068-c2-zh"] {
         let n = network(preset);
         let axis = n.axis().expect("the file names its axis");
-        let c = compare(&NetLinear::new(&n), axis).expect("solves");
+        let c = compare(&Linear::new(&n), axis).expect("solves");
         assert_eq!(c.bands.len(), 18);
         let inside_abs = c.bands.iter().filter(|b| b.inside_abs).count();
         let inside_deg = c.bands.iter().filter(|b| b.inside_deg).count();
@@ -449,7 +449,7 @@ fn model_2_lies_inside_the_iso_10068_band_of_its_own_axis() {
         // And not inside another axis's band: the axes differ.
         let other = if axis.name() == "zh" { "xh" } else { "zh" };
         let c = compare(
-            &NetLinear::new(&n),
+            &Linear::new(&n),
             handarm::hav::iso10068::Axis::from_name(other).expect("axis"),
         )
         .expect("solves");
@@ -463,7 +463,7 @@ fn model_2_lies_inside_the_iso_10068_band_of_its_own_axis() {
 #[test]
 fn a_network_simulation_closes_its_energy_account() {
     use handarm::physics::excitation::Excitation;
-    use handarm::physics::network::dynamics::simulate_network;
+    use handarm::physics::network::dynamics::simulate;
     use handarm::physics::simulate::SimOptions;
     // The seed arm under a sine, from a mode, and linearised under a chirp.
     let p = Params::preset("report").expect("report");
@@ -479,8 +479,7 @@ fn a_network_simulation_closes_its_energy_account() {
             linear,
             rtol: 1e-10,
         };
-        let net = simulate_network(&NetLinear::new(&Network::seed(&p, None)), &e, &opts)
-            .expect("network");
+        let net = simulate(&Linear::new(&Network::seed(&p, None)), &e, &opts).expect("network");
         assert_eq!(net.q.len(), net.t.len(), "{spec}: a state per sample");
         assert_eq!(net.t.len(), 201, "{spec}");
         let worst = (0..net.t.len())
@@ -500,7 +499,7 @@ fn a_network_simulation_closes_its_energy_account() {
             duration_s: 0.1,
             ..SimOptions::default()
         };
-        let tr = simulate_network(&NetLinear::new(&network(preset)), &e, &opts).expect("runs");
+        let tr = simulate(&Linear::new(&network(preset)), &e, &opts).expect("runs");
         let input = tr.energy.input.iter().map(|v| v.abs()).fold(0.0, f64::max);
         let worst = (0..tr.t.len())
             .map(|i| tr.energy.imbalance(i).abs())
@@ -515,12 +514,12 @@ fn a_network_simulation_closes_its_energy_account() {
 #[test]
 fn model_2_steady_state_matches_its_harmonic_response() {
     use handarm::physics::excitation::Excitation;
-    use handarm::physics::network::dynamics::simulate_network;
+    use handarm::physics::network::dynamics::simulate;
     use handarm::physics::simulate::SimOptions;
     // After the transient has decayed (ζ ≈ 0.47 and 0.67: e^{-104 t}), the
     // hand's motion is |H| X0 with the phase of H.
     let n = network("iso10068-c2-zh");
-    let lin = NetLinear::new(&n);
+    let lin = Linear::new(&n);
     let hz = 40.0;
     let h = Harmonic::new(&lin).at(hz).expect("solves").point(0).h[0];
     let e = Excitation::parse("sine:amp=0.001,hz=40", 0.5).expect("spec");
@@ -530,7 +529,7 @@ fn model_2_steady_state_matches_its_harmonic_response() {
         linear: false,
         rtol: 1e-10,
     };
-    let tr = simulate_network(&lin, &e, &opts).expect("runs");
+    let tr = simulate(&lin, &e, &opts).expect("runs");
     assert_eq!(tr.q.len(), tr.t.len(), "a state per sample");
     for (t, q) in tr.t.iter().zip(&tr.q).filter(|(t, _)| **t > 0.4) {
         // x0 = A sin(Ωt) → x1 = A |H| sin(Ωt + arg H).

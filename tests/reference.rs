@@ -3,11 +3,13 @@
 //! report"), to the printed digits, through one table helper: a preset in, a
 //! fixed-precision table out, compared with the stored expectation.
 
-use handarm::{Model, Modes, Params};
+use handarm::Params;
+use handarm::physics::modal::ChainModes;
+use handarm::physics::model::Model;
 
-fn modes(preset: &str) -> Modes {
+fn modes(preset: &str) -> ChainModes {
     let model = Model::new(Params::preset(preset).expect("preset"));
-    Modes::of(&model.linearise()).expect("solves")
+    ChainModes::of(&model.linearise()).expect("solves")
 }
 
 /// Fixed-precision text that never prints "-0.0000".

@@ -12,14 +12,14 @@
 //! prints each set before it is checked (to find one that runs long).
 
 use handarm::physics::excitation::Excitation;
-use handarm::physics::modal::Modes;
+use handarm::physics::modal::ChainModes;
+use handarm::physics::model::{ChainLinear, Model};
 use handarm::physics::network::Network;
-use handarm::physics::network::dynamics::simulate_network;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::dynamics::simulate;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::Harmonic;
 use handarm::physics::params::{ParamKey, ParamValues, Params};
 use handarm::physics::simulate::SimOptions;
-use handarm::{Linear, Model};
 use nalgebra::{Matrix5, Vector5};
 use num_complex::Complex64;
 
@@ -100,8 +100,8 @@ fn abs_times(a: &Matrix5<f64>, x: &Vector5<Complex64>) -> f64 {
 }
 
 /// Everything `modes` promises, checked for one set; `Err` says what broke.
-fn check_modes(lin: &Linear) -> Result<Modes, String> {
-    let modes = Modes::of(lin).map_err(|e| e.to_string())?;
+fn check_modes(lin: &ChainLinear) -> Result<ChainModes, String> {
+    let modes = ChainModes::of(lin).map_err(|e| e.to_string())?;
     if modes.undamped.len() != 5 {
         return Err(format!("{} undamped modes", modes.undamped.len()));
     }
@@ -209,8 +209,8 @@ fn check_undamped_agreement(params: &Params) -> Result<(), String> {
 /// A short response and simulation: finite, or a clear error. The run is
 /// 2 ms, or shorter for a stiff arm (at most about 2000 steps, so the
 /// debug build in CI keeps to seconds).
-fn check_response_and_simulation(params: &Params, modes: &Modes) -> Result<(), String> {
-    let lin = NetLinear::new(&Network::seed(params, None));
+fn check_response_and_simulation(params: &Params, modes: &ChainModes) -> Result<(), String> {
+    let lin = Linear::new(&Network::seed(params, None));
     let harm = Harmonic::new(&lin);
     for hz in [1.0, 100.0, 1e4] {
         if let Ok(frf) = harm.at(hz) {
@@ -236,7 +236,7 @@ fn check_response_and_simulation(params: &Params, modes: &Modes) -> Result<(), S
         sample_hz: 10.0 / duration_s,
         ..SimOptions::default()
     };
-    match simulate_network(&lin, &excitation, &opts) {
+    match simulate(&lin, &excitation, &opts) {
         Ok(t) => {
             if t.q.iter().flatten().any(|x| !x.is_finite()) {
                 return Err("simulation: not finite".into());
@@ -313,14 +313,14 @@ fn the_files_that_broke_the_old_solvers() {
     // j3g = 1e-8: four complex pairs and two real roots.
     let p = with(&[(ParamKey::J3g, 1e-8)]);
     check_set(&p, "j3g = 1e-8");
-    let modes = Modes::of(&Model::new(p).linearise()).expect("solves");
+    let modes = ChainModes::of(&Model::new(p).linearise()).expect("solves");
     assert_eq!(modes.damped.iter().filter(|d| !d.is_real()).count(), 4);
     assert_eq!(modes.damped.iter().filter(|d| d.overdamped).count(), 2);
 
     // k2 = 1e12 (palm and forearm locked): no rigid-body mode.
     let p = with(&[(ParamKey::K2, 1e12)]);
     check_set(&p, "k2 = 1e12");
-    let modes = Modes::of(&Model::new(p).linearise()).expect("solves");
+    let modes = ChainModes::of(&Model::new(p).linearise()).expect("solves");
     assert!(
         modes
             .undamped
@@ -336,14 +336,14 @@ fn the_files_that_broke_the_old_solvers() {
     // by O(k2/k1) = 1e-7.
     let p = with(&[(ParamKey::K1, 1e12)]);
     check_set(&p, "k1 = 1e12");
-    let modes = Modes::of(&Model::new(p).linearise()).expect("solves");
+    let modes = ChainModes::of(&Model::new(p).linearise()).expect("solves");
     let clamped = with(&[(ParamKey::K1, 1e12), (ParamKey::M1, 1e-4)]);
-    let cm = Modes::of(&Model::new(clamped).linearise()).expect("solves");
+    let cm = ChainModes::of(&Model::new(clamped).linearise()).expect("solves");
     for r in 0..4 {
         let (a, b) = (modes.undamped[r].omega_rad_s, cm.undamped[r].omega_rad_s);
         assert!((a - b).abs() < 1e-5 * b, "mode {r}: {a} vs clamped {b}");
     }
-    let lin = NetLinear::new(&Network::seed(&p, None));
+    let lin = Linear::new(&Network::seed(&p, None));
     let x1 = Harmonic::new(&lin).at(100.0).expect("response").point(0).h[0];
     assert!((x1 - 1.0).norm() < 1e-5, "|x1| = {}", x1.norm());
 }
@@ -379,7 +379,7 @@ fn decoupled_modes_match_their_closed_form_at_the_range_edges() {
             let p = with(&edits);
             check_set(&p, &format!("{mk} = {m}, {kk} = {k}, {ck} = {c}"));
             let lin = Model::new(p).linearise();
-            let modes = Modes::of(&lin).expect("solves");
+            let modes = ChainModes::of(&lin).expect("solves");
             let w = (k / m).sqrt();
             let u = modes
                 .undamped
@@ -421,7 +421,7 @@ fn proportional_damping_matches_the_undamped_modes() {
             continue;
         }
         let p = Params::new(v).expect("inside");
-        let modes = Modes::of(&Model::new(p).linearise()).expect("solves");
+        let modes = ChainModes::of(&Model::new(p).linearise()).expect("solves");
         let mut roots = Vec::new();
         for u in modes.undamped.iter().filter(|u| !u.rigid_body) {
             let w = u.omega_rad_s;

@@ -3,22 +3,23 @@
 
 use std::f64::consts::TAU;
 
+use handarm::Params;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::undamped_modes;
+use handarm::physics::model::Model;
 use handarm::physics::network::Network;
-use handarm::physics::network::dynamics::{Trajectory, simulate_network};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::dynamics::{Trajectory, simulate};
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::Harmonic;
 use handarm::physics::simulate::SimOptions;
-use handarm::{Model, Params};
 
 fn model(preset: &str) -> Model {
     Model::new(Params::preset(preset).expect("preset"))
 }
 
 /// The seed arm `model` as the network it runs as.
-fn lin(model: &Model) -> NetLinear {
-    NetLinear::new(&Network::seed(model.params(), None))
+fn lin(model: &Model) -> Linear {
+    Linear::new(&Network::seed(model.params(), None))
 }
 
 fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool) -> Trajectory {
@@ -29,7 +30,7 @@ fn run(model: &Model, spec: &str, duration_s: f64, sample_hz: f64, linear: bool)
         linear,
         rtol: 1e-10,
     };
-    simulate_network(&lin(model), &e, &opts).expect("simulation runs")
+    simulate(&lin(model), &e, &opts).expect("simulation runs")
 }
 
 /// Largest deviation, over the last `window_s` of the run, of each

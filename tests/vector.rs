@@ -20,12 +20,12 @@ use handarm::draw::export::movie::write_scene_png;
 use handarm::draw::figure::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::scene::net::{Frame, Layout, build_network};
+use handarm::draw::scene::net::{Frame, Layout, build};
 use handarm::draw::scene::{Overlay, PALETTE, Primitive, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::builtin;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 
 fn gpu() -> Option<Gpu> {
     match Gpu::headless() {
@@ -49,9 +49,9 @@ fn out_dir() -> PathBuf {
 /// and high.
 fn linkage_scene(size_mm: [f64; 2]) -> Scene {
     let network = builtin::load("report").expect("built-in").network("report");
-    let lin = NetLinear::new(&network);
+    let lin = Linear::new(&network);
     let modes = network_modes(&lin).expect("solves");
-    let anim = ModeAnimation::of_network(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
+    let anim = ModeAnimation::of_mode(&lin, &modes, 1, ModeMotion::Undamped).expect("mode 1");
     let [a, b] = anim.extremes();
     let overlay = [Overlay {
         pose: b,
@@ -62,7 +62,7 @@ fn linkage_scene(size_mm: [f64; 2]) -> Scene {
         "Mode 1 & its extremes".to_owned(),
         "shape scaled to 35 mm peak; both extremes (the second in green)".to_owned(),
     ];
-    build_network(&Frame {
+    build(&Frame {
         network: &network,
         layout: &Layout::of(&network),
         pose: &a,

@@ -13,7 +13,7 @@ use handarm::hav::iso10068::{Axis, Comparison, compare};
 use handarm::physics::fit::{FitModel, FitOptions, FitReport, FreeParam, Target, fit};
 use handarm::physics::iso10819::{self, GloveFit, GloveKey};
 use handarm::physics::measured::{DrivingPointData, TransmissibilityData};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::{Key, Network};
 use handarm::physics::params::readable_number;
 use serde::Serialize;
@@ -112,7 +112,7 @@ pub fn run_iso(args: IsoArgs, network: &Network, origin: &str, out: &mut Vec<u8>
             "the model file gives no axis: taken as zh".to_owned(),
         ),
     };
-    let c = compare(&NetLinear::new(network), axis)?;
+    let c = compare(&Linear::new(network), axis)?;
     write_iso(&c, args.json, origin, &note, out)
 }
 

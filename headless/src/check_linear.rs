@@ -8,7 +8,7 @@ use anyhow::Result;
 use clap::Args;
 use handarm::physics::linearity::{CheckOptions, LinearityCheck, check_linearity};
 use handarm::physics::network::Network;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::params::readable_number;
 use serde::Serialize;
 
@@ -60,7 +60,7 @@ pub fn run(args: CheckLinearArgs, n: &Network, origin: &str, out: &mut Vec<u8>) 
             "{origin} has no nonlinear element (no [[link]]): its equations are linear, so its free motion is its eigenvalues' exactly; `check-linear --linear` checks the integrator alone"
         );
     }
-    let lin = NetLinear::new(n);
+    let lin = Linear::new(n);
     let check = check_linearity(&lin, args.mode, args.amplitude, &args.options())?;
     write(args, origin, &check, out)
 }

@@ -15,7 +15,7 @@ use handarm::hav::exposure::{
 };
 use handarm::hav::tools::{Tool, parse_task};
 use handarm::physics::network::Network;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::params::readable_number;
 use serde::Serialize;
 use serde::ser::SerializeMap;
@@ -56,7 +56,7 @@ pub struct ExposureArgs {
 /// handle's axis, the transmissibility to every body and link point, and
 /// the power per element.
 pub fn run(args: ExposureArgs, network: &Network, origin: &str, out: &mut Vec<u8>) -> Result<()> {
-    let lin = NetLinear::new(network);
+    let lin = Linear::new(network);
     let tasks = tasks(&args)?;
     let day = DailyExposure::of(tasks)?;
     let mut responses = Vec::new();

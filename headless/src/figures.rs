@@ -32,13 +32,13 @@ use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::iso10819;
 use handarm::physics::measured::DrivingPointData;
-use handarm::physics::modal::{NetModes, network_modes};
+use handarm::physics::modal::{Modes, network_modes};
 use handarm::physics::network::Network;
-use handarm::physics::network::dynamics::simulate_network;
+use handarm::physics::network::dynamics::simulate;
 use handarm::physics::network::glove::{Glove, Gloved};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::simulate::SimOptions;
-use handarm::physics::sweep::{sweep_network, sweep_values};
+use handarm::physics::sweep::{sweep_modes, sweep_values};
 use serde::Serialize;
 
 use crate::args::{self, IsoAxisArg, KeyRange};
@@ -218,7 +218,7 @@ fn key_byte(b: u8) -> bool {
 struct Set {
     figures: Vec<Figure>,
     /// The linearised model and its modes, for the mode GIFs.
-    linkage: (NetLinear, NetModes),
+    linkage: (Linear, Modes),
     /// The modes, the values (and a glove's band values): stem, kind,
     /// table, caption.
     tables: Vec<(&'static str, FigureKind, Table, String)>,
@@ -248,7 +248,7 @@ fn measured(args: &FiguresArgs) -> Result<Option<(String, DrivingPointData)>> {
 
 /// What `index.md` says a network is: its bodies, rigid masses, elements,
 /// link and groups.
-fn about_network(n: &Network) -> String {
+fn about_model(n: &Network) -> String {
     let names = |v: Vec<&str>| v.join(", ");
     let mut parts = vec![format!(
         "bodies {}",
@@ -284,7 +284,7 @@ fn about_network(n: &Network) -> String {
 
 /// Every figure and table of the model `n`, named `set` in captions.
 fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Result<Set> {
-    let lin = NetLinear::new(n);
+    let lin = Linear::new(n);
     let modes = network_modes(&lin)?;
     let data = measured(args)?;
     let reference = ImpedanceReference {
@@ -304,7 +304,7 @@ fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Re
     if let Some((key, from, to)) = swept {
         let name = n.key_name(key);
         let values = sweep_values(&name, from, to, SWEEP_POINTS, false)?;
-        let sweep = sweep_network(n, key, &values)?;
+        let sweep = sweep_modes(n, key, &values)?;
         figures.push(figure::sweep_figure(&sweep, n, set, size)?);
     }
     if let (Some(spec), Some(duration)) = (&args.simulate, args.duration) {
@@ -315,7 +315,7 @@ fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Re
             linear: false,
             rtol: 1e-9,
         };
-        let trajectory = simulate_network(&lin, &excitation, &opts)?;
+        let trajectory = simulate(&lin, &excitation, &opts)?;
         figures.extend(figure::trajectory_figures(
             &lin,
             &trajectory,
@@ -342,7 +342,7 @@ fn build_set(args: &FiguresArgs, n: &Network, set: &str, size: &PrintSize) -> Re
         figures,
         linkage: (lin, modes),
         tables,
-        about: about_network(n),
+        about: about_model(n),
     })
 }
 
@@ -397,7 +397,7 @@ fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
 /// Every oscillating mode's GIF of `lin` into `dir`.
 fn write_gifs(
     dir: &Path,
-    (lin, modes): &(NetLinear, NetModes),
+    (lin, modes): &(Linear, Modes),
     (name, origin): (&str, &str),
     gpu: &Gpu,
 ) -> Result<Vec<Entry>> {
@@ -405,7 +405,7 @@ fn write_gifs(
     let drawing = ModelDrawing::new(lin.network.clone());
     let mut entries = Vec::new();
     for (n, u, d) in oscillating_modes(lin, modes) {
-        let anim = ModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
+        let anim = ModeAnimation::of_mode(lin, modes, n, ModeMotion::Undamped)?;
         let caption = captions::mode_gif(name, n, u, d, scale);
         let pair = (anim, drawing.clone());
         entries.push(write_gif(dir, pair, (n, caption), origin, gpu)?);

@@ -17,7 +17,7 @@ use handarm::hav::tools::Tool;
 use handarm::physics::iso10819::{self, BANDS_HZ, TR_H_LIMIT, TR_M_LIMIT, Transmissibility};
 use handarm::physics::network::Network;
 use handarm::physics::network::glove::{Glove, Gloved};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::{Harmonic, Point};
 use handarm::physics::response::PowerBasis;
 
@@ -146,7 +146,7 @@ struct ExposureJson {
 const INFORMATIVE: &str = "informative: ISO 5349-1 assesses the exposure at the handle; the palm's value is the tool's a_hv times the palm's TR at the tool's dominant frequency (one tone, so the Wh weighting is the same at both ends)";
 
 /// [`iso10819::power_by_group`] as a map.
-fn power_at(lin: &NetLinear, p: &Point, glove: &[usize], a: f64) -> BTreeMap<String, f64> {
+fn power_at(lin: &Linear, p: &Point, glove: &[usize], a: f64) -> BTreeMap<String, f64> {
     iso10819::power_by_group(lin, p, glove, a)
         .into_iter()
         .collect()
@@ -190,8 +190,8 @@ pub fn run(
     let gloved = glove.apply(network)?;
     let t = iso10819::transmissibility(&gloved)?;
     let harmonics = (
-        Harmonic::new(&NetLinear::new(network)),
-        Harmonic::new(&NetLinear::new(&gloved.network)),
+        Harmonic::new(&Linear::new(network)),
+        Harmonic::new(&Linear::new(&gloved.network)),
     );
     let elements: Vec<usize> = gloved.contacts.iter().map(|c| c.glove).collect();
     let per_accel = |w: f64| PowerBasis::Acceleration.displacement_per_unit_m(w);

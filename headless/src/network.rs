@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 use std::io::Write;
 
 use anyhow::Result;
-use handarm::physics::modal::{NetModes, network_modes};
+use handarm::physics::modal::{Modes, network_modes};
 use handarm::physics::network::Network;
 use handarm::physics::network::builtin::{self, MODELS};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::{Frf, Harmonic, Point};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -21,7 +21,7 @@ use crate::output::{
 };
 use handarm::draw::number::{Digits, cell, fixed, sci};
 use handarm::physics::excitation::Excitation;
-use handarm::physics::network::dynamics::{Trajectory, simulate_network};
+use handarm::physics::network::dynamics::{self, Trajectory};
 use handarm::physics::simulate::SimOptions;
 
 /// `models`: the built-in models and their presets.
@@ -38,7 +38,7 @@ pub fn models(out: &mut Vec<u8>, json: bool) -> Result<()> {
         let list: Vec<ModelJson> = MODELS
             .iter()
             .map(|m| {
-                let lin = NetLinear::new(&builtin::load(m.name)?.network(m.presets[0]));
+                let lin = Linear::new(&builtin::load(m.name)?.network(m.presets[0]));
                 Ok(ModelJson {
                     name: m.name,
                     description: m.description,
@@ -56,7 +56,7 @@ pub fn models(out: &mut Vec<u8>, json: bool) -> Result<()> {
     )?;
     for m in &MODELS {
         let network = builtin::load(m.name)?.network(m.presets[0]);
-        let lin = NetLinear::new(&network);
+        let lin = Linear::new(&network);
         writeln!(out, "{}: {}", m.name, m.description)?;
         writeln!(out, "  presets:     {}", m.presets.join(", "))?;
         let coords: Vec<&str> = lin.coordinates.iter().map(|c| c.name.as_str()).collect();
@@ -99,7 +99,7 @@ struct ModesJson {
 
 /// `modes` of a network.
 pub fn modes(out: &mut Vec<u8>, origin: &str, network: &Network, json: bool) -> Result<()> {
-    let lin = NetLinear::new(network);
+    let lin = Linear::new(network);
     let modes = network_modes(&lin)?;
     if json {
         let mac = modes.mac(&lin.m);
@@ -123,7 +123,7 @@ pub fn modes(out: &mut Vec<u8>, origin: &str, network: &Network, json: bool) -> 
     modes_table(out, origin, &lin, &modes)
 }
 
-fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &NetLinear, modes: &NetModes) -> Result<()> {
+fn modes_table(out: &mut Vec<u8>, origin: &str, lin: &Linear, modes: &Modes) -> Result<()> {
     let names: Vec<&str> = lin.coordinates.iter().map(|c| c.name.as_str()).collect();
     let width = names.iter().map(|n| n.len()).max().unwrap_or(0).max(9);
     let rest: Vec<String> = (lin.network.links().iter())
@@ -245,7 +245,7 @@ struct FrfJson {
 }
 
 /// Power per element and per group at each point.
-fn power_tables(lin: &NetLinear, points: &Frf, spec: PowerSpec) -> PowerJson {
+fn power_tables(lin: &Linear, points: &Frf, spec: PowerSpec) -> PowerJson {
     let per_point: Vec<Vec<f64>> = points.points().map(|p| spec.elements(&p)).collect();
     let mut elements = BTreeMap::new();
     let mut groups: BTreeMap<String, Vec<f64>> = lin
@@ -288,7 +288,7 @@ pub fn frf(
     spec: PowerSpec,
     format: FrfFormat,
 ) -> Result<()> {
-    let lin = NetLinear::new(network);
+    let lin = Linear::new(network);
     let points = Harmonic::new(&lin).sweep(hz)?;
     match format {
         FrfFormat::Json => {
@@ -340,7 +340,7 @@ pub fn frf(
     }
 }
 
-fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &Frf, spec: PowerSpec) -> Result<()> {
+fn frf_csv(out: &mut Vec<u8>, lin: &Linear, points: &Frf, spec: PowerSpec) -> Result<()> {
     let mut header = vec!["hz".to_owned()];
     let shoulders = lin.shoulders();
     let complex = lin
@@ -391,7 +391,7 @@ fn frf_csv(out: &mut Vec<u8>, lin: &NetLinear, points: &Frf, spec: PowerSpec) ->
 fn frf_table(
     out: &mut Vec<u8>,
     origin: &str,
-    lin: &NetLinear,
+    lin: &Linear,
     points: &Frf,
     spec: PowerSpec,
 ) -> Result<()> {
@@ -512,9 +512,9 @@ pub fn simulate(
     opts: &SimOptions,
     format: FrfFormat,
 ) -> Result<()> {
-    let lin = NetLinear::new(network);
+    let lin = Linear::new(network);
     let excitation = Excitation::parse_for(spec, opts.duration_s, lin.dof())?;
-    let tr = simulate_network(&lin, &excitation, opts)?;
+    let tr = dynamics::simulate(&lin, &excitation, opts)?;
     match format {
         FrfFormat::Json => write_json(
             out,
@@ -532,7 +532,7 @@ pub fn simulate(
     }
 }
 
-fn trajectory_csv(out: &mut Vec<u8>, lin: &NetLinear, tr: &Trajectory) -> Result<()> {
+fn trajectory_csv(out: &mut Vec<u8>, lin: &Linear, tr: &Trajectory) -> Result<()> {
     let mut header = vec!["t_s".to_owned(), "x0_m".to_owned()];
     for c in &lin.coordinates {
         header.push(format!("{}_{}", c.name, c.unit));
@@ -557,7 +557,7 @@ fn trajectory_csv(out: &mut Vec<u8>, lin: &NetLinear, tr: &Trajectory) -> Result
 fn trajectory_summary(
     out: &mut Vec<u8>,
     (origin, spec): (&str, &str),
-    lin: &NetLinear,
+    lin: &Linear,
     opts: &SimOptions,
     tr: &Trajectory,
 ) -> Result<()> {

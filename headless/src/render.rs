@@ -17,8 +17,8 @@ use handarm::draw::vector::{pdf, svg};
 use handarm::physics::excitation::Excitation;
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::Network;
-use handarm::physics::network::dynamics::simulate_network;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::dynamics::simulate;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::simulate::SimOptions;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -200,21 +200,19 @@ fn run_spec(args: &RenderArgs, spec: &str, frames: usize) -> Result<(Excitation,
 /// The motion `args` asks of the model: a mode, or a run as poses.
 fn motion(
     args: &RenderArgs,
-    lin: &NetLinear,
-    modes: &handarm::physics::modal::NetModes,
+    lin: &Linear,
+    modes: &handarm::physics::modal::Modes,
     frames: usize,
 ) -> Result<Motion<RestAngles>> {
     Ok(match (&args.mode, &args.excitation) {
-        (Some(n), _) => Motion::Mode(ModeAnimation::of_network(
-            lin,
-            modes,
-            *n,
-            mode_motion(args),
-        )?),
+        (Some(n), _) => Motion::Mode(ModeAnimation::of_mode(lin, modes, *n, mode_motion(args))?),
         (None, Some(spec)) => {
             let (excitation, opts) = run_spec(args, spec, frames)?;
-            let trajectory = simulate_network(lin, &excitation, &opts)?;
-            Motion::Run(drawn(spec, Run::of_network(what(spec), lin, &trajectory))?)
+            let trajectory = simulate(lin, &excitation, &opts)?;
+            Motion::Run(drawn(
+                spec,
+                Run::of_trajectory(what(spec), lin, &trajectory),
+            )?)
         }
         (None, None) => bail!("give --mode N or --excitation SPEC"),
     })
@@ -261,7 +259,7 @@ struct Job<'a, D: Drawing, R: Rest<Pose = D::Pose>> {
 pub fn run(args: RenderArgs, network: &Network, origin: &str) -> Result<()> {
     let frames = checked_frames(&args)?;
     check_outputs(&args)?;
-    let lin = NetLinear::new(network);
+    let lin = Linear::new(network);
     let modes = network_modes(&lin)?;
     let motion = motion(&args, &lin, &modes, frames)?;
     draw(

@@ -9,7 +9,7 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use handarm::physics::network::Network;
 use handarm::physics::params::readable_number;
-use handarm::physics::sweep::{ModeSweep, SweepStep, SweptKey, sweep_network, sweep_values};
+use handarm::physics::sweep::{ModeSweep, SweepStep, SweptKey, sweep_modes, sweep_values};
 use serde::Serialize;
 
 use crate::output::write_json;
@@ -80,7 +80,7 @@ pub fn run(args: SweepArgs, n: &Network, origin: &str, out: &mut Vec<u8>) -> Res
     }
     let name = n.key_name(key);
     let values = sweep_values(&name, args.from, args.to, args.points, args.log)?;
-    let sweep = sweep_network(n, key, &values)?;
+    let sweep = sweep_modes(n, key, &values)?;
     if let Some(path) = &args.png {
         let plot = handarm::draw::figure::sweep_plot(&sweep, n)?;
         write_png(

@@ -76,7 +76,10 @@ fn the_seed_arm_as_a_model_file_prints_the_seeds_digits() {
     let mut values = handarm::Params::preset("report").expect("report").values();
     values.k1 = 1.5e5;
     let p = handarm::Params::new(values).expect("valid");
-    let seed = handarm::Modes::of(&handarm::Model::new(p).linearise()).expect("solves");
+    let seed = handarm::physics::modal::ChainModes::of(
+        &handarm::physics::model::Model::new(p).linearise(),
+    )
+    .expect("solves");
     let v = json(&["--model", path, "modes", "--json"]);
     let undamped = v["undamped"].as_array().expect("undamped");
     assert_eq!(undamped.len(), seed.undamped.len());

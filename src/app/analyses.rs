@@ -10,10 +10,10 @@ use handarm::hav::exposure::{ArmResponse, DailyExposure, Task, ToneMotion};
 use handarm::hav::tools::Tool;
 use handarm::physics::iso10819::{self, Transmissibility};
 use handarm::physics::network::glove::{DEFAULT_ADAPTER_KG, DEFAULT_SKIN_KG, Glove, Material};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::Harmonic;
 use handarm::physics::network::{Field, Key, Network};
-use handarm::physics::sweep::{Sweep, sweep_network, sweep_values};
+use handarm::physics::sweep::{Sweep, sweep_modes, sweep_values};
 
 /// What the exposure tab evaluates.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,7 +52,7 @@ pub struct ExposureView {
 
 /// Evaluates `inputs` on the linearised model `lin`: the tool's day and
 /// what its tone does to the arm; the error is the library's message.
-pub fn evaluate(inputs: &ExposureInputs, lin: &NetLinear) -> Result<ExposureView, String> {
+pub fn evaluate(inputs: &ExposureInputs, lin: &Linear) -> Result<ExposureView, String> {
     let (tool, task) = match &inputs.tool {
         Some(name) => {
             let tool = Tool::preset(name).map_err(|e| e.to_string())?;
@@ -139,7 +139,7 @@ pub fn sweep<'a>(
         let result = sweep_values(&name, inputs.from, inputs.to, inputs.points, inputs.log)
             .map_err(|e| e.to_string())
             .and_then(|values| {
-                sweep_network(network, inputs.key, &values).map_err(|e| e.to_string())
+                sweep_modes(network, inputs.key, &values).map_err(|e| e.to_string())
             });
         *cache = Some(SweepCache {
             inputs: *inputs,
@@ -272,7 +272,7 @@ pub fn evaluate_glove(
         ),
     };
     let tone = ToneMotion::from_weighted(accel, hz).map_err(|e| e.to_string())?;
-    let power = |lin: &NetLinear, glove: &[usize]| -> Result<Vec<(String, f64)>, String> {
+    let power = |lin: &Linear, glove: &[usize]| -> Result<Vec<(String, f64)>, String> {
         let frf = Harmonic::new(lin).at(hz).map_err(|e| e.to_string())?;
         Ok(iso10819::power_by_group(
             lin,
@@ -282,8 +282,8 @@ pub fn evaluate_glove(
         ))
     };
     let elements: Vec<usize> = gloved.contacts.iter().map(|c| c.glove).collect();
-    let bare_power = power(&NetLinear::new(bare), &[])?;
-    let gloved_power = power(&NetLinear::new(&gloved.network), &elements)?;
+    let bare_power = power(&Linear::new(bare), &[])?;
+    let gloved_power = power(&Linear::new(&gloved.network), &elements)?;
     let of = |v: &[(String, f64)], name: &str| {
         v.iter().find(|(n, _)| n == name).map_or(0.0, |(_, w)| *w)
     };
@@ -311,8 +311,7 @@ mod tests {
     #[test]
     fn a_tool_preset_gives_the_commands_figures() {
         // `handarm-headless exposure --tool hammer-drill --hours 2`: A(8) 4.50, 324 points.
-        let v =
-            evaluate(&ExposureInputs::default(), &NetLinear::new(&report())).expect("evaluates");
+        let v = evaluate(&ExposureInputs::default(), &Linear::new(&report())).expect("evaluates");
         assert!((v.day.a8_ms2 - 4.5).abs() < 1e-12);
         assert!((v.day.points - 324.0).abs() < 1e-9);
         assert!(
@@ -328,7 +327,7 @@ mod tests {
             accel_ms2: -1.0,
             ..ExposureInputs::default()
         };
-        assert!(evaluate(&inputs, &NetLinear::new(&report())).is_err());
+        assert!(evaluate(&inputs, &Linear::new(&report())).is_err());
     }
 
     #[test]

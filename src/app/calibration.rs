@@ -58,7 +58,7 @@ pub struct FitInputs {
 }
 
 impl FitInputs {
-    /// The defaults around `network` ([`FitInputs::set_network`]).
+    /// The defaults around `network` ([`FitInputs::set_model`]).
     pub fn new(network: &Network) -> FitInputs {
         let mut inputs = FitInputs {
             source: FitSource::Iso,
@@ -69,7 +69,7 @@ impl FitInputs {
             rows: Vec::new(),
             starts: FitOptions::default().starts,
         };
-        inputs.set_network(network);
+        inputs.set_model(network);
         inputs
     }
 
@@ -77,7 +77,7 @@ impl FitInputs {
     /// contacts with the handle free (the elements the impedance sees
     /// first), as k1 and c1 are on the seed arm, and its first body's
     /// mass.
-    pub fn set_network(&mut self, network: &Network) {
+    pub fn set_model(&mut self, network: &Network) {
         let handle = |key: Key| match key.part {
             Part::Element(i) => {
                 let [a, b] = network.elements()[i].between;

@@ -23,7 +23,7 @@ pub fn show(ui: &mut egui::Ui, state: &mut AppState) -> bool {
     ui.heading("Glove (ISO 10819)");
     let changed = material(ui, state);
     ui.separator();
-    let bare = state.bare_network();
+    let bare = state.bare_model();
     let view = match glove_view(&mut state.glove_cache, &state.glove, &bare, &state.exposure) {
         Ok(v) => v,
         Err(e) => {

@@ -6,7 +6,7 @@
 use handarm::draw::number::{fixed, hours_minutes, places, sig};
 use handarm::hav::exposure::{ACTION_VALUE_MS2, LIMIT_VALUE_MS2, Verdict};
 use handarm::hav::tools::tool_names;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::params::readable_number;
 
 use super::analyses::{ExposureInputs, ExposureView, evaluate};
@@ -38,7 +38,7 @@ pub fn show_exposure(ui: &mut egui::Ui, state: &mut AppState) {
 
 /// The absorbed power by group (a network's): each element's and link
 /// pair's power summed over its group.
-fn groups(ui: &mut egui::Ui, view: &ExposureView, lin: &NetLinear) {
+fn groups(ui: &mut egui::Ui, view: &ExposureView, lin: &Linear) {
     let total = view.arm.absorbed_power_w.max(f64::MIN_POSITIVE);
     let split: Vec<String> = (lin.groups.iter())
         .map(|g| {

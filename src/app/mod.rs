@@ -5,7 +5,7 @@
 //!
 //! - [`state`]: the GUI-free state (editing, solving, mode tracking, the
 //!   animation clock value, simulation jobs); tested without a window.
-//!   [`net_state`]: a network's solution and session, held by [`state`]
+//!   [`session`]: a network's solution and session, held by [`state`]
 //!   while a network is shown; [`shared`]: what the two share.
 //!   [`analyses`]: the GUI-free inputs and evaluation of the exposure tab,
 //!   the mode sweep and the Glove tab; [`calibration`]: those of the Fit
@@ -28,7 +28,7 @@
 //!
 //! Imports run one way: `window` → `canvas`, `frame_log`, `export` → `ui` →
 //! `plots`, `plot_common`, `hav`, `fit_panel`, `glove_panel` → `state` →
-//! `net_state` → `shared`, `analyses`, `calibration` → `worker` → the
+//! `session` → `shared`, `analyses`, `calibration` → `worker` → the
 //! library.
 
 pub mod analyses;
@@ -42,9 +42,9 @@ pub mod frame_log;
 pub mod glove_panel;
 pub mod hav;
 
-pub mod net_state;
 pub mod plot_common;
 pub mod plots;
+pub mod session;
 pub mod shared;
 pub mod state;
 pub mod ui;
@@ -53,6 +53,6 @@ pub mod window;
 pub mod worker;
 
 #[cfg(test)]
-mod net_tests;
+mod session_tests;
 #[cfg(test)]
 mod tests;

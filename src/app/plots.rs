@@ -9,10 +9,10 @@
 use egui::Color32;
 
 use super::analyses::{SweepInputs, sweep};
-use super::net_state::Session;
 use super::plot_common::{
     MarkerNames, add_fit, basis_label, no_run, now_marker, power_basis_menu, resonances, show_spec,
 };
+use super::session::Session;
 use super::state::{AppState, PlotTab};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::net::{
@@ -23,7 +23,7 @@ use handarm::draw::figure::net::{
 use handarm::draw::figure::plot::Plot;
 use handarm::draw::figure::{self, BAND_HZ, ImpedanceReference, Resonance};
 use handarm::hav::iso10068::compare;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::response::PowerBasis;
 
 const ERROR: Color32 = Color32::from_rgb(230, 90, 90);
@@ -158,7 +158,7 @@ fn impedance_with_references(state: &AppState, net: &Session, res: &[Resonance])
         reference.data.map(|(name, _)| name),
     );
     if let Some((report, _)) = &net.fit_result
-        && let Ok(fitted) = response_points(&NetLinear::new(&report.params))
+        && let Ok(fitted) = response_points(&Linear::new(&report.params))
     {
         let fit = impedance_plot(&fitted, &[], &ImpedanceReference::default());
         add_fit(&mut spec, fit, &mut caption);

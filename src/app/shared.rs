@@ -1,4 +1,4 @@
-//! What the explorer's state ([`super::state`], [`super::net_state`])
+//! What the explorer's state ([`super::state`], [`super::session`])
 //! is made of: a value's text field and its digits, the plots'
 //! frequencies, the mode numbers shown ([`Tracks`]) and a simulation on
 //! its own thread.
@@ -12,7 +12,7 @@ use handarm::draw::number::trimmed;
 use handarm::draw::scene::animate::ModeMotion;
 use handarm::physics::modal::Modes;
 use handarm::physics::network::dynamics::Trajectory;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::response::log_spaced;
 use handarm::physics::simulate::SimError;
 use handarm::physics::sweep::{ToComplex, retrack};
@@ -153,7 +153,7 @@ impl Tracks {
 /// `P` is what the run was made with (the model's linearisation), `T`
 /// what it gives.
 #[derive(Debug)]
-pub struct SimJob<P = NetLinear, T = Trajectory> {
+pub struct SimJob<P = Linear, T = Trajectory> {
     /// The spec.
     pub spec: String,
     /// What the run was made with.

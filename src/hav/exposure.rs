@@ -26,7 +26,7 @@ use serde::Serialize;
 
 use crate::hav::weighting::wh_magnitude;
 use crate::physics::network::Node;
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 use crate::physics::network::response::Harmonic;
 use crate::physics::params::readable_number;
 use crate::physics::response::ResponseError;
@@ -391,7 +391,7 @@ impl ArmResponse {
     /// every body (a body joined to the handle by an element is where the
     /// vibration enters the hand; the others are informative), a link's
     /// elbow and shoulder (informative), and the power per element.
-    pub fn of(lin: &NetLinear, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
+    pub fn of(lin: &Linear, motion: &ToneMotion) -> Result<ArmResponse, ResponseError> {
         let frf = Harmonic::new(lin).at(motion.freq_hz)?;
         let p = frf.point(0);
         let network = &lin.network;
@@ -597,7 +597,7 @@ mod tests {
     #[test]
     fn absorbed_power_from_the_impedance_equals_the_dampers_sum() {
         let p = Params::preset("report").expect("report");
-        let model = NetLinear::new(&crate::physics::network::Network::seed(&p, None));
+        let model = Linear::new(&crate::physics::network::Network::seed(&p, None));
         for (a, f) in [
             (9.0, 72.0),
             (6.0, 203.0),
@@ -631,7 +631,7 @@ mod tests {
         use crate::physics::network::builtin;
         use crate::physics::response::ChainResponse;
         let p = Params::preset("report").expect("report");
-        let lin = NetLinear::new(&Network::seed(&p, None));
+        let lin = Linear::new(&Network::seed(&p, None));
         for (a, f) in [(9.0, 72.0), (2.0, 8.0), (6.0, 203.0)] {
             let motion = ToneMotion::from_weighted(a, f).expect("valid");
             let net = ArmResponse::of(&lin, &motion).expect("network");
@@ -669,7 +669,7 @@ mod tests {
             .expect("built-in")
             .network("iso10068-c2-zh");
         let motion = ToneMotion::from_weighted(5.0, 125.0).expect("valid");
-        let r = ArmResponse::of(&NetLinear::new(&model2), &motion).expect("solves");
+        let r = ArmResponse::of(&Linear::new(&model2), &motion).expect("solves");
         let sum = r.damper_power_sum_w();
         assert!(
             (sum - r.absorbed_power_w).abs() < 1e-10 * sum,

@@ -41,7 +41,7 @@ use num_complex::Complex64;
 
 use crate::physics::iso10068::{Axis, reference};
 use crate::physics::measured::DrivingPointData;
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 use crate::physics::network::response::Harmonic;
 use crate::physics::network::{Key, Network};
 use crate::physics::params::{ParamRange, readable_number};
@@ -87,7 +87,7 @@ impl FitModel for Network {
         self.with_all(values).map_err(|e| e.to_string())
     }
     fn response(&self, hz: &[f64]) -> Option<Vec<Complex64>> {
-        let frf = Harmonic::new(&NetLinear::new(self)).sweep(hz).ok()?;
+        let frf = Harmonic::new(&Linear::new(self)).sweep(hz).ok()?;
         Some(frf.impedance().to_vec())
     }
 }

@@ -16,7 +16,7 @@ use std::sync::OnceLock;
 
 use num_complex::Complex64;
 
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 use crate::physics::network::response::Harmonic;
 use crate::physics::response::ResponseError;
 
@@ -143,7 +143,7 @@ impl Comparison {
 }
 
 /// Compares a network with the reference of `axis`.
-pub fn compare(lin: &NetLinear, axis: Axis) -> Result<Comparison, ResponseError> {
+pub fn compare(lin: &Linear, axis: Axis) -> Result<Comparison, ResponseError> {
     let harmonic = Harmonic::new(lin);
     compare_impedance(axis, |hz| Ok(harmonic.at(hz)?.impedance()[0]))
 }
@@ -230,7 +230,7 @@ mod tests {
         // bands, its r.m.s. log-misfit is ln-factor 0.68, and above
         // 100 Hz its phase has the wrong sign (spring-like, where the
         // hand-arm is mass-damper-like).
-        let model = NetLinear::new(&crate::physics::network::Network::seed(
+        let model = Linear::new(&crate::physics::network::Network::seed(
             &Params::preset("report").expect("report"),
             None,
         ));
@@ -248,7 +248,7 @@ mod tests {
     fn the_calibrated_preset_lies_in_the_zh_band() {
         // |Z| and phase inside the limits in every one of the 18 bands, and
         // the misfit its file states (after rounding to 6 digits).
-        let model = NetLinear::new(&crate::physics::network::Network::seed(
+        let model = Linear::new(&crate::physics::network::Network::seed(
             &Params::preset("iso10068-zh").expect("preset"),
             None,
         ));

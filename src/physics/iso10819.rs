@@ -22,7 +22,7 @@ use crate::physics::fit::{FitModel, Target};
 use crate::physics::measured::TransmissibilityData;
 use crate::physics::network::Network;
 use crate::physics::network::glove::{Glove, GloveField, Gloved};
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 use crate::physics::network::response::{Frf, Harmonic, Point};
 use crate::physics::params::ParamRange;
 use crate::physics::response::ResponseError;
@@ -87,7 +87,7 @@ pub struct Transmissibility {
 
 /// The gloved model's harmonic response at each band centre.
 pub fn band_points(gloved: &Gloved) -> Result<Frf, ResponseError> {
-    Harmonic::new(&NetLinear::new(&gloved.network)).sweep(&BANDS_HZ)
+    Harmonic::new(&Linear::new(&gloved.network)).sweep(&BANDS_HZ)
 }
 
 /// The band transmissibility of every contact and the palm's verdict.
@@ -123,10 +123,10 @@ pub fn of_points(gloved: &Gloved, points: &Frf) -> Transmissibility {
 
 /// The time-averaged power at `p` (a point of `lin`'s response) for a
 /// handle displacement amplitude `a` (m), W: each group's elements and link
-/// pairs (in [`NetLinear::groups`] order), then the glove's elements
+/// pairs (in [`Linear::groups`] order), then the glove's elements
 /// (`glove`, their indices; left out where there are none), then the
 /// total the handle puts in.
-pub fn power_by_group(lin: &NetLinear, p: &Point, glove: &[usize], a: f64) -> Vec<(String, f64)> {
+pub fn power_by_group(lin: &Linear, p: &Point, glove: &[usize], a: f64) -> Vec<(String, f64)> {
     let mut out: Vec<(String, f64)> = lin.groups.iter().map(|g| (g.clone(), 0.0)).collect();
     let mut worn = 0.0;
     for (i, (s, w)) in lin.stretches.iter().zip(p.element_power_w(a)).enumerate() {
@@ -237,7 +237,7 @@ impl FitModel for GloveFit {
     fn response(&self, hz: &[f64]) -> Option<Vec<num_complex::Complex64>> {
         let gloved = self.glove.apply(&self.bare).ok()?;
         let node = gloved.palm().node;
-        let frf = Harmonic::new(&NetLinear::new(&gloved.network))
+        let frf = Harmonic::new(&Linear::new(&gloved.network))
             .sweep(hz)
             .ok()?;
         Some(frf.points().map(|p| p.h[node]).collect())

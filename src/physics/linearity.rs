@@ -34,7 +34,7 @@ use serde::Serialize;
 
 use crate::physics::modal::{DampedMode, ModalError, network_modes};
 use crate::physics::network::dynamics::{peak_point_displacement, simulate_network_free};
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 use crate::physics::simulate::{SimError, SimOptions};
 
 /// Why a linearity check could not run.
@@ -276,7 +276,7 @@ fn unwrap(phases: impl IntoIterator<Item = f64>) -> Vec<f64> {
 /// nonlinear element, its coordinates the model's (a link's θ as a
 /// deviation from θ̃).
 pub fn check_linearity(
-    lin: &NetLinear,
+    lin: &Linear,
     mode: usize,
     amplitude_m: f64,
     opts: &CheckOptions,
@@ -333,7 +333,7 @@ pub fn check_linearity(
 /// velocity `qd`) on `mode`; `None` for a defective (critically damped)
 /// eigenvalue, where uᵀ A u = 0.
 pub fn modal_coordinate(
-    lin: &NetLinear,
+    lin: &Linear,
     mode: &DampedMode<DVector<Complex64>>,
     dq: &[f64],
     qd: &[f64],
@@ -468,12 +468,12 @@ mod tests {
     use super::*;
     use crate::physics::params::Params;
 
-    fn seed(preset: &str) -> NetLinear {
+    fn seed(preset: &str) -> Linear {
         let p = Params::preset(preset).expect("preset");
-        NetLinear::new(&crate::physics::network::Network::seed(&p, Some(preset)))
+        Linear::new(&crate::physics::network::Network::seed(&p, Some(preset)))
     }
 
-    fn report() -> NetLinear {
+    fn report() -> Linear {
         seed("report")
     }
 
@@ -626,7 +626,7 @@ mod tests {
         let net = crate::physics::network::builtin::load("iso10068-c2-zh")
             .expect("built in")
             .network("iso10068-c2-zh");
-        let lin = NetLinear::new(&net);
+        let lin = Linear::new(&net);
         let count = network_modes(&lin).expect("solves").damped.len();
         for mode in 1..=count {
             let c = check_linearity(&lin, mode, 1e-3, &CheckOptions::default()).expect("runs");

@@ -77,19 +77,19 @@
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix5, OMatrix, OVector, Vector5};
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Matrix5, OMatrix, OVector, Vector5};
 use num_complex::Complex;
 use num_complex::Complex64;
 use twofloat::TwoFloat;
 
-use crate::physics::model::{DOF, Linear};
+use crate::physics::model::{ChainLinear, DOF};
 use crate::physics::params::Params;
 use crate::physics::tridiagonal::{CHAIN, ChainLu, Scalar};
 
 mod fast;
 mod tree;
 
-pub use tree::{NetModes, complex_mass, net_mass_mac, net_mass_mac_complex, network_modes};
+pub use tree::{complex_mass, mass_mac, mass_mac_complex, network_modes};
 
 /// One undamped normal mode; `S` is the shape's vector (five coordinates
 /// for the seed arm, any number for a network).
@@ -141,7 +141,7 @@ impl<S> DampedMode<S> {
 /// Undamped and damped modes of one linearised model; `R` and `C` are the
 /// real and complex shape vectors.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Modes<R = Vector5<f64>, C = Vector5<Complex64>> {
+pub struct Modes<R = DVector<f64>, C = DVector<Complex64>> {
     /// The undamped modes (one per coordinate), ascending in ω.
     pub undamped: Vec<UndampedMode<R>>,
     /// The damped modes, ascending in |λ|: one per complex pair, one per
@@ -193,10 +193,15 @@ pub enum ModalError {
     },
 }
 
-impl Modes {
+/// The seed arm's modes as its chain solves them, shapes in the chain's
+/// five coordinates: the fast path [`crate::physics::modal::network_modes`]
+/// takes for a model of the seed's topology.
+pub type ChainModes = Modes<Vector5<f64>, Vector5<Complex64>>;
+
+impl ChainModes {
     /// Both analyses of `lin`.
-    pub fn of(lin: &Linear) -> Result<Modes, ModalError> {
-        Ok(Modes {
+    pub fn of(lin: &ChainLinear) -> Result<ChainModes, ModalError> {
+        Ok(ChainModes {
             undamped: undamped_modes(lin)?,
             damped: damped_modes(lin)?,
         })
@@ -209,14 +214,14 @@ impl Modes {
     pub fn mac(&self, m: &Matrix5<f64>) -> DMatrix<f64> {
         let cast = |v: &Vector5<f64>| v.map(|x| Complex64::new(x, 0.0));
         DMatrix::from_fn(self.undamped.len(), self.damped.len(), |i, j| {
-            mass_mac(m, &cast(&self.undamped[i].shape), &self.damped[j].shape)
+            chain_mass_mac(m, &cast(&self.undamped[i].shape), &self.damped[j].shape)
         })
     }
 }
 
 /// The mass-weighted MAC of two complex shapes,
 /// |aᴴMb|² / ((aᴴMa)(bᴴMb)): 1 for the same shape, 0 for M-orthogonal ones.
-pub fn mass_mac(m: &Matrix5<f64>, a: &Vector5<Complex64>, b: &Vector5<Complex64>) -> f64 {
+pub fn chain_mass_mac(m: &Matrix5<f64>, a: &Vector5<Complex64>, b: &Vector5<Complex64>) -> f64 {
     let mc = m.map(|x| Complex64::new(x, 0.0));
     let ab = a.dotc(&(mc * b)).norm_sqr();
     let aa = a.dotc(&(mc * a)).re;
@@ -229,9 +234,9 @@ pub fn mass_mac(m: &Matrix5<f64>, a: &Vector5<Complex64>, b: &Vector5<Complex64>
 }
 
 /// The mass-weighted MAC of two real shapes.
-pub fn mass_mac_real(m: &Matrix5<f64>, a: &Vector5<f64>, b: &Vector5<f64>) -> f64 {
+pub fn chain_mass_mac_real(m: &Matrix5<f64>, a: &Vector5<f64>, b: &Vector5<f64>) -> f64 {
     let cast = |v: &Vector5<f64>| v.map(|x| Complex64::new(x, 0.0));
-    mass_mac(m, &cast(a), &cast(b))
+    chain_mass_mac(m, &cast(a), &cast(b))
 }
 
 type Dd = TwoFloat;
@@ -296,7 +301,7 @@ impl Chain {
     fn of(p: &Params) -> Chain {
         let (s, c) = p.theta_eq.sin_cos();
         let (s, c, l) = (dd(s), dd(c), dd(p.l));
-        // The element pattern shared by C and K (model.rs, `Linear::new`).
+        // The element pattern shared by C and K (model.rs, `ChainLinear::new`).
         let pattern = |e: [f64; 6]| -> ([Dd; 5], [Dd; 4]) {
             let e = e.map(dd);
             (
@@ -763,7 +768,7 @@ fn bisect_eigenvalues(
 }
 
 /// The undamped modes of `lin`, ascending in frequency.
-pub fn undamped_modes(lin: &Linear) -> Result<Vec<UndampedMode>, ModalError> {
+pub fn undamped_modes(lin: &ChainLinear) -> Result<Vec<UndampedMode>, ModalError> {
     let p = &lin.params;
     let chain = Chain::of(p);
     let free = FreeParts::of(p);
@@ -1113,7 +1118,7 @@ fn newton_polygon_start(coeffs: &[f64]) -> Vec<Complex64> {
 }
 
 /// The damped modes of `lin`, ascending in |λ|.
-pub fn damped_modes(lin: &Linear) -> Result<Vec<DampedMode>, ModalError> {
+pub fn damped_modes(lin: &ChainLinear) -> Result<Vec<DampedMode>, ModalError> {
     let p = &lin.params;
     let chain = Chain::of(p);
     let free = FreeParts::of(p);
@@ -1253,7 +1258,7 @@ fn distinct_roots(roots: Vec<Complex64>, undamped: bool) -> Result<Vec<Complex64
     Ok(lambdas)
 }
 
-fn pencil(lin: &Linear, lambda: Complex64) -> Matrix5<Complex64> {
+fn pencil(lin: &ChainLinear, lambda: Complex64) -> Matrix5<Complex64> {
     let cast = |m: &Matrix5<f64>| m.map(|x| Complex64::new(x, 0.0));
     cast(&lin.m) * (lambda * lambda) + cast(&lin.c) * lambda + cast(&lin.k)
 }
@@ -1265,7 +1270,7 @@ const NULL_REL: f64 = 1e-8;
 
 /// A basis of P(λ)'s (near) null space: the right singular vectors with the
 /// smallest singular values, at least one and at most `count`.
-fn null_vectors(lin: &Linear, lambda: Complex64, count: usize) -> Vec<Vector5<Complex64>> {
+fn null_vectors(lin: &ChainLinear, lambda: Complex64, count: usize) -> Vec<Vector5<Complex64>> {
     let p = pencil(lin, lambda);
     let svd = p.svd(false, true);
     let Some(v_t) = svd.v_t else {
@@ -1327,7 +1332,7 @@ where
 }
 
 /// Modal assurance criterion between a real and a complex shape,
-/// unweighted: |φᵀψ̄|² / (φᵀφ · ψᴴψ). Tables use [`mass_mac`]; this one
+/// unweighted: |φᵀψ̄|² / (φᵀφ · ψᴴψ). Tables use [`chain_mass_mac`]; this one
 /// is for shapes of the same coordinate scaling (tests).
 pub fn mac_real_complex(phi: &Vector5<f64>, psi: &Vector5<Complex64>) -> f64 {
     let phi_c = phi.map(|x| Complex64::new(x, 0.0));
@@ -1347,14 +1352,14 @@ mod tests {
     use crate::physics::model::Model;
     use crate::physics::params::{ParamKey, Params};
 
-    fn lin_of(edit: impl FnOnce(&mut crate::physics::params::ParamValues)) -> Linear {
+    fn lin_of(edit: impl FnOnce(&mut crate::physics::params::ParamValues)) -> ChainLinear {
         let mut v = Params::preset("report").expect("report").values();
         edit(&mut v);
         Model::new(Params::new(v).expect("valid")).linearise()
     }
 
-    fn assert_modes_sound(lin: &Linear) {
-        let modes = Modes::of(lin).expect("solves");
+    fn assert_modes_sound(lin: &ChainLinear) {
+        let modes = ChainModes::of(lin).expect("solves");
         assert_eq!(modes.undamped.len(), 5);
         for (r, m) in modes.undamped.iter().enumerate() {
             assert!(m.omega_rad_s.is_finite() && m.omega_rad_s >= 0.0);
@@ -1423,7 +1428,7 @@ mod tests {
             v.set(ParamKey::C2, 0.0);
         });
         assert_modes_sound(&lin);
-        let modes = Modes::of(&lin).expect("solves");
+        let modes = ChainModes::of(&lin).expect("solves");
         assert!(
             modes
                 .undamped
@@ -1439,7 +1444,7 @@ mod tests {
             v.set(ParamKey::K5, 0.0);
             v.set(ParamKey::Kt3, 0.0);
         });
-        let modes = Modes::of(&lin).expect("solves");
+        let modes = ChainModes::of(&lin).expect("solves");
         assert!(modes.undamped[0].rigid_body && modes.undamped[1].rigid_body);
         assert_eq!(modes.undamped[0].omega_rad_s, 0.0);
         assert!(!modes.undamped[2].rigid_body);
@@ -1457,7 +1462,7 @@ mod tests {
             }
         });
         assert_modes_sound(&lin);
-        let zeros = Modes::of(&lin)
+        let zeros = ChainModes::of(&lin)
             .expect("solves")
             .damped
             .iter()
@@ -1474,7 +1479,7 @@ mod tests {
             }
         });
         assert_modes_sound(&lin);
-        let modes = Modes::of(&lin).expect("solves");
+        let modes = ChainModes::of(&lin).expect("solves");
         for (d, u) in modes.damped.iter().zip(&modes.undamped) {
             assert!(d.lambda.re.abs() < 1e-9 * u.omega_rad_s);
             assert!((d.lambda.im - u.omega_rad_s).abs() < 1e-9 * u.omega_rad_s);
@@ -1489,7 +1494,7 @@ mod tests {
             v.set(ParamKey::C5, 5.0e4);
         });
         assert_modes_sound(&lin);
-        let modes = Modes::of(&lin).expect("solves");
+        let modes = ChainModes::of(&lin).expect("solves");
         assert!(modes.damped.iter().any(|d| d.overdamped));
         for d in modes.damped.iter().filter(|d| d.overdamped) {
             assert_eq!(d.zeta, None);
@@ -1505,7 +1510,7 @@ mod tests {
         let lin = lin_of(|v| v.set(ParamKey::C5, 2.0 * (40225.0f64 * 2.1).sqrt()));
         assert_modes_sound(&lin);
         let root = -(40225.0f64 / 2.1).sqrt();
-        let hits: Vec<_> = Modes::of(&lin)
+        let hits: Vec<_> = ChainModes::of(&lin)
             .expect("solves")
             .damped
             .into_iter()
@@ -1518,7 +1523,7 @@ mod tests {
     #[test]
     fn repeated_frequencies_get_independent_shapes() {
         // y3 decouples at θ̃ = π/2 with ω² = k5/m3; tune k5 onto another mode.
-        let base = Modes::of(&lin_of(|_| {})).expect("solves");
+        let base = ChainModes::of(&lin_of(|_| {})).expect("solves");
         let target = base.undamped[2].omega_rad_s;
         for damped in [false, true] {
             let lin = lin_of(|v| {
@@ -1530,7 +1535,7 @@ mod tests {
                 }
             });
             assert_modes_sound(&lin);
-            let modes = Modes::of(&lin).expect("solves");
+            let modes = ChainModes::of(&lin).expect("solves");
             let (a, b) = (modes.undamped[1], modes.undamped[2]);
             assert!((a.omega_rad_s - b.omega_rad_s).abs() < 1e-6 * b.omega_rad_s);
             if !damped {
@@ -1547,7 +1552,7 @@ mod tests {
     #[test]
     fn mac_is_one_on_itself_and_symmetric_bounds() {
         let lin = lin_of(|_| {});
-        let modes = Modes::of(&lin).expect("solves");
+        let modes = ChainModes::of(&lin).expect("solves");
         let mac = modes.mac(&lin.m);
         for v in mac.iter() {
             assert!((-1e-12..=1.0 + 1e-12).contains(v));

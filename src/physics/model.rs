@@ -31,7 +31,7 @@ pub struct Model {
     p: Params,
 }
 
-/// Linear stretches (or rotation) of the six elements, in the order of
+/// ChainLinear stretches (or rotation) of the six elements, in the order of
 /// the [element table](crate::physics::model#elements) and of
 /// [`ParamKey::DAMPINGS`](crate::physics::params::ParamKey::DAMPINGS): handle–palm, palm–forearm, forearm–elbow,
 /// shoulder x, shoulder y (all m), shoulder rotation (rad).
@@ -230,8 +230,8 @@ impl Model {
     }
 
     /// The model linearised about q_eq.
-    pub fn linearise(&self) -> Linear {
-        Linear::new(&self.p)
+    pub fn linearise(&self) -> ChainLinear {
+        ChainLinear::new(&self.p)
     }
 }
 
@@ -239,7 +239,7 @@ impl Model {
 /// `Q = [k1 x0 + c1 x0', 0, 0, 0, 0]` ([errata](crate::physics::model#errata-in-the-report),
 /// 3) and q measured from q_eq.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Linear {
+pub struct ChainLinear {
     /// Mass matrix, kg (and kg m, kg m²).
     pub m: Matrix5<f64>,
     /// Damping matrix, N s/m (and N s, N m s).
@@ -256,8 +256,8 @@ pub struct Linear {
     pub params: Params,
 }
 
-impl Linear {
-    fn new(p: &Params) -> Linear {
+impl ChainLinear {
+    fn new(p: &Params) -> ChainLinear {
         let (s, c) = p.theta_eq.sin_cos();
         let m = Model::new(*p).mass_matrix(p.theta_eq);
         // C and K share one pattern: the Hessian of a sum of squared
@@ -275,7 +275,7 @@ impl Linear {
             );
             a
         };
-        Linear {
+        ChainLinear {
             m,
             c: pattern(p.dampings()),
             k: pattern(p.stiffnesses()),

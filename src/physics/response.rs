@@ -16,7 +16,7 @@ use std::f64::consts::TAU;
 use nalgebra::Vector5;
 use num_complex::Complex64;
 
-use crate::physics::model::{Linear, Model};
+use crate::physics::model::{ChainLinear, Model};
 use crate::physics::tridiagonal::ChainMatrices;
 
 /// Why a frequency response could not be computed.
@@ -143,7 +143,7 @@ impl PowerBasis {
 /// The harmonic-response calculator of one model.
 #[derive(Debug, Clone, Copy)]
 pub struct ChainResponse {
-    lin: Linear,
+    lin: ChainLinear,
     /// M, C and K in chain order: the part of the dynamic stiffness that
     /// does not depend on the frequency.
     chain: ChainMatrices,

@@ -189,8 +189,8 @@ mod tests {
     use crate::physics::excitation::Excitation;
     use crate::physics::model::Model;
     use crate::physics::network::Network;
-    use crate::physics::network::dynamics::{Trajectory, simulate_network};
-    use crate::physics::network::linear::NetLinear;
+    use crate::physics::network::dynamics::{Trajectory, simulate};
+    use crate::physics::network::linear::Linear;
     use crate::physics::params::Params;
     use nalgebra::SVector;
 
@@ -199,12 +199,8 @@ mod tests {
     type State = SVector<f64, N>;
 
     /// The run of the seed arm `model` (as a network).
-    fn simulate(model: &Model, e: &Excitation, opts: &SimOptions) -> Result<Trajectory, SimError> {
-        simulate_network(
-            &NetLinear::new(&Network::seed(model.params(), None)),
-            e,
-            opts,
-        )
+    fn run_seed(model: &Model, e: &Excitation, opts: &SimOptions) -> Result<Trajectory, SimError> {
+        simulate(&Linear::new(&Network::seed(model.params(), None)), e, opts)
     }
 
     #[test]
@@ -247,7 +243,7 @@ mod tests {
     fn options_are_checked() {
         let model = Model::new(Params::preset("report").expect("report"));
         let e = Excitation::parse("sine:amp=0.001,hz=50", 1.0).expect("spec");
-        let bad = |opts: SimOptions| simulate(&model, &e, &opts).expect_err("bad").to_string();
+        let bad = |opts: SimOptions| run_seed(&model, &e, &opts).expect_err("bad").to_string();
         assert_eq!(
             bad(SimOptions {
                 duration_s: -1.0,
@@ -274,7 +270,7 @@ mod tests {
             sample_hz: 1000.0,
             ..SimOptions::default()
         };
-        let tr = simulate(&model, &e, &opts).expect("runs");
+        let tr = run_seed(&model, &e, &opts).expect("runs");
         assert_eq!(tr.t.len(), 101);
         for (k, t) in tr.t.iter().enumerate() {
             assert!((t - k as f64 / 1000.0).abs() < 1e-15);
@@ -291,7 +287,7 @@ mod tests {
             duration_s: 0.1,
             ..SimOptions::default()
         };
-        match simulate(&model, &e, &opts) {
+        match run_seed(&model, &e, &opts) {
             Err(SimError::NonFinite { t_s }) => assert!((0.0..0.1).contains(&t_s)),
             other => panic!("expected divergence, got {other:?}"),
         }
@@ -320,7 +316,7 @@ mod tests {
             linear: false,
             rtol: 1e-9,
         };
-        let (ex, im) = both(|| simulate(&model, &spec, &opts).expect("runs"));
+        let (ex, im) = both(|| run_seed(&model, &spec, &opts).expect("runs"));
         assert!(!ex.stats.implicit && im.stats.implicit);
         assert_eq!(ex.t, im.t);
         let peak = ex.q.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
@@ -360,7 +356,7 @@ mod tests {
             linear: false,
             rtol: 1e-9,
         };
-        let tr = simulate(&stiff, &spec, &opts).expect("runs implicitly");
+        let tr = run_seed(&stiff, &spec, &opts).expect("runs implicitly");
         assert!(tr.stats.implicit, "{:?}", tr.stats);
         assert!(tr.stats.steps < 20_000, "{:?}", tr.stats);
         let input = tr.energy.input.iter().map(|v| v.abs()).fold(0.0, f64::max);

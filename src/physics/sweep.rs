@@ -21,8 +21,8 @@
 //! Every step's parameters are validated before any mode is solved, so a bad
 //! value anywhere along the range is one error naming its step.
 //!
-//! A sweep ([`sweep_network`], keys `PART.FIELD`, shapes over
-//! [`NetLinear::coordinates`]) tracks by the assignment on the MAC,
+//! A sweep ([`sweep_modes`], keys `PART.FIELD`, shapes over
+//! [`Linear::coordinates`]) tracks by the assignment on the MAC,
 //! weighted by each step's own mass matrix; [`retrack`] is the same
 //! tracking for the explorer's edits.
 
@@ -31,12 +31,12 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::physics::modal::{
-    DampedMode, ModalError, Modes, UndampedMode, complex_mass, net_mass_mac_complex, network_modes,
+    DampedMode, ModalError, Modes, UndampedMode, complex_mass, mass_mac_complex, network_modes,
 };
-pub use crate::physics::modal::{mass_mac, mass_mac_real};
-use crate::physics::network::linear::NetLinear;
+pub use crate::physics::modal::{chain_mass_mac, chain_mass_mac_real};
+use crate::physics::network::linear::Linear;
 use crate::physics::network::{Key, Network, NetworkError};
-use crate::physics::params::{ParamKey, ParamsError};
+use crate::physics::params::ParamKey;
 
 /// Largest number of steps one sweep may have.
 pub const MAX_POINTS: usize = 100_000;
@@ -58,20 +58,9 @@ pub enum SweepError {
         /// The rule, in words.
         rule: String,
     },
-    /// A step's parameter set is invalid.
-    #[error("sweep step {step} of {count}: {error}")]
-    Step {
-        /// The step, 1-based.
-        step: usize,
-        /// Number of steps.
-        count: usize,
-        /// The parameter rule it breaks (naming key and value); part of
-        /// this error's message, so not chained as its source.
-        error: ParamsError,
-    },
     /// A step's model breaks a rule of the model file.
     #[error("sweep step {step} of {count}: {error}")]
-    NetStep {
+    Step {
         /// The step, 1-based.
         step: usize,
         /// Number of steps.
@@ -258,30 +247,26 @@ impl Sweep {
         };
         let net = base
             .with(self.key.key, first.value)
-            .map_err(|error| SweepError::NetStep {
+            .map_err(|error| SweepError::Step {
                 step: 1,
                 count: self.steps.len(),
                 error: Box::new(error),
             })?;
-        let mc = complex_mass(&NetLinear::new(&net).m);
-        Ok(
-            self.pairing_by(|d, u| {
-                net_mass_mac_complex(&mc, &u.map(|x| Complex64::new(x, 0.0)), d)
-            }),
-        )
+        let mc = complex_mass(&Linear::new(&net).m);
+        Ok(self.pairing_by(|d, u| mass_mac_complex(&mc, &u.map(|x| Complex64::new(x, 0.0)), d)))
     }
 }
 
 /// Solves and tracks the modes of `base` with `key` set to each of
 /// `values`: every step's model checked against the model file's rules
 /// before any is solved.
-pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<Sweep, SweepError> {
+pub fn sweep_modes(base: &Network, key: Key, values: &[f64]) -> Result<Sweep, SweepError> {
     let count = values.len();
     let nets: Vec<Network> = values
         .iter()
         .enumerate()
         .map(|(i, &v)| {
-            base.with(key, v).map_err(|error| SweepError::NetStep {
+            base.with(key, v).map_err(|error| SweepError::Step {
                 step: i + 1,
                 count,
                 error: Box::new(error),
@@ -296,7 +281,7 @@ pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<Sweep, 
         .par_iter()
         .enumerate()
         .map(|(i, n)| {
-            let lin = NetLinear::new(n);
+            let lin = Linear::new(n);
             let modes = network_modes(&lin).map_err(|error| SweepError::Modal {
                 step: i + 1,
                 count,
@@ -308,7 +293,7 @@ pub fn sweep_network(base: &Network, key: Key, values: &[f64]) -> Result<Sweep, 
         })
         .collect();
     let solved: Vec<Solved> = solved.into_iter().collect::<Result<_, _>>()?;
-    let steps = tracked(values, solved, net_mass_mac_complex);
+    let steps = tracked(values, solved, mass_mac_complex);
     Ok(ModeSweep {
         key: SweptName { key, name },
         steps,
@@ -605,6 +590,7 @@ pub fn hungarian(weights: &DMatrix<f64>) -> Vec<Option<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::modal::ChainModes;
     use crate::physics::model::{Model, coord};
     use crate::physics::params::Params;
 
@@ -622,16 +608,16 @@ mod tests {
         // solve gives, whatever thread solved it, run after run.
         let (base, key) = report("k1");
         let values = sweep_values("handle-palm.k", 1e4, 1e6, 40, true).expect("range");
-        let sweep = sweep_network(&base, key, &values).expect("solves");
+        let sweep = sweep_modes(&base, key, &values).expect("solves");
         for (step, &value) in sweep.steps.iter().zip(&values) {
-            let lin = NetLinear::new(&base.with(key, value).expect("valid"));
+            let lin = Linear::new(&base.with(key, value).expect("valid"));
             assert_eq!(
                 step.modes,
                 network_modes(&lin).expect("solves"),
                 "k1 = {value}"
             );
         }
-        let again = sweep_network(&base, key, &values).expect("solves");
+        let again = sweep_modes(&base, key, &values).expect("solves");
         assert_eq!(sweep, again);
     }
 
@@ -659,8 +645,8 @@ mod tests {
         // drops.
         let p = Params::preset("report").expect("report");
         let lin = Model::new(p).linearise();
-        let modes = Modes::of(&lin).expect("solves");
-        let mac = |a: &Vector5<Complex64>, b: &Vector5<Complex64>| mass_mac(&lin.m, a, b);
+        let modes = ChainModes::of(&lin).expect("solves");
+        let mac = |a: &Vector5<Complex64>, b: &Vector5<Complex64>| chain_mass_mac(&lin.m, a, b);
         let order = ([3, 0, 4, 1, 2], [1, 0, 2, 3, 4]);
         let (u, d) = retrack(&modes, (&order.0, &order.1), &modes, mac);
         assert_eq!((u, d), (order.0.to_vec(), order.1.to_vec()));
@@ -754,12 +740,12 @@ mod tests {
             .network("iso10068-c2-zh");
         let key = base.key("palm-contact.k").expect("palm-contact.k");
         let values = sweep_values("palm-contact.k", 1e3, 1e6, 9, true).expect("range");
-        let sweep = sweep_network(&base, key, &values).expect("solves");
+        let sweep = sweep_modes(&base, key, &values).expect("solves");
         assert_eq!(sweep.key.name, "palm-contact.k");
         assert_eq!(sweep.key.key_unit(), "N/m");
         assert_eq!(sweep.undamped_curves(), 2);
         for (step, &v) in sweep.steps.iter().zip(&values) {
-            let lin = NetLinear::new(&base.with(key, v).expect("valid"));
+            let lin = Linear::new(&base.with(key, v).expect("valid"));
             assert_eq!(step.modes, network_modes(&lin).expect("solves"));
             for mac in step.undamped_mac.iter().flatten() {
                 assert!(*mac > 0.5, "{v}: {mac}");
@@ -769,7 +755,7 @@ mod tests {
             sweep.damped_pairing(&base).expect("valid").len(),
             sweep.damped_curves()
         );
-        let e = sweep_network(&base, key, &[1e4, -1.0]).expect_err("negative k");
+        let e = sweep_modes(&base, key, &[1e4, -1.0]).expect_err("negative k");
         assert!(
             e.to_string()
                 .starts_with("sweep step 2 of 2: palm-contact.k = -1"),
@@ -817,7 +803,7 @@ mod tests {
     fn an_invalid_step_is_named_before_anything_is_solved() {
         let (base, key) = report("lg");
         let values = sweep_values("upper-arm.com", 0.1, 0.4, 7, false).expect("valid");
-        let e = sweep_network(&base, key, &values).expect_err("lg > l");
+        let e = sweep_modes(&base, key, &values).expect_err("lg > l");
         assert_eq!(
             e.to_string(),
             "sweep step 6 of 7: upper-arm.com = 0.35: must be <= upper-arm.length = 0.328 (the centre of mass lies on the link)"
@@ -832,9 +818,9 @@ mod tests {
         // 122.6 Hz modes (true crossings, no veering).
         let (base, key) = report("k5");
         let values = sweep_values("upper-arm.ky", 1e3, 2e6, 41, true).expect("valid");
-        let sweep = sweep_network(&base, key, &values).expect("valid");
+        let sweep = sweep_modes(&base, key, &values).expect("valid");
         assert_eq!(sweep.undamped_curves(), 5);
-        let coupled: Vec<f64> = network_modes(&NetLinear::new(&base))
+        let coupled: Vec<f64> = network_modes(&Linear::new(&base))
             .expect("solves")
             .undamped
             .iter()
@@ -882,7 +868,7 @@ mod tests {
         // eigenvalues, one damped entry more: a sixth curve starts.
         let (base, key) = report("c5");
         let values = sweep_values("upper-arm.cy", 50.0, 1500.0, 30, false).expect("valid");
-        let sweep = sweep_network(&base, key, &values).expect("valid");
+        let sweep = sweep_modes(&base, key, &values).expect("valid");
         assert_eq!(sweep.damped_curves(), 6);
         for step in &sweep.steps {
             // Every entry belongs to exactly one curve.

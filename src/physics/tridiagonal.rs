@@ -305,7 +305,7 @@ mod tests {
     use crate::physics::model::Model;
     use crate::physics::params::{ParamKey, Params};
 
-    fn dense(lin: &crate::physics::model::Linear, s: Complex64) -> Matrix5<Complex64> {
+    fn dense(lin: &crate::physics::model::ChainLinear, s: Complex64) -> Matrix5<Complex64> {
         let cz = |a: &Matrix5<f64>| a.map(|x| Complex64::new(x, 0.0));
         cz(&lin.m) * (s * s) + cz(&lin.c) * s + cz(&lin.k)
     }

@@ -5,9 +5,9 @@
 use handarm::draw::scene::Overlay;
 use handarm::draw::scene::Scene;
 use handarm::draw::scene::animate::UNIT_PEAK_M;
-use handarm::draw::scene::net::{Frame, Pose, build_network};
+use handarm::draw::scene::net::{Frame, Pose, build};
 use handarm::draw::scene::shown::{Reading, Shown, mode_shown};
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 
 use super::{AppState, Movie, Source};
 
@@ -49,7 +49,7 @@ impl AppState {
     /// The scene at animation time `t_s`.
     pub fn scene_at(&self, t_s: f64, aspect: f64) -> Scene {
         let (pose, overlays, caption) = self.frame_at(t_s);
-        build_network(&Frame {
+        build(&Frame {
             network: self.net.network(),
             layout: &self.net.solution.layout,
             pose: &pose,
@@ -120,7 +120,7 @@ impl AppState {
 }
 
 /// A network at rest.
-fn rest_pose(lin: &NetLinear) -> Pose {
+fn rest_pose(lin: &Linear) -> Pose {
     let mut q = vec![0.0; lin.dof()];
     for (i, a) in lin.rest_angles() {
         q[i] = a;

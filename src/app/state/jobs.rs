@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use crate::app::calibration::{FitJob, misfit};
-use crate::app::net_state::SimRun;
+use crate::app::session::SimRun;
 use crate::app::shared::SimJob;
 use handarm::draw::number::fixed;
 use handarm::draw::scene::animate::ModeMotion;
@@ -201,7 +201,7 @@ impl AppState {
         let line = match outcome {
             Ok(trajectory) => 'run: {
                 let what = format!("{} simulation, {}", run_kind(job.linear), job.spec);
-                let Some(drawn) = Run::of_network(what, &job.params, &trajectory) else {
+                let Some(drawn) = Run::of_trajectory(what, &job.params, &trajectory) else {
                     break 'run Err(format!("{}: the run gave no samples", job.spec));
                 };
                 let line = run_summary(

@@ -3,12 +3,12 @@
 //! and clock value, the trajectory runs, and the messages to show.
 //!
 //! Every accepted parameter change re-solves at once
-//! ([`super::net_state::Solution::solve`]:
+//! ([`super::session::Solution::solve`]:
 //! linearisation, undamped and damped modes, the harmonic sweep for the
 //! plots). A rejected value stays in its text field with the error next to
 //! it, and the model keeps the last valid set.
 //!
-//! **The model shown** is one network ([`super::net_state`]), whatever it
+//! **The model shown** is one network ([`super::session`]), whatever it
 //! is: the seed arm (a seed preset or parameter file, as
 //! [`Network::seed`]), a built-in model or a model file. Every panel asks
 //! the state of it; loading another model replaces the whole session, so
@@ -17,7 +17,7 @@
 //! **Mode tracking.** Modes are solved sorted by frequency, but the mode
 //! numbers shown are *tracks*: after each change every track is matched to
 //! one new mode by the mass-weighted MAC with the optimal assignment
-//! ([`handarm::physics::modal::net_mass_mac_complex`],
+//! ([`handarm::physics::modal::mass_mac_complex`],
 //! [`handarm::physics::sweep::best_assignment`]), so a
 //! track follows the same physical mode when two frequencies cross and the
 //! selected mode does not jump. Loading a preset or a file starts the
@@ -29,7 +29,7 @@
 use std::path::{Path, PathBuf};
 
 use super::calibration::FitInputs;
-use super::net_state::{Session, Solution};
+use super::session::{Session, Solution};
 use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
 use handarm::draw::scene::ViewOptions;
@@ -370,11 +370,11 @@ impl AppState {
     /// Replaces the model by `network` (the seed arm, a built-in model or
     /// a model file): a new session, the tracks afresh. An analysis that
     /// fails leaves everything as it was and returns its message.
-    pub fn load_network(&mut self, network: &Network, origin: &str) -> Result<(), String> {
+    pub fn load_model(&mut self, network: &Network, origin: &str) -> Result<(), String> {
         let solution = Solution::solve(network, None).map_err(|e| format!("{origin}: {e}"))?;
         self.leave_model();
         self.origin = origin.to_string();
-        self.fit.set_network(network);
+        self.fit.set_model(network);
         // The band drawn and fitted is the model's own axis.
         if let Some(axis) = network.axis() {
             self.fit.axis = axis;
@@ -401,7 +401,7 @@ impl AppState {
     pub fn load_preset(&mut self, name: &str) {
         let origin = format!("preset `{name}`");
         let loaded = match builtin::load(name) {
-            Ok(preset) => self.load_network(&preset.network(name), &origin),
+            Ok(preset) => self.load_model(&preset.network(name), &origin),
             Err(e) => Err(e.to_string()),
         };
         match loaded {
@@ -414,7 +414,7 @@ impl AppState {
     pub fn load_model_file(&mut self, path: &Path) {
         let loaded = Network::from_file(path)
             .map_err(|e| e.to_string())
-            .and_then(|n| self.load_network(&n, &path.display().to_string()));
+            .and_then(|n| self.load_model(&n, &path.display().to_string()));
         match loaded {
             Ok(()) => self.message(Level::Info, format!("loaded model {}", path.display())),
             Err(e) => self.message(Level::Error, e),
@@ -428,7 +428,7 @@ impl AppState {
 
     /// The model without its glove: the bare one while a glove is worn,
     /// else the model in use.
-    pub fn bare_network(&self) -> Network {
+    pub fn bare_model(&self) -> Network {
         match &self.glove.worn {
             Some((bare, _)) => bare.clone(),
             None => self.network(),
@@ -453,7 +453,7 @@ impl AppState {
             Err(e) => return self.message(Level::Error, format!("glove: {e}")),
         };
         let with = format!("{origin} with a glove");
-        match self.load_network(&gloved.network, &with) {
+        match self.load_model(&gloved.network, &with) {
             Ok(()) => {
                 self.glove.worn = Some((bare, origin));
                 self.message(Level::Info, "the glove is on");
@@ -478,7 +478,7 @@ impl AppState {
         if let Ok(edited) = bare.with_all(&values) {
             bare = edited;
         }
-        match self.load_network(&bare, &origin) {
+        match self.load_model(&bare, &origin) {
             Ok(()) => self.message(Level::Info, "the glove is off"),
             Err(e) => self.message(Level::Error, e),
         }
@@ -498,7 +498,7 @@ impl AppState {
     pub fn load_file(&mut self, path: &Path) {
         let origin = path.display().to_string();
         let loaded = (Params::from_file(path).map_err(|e| e.to_string()))
-            .and_then(|p| self.load_network(&Network::seed(&p, None), &origin));
+            .and_then(|p| self.load_model(&Network::seed(&p, None), &origin));
         match loaded {
             Ok(()) => self.message(Level::Info, format!("loaded {}", path.display())),
             Err(e) => self.message(Level::Error, e),
@@ -635,7 +635,7 @@ impl AppState {
             .tracks
             .sorted_mode(self.selected, self.motion)
             .ok_or_else(|| "no mode selected".to_string())?;
-        ModeAnimation::of_network(&s.lin, &s.modes, mode, self.motion).map_err(|e| e.to_string())
+        ModeAnimation::of_mode(&s.lin, &s.modes, mode, self.motion).map_err(|e| e.to_string())
     }
 
     /// The selected mode's period and loop (wall time of one animation

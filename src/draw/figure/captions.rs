@@ -478,14 +478,14 @@ pub fn run_extremes(origin: &str, what: &str, scale: f64) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::modal::{NetModes, network_modes};
+    use crate::physics::modal::{Modes, network_modes};
     use crate::physics::network::Network;
-    use crate::physics::network::linear::NetLinear;
+    use crate::physics::network::linear::Linear;
     use crate::physics::params::Params;
 
-    fn report() -> (NetLinear, NetModes) {
+    fn report() -> (Linear, Modes) {
         let p = Params::preset("report").expect("report");
-        let lin = NetLinear::new(&Network::seed(&p, Some("report")));
+        let lin = Linear::new(&Network::seed(&p, Some("report")));
         let modes = network_modes(&lin).expect("solves");
         (lin, modes)
     }

@@ -277,16 +277,16 @@ mod tests {
     use crate::draw::figure::net::{mode_figures, response_figures};
     use crate::draw::figure::sweep::sweep_figure;
     use crate::draw::scene::Primitive;
-    use crate::physics::modal::{NetModes, network_modes};
+    use crate::physics::modal::{Modes, network_modes};
     use crate::physics::network::Network;
-    use crate::physics::network::linear::NetLinear;
+    use crate::physics::network::linear::Linear;
     use crate::physics::params::Params;
     use crate::physics::sweep::sweep_values;
 
     /// The report arm as a network: its linearisation and modes.
-    fn report() -> (NetLinear, NetModes) {
+    fn report() -> (Linear, Modes) {
         let p = Params::preset("report").expect("report");
-        let lin = NetLinear::new(&Network::seed(&p, Some("report")));
+        let lin = Linear::new(&Network::seed(&p, Some("report")));
         let modes = network_modes(&lin).expect("solves");
         (lin, modes)
     }
@@ -459,7 +459,7 @@ mod tests {
         let n = Network::seed(&p, Some("report"));
         let key = n.key("k1").expect("the seed's alias");
         let values = sweep_values("handle-palm.k", 1e5, 4e5, 12, true).expect("values");
-        let sweep = crate::physics::sweep::sweep_network(&n, key, &values).expect("sweep");
+        let sweep = crate::physics::sweep::sweep_modes(&n, key, &values).expect("sweep");
         let fig = sweep_figure(&sweep, &n, "report", &PrintSize::default()).expect("figure");
         assert_eq!(fig.stem, "sweep-handle-palm.k");
         let labels: Vec<String> = texts(&fig.scene).into_iter().map(|t| t.0).collect();
@@ -482,11 +482,11 @@ mod tests {
     fn trajectory_figures_plot_the_run() {
         use crate::physics::excitation::Excitation;
         use crate::physics::network::Network;
-        use crate::physics::network::dynamics::simulate_network;
-        use crate::physics::network::linear::NetLinear;
+        use crate::physics::network::dynamics::simulate;
+        use crate::physics::network::linear::Linear;
         use crate::physics::simulate::SimOptions;
         let p = Params::preset("report").expect("report");
-        let lin = NetLinear::new(&Network::seed(&p, Some("report")));
+        let lin = Linear::new(&Network::seed(&p, Some("report")));
         let ex = Excitation::parse("sine:amp=1e-3,hz=20", 0.2).expect("spec");
         let opts = SimOptions {
             duration_s: 0.2,
@@ -494,7 +494,7 @@ mod tests {
             linear: false,
             rtol: 1e-8,
         };
-        let traj = simulate_network(&lin, &ex, &opts).expect("runs");
+        let traj = simulate(&lin, &ex, &opts).expect("runs");
         let figs = trajectory_figures(
             &lin,
             &traj,
@@ -529,7 +529,7 @@ mod tests {
         let n = Network::seed(&p, Some("report"));
         let key = n.key("theta_eq").expect("the seed's alias");
         let values = sweep_values("upper-arm.rest_angle", 0.3, 2.8, 26, false).expect("values");
-        let sweep = crate::physics::sweep::sweep_network(&n, key, &values).expect("sweep");
+        let sweep = crate::physics::sweep::sweep_modes(&n, key, &values).expect("sweep");
         let plot = crate::draw::figure::sweep::sweep_plot(&sweep, &n).expect("plot");
         let step = sweep
             .steps

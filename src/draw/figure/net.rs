@@ -23,9 +23,9 @@ use crate::draw::scene::drawing::ModelDrawing;
 use crate::draw::scene::net::Pose;
 use crate::draw::scene::shown::{second_extreme, strobe_overlays};
 use crate::hav::iso10068::compare;
-use crate::physics::modal::{DampedMode, NetModes, UndampedMode};
+use crate::physics::modal::{DampedMode, Modes, UndampedMode};
 use crate::physics::network::dynamics::Trajectory;
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 use crate::physics::network::response::{Frf, Harmonic, Point};
 use crate::physics::response::{PowerBasis, log_spaced};
 use crate::physics::sweep::best_assignment;
@@ -35,7 +35,7 @@ use num_complex::Complex64;
 /// The harmonic response of `lin` on the figures' grid ([`BAND_HZ`],
 /// [`RESPONSE_POINTS`]); a point exactly on an undamped resonance (a
 /// singular system) is skipped.
-pub fn response_points(lin: &NetLinear) -> Result<Frf, FigureError> {
+pub fn response_points(lin: &Linear) -> Result<Frf, FigureError> {
     let hz = log_spaced(BAND_HZ[0], BAND_HZ[1], RESPONSE_POINTS)?;
     Ok(Harmonic::new(lin).sweep_regular(&hz))
 }
@@ -47,7 +47,7 @@ fn colour(i: usize) -> crate::draw::scene::Rgba {
 /// The coordinates that move more than rounding noise beside the largest
 /// of their unit (a coordinate no element reaches at this posture has no
 /// figure).
-pub fn moving_coords(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
+pub fn moving_coords(lin: &Linear, pts: &Frf) -> Vec<usize> {
     let peak = |c: usize| pts.points().map(|p| p.h[c].norm()).fold(0.0, f64::max);
     let largest = |unit: &str| {
         (0..lin.dof())
@@ -65,7 +65,7 @@ pub fn moving_coords(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
 }
 
 /// The unit of coordinate `c`'s response per handle displacement.
-pub fn ratio_unit(lin: &NetLinear, c: usize) -> &'static str {
+pub fn ratio_unit(lin: &Linear, c: usize) -> &'static str {
     if lin.coordinates[c].unit == "rad" {
         "rad/m"
     } else {
@@ -76,7 +76,7 @@ pub fn ratio_unit(lin: &NetLinear, c: usize) -> &'static str {
 /// q(t) of a network's run: x0 and every moving displacement coordinate
 /// in mm over the links' θ − θ̃ in mrad (the second panel only with a
 /// link).
-pub fn trajectory_plot(lin: &NetLinear, traj: &Trajectory) -> Plot {
+pub fn trajectory_plot(lin: &Linear, traj: &Trajectory) -> Plot {
     let t = &traj.t;
     let of = |f: &dyn Fn(usize) -> f64| -> Vec<[f64; 2]> {
         (0..t.len()).map(|i| [t[i], f(i)]).collect()
@@ -132,7 +132,7 @@ pub fn trajectory_plot(lin: &NetLinear, traj: &Trajectory) -> Plot {
 }
 
 /// The Bode plot of coordinate `c`: |q_c/x0| over its phase.
-pub fn bode_plot(lin: &NetLinear, pts: &Frf, c: usize, res: &[Resonance]) -> Plot {
+pub fn bode_plot(lin: &Linear, pts: &Frf, c: usize, res: &[Resonance]) -> Plot {
     let label = format!("|{}/x0|, {}", lin.coordinates[c].name, ratio_unit(lin, c));
     let traces = vec![Trace::of("", pts, |p| p.h[c], SERIES_COLOURS[0])];
     frequency_plot(magnitude_phase(&label, traces), res)
@@ -149,7 +149,7 @@ pub fn impedance_plot(pts: &Frf, res: &[Resonance], reference: &ImpedanceReferen
 
 /// The groups that carry part of the impedance (a group with no element
 /// at the handle and no rigid mass carries none).
-fn carrying_groups(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
+fn carrying_groups(lin: &Linear, pts: &Frf) -> Vec<usize> {
     let total = pts.points().map(|p| p.impedance.norm()).fold(0.0, f64::max);
     (0..lin.groups.len())
         .filter(|&g| moves(pts.points(), total, |p| p.share[g].norm()))
@@ -157,7 +157,7 @@ fn carrying_groups(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
 }
 
 /// The names of the groups that carry part of the impedance.
-pub fn carrying_group_names(lin: &NetLinear, pts: &Frf) -> Vec<String> {
+pub fn carrying_group_names(lin: &Linear, pts: &Frf) -> Vec<String> {
     (carrying_groups(lin, pts).into_iter())
         .map(|g| lin.groups[g].clone())
         .collect()
@@ -165,7 +165,7 @@ pub fn carrying_group_names(lin: &NetLinear, pts: &Frf) -> Vec<String> {
 
 /// The impedance each group carries (those that carry any), magnitude
 /// over phase, and their sum Z dashed in ink.
-pub fn impedance_shares_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
+pub fn impedance_shares_plot(lin: &Linear, pts: &Frf, res: &[Resonance]) -> Plot {
     let mut traces: Vec<Trace> = carrying_groups(lin, pts)
         .into_iter()
         .map(|g| Trace::of(&lin.groups[g], pts, |p| p.share[g], colour(g)))
@@ -187,7 +187,7 @@ pub fn apparent_mass_plot(pts: &Frf, res: &[Resonance]) -> Plot {
 }
 
 /// The translational coordinates that move, by name.
-fn moving_bodies(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
+fn moving_bodies(lin: &Linear, pts: &Frf) -> Vec<usize> {
     moving_coords(lin, pts)
         .into_iter()
         .filter(|&c| lin.coordinates[c].unit == "m")
@@ -195,7 +195,7 @@ fn moving_bodies(lin: &NetLinear, pts: &Frf) -> Vec<usize> {
 }
 
 /// |q/x0| of every translational coordinate that moves, legend by name.
-pub fn transmissibility_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
+pub fn transmissibility_plot(lin: &Linear, pts: &Frf, res: &[Resonance]) -> Plot {
     let series = moving_bodies(lin, pts)
         .into_iter()
         .enumerate()
@@ -271,17 +271,12 @@ fn columns(
 
 /// The power each damper absorbs (elements and the link's shoulder pairs
 /// with c > 0), legend by name, and the total.
-pub fn damper_power_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
+pub fn damper_power_plot(lin: &Linear, pts: &Frf, res: &[Resonance]) -> Plot {
     damper_power_plot_in(lin, pts, PowerUnit::ACCELERATION, res)
 }
 
 /// [`damper_power_plot`] per `unit`.
-pub fn damper_power_plot_in(
-    lin: &NetLinear,
-    pts: &Frf,
-    unit: PowerUnit,
-    res: &[Resonance],
-) -> Plot {
+pub fn damper_power_plot_in(lin: &Linear, pts: &Frf, unit: PowerUnit, res: &[Resonance]) -> Plot {
     let names = (0..lin.stretches.len())
         .filter(|&e| lin.stretches[e].c > 0.0)
         .map(|e| (e, lin.stretches[e].name.clone()));
@@ -290,12 +285,12 @@ pub fn damper_power_plot_in(
 }
 
 /// The power each group's dampers absorb, and the total.
-pub fn group_power_plot(lin: &NetLinear, pts: &Frf, res: &[Resonance]) -> Plot {
+pub fn group_power_plot(lin: &Linear, pts: &Frf, res: &[Resonance]) -> Plot {
     group_power_plot_in(lin, pts, PowerUnit::ACCELERATION, res)
 }
 
 /// [`group_power_plot`] per `unit`.
-pub fn group_power_plot_in(lin: &NetLinear, pts: &Frf, unit: PowerUnit, res: &[Resonance]) -> Plot {
+pub fn group_power_plot_in(lin: &Linear, pts: &Frf, unit: PowerUnit, res: &[Resonance]) -> Plot {
     let names = lin.groups.iter().cloned().enumerate();
     let per = |p: &Point| p.group_power_w(unit.amplitude(p));
     power_plot(pts, columns(pts, per, names), unit, res)
@@ -307,8 +302,8 @@ pub fn group_power_plot_in(lin: &NetLinear, pts: &Frf, unit: PowerUnit, res: &[R
 /// `size`'s height), `transmissibility`, `damper-power` and `group-power`
 /// (per unit handle acceleration).
 pub fn response_figures(
-    lin: &NetLinear,
-    modes: &NetModes,
+    lin: &Linear,
+    modes: &Modes,
     set: &str,
     size: &PrintSize,
     reference: &ImpedanceReference,
@@ -400,7 +395,7 @@ pub type NumberedMode<'a> = (
 /// The oscillating undamped modes of `lin` (1-based numbers), each with its
 /// damped twin (the best match by the mass-weighted MAC), where it has
 /// one; rigid-body modes left out.
-pub fn oscillating_modes<'a>(lin: &NetLinear, modes: &'a NetModes) -> Vec<NumberedMode<'a>> {
+pub fn oscillating_modes<'a>(lin: &Linear, modes: &'a Modes) -> Vec<NumberedMode<'a>> {
     let twins = best_assignment(&modes.mac(&lin.m));
     (modes.undamped.iter().enumerate())
         .filter(|(_, u)| !u.rigid_body)
@@ -416,8 +411,8 @@ pub fn oscillating_modes<'a>(lin: &NetLinear, modes: &'a NetModes) -> Vec<Number
 /// ([`STROBE_PHASES`] phases of half a cycle: stem `strobe-N`). Rigid-body
 /// modes have none.
 pub fn mode_figures(
-    lin: &NetLinear,
-    modes: &NetModes,
+    lin: &Linear,
+    modes: &Modes,
     set: &str,
     size: &PrintSize,
 ) -> Result<Vec<Figure>, FigureError> {
@@ -425,7 +420,7 @@ pub fn mode_figures(
     let drawing = ModelDrawing::new(lin.network.clone());
     let mut out = Vec::new();
     for (n, u, d) in oscillating_modes(lin, modes) {
-        let anim = ModeAnimation::of_network(lin, modes, n, ModeMotion::Undamped)?;
+        let anim = ModeAnimation::of_mode(lin, modes, n, ModeMotion::Undamped)?;
         let [a, b] = anim.extremes();
         let overlay = [second_extreme(b)];
         out.push(Figure {
@@ -455,11 +450,11 @@ mod tests {
     use crate::physics::modal::network_modes;
     use crate::physics::network::builtin;
 
-    fn model2() -> (NetLinear, NetModes) {
+    fn model2() -> (Linear, Modes) {
         let n = builtin::load("iso10068-c2-zh")
             .expect("built in")
             .network("iso10068-c2-zh");
-        let lin = NetLinear::new(&n);
+        let lin = Linear::new(&n);
         let modes = network_modes(&lin).expect("solves");
         (lin, modes)
     }

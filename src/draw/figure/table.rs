@@ -7,8 +7,8 @@ use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use crate::draw::number::{sci, sig};
-use crate::physics::modal::{Modes, NetModes};
-use crate::physics::network::linear::NetLinear;
+use crate::physics::modal::Modes;
+use crate::physics::network::linear::Linear;
 use crate::physics::network::{Key, Network, Part};
 use crate::physics::sweep::best_assignment;
 
@@ -236,13 +236,13 @@ pub const MODE_COLUMNS: [Column; 7] = [
 /// Which damped mode (index into `modes.damped`) belongs to each undamped
 /// mode: the assignment of largest total mass-weighted MAC. `None` where
 /// there are more undamped modes than damped entries to share.
-pub fn damped_twins(lin: &NetLinear, modes: &NetModes) -> Vec<Option<usize>> {
+pub fn damped_twins(lin: &Linear, modes: &Modes) -> Vec<Option<usize>> {
     best_assignment(&modes.mac(&lin.m))
 }
 
 /// The modes table: each undamped mode beside its damped twin
 /// ([`damped_twins`]), then each damped root without one.
-pub fn modes_table(lin: &NetLinear, modes: &NetModes) -> Table {
+pub fn modes_table(lin: &Linear, modes: &Modes) -> Table {
     modes_rows(modes, &damped_twins(lin, modes))
 }
 
@@ -353,13 +353,13 @@ mod tests {
     use crate::physics::modal::network_modes;
     use crate::physics::params::Params;
 
-    fn seed(p: &Params) -> (NetLinear, NetModes) {
-        let lin = NetLinear::new(&Network::seed(p, Some("report")));
+    fn seed(p: &Params) -> (Linear, Modes) {
+        let lin = Linear::new(&Network::seed(p, Some("report")));
         let modes = network_modes(&lin).expect("modes");
         (lin, modes)
     }
 
-    fn report() -> (NetLinear, NetModes) {
+    fn report() -> (Linear, Modes) {
         seed(&Params::preset("report").expect("report"))
     }
 

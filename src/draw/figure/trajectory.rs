@@ -8,7 +8,7 @@ use super::net::trajectory_plot;
 use super::response::{figure, line};
 use super::{Figure, FigureKind, PrintSize};
 use crate::physics::network::dynamics::Trajectory;
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 
 /// The energy account of a run: T, V, dissipated and handle work over
 /// the balance error, J, from its sample times and energy account.
@@ -42,7 +42,7 @@ pub fn energy_account_plot(t: &[f64], e: &EnergyAccount) -> Plot {
 /// `energy` ([`energy_account_plot`]), both 1.5 times `size`'s height.
 /// `excitation` gives the run's handle motion in words.
 pub fn trajectory_figures(
-    lin: &NetLinear,
+    lin: &Linear,
     traj: &Trajectory,
     set: &str,
     excitation: &str,

@@ -13,9 +13,9 @@ use std::f64::consts::TAU;
 use num_complex::Complex64;
 
 use crate::draw::scene::net::Pose;
-use crate::physics::modal::{Modes, NetModes};
+use crate::physics::modal::Modes;
 use crate::physics::network::dynamics::{Trajectory, peak_point_displacement};
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 
 /// Peak point displacement of an animated mode, m (before display scaling).
 pub const UNIT_PEAK_M: f64 = 1e-3;
@@ -205,9 +205,9 @@ fn pick<R, C>(
 
 impl ModeAnimation {
     /// Mode `mode` (1-based) of `modes`, for the network `lin`.
-    pub fn of_network(
-        lin: &NetLinear,
-        modes: &NetModes,
+    pub fn of_mode(
+        lin: &Linear,
+        modes: &Modes,
         mode: usize,
         motion: ModeMotion,
     ) -> Result<ModeAnimation, AnimationError> {
@@ -375,12 +375,12 @@ fn extreme_samples<Q: AsRef<[f64]>>(q: &[Q], coords: impl Iterator<Item = usize>
 #[derive(Debug, Clone, PartialEq)]
 pub struct Playback<'a> {
     trajectory: &'a Trajectory,
-    lin: &'a NetLinear,
+    lin: &'a Linear,
 }
 
 impl<'a> Playback<'a> {
     /// Plays `trajectory`, a run of `lin`.
-    pub fn new(lin: &'a NetLinear, trajectory: &'a Trajectory) -> Playback<'a> {
+    pub fn new(lin: &'a Linear, trajectory: &'a Trajectory) -> Playback<'a> {
         Playback { trajectory, lin }
     }
 
@@ -452,7 +452,7 @@ mod tests {
 
     /// The seed arm of a preset as a network, and its rest angle.
     struct Seed {
-        lin: NetLinear,
+        lin: Linear,
         theta_eq: f64,
     }
 
@@ -462,9 +462,9 @@ mod tests {
         }
     }
 
-    fn setup(preset: &str) -> (Seed, NetModes) {
+    fn setup(preset: &str) -> (Seed, Modes) {
         let p = Params::preset(preset).expect("preset");
-        let lin = NetLinear::new(&Network::seed(&p, Some(preset)));
+        let lin = Linear::new(&Network::seed(&p, Some(preset)));
         let modes = network_modes(&lin).expect("solves");
         let theta_eq = p.theta_eq;
         (Seed { lin, theta_eq }, modes)
@@ -483,8 +483,8 @@ mod tests {
     fn undamped_mode_is_phi_sin_omega_t() {
         let (model, modes) = setup("report");
         for r in 1..=5 {
-            let a = ModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
-                .expect("mode");
+            let a =
+                ModeAnimation::of_mode(&model.lin, &modes, r, ModeMotion::Undamped).expect("mode");
             let m = &modes.undamped[r - 1];
             let t = 0.3 * a.period_s();
             let got = dq(&model, &a.pose_at(t));
@@ -504,10 +504,10 @@ mod tests {
     #[test]
     fn damped_modes_decay_or_loop() {
         let (model, modes) = setup("report");
-        let decay = ModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedDecaying)
+        let decay = ModeAnimation::of_mode(&model.lin, &modes, 1, ModeMotion::DampedDecaying)
             .expect("mode");
-        let steady = ModeAnimation::of_network(&model.lin, &modes, 1, ModeMotion::DampedSteady)
-            .expect("mode");
+        let steady =
+            ModeAnimation::of_mode(&model.lin, &modes, 1, ModeMotion::DampedSteady).expect("mode");
         let p = decay.period_s();
         let t = 2.0 * p;
         let ratio = dq(&model, &decay.pose_at(t)).norm() / dq(&model, &steady.pose_at(t)).norm();
@@ -536,7 +536,7 @@ mod tests {
             (ModeMotion::DampedSteady, modes.damped.len()),
         ] {
             for r in 1..=count {
-                let Ok(a) = ModeAnimation::of_network(&model.lin, &modes, r, motion) else {
+                let Ok(a) = ModeAnimation::of_mode(&model.lin, &modes, r, motion) else {
                     continue;
                 };
                 let [hi, lo] = a.extremes();
@@ -564,8 +564,8 @@ mod tests {
     fn strobe_runs_from_one_extreme_to_the_other() {
         let (model, modes) = setup("report");
         for r in 1..=5 {
-            let a = ModeAnimation::of_network(&model.lin, &modes, r, ModeMotion::Undamped)
-                .expect("mode");
+            let a =
+                ModeAnimation::of_mode(&model.lin, &modes, r, ModeMotion::Undamped).expect("mode");
             let poses = a.strobe(7);
             assert_eq!(poses.len(), 7);
             let [hi, lo] = a.extremes();
@@ -587,11 +587,11 @@ mod tests {
     fn bad_requests_are_errors() {
         let (model, modes) = setup("report");
         assert_eq!(
-            ModeAnimation::of_network(&model.lin, &modes, 6, ModeMotion::Undamped)
+            ModeAnimation::of_mode(&model.lin, &modes, 6, ModeMotion::Undamped)
                 .expect_err("no mode 6")
                 .to_string(),
             "mode 6: the model has modes 1 to 5"
         );
-        assert!(ModeAnimation::of_network(&model.lin, &modes, 0, ModeMotion::Undamped).is_err());
+        assert!(ModeAnimation::of_mode(&model.lin, &modes, 0, ModeMotion::Undamped).is_err());
     }
 }

@@ -2,7 +2,7 @@
 //! scene step behind every export's frames and every printed linkage
 //! figure.
 
-use crate::draw::scene::net::{Frame, Layout, Pose, build_network};
+use crate::draw::scene::net::{Frame, Layout, Pose, build};
 use crate::draw::scene::{self, Overlay, ViewOptions};
 use crate::physics::network::Network;
 
@@ -49,7 +49,7 @@ impl Drawing for ModelDrawing {
         caption: &[String],
         (view, scale, aspect): (&ViewOptions, f64, f64),
     ) -> scene::Scene {
-        build_network(&Frame {
+        build(&Frame {
             network: &self.network,
             layout: &self.layout,
             pose,

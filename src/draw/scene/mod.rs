@@ -839,7 +839,7 @@ pub mod shown;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::draw::scene::net::{Frame, Layout, Pose, build_network};
+    use crate::draw::scene::net::{Frame, Layout, Pose, build};
     use crate::physics::network::Network;
     use crate::physics::params::Params;
 
@@ -860,7 +860,7 @@ mod tests {
     fn scene_of(pose: &Pose, scale: f64, view: &ViewOptions, aspect: f64) -> Scene {
         let (_, n) = seed();
         let caption = vec!["Mode 1".to_owned()];
-        build_network(&Frame {
+        build(&Frame {
             network: &n,
             layout: &Layout::of(&n),
             pose,

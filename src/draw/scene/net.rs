@@ -41,7 +41,7 @@ use crate::draw::scene::{
 use crate::physics::network::{Network, Node};
 
 /// A configuration of a network: its coordinates in
-/// [`crate::physics::network::linear::NetLinear::coordinates`] order (a
+/// [`crate::physics::network::linear::Linear::coordinates`] order (a
 /// link's θ absolute, rad), and the handle's displacement x0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pose {
@@ -693,7 +693,7 @@ impl Moved<'_> {
 }
 
 /// The scene step for a network.
-pub fn build_network(frame: &Frame) -> Scene {
+pub fn build(frame: &Frame) -> Scene {
     let mut prims = Vec::with_capacity(512);
     let rest_pose = Pose::reference(frame.network);
     let (min, mut max) = extent(frame.network, frame.layout);
@@ -719,7 +719,7 @@ pub fn build_network(frame: &Frame) -> Scene {
             pose,
             scale,
         };
-        draw_network(prims, &moved, style);
+        draw_model(prims, &moved, style);
     };
     if frame.view.ghost {
         let ghost = Style {
@@ -821,7 +821,7 @@ fn link_geometry(network: &Network, l: usize, elbow: DVec2, theta: f64) -> scene
     }
 }
 
-fn draw_network(prims: &mut Vec<Primitive>, m: &Moved, style: Style) {
+fn draw_model(prims: &mut Vec<Primitive>, m: &Moved, style: Style) {
     let layout = m.layout;
     let network = m.network;
     // The tool: the grip and its housing, as the seed's.
@@ -958,7 +958,7 @@ mod tests {
     use crate::physics::network::{Body, Element, Link, NetworkParts, Rigid};
 
     fn scene_of(n: &Network, layout: &Layout) -> Scene {
-        build_network(&Frame {
+        build(&Frame {
             network: n,
             layout,
             pose: &Pose::reference(n),

@@ -8,7 +8,7 @@ use crate::draw::scene::animate::{Animation, Playback, Rest, UNIT_PEAK_M};
 use crate::draw::scene::net::Pose;
 use crate::draw::scene::{Overlay, PALETTE, Rgba};
 use crate::physics::network::dynamics::Trajectory;
-use crate::physics::network::linear::NetLinear;
+use crate::physics::network::linear::Linear;
 
 /// What one frame shows: the pose, the faint configurations behind it
 /// (a motion's extremes, a trail) and the caption. The explorer's window
@@ -92,7 +92,7 @@ impl<P> Run<P> {
 impl Run<Pose> {
     /// A run of the network `lin` (`what`: in words) as drawn; `None`
     /// without samples.
-    pub fn of_network(what: String, lin: &NetLinear, trajectory: &Trajectory) -> Option<Run<Pose>> {
+    pub fn of_trajectory(what: String, lin: &Linear, trajectory: &Trajectory) -> Option<Run<Pose>> {
         let p = Playback::new(lin, trajectory);
         let poses = (0..p.len()).map(|i| p.pose(i)).collect();
         Run::new(what, poses, trajectory.t.clone(), p.peak_m(), p.extremes())

@@ -45,7 +45,7 @@ use num_complex::Complex64;
 use super::{
     BISECTION_REL, Cdd, Chain, Dd, cdiv, cnorm, continuant, dd, ddiv, newton_polygon_start, to_c64,
 };
-use crate::physics::model::{DOF, Linear};
+use crate::physics::model::{ChainLinear, DOF};
 
 /// Newton steps on `det(K − σM)` from the f64 estimate: quadratic from
 /// about 1e-14, so two reach double-double's resolution; the third is
@@ -91,7 +91,11 @@ const STALL_F64: f64 = 1e-9;
 /// The positive undamped eigenvalues σ, ascending, `DOF − rigid` of them,
 /// each proven by the Sturm count to a bracket of relative width
 /// [`BISECTION_REL`]; `None` where an estimate cannot be proven.
-pub(super) fn undamped_eigenvalues(chain: &Chain, lin: &Linear, rigid: usize) -> Option<Vec<f64>> {
+pub(super) fn undamped_eigenvalues(
+    chain: &Chain,
+    lin: &ChainLinear,
+    rigid: usize,
+) -> Option<Vec<f64>> {
     let chol = Cholesky::new(lin.m)?;
     let l = chol.l();
     let lk = l.solve_lower_triangular(&lin.k)?;
@@ -434,7 +438,7 @@ mod tests {
     use crate::physics::model::Model;
     use crate::physics::params::{ParamKey, ParamValues, Params};
 
-    fn lin_of(edit: impl FnOnce(&mut ParamValues)) -> Linear {
+    fn lin_of(edit: impl FnOnce(&mut ParamValues)) -> ChainLinear {
         let mut v = Params::preset("report").expect("report").values();
         edit(&mut v);
         Model::new(Params::new(v).expect("valid")).linearise()
@@ -442,7 +446,7 @@ mod tests {
 
     /// Arms the fast path must prove: the report arm, others of ordinary
     /// spread, and one with stiffnesses 1e8 apart.
-    fn ordinary() -> Vec<Linear> {
+    fn ordinary() -> Vec<ChainLinear> {
         vec![
             lin_of(|_| {}),
             lin_of(|v| v.set(ParamKey::ThetaEq, 1.2)),

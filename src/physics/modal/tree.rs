@@ -45,18 +45,14 @@ use super::{
     distinct_roots, inverse_binade, m_orthonormal, to_c64, undamped_modes_at,
 };
 use crate::physics::network::MAX_DOF;
-use crate::physics::network::linear::{NetLinear, post_order};
-
-/// The modes of a network: shapes over its coordinates
-/// ([`NetLinear::coordinates`]).
-pub type NetModes = Modes<DVector<f64>, DVector<Complex64>>;
+use crate::physics::network::linear::{Linear, post_order};
 
 /// Both analyses of a linearised network: the one modal entry point.
 /// The seed arm ([`Network::as_seed`](crate::physics::network::Network::as_seed):
 /// two bodies and a link in a path) runs on its own chain solver, which
 /// is faster there and gives the seed's digits; every other network on
 /// the tree's.
-pub fn network_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
+pub fn network_modes(lin: &Linear) -> Result<Modes, ModalError> {
     match lin.network.as_seed_at() {
         Some((p, at)) => chain_modes(&p, at),
         None => tree_modes(lin),
@@ -65,8 +61,8 @@ pub fn network_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
 
 /// The seed arm's modes by its chain solver, each shape's entries moved
 /// to the network's coordinates (`at[i]`: where seed coordinate i sits).
-fn chain_modes(p: &crate::physics::params::Params, at: [usize; 5]) -> Result<NetModes, ModalError> {
-    let seed = Modes::of(&crate::physics::model::Model::new(*p).linearise())?;
+fn chain_modes(p: &crate::physics::params::Params, at: [usize; 5]) -> Result<Modes, ModalError> {
+    let seed = super::ChainModes::of(&crate::physics::model::Model::new(*p).linearise())?;
     // Seed coordinate i's entry at the network's coordinate at[i].
     fn moved<T: nalgebra::Scalar + Copy>(shape: &[T], at: [usize; 5]) -> DVector<T> {
         DVector::from_fn(5, |j, _| {
@@ -96,7 +92,7 @@ fn chain_modes(p: &crate::physics::params::Params, at: [usize; 5]) -> Result<Net
 }
 
 /// Both analyses of a linearised network by the tree's solvers.
-fn tree_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
+fn tree_modes(lin: &Linear) -> Result<Modes, ModalError> {
     let tree = Tree::of(lin);
     let free = free_parts(lin);
     Ok(Modes {
@@ -107,18 +103,18 @@ fn tree_modes(lin: &NetLinear) -> Result<NetModes, ModalError> {
 
 /// The mass-weighted MAC of two complex shapes of a network,
 /// |aᴴMb|² / ((aᴴMa)(bᴴMb)).
-pub fn net_mass_mac(m: &DMatrix<f64>, a: &DVector<Complex64>, b: &DVector<Complex64>) -> f64 {
-    net_mass_mac_complex(&complex_mass(m), a, b)
+pub fn mass_mac(m: &DMatrix<f64>, a: &DVector<Complex64>, b: &DVector<Complex64>) -> f64 {
+    mass_mac_complex(&complex_mass(m), a, b)
 }
 
-/// M as a complex matrix, for [`net_mass_mac_complex`]: made once where
+/// M as a complex matrix, for [`mass_mac_complex`]: made once where
 /// many pairs are weighed with one M.
 pub fn complex_mass(m: &DMatrix<f64>) -> DMatrix<Complex64> {
     m.map(|x| Complex64::new(x, 0.0))
 }
 
-/// [`net_mass_mac`] with M already complex ([`complex_mass`]).
-pub fn net_mass_mac_complex(
+/// [`mass_mac`] with M already complex ([`complex_mass`]).
+pub fn mass_mac_complex(
     mc: &DMatrix<Complex64>,
     a: &DVector<Complex64>,
     b: &DVector<Complex64>,
@@ -133,13 +129,13 @@ pub fn net_mass_mac_complex(
     }
 }
 
-impl NetModes {
+impl Modes {
     /// The mass-weighted MAC matrix, rows undamped modes, columns damped.
     pub fn mac(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
         let mc = complex_mass(m);
         DMatrix::from_fn(self.undamped.len(), self.damped.len(), |i, j| {
             let u = self.undamped[i].shape.map(|x| Complex64::new(x, 0.0));
-            net_mass_mac_complex(&mc, &u, &self.damped[j].shape)
+            mass_mac_complex(&mc, &u, &self.damped[j].shape)
         })
     }
 }
@@ -165,7 +161,7 @@ struct Tree {
 }
 
 impl Tree {
-    fn of(lin: &NetLinear) -> Tree {
+    fn of(lin: &Linear) -> Tree {
         let n = lin.dof();
         let mut dense = [[dd(0.0); MAX_DOF * MAX_DOF]; 3];
         let mut adjacent = [[false; MAX_DOF]; MAX_DOF];
@@ -192,7 +188,7 @@ impl Tree {
                 adjacent[q][p] = true;
             }
         }
-        // Σ k g gᵀ over the stretches (`NetLinear::stretches`), the gains
+        // Σ k g gᵀ over the stretches (`Linear::stretches`), the gains
         // in double-double: ±1 for an element, the link's ∓L sin θ̃ and
         // L cos θ̃ as exact products.
         let mut add = |k: f64, c: f64, terms: &[(usize, Dd)]| {
@@ -806,7 +802,7 @@ struct Free {
 /// of the coordinates that the present elements link to one another but
 /// to neither the handle nor the body (a stretch of one coordinate, or one
 /// with the handle's motion in it, grounds it).
-fn free_parts(lin: &NetLinear) -> Free {
+fn free_parts(lin: &Linear) -> Free {
     let parts = |present: &dyn Fn(f64, f64) -> bool| {
         let n = lin.dof();
         let mut links: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
@@ -857,7 +853,7 @@ fn free_parts(lin: &NetLinear) -> Free {
 
 /// Estimates of every σ = ω² of (K, M) in f64: the eigenvalues of
 /// L⁻¹ K L⁻ᵀ (M = L Lᵀ), ascending.
-fn f64_sigmas(lin: &NetLinear) -> Option<Vec<f64>> {
+fn f64_sigmas(lin: &Linear) -> Option<Vec<f64>> {
     let chol = nalgebra::Cholesky::new(lin.m.clone())?;
     let l = chol.l();
     let lk = l.solve_lower_triangular(&lin.k)?;
@@ -869,7 +865,7 @@ fn f64_sigmas(lin: &NetLinear) -> Option<Vec<f64>> {
 }
 
 fn undamped(
-    lin: &NetLinear,
+    lin: &Linear,
     tree: &Tree,
     free: &Free,
 ) -> Result<Vec<UndampedMode<DVector<f64>>>, ModalError> {
@@ -904,7 +900,7 @@ fn undamped(
 }
 
 fn damped(
-    lin: &NetLinear,
+    lin: &Linear,
     tree: &Tree,
     free: &Free,
 ) -> Result<Vec<DampedMode<DVector<Complex64>>>, ModalError> {
@@ -944,7 +940,7 @@ fn damped(
 /// The damped modes at the distinct nonzero roots `lambdas`, with the
 /// rigid-body ones, ascending in |λ|.
 fn damped_modes_of(
-    lin: &NetLinear,
+    lin: &Linear,
     tree: &Tree,
     free: &Free,
     lambdas: Vec<Complex64>,
@@ -1001,7 +997,7 @@ fn cluster_vectors(tree: &Tree, z: Cdd, size: usize) -> Vec<DVector<Complex64>> 
     basis
 }
 
-fn null_vectors(lin: &NetLinear, lambda: Complex64, count: usize) -> Vec<DVector<Complex64>> {
+fn null_vectors(lin: &Linear, lambda: Complex64, count: usize) -> Vec<DVector<Complex64>> {
     let n = lin.dof();
     let cast = |m: &DMatrix<f64>| m.map(|x| Complex64::new(x, 0.0));
     let p = cast(&lin.m) * (lambda * lambda) + cast(&lin.c) * lambda + cast(&lin.k);
@@ -1025,7 +1021,7 @@ fn null_vectors(lin: &NetLinear, lambda: Complex64, count: usize) -> Vec<DVector
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::modal::Modes as SeedModes;
+    use crate::physics::modal::ChainModes as SeedModes;
     use crate::physics::model::Model;
     use crate::physics::network::Network;
     use crate::physics::params::Params;
@@ -1035,7 +1031,7 @@ mod tests {
         for preset in ["report", "undamped", "iso10068-zh"] {
             let p = Params::preset(preset).expect("preset");
             let seed = SeedModes::of(&Model::new(p).linearise()).expect("seed solves");
-            let lin = NetLinear::new(&Network::seed(&p, None));
+            let lin = Linear::new(&Network::seed(&p, None));
             // The tree's own solvers: network_modes takes the chain here.
             let net = tree_modes(&lin).expect("network solves");
             assert_eq!(net.undamped.len(), 5);
@@ -1083,7 +1079,7 @@ mod tests {
         );
         let network = Network::from_toml_str(&swapped, "swapped").expect("a seed-arm file");
         assert_eq!(network.bodies()[0].name, "forearm");
-        let net = network_modes(&NetLinear::new(&network)).expect("solves");
+        let net = network_modes(&Linear::new(&network)).expect("solves");
         let at = [1, 0, 2, 3, 4];
         for (a, b) in seed.undamped.iter().zip(&net.undamped) {
             assert_eq!(a.omega_rad_s, b.omega_rad_s, "the chain's digits");
@@ -1099,7 +1095,7 @@ mod tests {
             }
         }
         // The tree's solvers agree with it, in the file's order.
-        let tree = tree_modes(&NetLinear::new(&network)).expect("solves");
+        let tree = tree_modes(&Linear::new(&network)).expect("solves");
         for (a, b) in net.undamped.iter().zip(&tree.undamped) {
             assert!((a.omega_rad_s - b.omega_rad_s).abs() < 1e-14 * a.omega_rad_s);
             assert!((&a.shape - &b.shape).amax() < 1e-10);
@@ -1109,7 +1105,7 @@ mod tests {
     #[test]
     fn the_tree_determinant_is_the_dense_determinant() {
         let p = Params::preset("report").expect("preset");
-        let lin = NetLinear::new(&Network::seed(&p, None));
+        let lin = Linear::new(&Network::seed(&p, None));
         let tree = Tree::of(&lin);
         let z = Complex64::new(-40.0, 300.0);
         let (v, _, shift) = tree.continuant(Complex::new(dd(z.re), dd(z.im)));
@@ -1138,7 +1134,7 @@ mod tests {
             let network = crate::physics::network::builtin::load(name)
                 .expect("built-in")
                 .network(name);
-            let lin = NetLinear::new(&network);
+            let lin = Linear::new(&network);
             let tree = Tree::of(&lin);
             let free = free_parts(&lin);
             let zeros = free.springs.len() + free.both.len();

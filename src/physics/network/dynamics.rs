@@ -22,14 +22,14 @@
 //! coordinates, with W_in the work of the elements' forces on the handle.
 
 use crate::physics::excitation::{Excitation, HandleMotion};
-use crate::physics::modal::{NetModes, network_modes};
+use crate::physics::modal::{Modes, network_modes};
 use crate::physics::simulate::{
     EnergyAccount, SimError, SimOptions, SolverStats, Vect, check_options, integrate_with,
     max_step_s, needs_implicit,
 };
 
 use super::MAX_DOF;
-use super::linear::NetLinear;
+use super::linear::Linear;
 
 /// The padded state: q, q', dissipated energy, input work.
 const D: usize = 2 * MAX_DOF + 2;
@@ -69,7 +69,7 @@ struct LinkDyn {
 
 /// The equations of one network.
 struct Dynamics<'a> {
-    lin: &'a NetLinear,
+    lin: &'a Linear,
     n: usize,
     /// Elements' stretches (linear) are `lin.stretches[..elements]`.
     elements: usize,
@@ -79,7 +79,7 @@ struct Dynamics<'a> {
 }
 
 impl<'a> Dynamics<'a> {
-    fn new(lin: &'a NetLinear, linear: bool) -> Dynamics<'a> {
+    fn new(lin: &'a Linear, linear: bool) -> Dynamics<'a> {
         let nb = lin.network.bodies().len();
         Dynamics {
             lin,
@@ -245,19 +245,19 @@ impl<'a> Dynamics<'a> {
 
 /// Simulates `lin` under `excitation`: from rest at equilibrium, or
 /// released from a mode (`free:`).
-pub fn simulate_network(
-    lin: &NetLinear,
+pub fn simulate(
+    lin: &Linear,
     excitation: &Excitation,
     opts: &SimOptions,
 ) -> Result<Trajectory, SimError> {
     simulate_network_with_progress(lin, excitation, opts, |_| true)
 }
 
-/// [`simulate_network`], calling `progress` with the fraction done (0..1)
+/// [`simulate`], calling `progress` with the fraction done (0..1)
 /// now and then; the run stops with [`SimError::Cancelled`] once it
 /// returns false (the explorer's cancel button).
 pub fn simulate_network_with_progress(
-    lin: &NetLinear,
+    lin: &Linear,
     excitation: &Excitation,
     opts: &SimOptions,
     mut progress: impl FnMut(f64) -> bool,
@@ -300,10 +300,7 @@ pub fn simulate_network_with_progress(
 /// The samples a run takes, the model's modes, its stiffest undamped
 /// frequency (the velocity tolerances' time scale, at least 1 rad/s), and
 /// whether its stiffest |λ| needs the implicit method.
-fn time_scales(
-    lin: &NetLinear,
-    opts: &SimOptions,
-) -> Result<(usize, NetModes, f64, bool), SimError> {
+fn time_scales(lin: &Linear, opts: &SimOptions) -> Result<(usize, Modes, f64, bool), SimError> {
     let count = check_options(opts)?;
     let modes = network_modes(lin)?;
     let omega = modes
@@ -322,7 +319,7 @@ fn time_scales(
 /// Simulates `lin` free (the handle at rest) from the deviation `dq` and
 /// velocity `qd` (coordinate order; a link's θ as a deviation from θ̃).
 pub fn simulate_network_free(
-    lin: &NetLinear,
+    lin: &Linear,
     (dq, qd): (&[f64], &[f64]),
     opts: &SimOptions,
 ) -> Result<Trajectory, SimError> {
@@ -350,16 +347,16 @@ pub fn simulate_network_free(
 
 /// The largest displacement of any point of `lin` (a body, a link's elbow
 /// or shoulder) for the deviation `q`, linearised about the rest angle.
-pub fn peak_point_displacement(lin: &NetLinear, q: &[f64]) -> f64 {
+pub fn peak_point_displacement(lin: &Linear, q: &[f64]) -> f64 {
     Dynamics::new(lin, true).peak_point(q)
 }
 
-/// The integration of [`simulate_network`] from the state `y` (motion
+/// The integration of [`simulate`] from the state `y` (motion
 /// size `amp` for the tolerances), `omega` the stiffest undamped
 /// frequency, `count` the samples, by the implicit method where
 /// `implicit`.
 fn simulate_from(
-    lin: &NetLinear,
+    lin: &Linear,
     dynamics: &Dynamics,
     motion: &HandleMotion,
     (y, amp): (Vect<D>, f64),

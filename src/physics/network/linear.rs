@@ -53,7 +53,7 @@ pub struct Stretch {
 
 /// A network's linearised equations `M q'' + C q' + K q = Q(t)`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NetLinear {
+pub struct Linear {
     /// The model.
     pub network: Network,
     /// The coordinates, in the order of every vector and matrix.
@@ -81,9 +81,9 @@ pub(crate) fn link_mass(v: &super::LinkValues) -> (f64, f64, f64, f64) {
     (v.mass, a * s, a * c, a * v.com + v.inertia)
 }
 
-impl NetLinear {
+impl Linear {
     /// The linearisation of `network`.
-    pub fn new(network: &Network) -> NetLinear {
+    pub fn new(network: &Network) -> Linear {
         let nb = network.bodies().len();
         let mut coordinates: Vec<Coordinate> = network
             .bodies()
@@ -182,7 +182,7 @@ impl NetLinear {
                 }
             }
         }
-        NetLinear {
+        Linear {
             network: network.clone(),
             coordinates,
             m,
@@ -212,7 +212,7 @@ impl NetLinear {
         self.coordinates.len()
     }
 
-    /// Each link's name and the indices in [`NetLinear::stretches`] of
+    /// Each link's name and the indices in [`Linear::stretches`] of
     /// its shoulder x and y: the shoulder's motion, the link's far end
     /// against the ground.
     pub fn shoulders(&self) -> Vec<(&str, [usize; 2])> {
@@ -222,7 +222,7 @@ impl NetLinear {
             .collect()
     }
 
-    /// The index of each group in [`NetLinear::groups`].
+    /// The index of each group in [`Linear::groups`].
     pub fn group_index(&self, group: &str) -> usize {
         self.groups
             .iter()

@@ -790,7 +790,7 @@ impl Network {
 
     /// [`Network::as_seed`], with where the seed arm's coordinates
     /// `[x1, x2, x3, y3, θ3]` sit among this network's
-    /// ([`linear::NetLinear::coordinates`]: the bodies in file order, then
+    /// ([`linear::Linear::coordinates`]: the bodies in file order, then
     /// the link's x, y, θ).
     pub(crate) fn as_seed_at(&self) -> Option<(Params, [usize; 5])> {
         let s = self.seed_layout()?;

@@ -27,7 +27,7 @@ use std::sync::Arc;
 use num_complex::Complex64;
 
 use super::MAX_DOF;
-use super::linear::{NetLinear, Stretch, post_order};
+use super::linear::{Linear, Stretch, post_order};
 use crate::physics::model::Model;
 use crate::physics::response::{ChainResponse, PowerBasis, ResponseError};
 
@@ -105,7 +105,7 @@ pub struct Point<'a> {
     /// Driving-point impedance F/(iΩX0), N s/m.
     pub impedance: Complex64,
     /// The part of the impedance each group carries (its handle elements
-    /// and rigid masses), in [`NetLinear::groups`] order; they sum to
+    /// and rigid masses), in [`Linear::groups`] order; they sum to
     /// `impedance`.
     pub share: &'a [Complex64],
     terms: &'a Terms,
@@ -122,12 +122,12 @@ impl Point<'_> {
         self.impedance / Complex64::new(0.0, self.omega_rad_s())
     }
 
-    /// Stretch `i` of [`NetLinear::stretches`], per unit X0: `(h + g·H)`.
+    /// Stretch `i` of [`Linear::stretches`], per unit X0: `(h + g·H)`.
     pub fn stretch(&self, i: usize) -> Complex64 {
         stretch_of(&self.terms.stretches[i], self.h)
     }
 
-    /// Every stretch of [`NetLinear::stretches`], per unit X0.
+    /// Every stretch of [`Linear::stretches`], per unit X0.
     pub fn stretches(&self) -> impl ExactSizeIterator<Item = Complex64> + '_ {
         self.terms.stretches.iter().map(|s| stretch_of(s, self.h))
     }
@@ -194,7 +194,7 @@ fn stretch_of(s: &Stretch, h: &[Complex64]) -> Complex64 {
 /// The harmonic-response calculator of one linearised network.
 #[derive(Debug, Clone)]
 pub struct Harmonic {
-    lin: NetLinear,
+    lin: Linear,
     /// The elimination order, where the couplings form a forest.
     forest: Option<Forest>,
     terms: Arc<Terms>,
@@ -209,7 +209,7 @@ pub struct Harmonic {
 
 impl Harmonic {
     /// The calculator of `lin`.
-    pub fn new(lin: &NetLinear) -> Harmonic {
+    pub fn new(lin: &Linear) -> Harmonic {
         let group_of: Vec<usize> = lin
             .stretches
             .iter()
@@ -237,7 +237,7 @@ impl Harmonic {
     }
 
     /// The linearised model.
-    pub fn linear(&self) -> &NetLinear {
+    pub fn linear(&self) -> &Linear {
         &self.lin
     }
 
@@ -384,7 +384,7 @@ struct Forest {
 
 impl Forest {
     /// The forest of `lin`'s couplings; `None` where they hold a loop.
-    fn of(lin: &NetLinear) -> Option<Forest> {
+    fn of(lin: &Linear) -> Option<Forest> {
         let n = lin.dof();
         let entry = |i: usize, j: usize| (lin.m[(i, j)], lin.c[(i, j)], lin.k[(i, j)]);
         let mut adjacent = [[false; MAX_DOF]; MAX_DOF];
@@ -569,7 +569,7 @@ mod tests {
     }
 
     /// ‖(K − Ω²M + iΩC) x − b‖∞ against ‖A‖∞ ‖x‖∞ + ‖b‖∞ at `hz`.
-    fn relative_residual(lin: &NetLinear, hz: f64, x: &[Complex64], b: &[Complex64]) -> f64 {
+    fn relative_residual(lin: &Linear, hz: f64, x: &[Complex64], b: &[Complex64]) -> f64 {
         let w = TAU * hz;
         let n = lin.dof();
         let (mut r, mut a) = (0.0f64, 0.0f64);
@@ -596,7 +596,7 @@ mod tests {
                 .collect();
         models.push(("model 2 undamped".to_owned(), undamped_model2()));
         for (name, network) in &models {
-            let lin = NetLinear::new(network);
+            let lin = Linear::new(network);
             let h = Harmonic::new(&lin);
             let mut eliminated = 0;
             for i in 0..400 {
@@ -632,7 +632,7 @@ mod tests {
         // every other network takes, must give the same response on it.
         for name in ["report", "undamped", "iso10068-zh"] {
             let network = builtin::load(name).expect("built-in").network(name);
-            let h = Harmonic::new(&NetLinear::new(&network));
+            let h = Harmonic::new(&Linear::new(&network));
             assert!(h.chain.is_some(), "{name}: the seed arm is recognised");
             for hz in [3.0, 22.0, 110.0, 480.0, 1000.0] {
                 let frf = h.at(hz).expect("chain");
@@ -656,7 +656,7 @@ mod tests {
         // k2 + k4 − Ω² m2 against its coupling k2, zero at Ω² = (k2 +
         // k4) / m2 without damping.
         let network = undamped_model2();
-        let lin = NetLinear::new(&network);
+        let lin = Linear::new(&network);
         let value = |key: &str| network.get(network.key(key).expect("a key"));
         let hz = ((value("finger-link.k") + value("finger-contact.k")) / value("fingers.mass"))
             .sqrt()

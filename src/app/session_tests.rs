@@ -218,7 +218,7 @@ fn a_glove_goes_on_and_comes_off() {
     let mut app = model_2();
     // The Glove tab's figures: `handarm-headless --preset iso10068-c2-zh
     // glove --k 30000 --c 20` gives TR_M 0.435, TR_H 0.165 at the palm.
-    let bare = app.bare_network();
+    let bare = app.bare_model();
     let view =
         super::analyses::evaluate_glove(&app.glove, &bare, &app.exposure).expect("evaluates");
     let t = &view.transmissibility;

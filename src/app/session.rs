@@ -18,9 +18,9 @@ use handarm::draw::scene::net::Layout;
 use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Run;
 use handarm::physics::fit::FitReport;
-use handarm::physics::modal::{NetModes, complex_mass, net_mass_mac_complex, network_modes};
+use handarm::physics::modal::{Modes, complex_mass, mass_mac_complex, network_modes};
 use handarm::physics::network::dynamics::Trajectory;
-use handarm::physics::network::linear::NetLinear;
+use handarm::physics::network::linear::Linear;
 use handarm::physics::network::response::{Frf, Harmonic};
 use handarm::physics::network::{Key, Network};
 
@@ -28,9 +28,9 @@ use handarm::physics::network::{Key, Network};
 #[derive(Debug, Clone)]
 pub struct Solution {
     /// The linearised equations (the network inside).
-    pub lin: NetLinear,
+    pub lin: Linear,
     /// Undamped and damped modes, sorted as `modal` sorts them.
-    pub modes: NetModes,
+    pub modes: Modes,
     /// The mode numbers shown.
     pub tracks: Tracks,
     /// The harmonic response on the plots' frequencies ([`plot_hz`]).
@@ -46,12 +46,12 @@ impl Solution {
     /// modes by the mass MAC.
     pub fn solve(network: &Network, previous: Option<&Solution>) -> Result<Solution, String> {
         let start = Instant::now();
-        let lin = NetLinear::new(network);
+        let lin = Linear::new(network);
         let modes = network_modes(&lin).map_err(|e| e.to_string())?;
         let previous =
             (previous.filter(|p| p.lin.dof() == lin.dof())).map(|p| (&p.tracks, &p.modes));
         let mc = complex_mass(&lin.m);
-        let tracks = Tracks::of(&modes, previous, |a, b| net_mass_mac_complex(&mc, a, b));
+        let tracks = Tracks::of(&modes, previous, |a, b| mass_mac_complex(&mc, a, b));
         // A point on an undamped resonance hit exactly is skipped.
         let response = Harmonic::new(&lin).sweep_regular(&plot_hz());
         Ok(Solution {
@@ -76,7 +76,7 @@ pub struct SimRun {
     /// The excitation spec it ran.
     pub spec: String,
     /// The equations it ran (the network as it was).
-    pub lin: NetLinear,
+    pub lin: Linear,
     /// The result.
     pub trajectory: Trajectory,
     /// Its poses as drawn.
