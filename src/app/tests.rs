@@ -373,6 +373,40 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
 }
 
 #[test]
+fn a_recording_whose_path_holds_a_comma_runs() {
+    // The app hands the library the path as a value: a spec's comma (the
+    // separator of its keys) does not split it.
+    let dir = std::env::temp_dir().join(format!("handarm-app-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("subject 3, 40 N.csv");
+    let rows: String = (0..=100)
+        .map(|i| {
+            let t = i as f64 * 5e-4;
+            format!("{t},{}\n", 1e-3 * (std::f64::consts::TAU * 50.0 * t).sin())
+        })
+        .collect();
+    std::fs::write(&path, rows).expect("write");
+    let mut app = app();
+    app.sim.kind = ExcitationKind::Csv;
+    app.sim.csv_path = path.display().to_string();
+    app.sim.duration_s = 0.05;
+    app.sim.sample_hz = 1000.0;
+    app.start_simulation();
+    app.wait_for_job();
+    let run = app.net.run.as_ref().expect("the recording runs");
+    assert_eq!(run.trajectory.t.len(), 51);
+    // Driven by the recording: the palm moves.
+    let peak = run
+        .trajectory
+        .q
+        .iter()
+        .map(|q| q[0].abs())
+        .fold(0.0, f64::max);
+    assert!(peak > 1e-5, "palm peak {peak} m");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn a_simulation_worker_that_panics_is_a_failure_not_a_cancellation() {
     let mut app = app();
     let lin = app.net.solution.lin.clone();

@@ -1,4 +1,7 @@
-//! Prescribed handle motion x0(t) and its specification strings.
+//! Prescribed handle motion x0(t): built from its values ([`Excitation::sine`],
+//! [`Excitation::chirp`], [`Excitation::step`], [`Excitation::recording`],
+//! [`Excitation::free`]) or parsed from a specification string, which goes
+//! through the same constructors and rules.
 //!
 //! A spec is `kind:key=value,key=value`:
 //!
@@ -29,6 +32,19 @@ pub enum ExcitationError {
         spec: String,
         /// What is wrong, naming the key, value and rule.
         message: String,
+    },
+    /// A value given to a constructor ([`Excitation::sine`], …) breaks
+    /// its rule.
+    #[error("excitation {kind}: `{key}` = {value}: {rule}")]
+    Value {
+        /// The kind (sine, chirp, step, free).
+        kind: &'static str,
+        /// The spec key the value stands for.
+        key: &'static str,
+        /// The value given.
+        value: f64,
+        /// The rule it breaks.
+        rule: &'static str,
     },
     /// A recording file could not be read or is malformed.
     #[error("{path}: {message}")]
@@ -230,25 +246,26 @@ impl<'a> Spec<'a> {
         }
     }
 
-    /// The number `key` (or `default` where absent) that must obey `ok`,
-    /// described by `rule`.
-    fn checked(
-        &self,
-        key: &str,
-        default: Option<f64>,
-        ok: fn(f64) -> bool,
-        rule: &str,
-    ) -> Result<f64, ExcitationError> {
-        let x = match (self.raw(key), default) {
-            (Some(v), _) => self.number(key, v)?,
-            (None, Some(d)) => d,
-            (None, None) => return Err(self.err(format!("missing key `{key}`"))),
-        };
-        if ok(x) {
-            Ok(x)
-        } else {
-            Err(self.err(format!("`{key}` = {x}: {rule}")))
+    /// The number `key`, or `default` where absent.
+    fn value(&self, key: &str, default: Option<f64>) -> Result<f64, ExcitationError> {
+        match (self.raw(key), default) {
+            (Some(v), _) => self.number(key, v),
+            (None, Some(d)) => Ok(d),
+            (None, None) => Err(self.err(format!("missing key `{key}`"))),
         }
+    }
+
+    /// A constructor's answer, its rule's error told as this spec's.
+    fn made(
+        &self,
+        made: Result<Excitation, ExcitationError>,
+    ) -> Result<Excitation, ExcitationError> {
+        made.map_err(|e| match e {
+            ExcitationError::Value {
+                key, value, rule, ..
+            } => self.err(format!("`{key}` = {value}: {rule}")),
+            other => other,
+        })
     }
 
     /// The `/`-separated numbers of `key`, if given.
@@ -293,12 +310,12 @@ impl<'a> Spec<'a> {
         if self.raw("duration").is_none() && duration.is_none() {
             return Err(self.err("missing key `duration` (s)".into()));
         }
-        Ok(Excitation::Handle(HandleMotion::Chirp {
-            amp_m: self.checked("amp", None, POSITIVE, "must be > 0 (m)")?,
-            from_hz: self.checked("from", None, POSITIVE, "must be > 0 (Hz)")?,
-            to_hz: self.checked("to", None, POSITIVE, "must be > 0 (Hz)")?,
-            duration_s: self.checked("duration", duration, POSITIVE, "must be > 0 (s)")?,
-        }))
+        self.made(Excitation::chirp(
+            self.value("amp", None)?,
+            self.value("from", None)?,
+            self.value("to", None)?,
+            self.value("duration", duration)?,
+        ))
     }
 
     fn csv(&self) -> Result<Excitation, ExcitationError> {
@@ -306,10 +323,10 @@ impl<'a> Spec<'a> {
         if path.is_empty() {
             return Err(self.err("`path` is empty".into()));
         }
-        let scale = self.checked("scale", Some(1.0), NONZERO, "must be non-zero")?;
-        Ok(Excitation::Handle(HandleMotion::Recorded(
-            Recording::from_csv(Path::new(path), scale)?,
-        )))
+        self.made(Excitation::recording(
+            Path::new(path),
+            self.value("scale", Some(1.0))?,
+        ))
     }
 
     fn free(&self, modes: usize) -> Result<Excitation, ExcitationError> {
@@ -323,17 +340,96 @@ impl<'a> Spec<'a> {
                     "`mode` = `{mode_text}`: must be a whole number from 1 to {modes}"
                 ))
             })?;
-        Ok(Excitation::Free {
-            mode,
-            amp_m: self.checked("amp", None, POSITIVE, "must be > 0 (m)")?,
-        })
+        self.made(Excitation::free(mode, self.value("amp", None)?, modes))
     }
 }
 
 const POSITIVE: fn(f64) -> bool = |x| x > 0.0;
 const NONZERO: fn(f64) -> bool = |x| x != 0.0;
 
+/// `value` of `key` of `kind` where `ok(value)`, else the rule's error.
+fn rule(
+    kind: &'static str,
+    key: &'static str,
+    value: f64,
+    ok: fn(f64) -> bool,
+    rule: &'static str,
+) -> Result<f64, ExcitationError> {
+    if value.is_finite() && ok(value) {
+        Ok(value)
+    } else {
+        Err(ExcitationError::Value {
+            kind,
+            key,
+            value,
+            rule,
+        })
+    }
+}
+
 impl Excitation {
+    /// A sine of amplitude `amp_m` (m, > 0) at `hz` (> 0) and phase
+    /// `phase_rad`: the spec `sine:amp=…,hz=…,phase_deg=…`.
+    pub fn sine(amp_m: f64, hz: f64, phase_rad: f64) -> Result<Excitation, ExcitationError> {
+        Ok(Excitation::Handle(HandleMotion::Tones(vec![Tone {
+            amp_m: rule("sine", "amp", amp_m, POSITIVE, "must be > 0 (m)")?,
+            freq_hz: rule("sine", "hz", hz, POSITIVE, "must be > 0 (Hz)")?,
+            phase_rad: rule("sine", "phase_deg", phase_rad, |_| true, "must be finite")?,
+        }])))
+    }
+
+    /// A linear chirp of amplitude `amp_m` (m, > 0) from `from_hz` to
+    /// `to_hz` (> 0) over `duration_s` (s, > 0), then steady at `to_hz`.
+    pub fn chirp(
+        amp_m: f64,
+        from_hz: f64,
+        to_hz: f64,
+        duration_s: f64,
+    ) -> Result<Excitation, ExcitationError> {
+        Ok(Excitation::Handle(HandleMotion::Chirp {
+            amp_m: rule("chirp", "amp", amp_m, POSITIVE, "must be > 0 (m)")?,
+            from_hz: rule("chirp", "from", from_hz, POSITIVE, "must be > 0 (Hz)")?,
+            to_hz: rule("chirp", "to", to_hz, POSITIVE, "must be > 0 (Hz)")?,
+            duration_s: rule("chirp", "duration", duration_s, POSITIVE, "must be > 0 (s)")?,
+        }))
+    }
+
+    /// A smoothed step of `amp_m` (m, non-zero) rising over `rise_s` (s,
+    /// > 0) from `start_s` (s, ≥ 0).
+    pub fn step(amp_m: f64, rise_s: f64, start_s: f64) -> Result<Excitation, ExcitationError> {
+        Ok(Excitation::Handle(HandleMotion::Step {
+            amp_m: rule("step", "amp", amp_m, NONZERO, "must be non-zero (m)")?,
+            rise_s: rule("step", "rise", rise_s, POSITIVE, "must be > 0 (s)")?,
+            start_s: rule("step", "at", start_s, |x| x >= 0.0, "must be >= 0 (s)")?,
+        }))
+    }
+
+    /// The handle displacement recorded in the CSV file `path` (time s,
+    /// displacement m), times `scale` (non-zero).
+    pub fn recording(path: &Path, scale: f64) -> Result<Excitation, ExcitationError> {
+        rule("csv", "scale", scale, NONZERO, "must be non-zero")?;
+        Ok(Excitation::Handle(HandleMotion::Recorded(
+            Recording::from_csv(path, scale)?,
+        )))
+    }
+
+    /// Free vibration from undamped mode `mode` (1 to `modes`) at a largest
+    /// point displacement of `amp_m` (m, > 0).
+    pub fn free(mode: usize, amp_m: f64, modes: usize) -> Result<Excitation, ExcitationError> {
+        if !(1..=modes).contains(&mode) {
+            return Err(ExcitationError::Value {
+                kind: "free",
+                key: "mode",
+                value: mode as f64,
+                rule: "must be a mode of the model (from 1 to its number of coordinates)",
+            });
+        }
+        Ok(Excitation::Free {
+            mode,
+            amp_m: rule("free", "amp", amp_m, POSITIVE, "must be > 0 (m)")?,
+        })
+    }
+
     /// Parses a spec for the seed arm (five modes); `duration_s` is the
     /// run's length (the chirp's default).
     pub fn parse(spec: &str, duration_s: f64) -> Result<Excitation, ExcitationError> {
@@ -349,20 +445,18 @@ impl Excitation {
     ) -> Result<Excitation, ExcitationError> {
         let s = Spec::split(spec)?;
         match s.kind {
-            "sine" => Ok(Excitation::Handle(HandleMotion::Tones(vec![Tone {
-                amp_m: s.checked("amp", None, POSITIVE, "must be > 0 (m)")?,
-                freq_hz: s.checked("hz", None, POSITIVE, "must be > 0 (Hz)")?,
-                phase_rad: s
-                    .checked("phase_deg", Some(0.0), |_| true, "")?
-                    .to_radians(),
-            }]))),
+            "sine" => s.made(Excitation::sine(
+                s.value("amp", None)?,
+                s.value("hz", None)?,
+                s.value("phase_deg", Some(0.0))?.to_radians(),
+            )),
             "sines" => s.sines(),
             "chirp" => s.chirp(duration_s),
-            "step" => Ok(Excitation::Handle(HandleMotion::Step {
-                amp_m: s.checked("amp", None, NONZERO, "must be non-zero (m)")?,
-                rise_s: s.checked("rise", Some(0.005), POSITIVE, "must be > 0 (s)")?,
-                start_s: s.checked("at", Some(0.0), |x| x >= 0.0, "must be >= 0 (s)")?,
-            })),
+            "step" => s.made(Excitation::step(
+                s.value("amp", None)?,
+                s.value("rise", Some(0.005))?,
+                s.value("at", Some(0.0))?,
+            )),
             "csv" => s.csv(),
             "free" => s.free(modes),
             other => Err(s.err(format!("unknown kind `{other}`"))),
@@ -557,6 +651,45 @@ fn clamped_spline(t: &[f64], x: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_constructors_are_the_specs_values() {
+        let same = |made: Result<Excitation, ExcitationError>, spec: &str| {
+            assert_eq!(
+                made.expect("valid"),
+                Excitation::parse(spec, 0.3).expect(spec)
+            );
+        };
+        same(Excitation::sine(1e-3, 50.0, 0.0), "sine:amp=0.001,hz=50");
+        same(
+            Excitation::chirp(2e-3, 5.0, 80.0, 0.3),
+            "chirp:amp=0.002,from=5,to=80",
+        );
+        same(Excitation::step(-1e-3, 0.005, 0.0), "step:amp=-0.001");
+        same(Excitation::free(2, 1e-3, 5), "free:mode=2,amp=0.001");
+        // Each rule names the kind, the key and the value, as a spec's
+        // error does.
+        let err =
+            |made: Result<Excitation, ExcitationError>| made.expect_err("refused").to_string();
+        assert_eq!(
+            err(Excitation::sine(0.0, 50.0, 0.0)),
+            "excitation sine: `amp` = 0: must be > 0 (m)"
+        );
+        assert_eq!(
+            err(Excitation::chirp(1e-3, 5.0, f64::NAN, 1.0)),
+            "excitation chirp: `to` = NaN: must be > 0 (Hz)"
+        );
+        assert_eq!(
+            err(Excitation::step(1e-3, 0.005, -1.0)),
+            "excitation step: `at` = -1: must be >= 0 (s)"
+        );
+        assert!(err(Excitation::free(6, 1e-3, 5)).contains("`mode` = 6"));
+        assert!(err(Excitation::recording(Path::new("x.csv"), 0.0)).contains("`scale` = 0"));
+        assert_eq!(
+            spec_err("sine:amp=0,hz=50"),
+            "excitation `sine:amp=0,hz=50`: `amp` = 0: must be > 0 (m)"
+        );
+    }
 
     fn spec_err(spec: &str) -> String {
         Excitation::parse(spec, 1.0).expect_err(spec).to_string()

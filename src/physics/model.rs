@@ -31,12 +31,6 @@ pub struct Model {
     p: Params,
 }
 
-/// ChainLinear stretches (or rotation) of the six elements, in the order of
-/// the [element table](crate::physics::model#elements) and of
-/// [`ParamKey::DAMPINGS`](crate::physics::params::ParamKey::DAMPINGS): handle–palm, palm–forearm, forearm–elbow,
-/// shoulder x, shoulder y (all m), shoulder rotation (rad).
-pub type Stretches = [f64; 6];
-
 impl Model {
     /// The model of these parameters.
     pub fn new(p: Params) -> Model {
@@ -67,145 +61,6 @@ impl Model {
             0.0,  0.0,  -a * s, a * c, p.m3 * p.lg * p.lg + p.j3g,
         );
         m
-    }
-
-    /// The velocity (centripetal) terms h(q, q').
-    pub fn velocity_terms(&self, q: &Vector5<f64>, qd: &Vector5<f64>) -> Vector5<f64> {
-        let (s, c) = q[coord::THETA3].sin_cos();
-        let w2 = qd[coord::THETA3] * qd[coord::THETA3];
-        let a = self.p.m3 * self.p.lg;
-        Vector5::new(0.0, 0.0, -a * c * w2, -a * s * w2, 0.0)
-    }
-
-    /// Spring deflections at configuration q and handle position x0.
-    pub fn deflections(&self, q: &Vector5<f64>, x0: f64) -> Stretches {
-        let p = &self.p;
-        let (s, c) = q[coord::THETA3].sin_cos();
-        let (s0, c0) = p.theta_eq.sin_cos();
-        [
-            x0 - q[coord::X1],
-            q[coord::X1] - q[coord::X2],
-            q[coord::X2] - q[coord::X3],
-            q[coord::X3] + p.l * (c - c0),
-            q[coord::Y3] + p.l * (s - s0),
-            q[coord::THETA3] - p.theta_eq,
-        ]
-    }
-
-    /// Damper stretch rates at (q, q') and handle velocity x0'.
-    pub fn stretch_rates(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> Stretches {
-        let l = self.p.l;
-        let (s, c) = q[coord::THETA3].sin_cos();
-        let w = qd[coord::THETA3];
-        [
-            x0d - qd[coord::X1],
-            qd[coord::X1] - qd[coord::X2],
-            qd[coord::X2] - qd[coord::X3],
-            qd[coord::X3] - l * w * s,
-            qd[coord::Y3] + l * w * c,
-            w,
-        ]
-    }
-
-    /// Kinetic energy T, J.
-    pub fn kinetic_energy(&self, q: &Vector5<f64>, qd: &Vector5<f64>) -> f64 {
-        0.5 * qd.dot(&(self.mass_matrix(q[coord::THETA3]) * qd))
-    }
-
-    /// Potential energy V of the springs, J.
-    pub fn potential_energy(&self, q: &Vector5<f64>, x0: f64) -> f64 {
-        let e = self.deflections(q, x0);
-        let k = self.p.stiffnesses();
-        0.5 * (0..6).map(|i| k[i] * e[i] * e[i]).sum::<f64>()
-    }
-
-    /// Rayleigh's dissipation function D, W/2 (the dissipated power is 2D).
-    pub fn dissipation_function(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> f64 {
-        0.5 * self.dissipated_power(q, qd, x0d)
-    }
-
-    /// Power dissipated in all dampers, 2D, W.
-    pub fn dissipated_power(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> f64 {
-        let v = self.stretch_rates(q, qd, x0d);
-        let c = self.p.dampings();
-        (0..6).map(|i| c[i] * v[i] * v[i]).sum()
-    }
-
-    /// Force the handle exerts on the palm (spring k1 and damper c1), N.
-    pub fn handle_force(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0: f64, x0d: f64) -> f64 {
-        self.p.k1 * (x0 - q[coord::X1]) + self.p.c1 * (x0d - qd[coord::X1])
-    }
-
-    /// ∂V/∂q: the generalised spring forces (zero at q_eq with x0 = 0).
-    pub fn grad_potential(&self, q: &Vector5<f64>, x0: f64) -> Vector5<f64> {
-        let k = self.p.stiffnesses();
-        let e = self.deflections(q, x0);
-        let f: [f64; 6] = std::array::from_fn(|i| k[i] * e[i]);
-        self.generalised(q, f)
-    }
-
-    /// ∂D/∂q': the generalised damper forces.
-    pub fn grad_dissipation(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> Vector5<f64> {
-        let c = self.p.dampings();
-        let v = self.stretch_rates(q, qd, x0d);
-        let f: [f64; 6] = std::array::from_fn(|i| c[i] * v[i]);
-        self.generalised(q, f)
-    }
-
-    /// Maps element forces (tension positive) to generalised forces through
-    /// the Jacobian of the stretches; springs and dampers share the
-    /// geometry, so ∂V/∂q and ∂D/∂q' both come from here.
-    fn generalised(&self, q: &Vector5<f64>, f: [f64; 6]) -> Vector5<f64> {
-        let l = self.p.l;
-        let (s, c) = q[coord::THETA3].sin_cos();
-        Vector5::new(
-            -f[0] + f[1],
-            -f[1] + f[2],
-            -f[2] + f[3],
-            f[4],
-            f[5] - f[3] * l * s + f[4] * l * c,
-        )
-    }
-
-    /// ∂V/∂q at the reference configuration with the handle at rest:
-    /// zero up to rounding, since q_eq is an equilibrium.
-    pub fn equilibrium_residual(&self) -> Vector5<f64> {
-        self.grad_potential(&self.q_eq(), 0.0)
-    }
-
-    /// The accelerations q'' of the nonlinear equations of motion,
-    /// `M(q) q'' = −h − ∂V/∂q − ∂D/∂q'`.
-    ///
-    /// M(q) is solved in closed form: x1 and x2 are decoupled, and
-    /// eliminating x3'' and y3'' from the arm block leaves J3g θ3'' (the
-    /// Schur complement of m3 I is exactly J3g), so no factorisation is
-    /// needed in the integrator's inner loop.
-    pub fn acceleration(
-        &self,
-        q: &Vector5<f64>,
-        qd: &Vector5<f64>,
-        x0: f64,
-        x0d: f64,
-    ) -> Vector5<f64> {
-        let r = -self.velocity_terms(q, qd)
-            - self.grad_potential(q, x0)
-            - self.grad_dissipation(q, qd, x0d);
-        self.solve_mass(q[coord::THETA3], &r)
-    }
-
-    /// Solves M(θ3) a = r in closed form (see [`Model::acceleration`]).
-    pub fn solve_mass(&self, theta3: f64, r: &Vector5<f64>) -> Vector5<f64> {
-        let p = &self.p;
-        let (s, c) = theta3.sin_cos();
-        let th = (r[4] + p.lg * (s * r[2] - c * r[3])) / p.j3g;
-        let a = p.m3 * p.lg;
-        Vector5::new(
-            r[0] / p.m1,
-            r[1] / p.m2,
-            (r[2] + a * s * th) / p.m3,
-            (r[3] - a * c * th) / p.m3,
-            th,
-        )
     }
 
     /// Displacements of the linkage's points (palm, forearm, elbow,
@@ -296,6 +151,102 @@ mod tests {
     use super::*;
     use crate::physics::params::{ParamKey, Params};
 
+    /// Linear stretches (or rotation) of the six elements, in the order of
+    /// the [element table](crate::physics::model#elements) and of
+    /// [`ParamKey::DAMPINGS`](crate::physics::params::ParamKey::DAMPINGS): handle–palm, palm–forearm, forearm–elbow,
+    /// shoulder x, shoulder y (all m), shoulder rotation (rad).
+    type Stretches = [f64; 6];
+
+    /// The nonlinear model's energies and forces, against which the
+    /// linearisation is checked (the seed arm's equations of motion are
+    /// the network's, `network::dynamics`).
+    impl Model {
+        /// Spring deflections at configuration q and handle position x0.
+        fn deflections(&self, q: &Vector5<f64>, x0: f64) -> Stretches {
+            let p = &self.p;
+            let (s, c) = q[coord::THETA3].sin_cos();
+            let (s0, c0) = p.theta_eq.sin_cos();
+            [
+                x0 - q[coord::X1],
+                q[coord::X1] - q[coord::X2],
+                q[coord::X2] - q[coord::X3],
+                q[coord::X3] + p.l * (c - c0),
+                q[coord::Y3] + p.l * (s - s0),
+                q[coord::THETA3] - p.theta_eq,
+            ]
+        }
+
+        /// Damper stretch rates at (q, q') and handle velocity x0'.
+        fn stretch_rates(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> Stretches {
+            let l = self.p.l;
+            let (s, c) = q[coord::THETA3].sin_cos();
+            let w = qd[coord::THETA3];
+            [
+                x0d - qd[coord::X1],
+                qd[coord::X1] - qd[coord::X2],
+                qd[coord::X2] - qd[coord::X3],
+                qd[coord::X3] - l * w * s,
+                qd[coord::Y3] + l * w * c,
+                w,
+            ]
+        }
+
+        /// Kinetic energy T, J.
+        fn kinetic_energy(&self, q: &Vector5<f64>, qd: &Vector5<f64>) -> f64 {
+            0.5 * qd.dot(&(self.mass_matrix(q[coord::THETA3]) * qd))
+        }
+
+        /// Potential energy V of the springs, J.
+        fn potential_energy(&self, q: &Vector5<f64>, x0: f64) -> f64 {
+            let e = self.deflections(q, x0);
+            let k = self.p.stiffnesses();
+            0.5 * (0..6).map(|i| k[i] * e[i] * e[i]).sum::<f64>()
+        }
+
+        /// Rayleigh's dissipation function D, W/2 (the dissipated power is 2D).
+        fn dissipation_function(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> f64 {
+            0.5 * self.dissipated_power(q, qd, x0d)
+        }
+
+        /// Power dissipated in all dampers, 2D, W.
+        fn dissipated_power(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> f64 {
+            let v = self.stretch_rates(q, qd, x0d);
+            let c = self.p.dampings();
+            (0..6).map(|i| c[i] * v[i] * v[i]).sum()
+        }
+
+        /// ∂V/∂q: the generalised spring forces (zero at q_eq with x0 = 0).
+        fn grad_potential(&self, q: &Vector5<f64>, x0: f64) -> Vector5<f64> {
+            let k = self.p.stiffnesses();
+            let e = self.deflections(q, x0);
+            let f: [f64; 6] = std::array::from_fn(|i| k[i] * e[i]);
+            self.generalised(q, f)
+        }
+
+        /// ∂D/∂q': the generalised damper forces.
+        fn grad_dissipation(&self, q: &Vector5<f64>, qd: &Vector5<f64>, x0d: f64) -> Vector5<f64> {
+            let c = self.p.dampings();
+            let v = self.stretch_rates(q, qd, x0d);
+            let f: [f64; 6] = std::array::from_fn(|i| c[i] * v[i]);
+            self.generalised(q, f)
+        }
+
+        /// Maps element forces (tension positive) to generalised forces through
+        /// the Jacobian of the stretches; springs and dampers share the
+        /// geometry, so ∂V/∂q and ∂D/∂q' both come from here.
+        fn generalised(&self, q: &Vector5<f64>, f: [f64; 6]) -> Vector5<f64> {
+            let l = self.p.l;
+            let (s, c) = q[coord::THETA3].sin_cos();
+            Vector5::new(
+                -f[0] + f[1],
+                -f[1] + f[2],
+                -f[2] + f[3],
+                f[4],
+                f[5] - f[3] * l * s + f[4] * l * c,
+            )
+        }
+    }
+
     fn report_at(theta: f64) -> Model {
         let mut v = Params::preset("report").expect("report").values();
         v.set(ParamKey::ThetaEq, theta);
@@ -313,7 +264,8 @@ mod tests {
     #[test]
     fn reference_configuration_is_an_equilibrium() {
         for theta in [0.3, 1.0, std::f64::consts::FRAC_PI_2, 2.5] {
-            let r = report_at(theta).equilibrium_residual();
+            let m = report_at(theta);
+            let r = m.grad_potential(&m.q_eq(), 0.0);
             // Forces are k·L·(cos θ − cos θ̃) ~ 5e5 · 0.3 · 1e-16.
             assert!(r.norm() < 1e-9, "theta {theta}: {r}");
         }
@@ -342,50 +294,6 @@ mod tests {
                 (fd_d - gd[i]).abs() < 1e-5 * (1.0 + gd[i].abs()),
                 "dD/dq'{i}"
             );
-        }
-    }
-
-    #[test]
-    fn equations_of_motion_match_lagrange_by_finite_differences() {
-        // d/dt(∂T/∂q') − ∂T/∂q = M q'' + h, checked along the accelerations
-        // the model returns: ∂T/∂q' = M(q) q' is differentiated in time
-        // numerically along (q + q' dt, q' + q'' dt).
-        let model = report_at(0.9);
-        let (q, qd) = state();
-        let (x0, x0d) = (1e-4, -0.02);
-        let qdd = model.acceleration(&q, &qd, x0, x0d);
-        let dt = 1e-6;
-        let p_of = |q: &Vector5<f64>, qd: &Vector5<f64>| model.mass_matrix(q[4]) * qd;
-        let dp_dt = (p_of(&(q + qd * dt), &(qd + qdd * dt))
-            - p_of(&(q - qd * dt), &(qd - qdd * dt)))
-            / (2.0 * dt);
-        let h = 1e-7;
-        let mut dt_dq = Vector5::zeros();
-        for i in 0..DOF {
-            let mut dq = Vector5::zeros();
-            dq[i] = h;
-            dt_dq[i] = (model.kinetic_energy(&(q + dq), &qd)
-                - model.kinetic_energy(&(q - dq), &qd))
-                / (2.0 * h);
-        }
-        let lhs =
-            dp_dt - dt_dq + model.grad_potential(&q, x0) + model.grad_dissipation(&q, &qd, x0d);
-        let scale = model.grad_potential(&q, x0).norm();
-        assert!(lhs.norm() < 1e-6 * scale, "residual {lhs} vs scale {scale}");
-    }
-
-    #[test]
-    fn closed_form_mass_solve_equals_lu() {
-        let model = report_at(0.7);
-        let r = Vector5::new(1.0, -2.0, 3.0, 0.5, -0.25);
-        for theta in [0.1, 1.3, 2.9, -0.4] {
-            let a = model.solve_mass(theta, &r);
-            let b = model
-                .mass_matrix(theta)
-                .lu()
-                .solve(&r)
-                .expect("M is positive definite");
-            assert!((a - b).norm() < 1e-12 * b.norm(), "theta {theta}");
         }
     }
 

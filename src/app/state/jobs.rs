@@ -2,6 +2,7 @@
 //! started, polled, cancelled, accepted and undone, each routed to the
 //! model shown.
 
+use std::path::Path;
 use std::time::Instant;
 
 use crate::app::calibration::{FitJob, misfit};
@@ -12,7 +13,7 @@ use handarm::draw::scene::animate::ModeMotion;
 use handarm::draw::scene::shown::Run;
 use handarm::physics::excitation::Excitation;
 use handarm::physics::fit::{FitModel, FitReport};
-use handarm::physics::network::dynamics::simulate_network_with_progress;
+use handarm::physics::network::dynamics::simulate_with_progress;
 use handarm::physics::simulate::SimOptions;
 
 use super::{AppState, ExcitationKind, Level, PlotTab, Source};
@@ -39,6 +40,26 @@ impl AppState {
         }
     }
 
+    /// The excitation of the trajectory inputs, built from their values
+    /// (a recording's path is taken as it is, commas and all).
+    pub fn excitation(&self) -> Result<Excitation, String> {
+        let s = &self.sim;
+        let amp = s.amp_mm * 1e-3;
+        match s.kind {
+            ExcitationKind::Sine => Excitation::sine(amp, s.hz, 0.0),
+            ExcitationKind::Chirp => Excitation::chirp(amp, s.from_hz, s.to_hz, s.duration_s),
+            ExcitationKind::Step => Excitation::step(amp, s.rise_ms * 1e-3, 0.0),
+            ExcitationKind::Csv => Excitation::recording(Path::new(&s.csv_path), s.csv_scale),
+            ExcitationKind::Free => {
+                let mode = self
+                    .sorted_mode(s.free_mode.saturating_sub(1), ModeMotion::Undamped)
+                    .unwrap_or(s.free_mode);
+                Excitation::free(mode, amp, self.net.solution.lin.dof())
+            }
+        }
+        .map_err(|e| e.to_string())
+    }
+
     /// Starts a simulation of the trajectory inputs on a thread (a running
     /// one is cancelled). Errors in the inputs become a message.
     pub fn start_simulation(&mut self) {
@@ -46,11 +67,10 @@ impl AppState {
             job.cancel();
         }
         let spec = self.excitation_spec();
-        let dof = self.net.solution.lin.dof();
-        let excitation = match Excitation::parse_for(&spec, self.sim.duration_s, dof) {
+        let excitation = match self.excitation() {
             Ok(e) => e,
             Err(e) => {
-                self.message(Level::Error, e.to_string());
+                self.message(Level::Error, e);
                 return;
             }
         };
@@ -63,7 +83,7 @@ impl AppState {
         let lin = self.net.solution.lin.clone();
         let run = lin.clone();
         self.net.job = Some(SimJob::spawn(spec, lin, opts.linear, move |progress| {
-            simulate_network_with_progress(&run, &excitation, &opts, progress)
+            simulate_with_progress(&run, &excitation, &opts, progress)
         }));
     }
 

@@ -250,13 +250,13 @@ pub fn simulate(
     excitation: &Excitation,
     opts: &SimOptions,
 ) -> Result<Trajectory, SimError> {
-    simulate_network_with_progress(lin, excitation, opts, |_| true)
+    simulate_with_progress(lin, excitation, opts, |_| true)
 }
 
 /// [`simulate`], calling `progress` with the fraction done (0..1)
 /// now and then; the run stops with [`SimError::Cancelled`] once it
 /// returns false (the explorer's cancel button).
-pub fn simulate_network_with_progress(
+pub fn simulate_with_progress(
     lin: &Linear,
     excitation: &Excitation,
     opts: &SimOptions,
