@@ -23,9 +23,9 @@
 //! re-export is a facade, not a dependency, and is left out of the cycle
 //! check. A path is resolved to the deepest file module it names
 //! (`crate::physics::network::linear::Linear` → `physics/network/linear.rs`),
-//! `super::` and `self::` from the importing file's module; a path that
-//! starts at a child module's bare name (`fast::damped_roots` in
-//! `modal.rs`) is not resolved.
+//! `super::` and `self::` from the importing file's module, and a path
+//! that starts at a child module's bare name (`fast::damped_roots` in
+//! `modal.rs`) from the file that declares the child.
 //!
 //! And the rules beside them: no function over 120 lines, no format
 //! string that fixes a precision past `draw::number`, no clock outside
@@ -276,9 +276,24 @@ fn blank_test_modules(code: &mut [char]) {
 /// explorer and `handarm-headless` write it): `super::hav::show(ui)`
 /// as `super::hav::show`. Paths without spaces.
 fn paths(text: &str) -> Vec<(bool, String)> {
+    paths_in(text, &BTreeSet::new())
+}
+
+/// As [`paths`], and the paths in code that start at the bare name of one
+/// of `children`, the file's child modules (`fast::damped_roots`).
+fn paths_in(text: &str, children: &BTreeSet<String>) -> Vec<(bool, String)> {
     paths_from(text, |w| {
-        matches!(w, "crate" | "self" | "super" | "handarm")
+        matches!(w, "crate" | "self" | "super" | "handarm") || children.contains(w)
     })
+}
+
+/// The names of the file modules directly below `module`.
+fn children(modules: &BTreeMap<Module, PathBuf>, module: &Module) -> BTreeSet<String> {
+    modules
+        .keys()
+        .filter(|m| m.len() == module.len() + 1 && m.starts_with(module))
+        .filter_map(|m| m.last().cloned())
+        .collect()
 }
 
 /// As [`paths`], the paths in code being those that start at a word
@@ -433,7 +448,15 @@ fn resolve(modules: &BTreeMap<Module, PathBuf>, from: &Module, path: &str) -> Op
             }
             base
         }
-        _ => return None,
+        // A child module by its bare name, from the file that declares it.
+        child => {
+            let mut key = from.clone();
+            key.push(child.to_owned());
+            if !modules.contains_key(&key) {
+                return None;
+            }
+            from.clone()
+        }
     };
     full.extend(segments.map(str::to_owned));
     (0..=full.len())
@@ -449,7 +472,7 @@ fn graph() -> BTreeMap<Module, BTreeSet<(Module, bool)>> {
     for (module, path) in &modules {
         let text = std::fs::read_to_string(path).expect("read");
         let mut targets = BTreeSet::new();
-        for (reexport, statement) in paths(&text) {
+        for (reexport, statement) in paths_in(&text, &children(&modules, module)) {
             for path in expand(&statement) {
                 if let Some(target) = resolve(&modules, module, &path)
                     && &target != module
@@ -691,6 +714,19 @@ fn after() -> crate::physics::params::Params {}
             m("physics/params"),
         ]
     );
+    // A child module's bare name, from the file that declares it (and only
+    // there): `fast::damped_roots` in `modal.rs`.
+    let modal: Module = vec!["physics".into(), "modal".into()];
+    let bare = paths_in(
+        "fn f() { fast::damped_roots(&c, 0); }",
+        &children(&modules, &modal),
+    );
+    assert_eq!(bare, [(false, "fast::damped_roots".to_owned())]);
+    assert_eq!(
+        resolve(&modules, &modal, &bare[0].1),
+        m("physics/modal/fast")
+    );
+    assert_eq!(resolve(&modules, &from, "fast::damped_roots"), None);
     // The real graph: the explorer's state names its panels' inputs
     // inline (`super::analyses::ExposureInputs`), `handarm-headless` is in
     // it with its own `crate::`, and a `#[path]` file is the module that

@@ -77,7 +77,7 @@
 //! Every iteration has a bound; hitting it is a [`ModalError`].
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Matrix5, OMatrix, OVector, Vector5};
+use nalgebra::{DVector, DefaultAllocator, Dim, Matrix5, OMatrix, OVector, Vector5};
 use num_complex::Complex;
 use num_complex::Complex64;
 use twofloat::TwoFloat;
@@ -86,9 +86,11 @@ use crate::physics::model::{ChainLinear, DOF};
 use crate::physics::params::Params;
 use crate::physics::tridiagonal::{CHAIN, ChainLu, Scalar};
 
+mod chain;
 mod fast;
 mod tree;
 
+pub use chain::{damped_modes, undamped_modes};
 pub use tree::{complex_mass, mass_mac, mass_mac_complex, network_modes};
 
 /// One undamped normal mode; `S` is the shape's vector (five coordinates
@@ -197,27 +199,6 @@ pub enum ModalError {
 /// five coordinates: the fast path [`crate::physics::modal::network_modes`]
 /// takes for a model of the seed's topology.
 pub type ChainModes = Modes<Vector5<f64>, Vector5<Complex64>>;
-
-impl ChainModes {
-    /// Both analyses of `lin`.
-    pub fn of(lin: &ChainLinear) -> Result<ChainModes, ModalError> {
-        Ok(ChainModes {
-            undamped: undamped_modes(lin)?,
-            damped: damped_modes(lin)?,
-        })
-    }
-
-    /// The mass-weighted MAC matrix `|φᴴMψ|² / ((φᴴMφ)(ψᴴMψ))`, rows
-    /// undamped modes, columns damped modes. The coordinates mix metres and
-    /// radians, so only the mass weighting makes the number independent of
-    /// units; it is the MAC the sweeps track modes by.
-    pub fn mac(&self, m: &Matrix5<f64>) -> DMatrix<f64> {
-        let cast = |v: &Vector5<f64>| v.map(|x| Complex64::new(x, 0.0));
-        DMatrix::from_fn(self.undamped.len(), self.damped.len(), |i, j| {
-            chain_mass_mac(m, &cast(&self.undamped[i].shape), &self.damped[j].shape)
-        })
-    }
-}
 
 /// The mass-weighted MAC of two complex shapes,
 /// |aᴴMb|² / ((aᴴMa)(bᴴMb)): 1 for the same shape, 0 for M-orthogonal ones.
@@ -767,24 +748,6 @@ fn bisect_eigenvalues(
     Ok(out)
 }
 
-/// The undamped modes of `lin`, ascending in frequency.
-pub fn undamped_modes(lin: &ChainLinear) -> Result<Vec<UndampedMode>, ModalError> {
-    let p = &lin.params;
-    let chain = Chain::of(p);
-    let free = FreeParts::of(p);
-    let rigid = free.springs.len();
-    let sigmas = match fast::undamped_eigenvalues(&chain, lin, rigid) {
-        Some(sigmas) => sigmas,
-        None => undamped_eigenvalues(&chain, rigid)?,
-    };
-
-    undamped_modes_at(&lin.m, &free.springs, &sigmas, |shift, cluster, against| {
-        START_VECTORS.iter().skip(cluster).find_map(|start| {
-            real_null_vector(&chain, shift, start).and_then(|x| m_orthonormal(&lin.m, x, against))
-        })
-    })
-}
-
 /// The undamped modes of either solver, ascending: ω = 0 once per part no
 /// spring holds (`rigid`, their shapes, M-orthonormalised in turn), then
 /// one per σ of `sigmas` (nonzero, ascending) with the shape
@@ -1115,36 +1078,6 @@ fn newton_polygon_start(coeffs: &[f64]) -> Vec<Complex64> {
         out.push(Complex64::from_polar(1.0, 0.4 + k as f64));
     }
     out
-}
-
-/// The damped modes of `lin`, ascending in |λ|.
-pub fn damped_modes(lin: &ChainLinear) -> Result<Vec<DampedMode>, ModalError> {
-    let p = &lin.params;
-    let chain = Chain::of(p);
-    let free = FreeParts::of(p);
-    // The multiplicity of λ = 0: one per null vector of K, one more per
-    // null vector of C within it (there λ²M alone is left).
-    let zeros = free.springs.len() + free.both.len();
-    let roots = match fast::damped_roots(&chain, zeros) {
-        Some(roots) => roots,
-        None => damped_roots(&chain, zeros)?,
-    };
-
-    let undamped = p.dampings() == [0.0; 6];
-    let lambdas = distinct_roots(roots, undamped)?;
-    damped_modes_at(
-        free.springs.iter().chain(&free.both),
-        &lambdas,
-        |centre, size| {
-            let z = Cdd::new(dd(centre.re), dd(centre.im));
-            let vectors = cluster_vectors(&chain, z, size);
-            if vectors.is_empty() {
-                null_vectors(lin, centre, size)
-            } else {
-                vectors
-            }
-        },
-    )
 }
 
 /// The damped modes of either solver, ascending in |λ|: λ = 0 once per

@@ -26,7 +26,7 @@ impl AppState {
 
     /// What to draw now: the pose, faint extras, the caption.
     #[cfg(test)]
-    pub fn frame_content(&self) -> (Pose, Vec<Overlay>, Vec<String>) {
+    pub fn frame_content(&self) -> (Pose, Vec<Overlay<Pose>>, Vec<String>) {
         self.frame_at(self.anim.t_s)
     }
 
@@ -63,7 +63,7 @@ impl AppState {
 
     /// What to draw at animation time `t_s`: the pose, its overlays and
     /// the caption.
-    pub fn frame_at(&self, t_s: f64) -> (Pose, Vec<Overlay>, Vec<String>) {
+    pub fn frame_at(&self, t_s: f64) -> (Pose, Vec<Overlay<Pose>>, Vec<String>) {
         let lin = &self.net.solution.lin;
         let extras = self.anim.extras;
         let shown = match (self.source, &self.net.run) {

@@ -45,7 +45,7 @@ impl Drawing for ModelDrawing {
     fn scene(
         &self,
         pose: &Pose,
-        overlays: &[Overlay],
+        overlays: &[Overlay<Pose>],
         caption: &[String],
         (view, scale, aspect): (&ViewOptions, f64, f64),
     ) -> scene::Scene {

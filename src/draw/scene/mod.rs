@@ -243,7 +243,7 @@ impl Default for LinkLayout {
 /// A faint extra configuration drawn behind the main one (an extreme of
 /// the motion, a trail sample).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Overlay<P = net::Pose> {
+pub struct Overlay<P> {
     /// The configuration.
     pub pose: P,
     /// Colour every part of it is drawn in.

@@ -76,7 +76,7 @@ pub struct Frame<'a> {
     /// Drawn displacement per physical displacement.
     pub scale: f64,
     /// Faint configurations behind the main one.
-    pub overlays: &'a [Overlay],
+    pub overlays: &'a [Overlay<Pose>],
     /// Caption lines, top-left.
     pub caption: &'a [String],
     /// What else to show.
