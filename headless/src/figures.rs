@@ -25,8 +25,8 @@ use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintS
 use handarm::draw::number::trimmed;
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::ViewOptions;
-use handarm::draw::scene::animate::{Animation, ModeAnimation, ModeMotion, Rest, UNIT_PEAK_M};
-use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
+use handarm::draw::scene::drawing::ModelDrawing;
 use handarm::draw::vector::{pdf, svg};
 use handarm::hav::iso10068::Axis;
 use handarm::physics::excitation::Excitation;
@@ -364,9 +364,9 @@ fn write_figure(dir: &Path, fig: &Figure, format: Format, gpu: Option<&Gpu>) -> 
 
 /// Writes mode `n`'s GIF (one cycle of `anim`, its undamped mode, drawn
 /// as `drawing`, captioned `caption` in the manifest) into `dir`.
-fn write_gif<D: Drawing, R: Rest<Pose = D::Pose>>(
+fn write_gif(
     dir: &Path,
-    (anim, drawing): (Animation<R>, D),
+    (anim, drawing): (ModeAnimation, ModelDrawing),
     (n, caption): (usize, String),
     origin: &str,
     gpu: &Gpu,

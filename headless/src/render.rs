@@ -9,8 +9,8 @@ use clap::Args;
 use handarm::draw::export::AtomicFile;
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, Rest, RestAngles};
-use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
+use handarm::draw::scene::drawing::ModelDrawing;
 use handarm::draw::scene::shown::{Extras, Motion, Reading, Run};
 use handarm::draw::scene::{Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
@@ -203,7 +203,7 @@ fn motion(
     lin: &Linear,
     modes: &handarm::physics::modal::Modes,
     frames: usize,
-) -> Result<Motion<RestAngles>> {
+) -> Result<Motion> {
     Ok(match (&args.mode, &args.excitation) {
         (Some(n), _) => Motion::Mode(ModeAnimation::of_mode(lin, modes, *n, mode_motion(args))?),
         (None, Some(spec)) => {
@@ -229,8 +229,8 @@ fn drawn<P>(spec: &str, run: Option<Run<P>>) -> Result<Run<P>> {
 }
 
 /// How the captions of `motion` read: over `playback_s` of wall time.
-pub(crate) fn reading<'a, R: Rest>(
-    motion: &Motion<R>,
+pub(crate) fn reading<'a>(
+    motion: &Motion,
     origin: &'a str,
     amplitude_m: f64,
     playback_s: f64,
@@ -244,10 +244,10 @@ pub(crate) fn reading<'a, R: Rest>(
 }
 
 /// Everything one render draws from.
-struct Job<'a, D: Drawing, R: Rest<Pose = D::Pose>> {
+struct Job<'a> {
     args: &'a RenderArgs,
-    drawing: D,
-    motion: &'a Motion<R>,
+    drawing: ModelDrawing,
+    motion: &'a Motion,
     reading: Reading<'a>,
     view: ViewOptions,
     scale: f64,
@@ -272,10 +272,10 @@ pub fn run(args: RenderArgs, network: &Network, origin: &str) -> Result<()> {
 }
 
 /// Draws `motion` of `drawing` as `args` asks.
-fn draw<D: Drawing, R: Rest<Pose = D::Pose>>(
+fn draw(
     args: &RenderArgs,
-    drawing: D,
-    motion: &Motion<R>,
+    drawing: ModelDrawing,
+    motion: &Motion,
     origin: &str,
     frames: usize,
 ) -> Result<()> {
@@ -302,7 +302,7 @@ fn draw<D: Drawing, R: Rest<Pose = D::Pose>>(
     }
 }
 
-impl<D: Drawing, R: Rest<Pose = D::Pose>> Job<'_, D, R> {
+impl Job<'_> {
     /// The still: the motion at one extreme, the other extreme overlaid.
     fn still_scene(&self) -> Scene {
         let still = self.motion.still(&self.reading);

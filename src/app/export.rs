@@ -11,7 +11,8 @@ use super::ui::{Chrome, StillFormat};
 use super::worker::Worker;
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
-use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
+use handarm::draw::scene::drawing::ModelDrawing;
+use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Shown;
 use handarm::draw::scene::{Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
@@ -116,17 +117,14 @@ pub(super) fn start_gif(state: &mut AppState, chrome: &Chrome, gpu: Arc<Gpu>) ->
 }
 
 /// Writes `frames` of `drawing` as a GIF at 24 frames per second.
-fn write_gif<D: Drawing>(
+fn write_gif(
     gpu: &Gpu,
-    drawing: D,
+    drawing: ModelDrawing,
     (view, scale, size): (ViewOptions, f64, [u32; 2]),
     path: &std::path::Path,
-    frames: &[Shown<D::Pose>],
+    frames: &[Shown<Pose>],
     tick: impl FnMut(),
-) -> Result<(), String>
-where
-    D::Pose: Clone,
-{
+) -> Result<(), String> {
     let mut ex = Exporter::of(gpu, drawing, view, scale, size).map_err(|e| e.to_string())?;
     ex.write_gif(path, frames.len(), 24.0, |k| frames[k].clone(), tick)
         .map_err(|e| e.to_string())

@@ -10,7 +10,7 @@ use super::state::{AppState, ExcitationKind, Extras, Level, Movie, Source};
 use super::ui::{self, Chrome, UiActions};
 use handarm::draw::scene::Scene;
 use handarm::draw::scene::animate::ModeMotion;
-use handarm::draw::scene::drawing::{Drawing, ModelDrawing};
+use handarm::draw::scene::drawing::ModelDrawing;
 use handarm::physics::network::Key;
 use handarm::{ParamKey, Params};
 

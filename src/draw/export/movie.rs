@@ -12,7 +12,8 @@ use std::path::Path;
 use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_dir, write_png};
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
-use crate::draw::scene::drawing::{Drawing, ModelDrawing};
+use crate::draw::scene::drawing::ModelDrawing;
+use crate::draw::scene::net::Pose;
 use crate::draw::scene::shown::Shown;
 use crate::draw::scene::{self, Overlay, ViewOptions};
 
@@ -42,19 +43,19 @@ pub fn write_scene_png(
 }
 
 /// Renders frames of one export.
-pub struct Exporter<'a, D: Drawing = ModelDrawing> {
+pub struct Exporter<'a> {
     gpu: &'a Gpu,
     target: Offscreen,
     /// A second target for animations, made on first use: one frame is
     /// drawn into it while the other's pixels are read and written.
     second: Option<Offscreen>,
-    drawing: D,
+    drawing: ModelDrawing,
     view: ViewOptions,
     scale: f64,
     pixels: Vec<u8>,
 }
 
-impl<D: Drawing> std::fmt::Debug for Exporter<'_, D> {
+impl std::fmt::Debug for Exporter<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Exporter")
             .field("size", &self.target.size())
@@ -62,17 +63,17 @@ impl<D: Drawing> std::fmt::Debug for Exporter<'_, D> {
     }
 }
 
-impl<'a, D: Drawing> Exporter<'a, D> {
+impl<'a> Exporter<'a> {
     /// An exporter of `size_px` images of `drawing`, with `view`,
     /// displacements multiplied by `scale`, through `gpu`'s shared
     /// renderer.
     pub fn of(
         gpu: &'a Gpu,
-        drawing: D,
+        drawing: ModelDrawing,
         view: ViewOptions,
         scale: f64,
         size_px: [u32; 2],
-    ) -> Result<Exporter<'a, D>, RenderError> {
+    ) -> Result<Exporter<'a>, RenderError> {
         let target = Offscreen::new(gpu, size_px)?;
         Ok(Exporter {
             gpu,
@@ -93,8 +94,8 @@ impl<'a, D: Drawing> Exporter<'a, D> {
     /// Renders one picture; returns its RGBA8 pixels (sRGB, straight alpha).
     pub fn frame(
         &mut self,
-        pose: D::Pose,
-        overlays: &[Overlay<D::Pose>],
+        pose: Pose,
+        overlays: &[Overlay<Pose>],
         caption: &[String],
     ) -> Result<&[u8], RenderError> {
         let scene = self.scene(&pose, overlays, caption);
@@ -102,12 +103,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         Ok(&self.pixels)
     }
 
-    fn scene(
-        &self,
-        pose: &D::Pose,
-        overlays: &[Overlay<D::Pose>],
-        caption: &[String],
-    ) -> scene::Scene {
+    fn scene(&self, pose: &Pose, overlays: &[Overlay<Pose>], caption: &[String]) -> scene::Scene {
         let [w, h] = self.target.size();
         let aspect = w as f64 / h as f64;
         self.drawing
@@ -121,7 +117,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
     fn frames(
         &mut self,
         count: usize,
-        mut frame_of: impl FnMut(usize) -> Shown<D::Pose>,
+        mut frame_of: impl FnMut(usize) -> Shown<Pose>,
         mut each: impl FnMut(usize, &mut Vec<u8>) -> Result<(), MovieError>,
     ) -> Result<(), MovieError> {
         if self.second.is_none() && count > 1 {
@@ -150,8 +146,8 @@ impl<'a, D: Drawing> Exporter<'a, D> {
     pub fn write_png(
         &mut self,
         path: &Path,
-        pose: D::Pose,
-        overlays: &[Overlay<D::Pose>],
+        pose: Pose,
+        overlays: &[Overlay<Pose>],
         caption: &[String],
     ) -> Result<(), MovieError> {
         let size = self.size();
@@ -167,7 +163,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         path: &Path,
         count: usize,
         fps: f64,
-        frame_of: impl FnMut(usize) -> Shown<D::Pose>,
+        frame_of: impl FnMut(usize) -> Shown<Pose>,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let mut gif = GifWriter::create(path, self.size(), fps)?;
@@ -191,7 +187,7 @@ impl<'a, D: Drawing> Exporter<'a, D> {
         &mut self,
         dir: &Path,
         count: usize,
-        frame_of: impl FnMut(usize) -> Shown<D::Pose>,
+        frame_of: impl FnMut(usize) -> Shown<Pose>,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let out = AtomicDir::create(dir, is_frame_name)?;

@@ -12,7 +12,7 @@
 use std::f64::consts::TAU;
 
 use crate::draw::number::{fixed, sig, trimmed};
-use crate::draw::scene::animate::{Animation, ModeMotion, Rest};
+use crate::draw::scene::animate::{ModeAnimation, ModeMotion};
 use crate::physics::iso10068::Comparison;
 use crate::physics::modal::{DampedMode, UndampedMode};
 
@@ -384,7 +384,7 @@ fn slower_phrase(slower: f64) -> String {
 
 /// The first two lines of a mode's frame: which mode of which model, and
 /// its numbers (ω, f; ζ and ω_d of a damped one; λ of an overdamped one).
-fn mode_head<R: Rest>(origin: &str, a: &Animation<R>) -> Vec<String> {
+fn mode_head(origin: &str, a: &ModeAnimation) -> Vec<String> {
     let kind = match a.motion {
         ModeMotion::Undamped => "undamped mode",
         ModeMotion::DampedSteady => "damped mode (steady phase loop)",
@@ -407,9 +407,9 @@ fn mode_head<R: Rest>(origin: &str, a: &Animation<R>) -> Vec<String> {
 /// The caption of a mode's frame at time `t_s`, the shape scaled to
 /// `amplitude_m` and played `slower` times slower than real time: the
 /// window, its GIF export and `render` all say this.
-pub fn mode_frame<R: Rest>(
+pub fn mode_frame(
     origin: &str,
-    a: &Animation<R>,
+    a: &ModeAnimation,
     amplitude_m: f64,
     t_s: f64,
     slower: f64,
@@ -433,7 +433,7 @@ pub fn mode_frame<R: Rest>(
 }
 
 /// The caption of a mode's still: both extremes of its cycle.
-pub fn mode_extremes<R: Rest>(origin: &str, a: &Animation<R>, amplitude_m: f64) -> Vec<String> {
+pub fn mode_extremes(origin: &str, a: &ModeAnimation, amplitude_m: f64) -> Vec<String> {
     let mut lines = mode_head(origin, a);
     lines.push(format!(
         "shape scaled to {} mm peak; both extremes of the cycle (the second in green)",

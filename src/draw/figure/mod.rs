@@ -12,7 +12,8 @@
 //! undamped ω can sit where a damped response has no peak).
 
 use crate::draw::scene::animate::{AnimationError, UNIT_PEAK_M};
-use crate::draw::scene::drawing::Drawing;
+use crate::draw::scene::drawing::ModelDrawing;
+use crate::draw::scene::net::Pose;
 use crate::draw::scene::{MAX_SIDE, Overlay, Scene, ViewOptions};
 use crate::physics::params::ParamsError;
 use crate::physics::response::ResponseError;
@@ -239,10 +240,10 @@ pub struct Figure {
 /// `drawing` (the seed arm or a network) at `size` with `overlays` behind
 /// `pose`, displacements drawn ×[`MODE_PEAK_DRAWN_M`]/[`UNIT_PEAK_M`]: the
 /// picture of a mode still or strobe.
-pub(crate) fn print_scene<D: Drawing>(
-    drawing: &D,
-    pose: &D::Pose,
-    overlays: &[Overlay<D::Pose>],
+pub(crate) fn print_scene(
+    drawing: &ModelDrawing,
+    pose: &Pose,
+    overlays: &[Overlay<Pose>],
     ghost: bool,
     size: &PrintSize,
 ) -> Scene {

@@ -61,24 +61,15 @@ pub enum ModeMotion {
     DampedDecaying,
 }
 
-/// What turns a mode's displacement into a pose: a model's rest angles by
-/// coordinate ([`RestAngles`]).
-pub trait Rest: Clone {
-    /// The pose drawn.
-    type Pose: Clone;
-    /// The pose of the displacement `dq` from rest.
-    fn pose(&self, dq: Vec<f64>) -> Self::Pose;
-}
-
 /// A network at rest: each link's θ at its rest angle (coordinate, angle).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RestAngles {
     angles: Vec<(usize, f64)>,
 }
 
-impl Rest for RestAngles {
-    type Pose = Pose;
-    fn pose(&self, mut q: Vec<f64>) -> Pose {
+impl RestAngles {
+    /// The pose of the displacement `q` from rest.
+    pub fn pose(&self, mut q: Vec<f64>) -> Pose {
         for &(i, a) in &self.angles {
             q[i] += a;
         }
@@ -87,11 +78,8 @@ impl Rest for RestAngles {
 }
 
 /// One mode of a network, ready to be sampled at any time.
-pub type ModeAnimation = Animation<RestAngles>;
-
-/// One mode, ready to be sampled at any time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Animation<R: Rest> {
+pub struct ModeAnimation {
     /// Mode number, 1-based.
     pub mode: usize,
     /// Which motion.
@@ -104,7 +92,7 @@ pub struct Animation<R: Rest> {
     shape: Vec<Complex64>,
     /// The phase φ at which Re(shape e^{iφ}) moves the arm furthest.
     extreme_phase_rad: f64,
-    rest: R,
+    rest: RestAngles,
 }
 
 /// The phase φ in [0, 2π) at which `Re(shape e^{iφ})` moves the arm
@@ -222,11 +210,11 @@ impl ModeAnimation {
         let rest = RestAngles {
             angles: lin.rest_angles(),
         };
-        Ok(Animation::of(mode, motion, picked, peak, rest))
+        Ok(ModeAnimation::of(mode, motion, picked, peak, rest))
     }
 }
 
-impl<R: Rest> Animation<R> {
+impl ModeAnimation {
     /// The animation of a picked mode, scaled on `peak`, the largest point
     /// displacement of a displacement.
     fn of(
@@ -234,8 +222,8 @@ impl<R: Rest> Animation<R> {
         motion: ModeMotion,
         (lambda, zeta, shape): (Complex64, Option<f64>, Vec<Complex64>),
         peak: impl Fn(&[f64]) -> f64,
-        rest: R,
-    ) -> Animation<R> {
+        rest: RestAngles,
+    ) -> ModeAnimation {
         // The largest point displacement over one cycle of the phase pattern.
         let (extreme_phase_rad, reach) = furthest_phase(peak, &shape);
         let scale = if reach > 0.0 {
@@ -244,7 +232,7 @@ impl<R: Rest> Animation<R> {
             UNIT_PEAK_M
         };
         let scale = Complex64::new(scale, 0.0);
-        Animation {
+        ModeAnimation {
             mode,
             motion,
             lambda,
@@ -283,7 +271,7 @@ impl<R: Rest> Animation<R> {
     }
 
     /// The pose at time `t_s`.
-    pub fn pose_at(&self, t_s: f64) -> R::Pose {
+    pub fn pose_at(&self, t_s: f64) -> Pose {
         let factor = match self.motion {
             ModeMotion::Undamped | ModeMotion::DampedSteady => {
                 Complex64::from_polar(1.0, self.lambda.im * t_s)
@@ -297,12 +285,12 @@ impl<R: Rest> Animation<R> {
     /// The two extremes of the motion: the poses where the arm moves
     /// furthest (its largest point displacement, in metres), one each way
     /// half a cycle apart. An overdamped decay: its start and its end.
-    pub fn extremes(&self) -> [R::Pose; 2] {
+    pub fn extremes(&self) -> [Pose; 2] {
         // The pose at t has the phase pattern Re(shape e^{iω t}).
         let w = self.lambda.im.max(f64::MIN_POSITIVE);
         let t_max = self.extreme_phase_rad / w;
         let t_min = t_max + std::f64::consts::PI / w;
-        let steady = Animation {
+        let steady = ModeAnimation {
             motion: match self.motion {
                 ModeMotion::DampedDecaying => ModeMotion::DampedSteady,
                 m => m,
@@ -317,13 +305,13 @@ impl<R: Rest> Animation<R> {
     }
 }
 
-impl<R: Rest> Animation<R> {
+impl ModeAnimation {
     /// `phases` poses (at least 2) evenly spaced over the half cycle from
-    /// one extreme ([`Animation::extremes`]' first) to the other, for a
+    /// one extreme ([`ModeAnimation::extremes`]' first) to the other, for a
     /// strobe picture. An overdamped decay: from its start to its end.
-    pub fn strobe(&self, phases: usize) -> Vec<R::Pose> {
+    pub fn strobe(&self, phases: usize) -> Vec<Pose> {
         let n = phases.max(2);
-        let steady = Animation {
+        let steady = ModeAnimation {
             motion: match self.motion {
                 ModeMotion::DampedDecaying => ModeMotion::DampedSteady,
                 m => m,

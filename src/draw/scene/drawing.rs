@@ -6,21 +6,6 @@ use crate::draw::scene::net::{Frame, Layout, Pose, build};
 use crate::draw::scene::{self, Overlay, ViewOptions};
 use crate::physics::network::Network;
 
-/// What a picture draws in each pose ([`ModelDrawing`]).
-pub trait Drawing {
-    /// A configuration.
-    type Pose;
-    /// The scene of `pose` with `overlays` and `caption`, for `view`,
-    /// displacements multiplied by `scale`, at `aspect`.
-    fn scene(
-        &self,
-        pose: &Self::Pose,
-        overlays: &[Overlay<Self::Pose>],
-        caption: &[String],
-        view_scale_aspect: (&ViewOptions, f64, f64),
-    ) -> scene::Scene;
-}
-
 /// A network with its layout.
 #[derive(Debug, Clone)]
 pub struct ModelDrawing {
@@ -40,9 +25,10 @@ impl ModelDrawing {
     }
 }
 
-impl Drawing for ModelDrawing {
-    type Pose = Pose;
-    fn scene(
+impl ModelDrawing {
+    /// The scene of `pose` with `overlays` and `caption`, for `view`,
+    /// displacements multiplied by `scale`, at `aspect`.
+    pub fn scene(
         &self,
         pose: &Pose,
         overlays: &[Overlay<Pose>],

@@ -4,7 +4,7 @@
 //! behind it ([`Extras`]) and its caption ([`captions`]), as a [`Shown`].
 
 use crate::draw::figure::captions;
-use crate::draw::scene::animate::{Animation, Playback, Rest, UNIT_PEAK_M};
+use crate::draw::scene::animate::{ModeAnimation, Playback, UNIT_PEAK_M};
 use crate::draw::scene::net::Pose;
 use crate::draw::scene::{Overlay, PALETTE, Rgba};
 use crate::physics::network::dynamics::Trajectory;
@@ -47,11 +47,11 @@ pub enum Extras {
 
 /// What is animated: one mode, or the poses of a run.
 #[derive(Debug, Clone)]
-pub enum Motion<R: Rest> {
+pub enum Motion {
     /// One mode.
-    Mode(Animation<R>),
+    Mode(ModeAnimation),
     /// A run.
-    Run(Run<R::Pose>),
+    Run(Run<Pose>),
 }
 
 /// A run's poses, as drawn: at least one sample.
@@ -135,12 +135,12 @@ impl<P: Clone> Run<P> {
 
 /// What the frame of mode animation `a` at `t_s` shows
 /// ([`Motion::shown`]).
-pub fn mode_shown<R: Rest>(
-    a: &Animation<R>,
+pub fn mode_shown(
+    a: &ModeAnimation,
     t_s: f64,
     extras: Extras,
     reading: &Reading<'_>,
-) -> Shown<R::Pose> {
+) -> Shown<Pose> {
     Shown {
         pose: a.pose_at(t_s),
         overlays: mode_overlays(extras, a, t_s),
@@ -163,7 +163,7 @@ pub struct Reading<'a> {
     pub scale: f64,
 }
 
-impl<R: Rest> Motion<R> {
+impl Motion {
     /// Drawn displacement per physical displacement, so that the largest
     /// drawn displacement is `amplitude_m`.
     pub fn scale(&self, amplitude_m: f64) -> f64 {
@@ -193,7 +193,7 @@ impl<R: Rest> Motion<R> {
 
     /// What the frame at `t_s` shows, with the faint configurations of
     /// `extras` behind it.
-    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown<R::Pose> {
+    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown<Pose> {
         match self {
             Motion::Mode(a) => mode_shown(a, t_s, extras, reading),
             Motion::Run(run) => run.shown(t_s, extras, reading),
@@ -201,7 +201,7 @@ impl<R: Rest> Motion<R> {
     }
 
     /// The still of the motion: one extreme, the other behind it.
-    pub fn still(&self, reading: &Reading<'_>) -> Shown<R::Pose> {
+    pub fn still(&self, reading: &Reading<'_>) -> Shown<Pose> {
         let ([a, b], caption) = match self {
             Motion::Mode(m) => (
                 m.extremes(),
@@ -248,7 +248,7 @@ pub fn strobe_overlays<P>(phases: Vec<P>) -> Vec<Overlay<P>> {
 
 /// The faint configurations behind a mode's pose at `t`: its two extremes,
 /// or a trail of the last quarter period.
-fn mode_overlays<R: Rest>(extras: Extras, a: &Animation<R>, t: f64) -> Vec<Overlay<R::Pose>> {
+fn mode_overlays(extras: Extras, a: &ModeAnimation, t: f64) -> Vec<Overlay<Pose>> {
     match extras {
         Extras::None => Vec::new(),
         Extras::Extremes => {
