@@ -9,11 +9,13 @@
 //! harmonic response on the plots' frequencies). Mode tracks follow each
 //! mode by the mass-weighted MAC.
 
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use super::analyses::{SweepCache, SweepInputs};
 use super::calibration::FitJob;
 use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
+use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
 use handarm::draw::scene::net::Layout;
 use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Run;
@@ -39,6 +41,9 @@ pub struct Solution {
     pub layout: Layout,
     /// Wall time the solve took, s.
     pub solve_s: f64,
+    /// Each mode's animation for each motion ([`ModeMotion`] order), built
+    /// on first use: every frame asks for the selected one several times.
+    animations: Vec<[OnceLock<Result<ModeAnimation, String>>; 3]>,
 }
 
 impl Solution {
@@ -54,14 +59,37 @@ impl Solution {
         let tracks = Tracks::of(&modes, previous, |a, b| mass_mac_complex(&mc, a, b));
         // A point on an undamped resonance hit exactly is skipped.
         let response = Harmonic::new(&lin).sweep_regular(&plot_hz());
+        let count = modes.undamped.len().max(modes.damped.len());
         Ok(Solution {
             layout: Layout::of(network),
             lin,
             modes,
             tracks,
             response,
+            animations: (0..count).map(|_| Default::default()).collect(),
             solve_s: start.elapsed().as_secs_f64(),
         })
+    }
+
+    /// The animation of mode `mode` (1-based, in the modes' sorted order)
+    /// for `motion`, or why there is none.
+    pub fn animation(&self, mode: usize, motion: ModeMotion) -> Result<&ModeAnimation, String> {
+        let build = || {
+            ModeAnimation::of_mode(&self.lin, &self.modes, mode, motion).map_err(|e| e.to_string())
+        };
+        let index = match motion {
+            ModeMotion::Undamped => 0,
+            ModeMotion::DampedSteady => 1,
+            ModeMotion::DampedDecaying => 2,
+        };
+        match self.animations.get(mode.wrapping_sub(1)) {
+            Some(slots) => slots[index]
+                .get_or_init(build)
+                .as_ref()
+                .map_err(Clone::clone),
+            // No such mode: the builder says so.
+            None => Err(build().err().unwrap_or_default()),
+        }
     }
 
     /// The network solved.

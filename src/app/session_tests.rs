@@ -278,3 +278,34 @@ fn a_glove_goes_on_and_comes_off() {
         Some(Params::preset("report").expect("report"))
     );
 }
+
+#[test]
+fn a_modes_animation_is_built_once_per_solution() {
+    use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
+    let mut app = model_2();
+    let s = &app.net.solution;
+    for motion in [ModeMotion::Undamped, ModeMotion::DampedSteady] {
+        let first = s.animation(1, motion).expect("mode 1 animates");
+        // The same one each time it is asked for, and what building it
+        // afresh gives.
+        assert!(std::ptr::eq(first, s.animation(1, motion).expect("again")));
+        let fresh = ModeAnimation::of_mode(&s.lin, &s.modes, 1, motion).expect("builds");
+        assert_eq!(*first, fresh);
+    }
+    assert!(s.animation(99, ModeMotion::Undamped).is_err());
+    // A new solution builds its own.
+    let before = s
+        .animation(1, ModeMotion::Undamped)
+        .expect("mode 1")
+        .period_s();
+    let k = key(&app, "palm-contact.k");
+    let value = app.net.solution.network().get(k);
+    assert!(
+        app.net.set_value(k, value * 4.0),
+        "a stiffer palm contact is valid"
+    );
+    let after = (app.net.solution.animation(1, ModeMotion::Undamped))
+        .expect("mode 1")
+        .period_s();
+    assert!(after < before, "stiffer: {after} s against {before} s");
+}

@@ -9,7 +9,7 @@
 //! asked for ([`peak_point_displacement`]).
 //!
 //! **Measure.** The nonlinear equations are integrated from there
-//! ([`simulate_network_free`]), and the motion is projected on
+//! ([`simulate_free`]), and the motion is projected on
 //! the mode. For symmetric M, C, K the first-order form `A y' + B y = 0`,
 //! `A = [[C, M], [M, 0]]`, `y = [q − q_eq; q']`, is symmetric, so its left
 //! eigenvectors are the right ones `u = [ψ; λψ]`, transposed without
@@ -33,7 +33,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::physics::modal::{DampedMode, ModalError, network_modes};
-use crate::physics::network::dynamics::{peak_point_displacement, simulate_network_free};
+use crate::physics::network::dynamics::{peak_point_displacement, simulate_free};
 use crate::physics::network::linear::Linear;
 use crate::physics::simulate::{SimError, SimOptions};
 
@@ -300,7 +300,7 @@ pub fn check_linearity(
             "a defective (critically damped) eigenvalue: its modal coordinate is undefined",
         ));
     }
-    let tr = simulate_network_free(lin, (&dq0, &qd0), &sim_options(window_s, opts))?;
+    let tr = simulate_free(lin, (&dq0, &qd0), &sim_options(window_s, opts))?;
     // θ comes back absolute: the deviation is q − θ̃ there.
     let nb = lin.network.bodies().len();
     let rests: Vec<(usize, f64)> = lin

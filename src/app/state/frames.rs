@@ -75,7 +75,7 @@ impl AppState {
                 shown
             }
             _ => match self.animation() {
-                Ok(a) => mode_shown(&a, t_s, extras, &self.reading()),
+                Ok(a) => mode_shown(a, t_s, extras, &self.reading()),
                 Err(e) => Shown::plain(rest_pose(lin), vec![self.origin.clone(), e]),
             },
         };

@@ -629,13 +629,13 @@ impl AppState {
     }
 
     /// The selected mode's animation.
-    pub fn animation(&self) -> Result<ModeAnimation, String> {
+    pub fn animation(&self) -> Result<&ModeAnimation, String> {
         let s = &self.net.solution;
         let mode = s
             .tracks
             .sorted_mode(self.selected, self.motion)
             .ok_or_else(|| "no mode selected".to_string())?;
-        ModeAnimation::of_mode(&s.lin, &s.modes, mode, self.motion).map_err(|e| e.to_string())
+        s.animation(mode, self.motion)
     }
 
     /// The selected mode's period and loop (wall time of one animation

@@ -14,7 +14,7 @@ use num_complex::Complex64;
 
 use crate::draw::scene::net::Pose;
 use crate::physics::modal::Modes;
-use crate::physics::network::dynamics::{Trajectory, peak_point_displacement};
+use crate::physics::network::dynamics::{Trajectory, point_peak};
 use crate::physics::network::linear::Linear;
 
 /// Peak point displacement of an animated mode, m (before display scaling).
@@ -206,7 +206,7 @@ impl ModeAnimation {
             |v| v.as_slice().to_vec(),
             |v| v.as_slice().to_vec(),
         )?;
-        let peak = |q: &[f64]| peak_point_displacement(lin, q);
+        let peak = point_peak(lin);
         let rest = RestAngles {
             angles: lin.rest_angles(),
         };
@@ -407,13 +407,14 @@ impl<'a> Playback<'a> {
     /// the handle) over the run, m.
     pub fn peak_m(&self) -> f64 {
         let angles = self.angles();
+        let peak = point_peak(self.lin);
         (0..self.len())
             .map(|i| {
                 let mut dq = self.trajectory.q[i].clone();
                 for &(c, rest) in &angles {
                     dq[c] -= rest;
                 }
-                peak_point_displacement(self.lin, &dq).max(self.trajectory.x0[i].abs())
+                peak(&dq).max(self.trajectory.x0[i].abs())
             })
             .fold(0.0, f64::max)
     }
@@ -435,6 +436,7 @@ mod tests {
     use super::*;
     use crate::physics::modal::network_modes;
     use crate::physics::network::Network;
+    use crate::physics::network::dynamics::peak_point_displacement;
     use crate::physics::params::Params;
     use nalgebra::Vector5;
 

@@ -318,7 +318,7 @@ fn time_scales(lin: &Linear, opts: &SimOptions) -> Result<(usize, Modes, f64, bo
 
 /// Simulates `lin` free (the handle at rest) from the deviation `dq` and
 /// velocity `qd` (coordinate order; a link's θ as a deviation from θ̃).
-pub fn simulate_network_free(
+pub fn simulate_free(
     lin: &Linear,
     (dq, qd): (&[f64], &[f64]),
     opts: &SimOptions,
@@ -348,7 +348,14 @@ pub fn simulate_network_free(
 /// The largest displacement of any point of `lin` (a body, a link's elbow
 /// or shoulder) for the deviation `q`, linearised about the rest angle.
 pub fn peak_point_displacement(lin: &Linear, q: &[f64]) -> f64 {
-    Dynamics::new(lin, true).peak_point(q)
+    point_peak(lin)(q)
+}
+
+/// [`peak_point_displacement`] of `lin` as a function of `q`, the model's
+/// geometry read once: for a search that asks it many times.
+pub fn point_peak(lin: &Linear) -> impl Fn(&[f64]) -> f64 + '_ {
+    let dynamics = Dynamics::new(lin, true);
+    move |q| dynamics.peak_point(q)
 }
 
 /// The integration of [`simulate`] from the state `y` (motion
