@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use handarm::draw::number::{Digits, cell, fixed};
 
-/// One undamped mode in `modes --json`, of the seed arm or a network.
+/// One undamped mode in `modes --json`.
 #[derive(Serialize)]
 pub struct UndampedJson {
     omega_rad_s: f64,
@@ -22,7 +22,7 @@ pub struct UndampedJson {
     shape: Vec<f64>,
 }
 
-/// One damped mode in `modes --json`, of the seed arm or a network.
+/// One damped mode in `modes --json`.
 #[derive(Serialize)]
 pub struct DampedJson {
     re: f64,

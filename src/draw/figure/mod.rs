@@ -237,7 +237,7 @@ pub struct Figure {
     pub scene: Scene,
 }
 
-/// `drawing` (the seed arm or a network) at `size` with `overlays` behind
+/// `drawing` at `size` with `overlays` behind
 /// `pose`, displacements drawn ×[`MODE_PEAK_DRAWN_M`]/[`UNIT_PEAK_M`]: the
 /// picture of a mode still or strobe.
 pub(crate) fn print_scene(

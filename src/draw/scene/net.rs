@@ -744,13 +744,28 @@ pub fn build(frame: &Frame) -> Scene {
     };
     draw(&mut prims, frame.pose, frame.scale, full);
     if frame.view.labels {
-        let moved = Moved {
+        let moved = |pose| Moved {
             layout: frame.layout,
             network: frame.network,
-            pose: frame.pose,
+            pose,
             scale: frame.scale,
         };
-        draw_labels(&mut prims, &moved, pens.label);
+        // Where labels at this size would touch at rest (a printed
+        // figure's labels are larger beside the drawing than the
+        // screen's), each is moved clear of those before it: by the same
+        // offset in every frame, so that none jumps as the arm moves.
+        let mut at_rest = Vec::new();
+        draw_labels(&mut at_rest, &moved(&rest_pose), pens.label);
+        let offsets = clear_offsets(&anchored_boxes(&at_rest));
+        let start = prims.len();
+        draw_labels(&mut prims, &moved(frame.pose), pens.label);
+        let texts = prims[start..].iter_mut().filter_map(|p| match p {
+            Primitive::Text { pos, .. } => Some(pos),
+            _ => None,
+        });
+        for (pos, offset) in texts.zip(offsets) {
+            *pos += offset;
+        }
     }
     scene::push_caption(&mut prims, view, frame.caption, pens.caption);
     Scene {
@@ -924,9 +939,60 @@ fn draw_labels(prims: &mut Vec<Primitive>, m: &Moved, size: f32) {
 
 /// Every world rectangle a label of `scene` covers, with its text.
 pub fn label_boxes(scene: &Scene) -> Vec<(String, Rect)> {
+    (anchored_boxes(&scene.primitives).into_iter())
+        .map(|(text, r, _)| (text, r))
+        .collect()
+}
+
+/// The gap [`clear_offsets`] leaves between two labels, as a fraction of
+/// the lower one's height.
+const LABEL_GAP: f32 = 0.15;
+
+/// The most labels one label is moved past before it stays where it is.
+const LABEL_MOVES: usize = 8;
+
+/// An offset for each of `boxes` (in order) that moves it clear of every
+/// box before it that it overlaps, or until [`LABEL_MOVES`] moves are
+/// spent: the labels of a small printed figure, which touch where the
+/// screen's do not. A label moves away from what it names: up where it
+/// stands above its point (anchor 1), down where below (0), and off the
+/// side of the other label's centre where it stands beside it.
+fn clear_offsets(boxes: &[(String, Rect, f32)]) -> Vec<Vec2> {
+    let mut placed: Vec<Rect> = Vec::with_capacity(boxes.len());
+    let mut out = Vec::with_capacity(boxes.len());
+    for (_, b, anchor_y) in boxes {
+        let mut r = *b;
+        for _ in 0..LABEL_MOVES {
+            let Some(o) = placed.iter().find(|o| {
+                r.min.x < o.max.x && o.min.x < r.max.x && r.min.y < o.max.y && o.min.y < r.max.y
+            }) else {
+                break;
+            };
+            let gap = LABEL_GAP * (r.max.y - r.min.y);
+            let up = match *anchor_y {
+                a if a > 0.75 => true,
+                a if a < 0.25 => false,
+                _ => r.min.y + r.max.y >= o.min.y + o.max.y,
+            };
+            let dy = if up {
+                o.max.y + gap - r.min.y
+            } else {
+                o.min.y - gap - r.max.y
+            };
+            r.min.y += dy;
+            r.max.y += dy;
+        }
+        out.push(r.min - b.min);
+        placed.push(r);
+    }
+    out
+}
+
+/// Every world rectangle a text of `prims` covers, with its text and its
+/// vertical anchor.
+fn anchored_boxes(prims: &[Primitive]) -> Vec<(String, Rect, f32)> {
     let font = font::font();
-    scene
-        .primitives
+    prims
         .iter()
         .filter_map(|p| match p {
             Primitive::Text {
@@ -944,6 +1010,7 @@ pub fn label_boxes(scene: &Scene) -> Vec<(String, Rect)> {
                         min,
                         max: min + Vec2::new(w, h),
                     },
+                    anchor[1],
                 ))
             }
             _ => None,
@@ -1063,6 +1130,48 @@ mod tests {
             // With a glove on: a node and an element more at every contact.
             let gloved = glove.apply(&n).expect("gloved").network;
             assert_nothing_overlaps(&format!("{name} with a glove"), &gloved);
+        }
+    }
+
+    #[test]
+    fn printed_labels_keep_apart() {
+        // At a journal's column (85 mm) and page width, 7 pt labels are
+        // larger beside the drawing than the screen's: the seed arm's
+        // `handle-palm` met `palm`, and its `cy` covered `ct`. Each frame,
+        // not only the rest pose, keeps them apart.
+        for name in builtin::all_presets() {
+            let n = builtin::load(name).expect("built-in").network(name);
+            let layout = Layout::of(&n);
+            let mut moved = Pose::reference(&n);
+            for q in moved.q.iter_mut().take(n.bodies().len()) {
+                *q += 0.004;
+            }
+            for width_mm in [85.0, 170.0] {
+                for pose in [Pose::reference(&n), moved.clone()] {
+                    let scene = build(&Frame {
+                        network: &n,
+                        layout: &layout,
+                        pose: &pose,
+                        scale: 1.0,
+                        overlays: &[],
+                        caption: &[],
+                        view: &ViewOptions {
+                            print_width_pt: Some(width_mm / 25.4 * 72.0),
+                            ..ViewOptions::default()
+                        },
+                        aspect: 4.0 / 3.0,
+                    });
+                    let labels = label_boxes(&scene);
+                    for (i, (a, ra)) in labels.iter().enumerate() {
+                        for (b, rb) in &labels[i + 1..] {
+                            assert!(
+                                !overlap(ra, rb, 0.0),
+                                "{name} at {width_mm} mm: labels {a} and {b} overlap"
+                            );
+                        }
+                    }
+                }
+            }
         }
     }
 
