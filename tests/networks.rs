@@ -161,6 +161,31 @@ fn element_power_sums_to_the_power_put_in_at_the_handle_on_every_model() {
     }
 }
 
+/// The seed's damper power per unit handle velocity from its
+/// transmissibilities `h` at `hz` (`model.md`): ½ c Ω² |Δ|² at X0 = 1/Ω,
+/// Δ the stretches of c1, c2, c3 (palm, forearm, elbow), c4, c5 (the
+/// shoulder's x and y: the elbow and the lever L on θ3) and ct3 (θ3).
+fn seed_damper_power_per_velocity(
+    p: &Params,
+    h: &nalgebra::Vector5<Complex64>,
+    hz: f64,
+) -> Vec<f64> {
+    let (s, c) = p.theta_eq.sin_cos();
+    let stretch = [
+        Complex64::new(1.0, 0.0) - h[0],
+        h[0] - h[1],
+        h[1] - h[2],
+        h[2] - h[4] * p.l * s,
+        h[3] + h[4] * p.l * c,
+        h[4],
+    ];
+    let w = TAU * hz;
+    let x0 = 1.0 / w;
+    (stretch.iter().zip(p.dampings()))
+        .map(|(d, c)| 0.5 * c * w * w * d.norm_sqr() * x0 * x0)
+        .collect()
+}
+
 #[test]
 fn the_seed_arm_as_a_network_has_the_seeds_response() {
     // Harmonic takes the seed's chain for the coordinates (the
@@ -186,7 +211,7 @@ fn the_seed_arm_as_a_network_has_the_seeds_response() {
                 assert!((a.h[i] - b.h[i]).norm() < 1e-12 * (1.0 + a.h[i].norm()));
             }
             let (pa, pb) = (
-                a.damper_power_per(PowerBasis::Velocity),
+                seed_damper_power_per_velocity(&p, &a.h, hz),
                 b.element_power_per(PowerBasis::Velocity),
             );
             // The seed's order c1, c2, c3 (elements), c4, c5, ct3 (link).

@@ -638,7 +638,9 @@ mod tests {
             // The seed's own transmissibilities from its chain: palm and
             // forearm, the elbow's x and y, the shoulder's lever on θ3.
             let h = ChainResponse::new(&Model::new(p)).at(f).expect("chain");
-            let [sx, sy] = h.shoulder();
+            // The shoulder: the elbow and the lever L on θ3.
+            let (s, c) = p.theta_eq.sin_cos();
+            let (sx, sy) = (h.h[2] - h.h[4] * p.l * s, h.h[3] + h.h[4] * p.l * c);
             let chain = [
                 h.h[0].norm(),
                 h.h[1].norm(),
@@ -661,7 +663,9 @@ mod tests {
                 net.points.iter().map(|p| p.informative).collect::<Vec<_>>(),
                 [false, true, true, true]
             );
-            let seed_w = h.absorbed_power_w(motion.amplitude_m);
+            // ½ |V|² Re Z at the handle.
+            let v = TAU * f * motion.amplitude_m;
+            let seed_w = 0.5 * v * v * h.impedance.re;
             let rel = (seed_w - net.absorbed_power_w).abs() / seed_w;
             assert!(rel < 1e-12);
         }

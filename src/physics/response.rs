@@ -1,15 +1,19 @@
-//! Steady-state harmonic response of the linearised model.
+//! Steady-state harmonic response: the seed arm's chain, and what every
+//! model's response shares.
 //!
-//! For handle motion `x0 = X0 e^{iΩt}` the response is `q = H(Ω) X0` with
-//! `H(Ω) = (K − Ω²M + iΩC)⁻¹ [k1 + iΩc1, 0, 0, 0, 0]ᵀ`, solved directly at
-//! each frequency by a pivoted tridiagonal elimination ([`crate::physics::tridiagonal`];
-//! no modal truncation, so it stays exact for defective and rigid-body
-//! cases). From H follow the shoulder's motion, the
-//! driving-point impedance and apparent mass at the handle, and the
-//! time-averaged power dissipated in each damper, for a handle amplitude
-//! given as a displacement, or per unit handle velocity or acceleration
-//! ([`PowerBasis`]: a fixed displacement means ever larger accelerations as
-//! the frequency rises, about 4000 g at 1 kHz for 1 mm).
+//! For handle motion `x0 = X0 e^{iΩt}` the seed arm's response is
+//! `q = H(Ω) X0` with `H(Ω) = (K − Ω²M + iΩC)⁻¹ [k1 + iΩc1, 0, 0, 0, 0]ᵀ`,
+//! solved directly at each frequency by a pivoted tridiagonal elimination
+//! ([`crate::physics::tridiagonal`]; no modal truncation, so it stays
+//! exact for defective and rigid-body cases), with the driving-point
+//! impedance at the handle: [`ChainResponse`], the fast path
+//! [`crate::physics::network::response::Harmonic`] takes on the seed arm,
+//! which gives every model's stretches, shares and power. What they
+//! share: the frequency grid ([`log_spaced`]), [`ResponseError`], and
+//! [`PowerBasis`], the amplitude a power is reckoned per (a displacement,
+//! or a unit handle velocity or acceleration: a fixed displacement means
+//! ever larger accelerations as the frequency rises, about 4000 g at
+//! 1 kHz for 1 mm).
 
 use std::f64::consts::TAU;
 
@@ -147,11 +151,6 @@ pub struct ChainResponse {
     /// M, C and K in chain order: the part of the dynamic stiffness that
     /// does not depend on the frequency.
     chain: ChainMatrices,
-    /// Upper-arm length, m.
-    l: f64,
-    sin_eq: f64,
-    cos_eq: f64,
-    dampings: [f64; 6],
 }
 
 /// The response at one frequency, per unit handle displacement.
@@ -163,86 +162,15 @@ pub struct ChainPoint {
     pub h: Vector5<Complex64>,
     /// Driving-point impedance at the handle, F/(iΩX0), N s/m.
     pub impedance: Complex64,
-    /// L sin θ̃ and L cos θ̃, m: the shoulder's lever on θ3.
-    lever: [f64; 2],
-    damping: [f64; 6],
-}
-
-impl ChainPoint {
-    /// Shoulder displacement (x, y) per unit X0.
-    pub fn shoulder(&self) -> [Complex64; 2] {
-        let h = &self.h;
-        [h[2] - h[4] * self.lever[0], h[3] + h[4] * self.lever[1]]
-    }
-
-    /// Complex stretch of each damper per unit X0 (m/m; ct3 in rad/m), in
-    /// the order c1, c2, c3, c4, c5, ct3.
-    pub fn stretch(&self) -> [Complex64; 6] {
-        let h = &self.h;
-        let [sx, sy] = self.shoulder();
-        [
-            Complex64::new(1.0, 0.0) - h[0],
-            h[0] - h[1],
-            h[1] - h[2],
-            sx,
-            sy,
-            h[4],
-        ]
-    }
-
-    /// Angular frequency Ω, rad/s.
-    pub fn omega_rad_s(&self) -> f64 {
-        TAU * self.hz
-    }
-
-    /// Apparent mass at the handle, F/(−Ω²X0) = Z/(iΩ), kg.
-    pub fn apparent_mass(&self) -> Complex64 {
-        self.impedance / Complex64::new(0.0, self.omega_rad_s())
-    }
-
-    /// Time-averaged power dissipated in each damper for a handle
-    /// amplitude `amplitude_m`: ½ c Ω² |Δ|², W.
-    pub fn damper_power_w(&self, amplitude_m: f64) -> [f64; 6] {
-        let w = self.omega_rad_s();
-        let stretch = self.stretch();
-        std::array::from_fn(|i| {
-            0.5 * self.damping[i] * w * w * stretch[i].norm_sqr() * amplitude_m * amplitude_m
-        })
-    }
-
-    /// Time-averaged power absorbed at the handle, ½ |V|² Re Z, W.
-    pub fn absorbed_power_w(&self, amplitude_m: f64) -> f64 {
-        let v = self.omega_rad_s() * amplitude_m;
-        0.5 * v * v * self.impedance.re
-    }
-
-    /// Time-averaged power dissipated in each damper per unit handle
-    /// amplitude of `basis`, in [`PowerBasis::unit`]: the power of
-    /// [`ChainPoint::damper_power_w`] at the displacement a unit amplitude has
-    /// at this frequency.
-    pub fn damper_power_per(&self, basis: PowerBasis) -> [f64; 6] {
-        self.damper_power_w(basis.displacement_per_unit_m(self.omega_rad_s()))
-    }
-
-    /// Time-averaged power absorbed at the handle per unit handle amplitude
-    /// of `basis`, in [`PowerBasis::unit`].
-    pub fn absorbed_power_per(&self, basis: PowerBasis) -> f64 {
-        self.absorbed_power_w(basis.displacement_per_unit_m(self.omega_rad_s()))
-    }
 }
 
 impl ChainResponse {
     /// The calculator of `model`, linearised about its reference configuration.
     pub fn new(model: &Model) -> ChainResponse {
-        let p = model.params();
         let lin = model.linearise();
         ChainResponse {
             lin,
             chain: ChainMatrices::new(&lin.m, &lin.c, &lin.k),
-            l: p.l,
-            sin_eq: p.theta_eq.sin(),
-            cos_eq: p.theta_eq.cos(),
-            dampings: p.dampings(),
         }
     }
 
@@ -263,20 +191,9 @@ impl ChainResponse {
         Ok(ChainPoint {
             hz,
             h,
-            lever: [self.l * self.sin_eq, self.l * self.cos_eq],
             // F/(iΩ) = −iF/Ω.
             impedance: force * Complex64::new(0.0, -1.0 / w),
-            damping: self.dampings,
         })
-    }
-
-    /// The response at every frequency of `hz`.
-    pub fn sweep(&self, hz: &[f64]) -> Result<Vec<ChainPoint>, ResponseError> {
-        let mut out = Vec::with_capacity(hz.len());
-        for &f in hz {
-            out.push(self.at(f)?);
-        }
-        Ok(out)
     }
 }
 
@@ -334,50 +251,6 @@ mod tests {
     }
 
     #[test]
-    fn absorbed_power_equals_the_sum_over_dampers() {
-        let harm = ChainResponse::new(&model("report"));
-        for hz in [5.0, 16.6, 22.0, 63.0, 150.0, 400.0, 1000.0] {
-            let p = harm.at(hz).expect("response");
-            let total: f64 = p.damper_power_w(1e-3).iter().sum();
-            let absorbed = p.absorbed_power_w(1e-3);
-            assert!(
-                (total - absorbed).abs() < 1e-9 * absorbed,
-                "{hz} Hz: {total} vs {absorbed}"
-            );
-        }
-    }
-
-    #[test]
-    fn power_per_unit_acceleration_velocity_and_displacement_agree() {
-        let harm = ChainResponse::new(&model("report"));
-        for hz in [5.0, 63.0, 1000.0] {
-            let p = harm.at(hz).expect("response");
-            let w = TAU * hz;
-            let x0 = 1e-3;
-            let watts = p.damper_power_w(x0);
-            // The same motion as an acceleration and a velocity amplitude:
-            // power scales with the amplitude squared.
-            let (a, v) = (w * w * x0, w * x0);
-            let per_a = p.damper_power_per(PowerBasis::Acceleration);
-            let per_v = p.damper_power_per(PowerBasis::Velocity);
-            let per_x = p.damper_power_per(PowerBasis::Displacement);
-            for i in 0..6 {
-                let tol = 1e-12 * watts[i].max(1e-30);
-                assert!((per_a[i] * a * a - watts[i]).abs() < tol, "{hz} Hz, {i}");
-                assert!((per_v[i] * v * v - watts[i]).abs() < tol, "{hz} Hz, {i}");
-                assert!((per_x[i] * x0 * x0 - watts[i]).abs() < tol, "{hz} Hz, {i}");
-            }
-            let total: f64 = per_a.iter().sum();
-            let absorbed = p.absorbed_power_per(PowerBasis::Acceleration);
-            assert!((total - absorbed).abs() < 1e-9 * absorbed, "{hz} Hz");
-        }
-        // 1 mm at 1 kHz is (2π 1000)² 1e-3 = 39478 m/s², about 4000 g.
-        let p = harm.at(1000.0).expect("response");
-        let ratio = p.damper_power_w(1e-3)[1] / p.damper_power_per(PowerBasis::Acceleration)[1];
-        assert!((ratio.sqrt() - 39478.4176).abs() < 1e-3, "{}", ratio.sqrt());
-    }
-
-    #[test]
     fn impedance_of_the_palm_alone() {
         // With k2 = c2 = 0 the palm hangs on k1–c1 alone:
         // x1 = z1 X0 / (z1 − Ω² m1), F = z1 (X0 − x1), Z = F/(iΩX0).
@@ -396,7 +269,6 @@ mod tests {
             "{} vs {z}",
             p.impedance
         );
-        assert!((p.apparent_mass() - z / Complex64::new(0.0, w)).norm() < 1e-12 * z.norm() / w);
     }
 
     #[test]

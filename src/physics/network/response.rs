@@ -651,6 +651,50 @@ mod tests {
     }
 
     #[test]
+    fn power_per_unit_acceleration_velocity_and_displacement_agree() {
+        for name in ["report", "iso10068-c2-zh"] {
+            let network = builtin::load(name).expect("built-in").network(name);
+            let h = Harmonic::new(&Linear::new(&network));
+            let frf = h.sweep(&[5.0, 63.0, 1000.0]).expect("solves");
+            for p in frf.points() {
+                let w = p.omega_rad_s();
+                let x0 = 1e-3;
+                let watts = p.element_power_w(x0);
+                // The same motion as an acceleration and a velocity
+                // amplitude: power scales with the amplitude squared.
+                let (a, v) = (w * w * x0, w * x0);
+                let per = |b| p.element_power_per(b);
+                let (per_a, per_v, per_x) = (
+                    per(PowerBasis::Acceleration),
+                    per(PowerBasis::Velocity),
+                    per(PowerBasis::Displacement),
+                );
+                for i in 0..watts.len() {
+                    let tol = 1e-12 * watts[i].max(1e-30);
+                    assert!((per_a[i] * a * a - watts[i]).abs() < tol, "{name} {}", p.hz);
+                    assert!((per_v[i] * v * v - watts[i]).abs() < tol, "{name} {}", p.hz);
+                    assert!(
+                        (per_x[i] * x0 * x0 - watts[i]).abs() < tol,
+                        "{name} {}",
+                        p.hz
+                    );
+                }
+                let total: f64 = per_a.iter().sum();
+                let absorbed = p.absorbed_power_per(PowerBasis::Acceleration);
+                assert!(
+                    (total - absorbed).abs() < 1e-9 * absorbed,
+                    "{name} {}",
+                    p.hz
+                );
+            }
+            // 1 mm at 1 kHz is (2π 1000)² 1e-3 = 39478 m/s², about 4000 g.
+            let p = frf.point(2);
+            let ratio = p.absorbed_power_w(1e-3) / p.absorbed_power_per(PowerBasis::Acceleration);
+            assert!((ratio.sqrt() - 39478.4176).abs() < 1e-3, "{}", ratio.sqrt());
+        }
+    }
+
+    #[test]
     fn a_cancelled_pivot_goes_to_the_pivoted_solve() {
         // Model 2 rooted at the hand: the fingers are a leaf, pivot
         // k2 + k4 − Ω² m2 against its coupling k2, zero at Ω² = (k2 +
