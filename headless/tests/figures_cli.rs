@@ -60,6 +60,25 @@ const KINDS: [&str; 11] = [
     "table-params",
 ];
 
+/// Runs `handarm-headless ARGS`, a `figures` run into `dir`, and reads the
+/// manifest it wrote.
+fn figures_manifest(args: &[&str], dir: &Path) -> serde_json::Value {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    json(&dir.join("figures.json"))
+}
+
+/// The manifest's `field` of every figure.
+fn listed<'a>(manifest: &'a serde_json::Value, field: &str) -> BTreeSet<&'a str> {
+    (manifest["figures"].as_array().expect("figures").iter())
+        .map(|f| f[field].as_str().expect(field))
+        .collect()
+}
+
 /// Checks a written set: the manifest lists exactly the files there, every
 /// kind is present in every format, SVGs are vector only, PDFs are PDFs
 /// with an embedded font, the modes CSV equals `modes --json` of the same
@@ -285,19 +304,8 @@ fn a_simulation_adds_trajectory_and_energy_figures() {
             "--duration",
             "0.3",
         ]);
-        let out = run(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let manifest = json(&dir.join("figures.json"));
-        let kinds: BTreeSet<&str> = manifest["figures"]
-            .as_array()
-            .expect("array")
-            .iter()
-            .map(|f| f["kind"].as_str().expect("kind"))
-            .collect();
+        let manifest = figures_manifest(&args, &dir);
+        let kinds = listed(&manifest, "kind");
         assert!(
             kinds.contains("trajectory") && kinds.contains("energy"),
             "{model:?}: {kinds:?}"
@@ -437,19 +445,8 @@ fn a_network_gets_its_frequency_figures_tables_and_sweep() {
         "--sweep",
         "palm-contact.k=1e4..1e5",
     ]);
-    let out = run(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let manifest = json(&dir.join("figures.json"));
-    let files: BTreeSet<&str> = manifest["figures"]
-        .as_array()
-        .expect("figures")
-        .iter()
-        .map(|f| f["file"].as_str().expect("file"))
-        .collect();
+    let manifest = figures_manifest(&args, &dir);
+    let files = listed(&manifest, "file");
     for stem in [
         "mode-1",
         "strobe-1",

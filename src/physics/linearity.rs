@@ -106,7 +106,7 @@ impl Default for CheckOptions {
 /// The result of a check.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LinearityCheck {
-    /// The mode, 1-based, in [`Modes::damped`] order.
+    /// The mode, 1-based, in [`crate::physics::modal::Modes::damped`] order.
     pub mode: usize,
     /// The largest point displacement at release, m.
     pub amplitude_m: f64,
