@@ -9,7 +9,7 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use handarm::physics::network::Network;
 use handarm::physics::params::readable_number;
-use handarm::physics::sweep::{ModeSweep, SweepStep, SweptKey, sweep_modes, sweep_values};
+use handarm::physics::sweep::{Sweep, SweepStep, sweep_modes, sweep_values};
 use serde::Serialize;
 
 use crate::output::write_json;
@@ -96,12 +96,7 @@ pub fn run(args: SweepArgs, n: &Network, origin: &str, out: &mut Vec<u8>) -> Res
 }
 
 /// The sweep as the flags ask: JSON, CSV or the tables.
-fn write<K: SweptKey, R, C>(
-    out: &mut Vec<u8>,
-    origin: &str,
-    args: &SweepArgs,
-    sweep: &ModeSweep<K, R, C>,
-) -> Result<()> {
+fn write(out: &mut Vec<u8>, origin: &str, args: &SweepArgs, sweep: &Sweep) -> Result<()> {
     if args.json {
         write_json(out, &SweepJson::new(sweep))
     } else if args.csv {
@@ -148,19 +143,14 @@ fn min_mac(macs: &[Option<f64>]) -> String {
     }
 }
 
-fn table<K: SweptKey, R, C>(
-    out: &mut Vec<u8>,
-    origin: &str,
-    args: &SweepArgs,
-    sweep: &ModeSweep<K, R, C>,
-) -> Result<()> {
+fn table(out: &mut Vec<u8>, origin: &str, args: &SweepArgs, sweep: &Sweep) -> Result<()> {
     let key = &sweep.key;
     let spacing = if args.log { "log" } else { "linear" };
     writeln!(
         out,
         "handarm mode sweep of {origin}: {} ({}) from {} to {}, {} values, {spacing} spacing",
-        key.key_name(),
-        key.key_unit(),
+        key.name,
+        key.unit(),
         readable_number(args.from),
         readable_number(args.to),
         sweep.steps.len()
@@ -176,7 +166,7 @@ fn table<K: SweptKey, R, C>(
 
     // The value column fits the key's name; the order column, mode numbers
     // of two digits.
-    let kw = key.key_name().len().max(12);
+    let kw = key.name.len().max(12);
     let n = sweep.undamped_curves();
     let undamped_orders: Vec<String> = sweep
         .steps
@@ -188,7 +178,7 @@ fn table<K: SweptKey, R, C>(
         .map(String::len)
         .fold(2 * n, usize::max);
     writeln!(out, "Undamped modes, f Hz per curve")?;
-    write!(out, "{:>kw$}  {:<width$}", key.key_name(), "order")?;
+    write!(out, "{:>kw$}  {:<width$}", key.name, "order")?;
     for c in 0..n {
         write!(out, " {:>9}", format!("curve {}", c + 1))?;
     }
@@ -219,7 +209,7 @@ fn table<K: SweptKey, R, C>(
         .iter()
         .map(String::len)
         .fold(2 * n, usize::max);
-    write!(out, "{:>kw$}  {:<width$}", key.key_name(), "order")?;
+    write!(out, "{:>kw$}  {:<width$}", key.name, "order")?;
     for c in 0..n {
         write!(out, " {:>16}", format!("curve {}", c + 1))?;
     }
@@ -246,11 +236,11 @@ fn table<K: SweptKey, R, C>(
     Ok(())
 }
 
-fn csv<K: SweptKey, R, C>(out: &mut Vec<u8>, sweep: &ModeSweep<K, R, C>) -> Result<()> {
+fn csv(out: &mut Vec<u8>, sweep: &Sweep) -> Result<()> {
     writeln!(
         out,
         "step,{},kind,curve,mode,omega_rad_s,freq_hz,sigma_1_s,omega_d_rad_s,zeta,mac",
-        sweep.key.key_name()
+        sweep.key.name
     )?;
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
     for (s, step) in sweep.steps.iter().enumerate() {
@@ -330,7 +320,7 @@ struct DampedJson {
 }
 
 impl StepJson {
-    fn new<R, C>(step: &SweepStep<R, C>) -> StepJson {
+    fn new(step: &SweepStep) -> StepJson {
         StepJson {
             value: step.value,
             undamped: (0..step.undamped_order.len())
@@ -365,10 +355,10 @@ impl StepJson {
 }
 
 impl SweepJson {
-    fn new<K: SweptKey, R, C>(sweep: &ModeSweep<K, R, C>) -> SweepJson {
+    fn new(sweep: &Sweep) -> SweepJson {
         SweepJson {
-            param: sweep.key.key_name().to_owned(),
-            unit: sweep.key.key_unit(),
+            param: sweep.key.name.to_owned(),
+            unit: sweep.key.unit(),
             values: sweep.steps.iter().map(|s| s.value).collect(),
             steps: sweep.steps.iter().map(StepJson::new).collect(),
         }

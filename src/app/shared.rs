@@ -15,7 +15,9 @@ use handarm::physics::network::dynamics::Trajectory;
 use handarm::physics::network::linear::Linear;
 use handarm::physics::response::log_spaced;
 use handarm::physics::simulate::SimError;
-use handarm::physics::sweep::{ToComplex, retrack};
+use handarm::physics::sweep::retrack;
+use nalgebra::DVector;
+use num_complex::Complex64;
 
 /// Frequency range of the plots, Hz.
 pub const PLOT_FROM_HZ: f64 = 1.0;
@@ -111,10 +113,10 @@ impl Tracks {
     /// The tracks of `modes` solved afresh (`previous` `None`: in sorted
     /// order), else each of `previous`'s tracks (over `previous_modes`)
     /// followed to `modes` by `mac`.
-    pub fn of<R: ToComplex<C>, C: Clone>(
-        modes: &Modes<R, C>,
-        previous: Option<(&Tracks, &Modes<R, C>)>,
-        mac: impl Fn(&C, &C) -> f64,
+    pub fn of(
+        modes: &Modes,
+        previous: Option<(&Tracks, &Modes)>,
+        mac: impl Fn(&DVector<Complex64>, &DVector<Complex64>) -> f64,
     ) -> Tracks {
         match previous {
             Some((tracks, prev)) => {

@@ -26,17 +26,15 @@
 //! weighted by each step's own mass matrix; [`retrack`] is the same
 //! tracking for the explorer's edits.
 
-use nalgebra::{DMatrix, DVector, Vector5};
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::physics::modal::{
     DampedMode, ModalError, Modes, UndampedMode, complex_mass, mass_mac_complex, network_modes,
 };
-pub use crate::physics::modal::{chain_mass_mac, chain_mass_mac_real};
 use crate::physics::network::linear::Linear;
 use crate::physics::network::{Key, Network, NetworkError};
-use crate::physics::params::ParamKey;
 
 /// Largest number of steps one sweep may have.
 pub const MAX_POINTS: usize = 100_000;
@@ -139,14 +137,13 @@ pub fn sweep_values(
         .collect())
 }
 
-/// The modes at one step of a sweep, and which of them each curve follows;
-/// `R` and `C` are the real and complex shape vectors (as in [`Modes`]).
+/// The modes at one step of a sweep, and which of them each curve follows.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SweepStep<R = Vector5<f64>, C = Vector5<Complex64>> {
+pub struct SweepStep {
     /// The parameter's value.
     pub value: f64,
     /// The modes at this value, in their usual order (ascending).
-    pub modes: Modes<R, C>,
+    pub modes: Modes,
     /// For each undamped curve, the index of its mode in `modes.undamped`.
     pub undamped_order: Vec<usize>,
     /// For each undamped curve, the mass-weighted MAC with its shape at the
@@ -160,24 +157,16 @@ pub struct SweepStep<R = Vector5<f64>, C = Vector5<Complex64>> {
     pub damped_mac: Vec<Option<f64>>,
 }
 
-impl<R, C> SweepStep<R, C> {
+impl SweepStep {
     /// The undamped mode curve `curve` follows at this step.
-    pub fn undamped(&self, curve: usize) -> &UndampedMode<R> {
+    pub fn undamped(&self, curve: usize) -> &UndampedMode<DVector<f64>> {
         &self.modes.undamped[self.undamped_order[curve]]
     }
 
     /// The damped entry curve `curve` follows at this step, if any.
-    pub fn damped(&self, curve: usize) -> Option<&DampedMode<C>> {
+    pub fn damped(&self, curve: usize) -> Option<&DampedMode<DVector<Complex64>>> {
         self.damped_order[curve].map(|i| &self.modes.damped[i])
     }
-}
-
-/// What a sweep varies, as its tables and plots name it.
-pub trait SweptKey {
-    /// The key as typed: `k1`, `palm.k`.
-    fn key_name(&self) -> &str;
-    /// Its SI unit.
-    fn key_unit(&self) -> &'static str;
 }
 
 /// A network's key in a sweep, with its name in that network.
@@ -189,28 +178,23 @@ pub struct SweptName {
     pub name: String,
 }
 
-impl SweptKey for SweptName {
-    fn key_name(&self) -> &str {
-        &self.name
-    }
-    fn key_unit(&self) -> &'static str {
+impl SweptName {
+    /// The key's SI unit.
+    pub fn unit(&self) -> &'static str {
         self.key.field.unit()
     }
 }
 
-/// A whole sweep; a model's is a [`Sweep`].
+/// A whole sweep of a model's modes along one of its keys.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ModeSweep<K = ParamKey, R = Vector5<f64>, C = Vector5<Complex64>> {
-    /// The parameter swept.
-    pub key: K,
+pub struct Sweep {
+    /// The key swept.
+    pub key: SweptName,
     /// The steps, in sweep order.
-    pub steps: Vec<SweepStep<R, C>>,
+    pub steps: Vec<SweepStep>,
 }
 
-/// A network's sweep: shapes over its coordinates.
-pub type Sweep = ModeSweep<SweptName, DVector<f64>, DVector<Complex64>>;
-
-impl<K, R, C> ModeSweep<K, R, C> {
+impl Sweep {
     /// Number of undamped curves (the degrees of freedom).
     pub fn undamped_curves(&self) -> usize {
         self.steps.first().map_or(0, |s| s.undamped_order.len())
@@ -221,22 +205,6 @@ impl<K, R, C> ModeSweep<K, R, C> {
         self.steps.first().map_or(0, |s| s.damped_order.len())
     }
 
-    /// The assignment of [`ModeSweep::damped_pairing`], the MAC of a
-    /// damped and an undamped shape (as complex) given.
-    fn pairing_by(&self, mac: impl Fn(&C, &R) -> f64) -> Vec<Option<usize>> {
-        let Some(first) = self.steps.first() else {
-            return Vec::new();
-        };
-        let weights = DMatrix::from_fn(self.damped_curves(), self.undamped_curves(), |d, u| {
-            first
-                .damped(d)
-                .map_or(0.0, |dm| mac(&dm.shape, &first.undamped(u).shape))
-        });
-        best_assignment(&weights)
-    }
-}
-
-impl Sweep {
     /// For each damped curve, the undamped curve of the same physical mode:
     /// the assignment maximising the mass-weighted MAC of their shapes at
     /// the first step (`base` is the model the sweep varied). A plot gives
@@ -253,7 +221,12 @@ impl Sweep {
                 error: Box::new(error),
             })?;
         let mc = complex_mass(&Linear::new(&net).m);
-        Ok(self.pairing_by(|d, u| mass_mac_complex(&mc, &u.map(|x| Complex64::new(x, 0.0)), d)))
+        let weights = DMatrix::from_fn(self.damped_curves(), self.undamped_curves(), |d, u| {
+            first.damped(d).map_or(0.0, |dm| {
+                mass_mac_complex(&mc, &complex(&first.undamped(u).shape), &dm.shape)
+            })
+        });
+        Ok(best_assignment(&weights))
     }
 }
 
@@ -276,7 +249,7 @@ pub fn sweep_modes(base: &Network, key: Key, values: &[f64]) -> Result<Sweep, Sw
     let name = base.key_name(key);
     // M made complex once per step: the tracker weighs every curve
     // against every entry with it.
-    type Solved = (DMatrix<Complex64>, Modes<DVector<f64>, DVector<Complex64>>);
+    type Solved = (DMatrix<Complex64>, Modes);
     let solved: Vec<Result<Solved, SweepError>> = nets
         .par_iter()
         .enumerate()
@@ -293,39 +266,22 @@ pub fn sweep_modes(base: &Network, key: Key, values: &[f64]) -> Result<Sweep, Sw
         })
         .collect();
     let solved: Vec<Solved> = solved.into_iter().collect::<Result<_, _>>()?;
-    let steps = tracked(values, solved, mass_mac_complex);
-    Ok(ModeSweep {
+    let steps = tracked(values, solved);
+    Ok(Sweep {
         key: SweptName { key, name },
         steps,
     })
 }
 
 /// A real shape as a complex one, component by component.
-pub trait ToComplex<C> {
-    /// The same components with zero imaginary parts.
-    fn to_complex(&self) -> C;
+pub fn complex(shape: &DVector<f64>) -> DVector<Complex64> {
+    shape.map(|x| Complex64::new(x, 0.0))
 }
 
-impl ToComplex<Vector5<Complex64>> for Vector5<f64> {
-    fn to_complex(&self) -> Vector5<Complex64> {
-        self.map(|x| Complex64::new(x, 0.0))
-    }
-}
-
-impl ToComplex<DVector<Complex64>> for DVector<f64> {
-    fn to_complex(&self) -> DVector<Complex64> {
-        self.map(|x| Complex64::new(x, 0.0))
-    }
-}
-
-/// The steps of a sweep from each step's mass matrix and modes: every
-/// curve followed by the assignment of largest total `mac` (weighted by
-/// that step's mass matrix).
-fn tracked<M, R: ToComplex<C>, C: Clone>(
-    values: &[f64],
-    solved: Vec<(M, Modes<R, C>)>,
-    mac: fn(&M, &C, &C) -> f64,
-) -> Vec<SweepStep<R, C>> {
+/// The steps of a sweep from each step's (complex) mass matrix and
+/// modes: every curve followed by the assignment of largest total
+/// mass-weighted MAC (weighted by that step's mass matrix).
+fn tracked(values: &[f64], solved: Vec<(DMatrix<Complex64>, Modes)>) -> Vec<SweepStep> {
     let undamped_curves = solved.first().map_or(0, |(_, m)| m.undamped.len());
     let damped_curves = solved
         .iter()
@@ -333,18 +289,14 @@ fn tracked<M, R: ToComplex<C>, C: Clone>(
         .max()
         .unwrap_or(0);
     let mut steps = Vec::with_capacity(values.len());
-    let mut last_real: Vec<Option<C>> = vec![None; undamped_curves];
-    let mut last_complex: Vec<Option<C>> = vec![None; damped_curves];
+    let mut last_real: Vec<Option<DVector<Complex64>>> = vec![None; undamped_curves];
+    let mut last_complex: Vec<Option<DVector<Complex64>>> = vec![None; damped_curves];
     for (&value, (m, modes)) in values.iter().zip(solved) {
-        let real: Vec<C> = modes
-            .undamped
-            .iter()
-            .map(|u| u.shape.to_complex())
-            .collect();
-        let complex: Vec<C> = modes.damped.iter().map(|d| d.shape.clone()).collect();
-        let mac = |a: &C, b: &C| mac(&m, a, b);
+        let real: Vec<_> = modes.undamped.iter().map(|u| complex(&u.shape)).collect();
+        let shapes: Vec<_> = modes.damped.iter().map(|d| d.shape.clone()).collect();
+        let mac = |a: &DVector<Complex64>, b: &DVector<Complex64>| mass_mac_complex(&m, a, b);
         let (undamped_order, undamped_mac) = track(&mut last_real, &real, mac);
-        let (damped_order, damped_mac) = track(&mut last_complex, &complex, mac);
+        let (damped_order, damped_mac) = track(&mut last_complex, &shapes, mac);
         steps.push(SweepStep {
             value,
             modes,
@@ -366,14 +318,14 @@ fn tracked<M, R: ToComplex<C>, C: Clone>(
 /// as a sweep's curves are (by the largest total `mac`), the
 /// modes no track took are appended in sorted order, and a track that
 /// lost its mode drops.
-pub fn retrack<R: ToComplex<C>, C: Clone>(
-    prev: &Modes<R, C>,
+pub fn retrack(
+    prev: &Modes,
     order: (&[usize], &[usize]),
-    modes: &Modes<R, C>,
-    mac: impl Fn(&C, &C) -> f64,
+    modes: &Modes,
+    mac: impl Fn(&DVector<Complex64>, &DVector<Complex64>) -> f64,
 ) -> (Vec<usize>, Vec<usize>) {
-    let follow = |last: Vec<C>, shapes: Vec<C>| {
-        let mut last: Vec<Option<C>> = last.into_iter().map(Some).collect();
+    let follow = |last: Vec<DVector<Complex64>>, shapes: Vec<DVector<Complex64>>| {
+        let mut last: Vec<Option<_>> = last.into_iter().map(Some).collect();
         let (taken, _) = track(&mut last, &shapes, &mac);
         let mut out: Vec<usize> = taken.into_iter().flatten().collect();
         for j in 0..shapes.len() {
@@ -383,7 +335,7 @@ pub fn retrack<R: ToComplex<C>, C: Clone>(
         }
         out
     };
-    let real = |m: &Modes<R, C>, i: usize| m.undamped[i].shape.to_complex();
+    let real = |m: &Modes, i: usize| complex(&m.undamped[i].shape);
     let undamped = follow(
         order.0.iter().map(|&i| real(prev, i)).collect(),
         (0..modes.undamped.len()).map(|i| real(modes, i)).collect(),
@@ -590,9 +542,8 @@ pub fn hungarian(weights: &DMatrix<f64>) -> Vec<Option<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::modal::ChainModes;
-    use crate::physics::model::{Model, coord};
-    use crate::physics::params::Params;
+    use crate::physics::model::coord;
+    use crate::physics::params::{ParamKey, Params};
 
     /// The report arm as a network, and its key named `name` (a flat
     /// alias).
@@ -643,10 +594,11 @@ mod tests {
         // Tracks in any order over the same modes come back in that order;
         // a mode no track held is appended, and a track whose mode is gone
         // drops.
-        let p = Params::preset("report").expect("report");
-        let lin = Model::new(p).linearise();
-        let modes = ChainModes::of(&lin).expect("solves");
-        let mac = |a: &Vector5<Complex64>, b: &Vector5<Complex64>| chain_mass_mac(&lin.m, a, b);
+        let (n, _) = report("k1");
+        let lin = Linear::new(&n);
+        let modes = network_modes(&lin).expect("solves");
+        let mc = complex_mass(&lin.m);
+        let mac = |a: &DVector<Complex64>, b: &DVector<Complex64>| mass_mac_complex(&mc, a, b);
         let order = ([3, 0, 4, 1, 2], [1, 0, 2, 3, 4]);
         let (u, d) = retrack(&modes, (&order.0, &order.1), &modes, mac);
         assert_eq!((u, d), (order.0.to_vec(), order.1.to_vec()));
@@ -742,7 +694,7 @@ mod tests {
         let values = sweep_values("palm-contact.k", 1e3, 1e6, 9, true).expect("range");
         let sweep = sweep_modes(&base, key, &values).expect("solves");
         assert_eq!(sweep.key.name, "palm-contact.k");
-        assert_eq!(sweep.key.key_unit(), "N/m");
+        assert_eq!(sweep.key.unit(), "N/m");
         assert_eq!(sweep.undamped_curves(), 2);
         for (step, &v) in sweep.steps.iter().zip(&values) {
             let lin = Linear::new(&base.with(key, v).expect("valid"));

@@ -9,7 +9,7 @@ use crate::draw::figure::plot::{
 };
 use crate::draw::number::trimmed;
 use crate::physics::network::Network;
-use crate::physics::sweep::{ModeSweep, Sweep, SweepStep, SweptKey};
+use crate::physics::sweep::{Sweep, SweepStep};
 
 use super::response::{figure, line};
 use super::{Figure, FigureError, FigureKind, PrintSize};
@@ -60,11 +60,7 @@ pub fn sweep_plot(sweep: &Sweep, base: &Network) -> Result<Plot, FigureError> {
 
 /// The sweep plot of any model: `current` is the model's own value of the
 /// key, `pairing` each damped curve's undamped twin.
-pub(super) fn sweep_plot_of<K: SweptKey, R, C>(
-    sweep: &ModeSweep<K, R, C>,
-    current: f64,
-    pairing: &[Option<usize>],
-) -> Plot {
+pub(super) fn sweep_plot_of(sweep: &Sweep, current: f64, pairing: &[Option<usize>]) -> Plot {
     let key = &sweep.key;
     let colour = |c: usize| SERIES_COLOURS[c % SERIES_COLOURS.len()];
     let mut series = Vec::new();
@@ -80,7 +76,7 @@ pub(super) fn sweep_plot_of<K: SweptKey, R, C>(
     // matches at the first step, so a colour is one physical mode.
     for c in 0..sweep.damped_curves() {
         let twin = pairing.get(c).copied().flatten();
-        let f_n = |s: &SweepStep<R, C>| s.damped(c).map_or(f64::NAN, |d| d.omega_n_rad_s / TAU);
+        let f_n = |s: &SweepStep| s.damped(c).map_or(f64::NAN, |d| d.omega_n_rad_s / TAU);
         series.push(Series {
             label: String::new(),
             points: sweep.steps.iter().map(|s| [s.value, f_n(s)]).collect(),
@@ -91,7 +87,7 @@ pub(super) fn sweep_plot_of<K: SweptKey, R, C>(
     let values: Vec<f64> = sweep.steps.iter().map(|s| s.value).collect();
     let ends = values.first().zip(values.last()).map(|(a, b)| [*a, *b]);
     Plot {
-        x_label: format!("{}, {}", key.key_name(), key.key_unit()),
+        x_label: format!("{}, {}", key.name, key.unit()),
         x_log: log_spaced_values(&values),
         // The swept range itself, not rounded out to ticks.
         x_range: ends,
@@ -103,7 +99,7 @@ pub(super) fn sweep_plot_of<K: SweptKey, R, C>(
         }],
         markers: vec![Marker {
             x: current,
-            label: format!("{} = {}", key.key_name(), trimmed(current, 6)),
+            label: format!("{} = {}", key.name, trimmed(current, 6)),
             color: MARKER_GREY,
         }],
         legend_extra: vec![
@@ -124,7 +120,7 @@ pub(super) fn sweep_plot_of<K: SweptKey, R, C>(
 
 /// The mode number of each undamped curve of `sweep` at the step nearest
 /// `value`: 1 + the curves below it in frequency there.
-pub(super) fn numbers_at<K, R, C>(sweep: &ModeSweep<K, R, C>, value: f64) -> Vec<usize> {
+pub(super) fn numbers_at(sweep: &Sweep, value: f64) -> Vec<usize> {
     let n = sweep.undamped_curves();
     let Some(step) = sweep
         .steps
