@@ -224,7 +224,7 @@ fn what(spec: &str) -> String {
 }
 
 /// The run of `spec` as drawn, or why there is none.
-fn drawn<P>(spec: &str, run: Option<Run<P>>) -> Result<Run<P>> {
+fn drawn(spec: &str, run: Option<Run>) -> Result<Run> {
     run.with_context(|| format!("the run of {spec} gave no samples"))
 }
 

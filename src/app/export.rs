@@ -12,7 +12,6 @@ use super::worker::Worker;
 use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::drawing::ModelDrawing;
-use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Shown;
 use handarm::draw::scene::{Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
@@ -122,7 +121,7 @@ fn write_gif(
     drawing: ModelDrawing,
     (view, scale, size): (ViewOptions, f64, [u32; 2]),
     path: &std::path::Path,
-    frames: &[Shown<Pose>],
+    frames: &[Shown],
     tick: impl FnMut(),
 ) -> Result<(), String> {
     let mut ex = Exporter::of(gpu, drawing, view, scale, size).map_err(|e| e.to_string())?;

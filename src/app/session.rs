@@ -17,7 +17,6 @@ use super::calibration::FitJob;
 use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
 use handarm::draw::scene::net::Layout;
-use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Run;
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{Modes, complex_mass, mass_mac_complex, network_modes};
@@ -108,7 +107,7 @@ pub struct SimRun {
     /// The result.
     pub trajectory: Trajectory,
     /// Its poses as drawn.
-    pub drawn: Run<Pose>,
+    pub drawn: Run,
     /// Wall time, s.
     pub wall_s: f64,
 }

@@ -34,7 +34,6 @@ use handarm::draw::export::write_file;
 use handarm::draw::figure::Resonance;
 use handarm::draw::scene::ViewOptions;
 use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
-use handarm::draw::scene::net::Pose;
 use handarm::draw::scene::shown::Shown;
 use handarm::physics::network::builtin;
 use handarm::physics::network::{Key, Network};
@@ -737,5 +736,5 @@ pub struct Movie {
     /// The model drawn.
     pub network: Network,
     /// Its frames.
-    pub frames: Vec<Shown<Pose>>,
+    pub frames: Vec<Shown>,
 }

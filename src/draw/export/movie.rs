@@ -117,7 +117,7 @@ impl<'a> Exporter<'a> {
     fn frames(
         &mut self,
         count: usize,
-        mut frame_of: impl FnMut(usize) -> Shown<Pose>,
+        mut frame_of: impl FnMut(usize) -> Shown,
         mut each: impl FnMut(usize, &mut Vec<u8>) -> Result<(), MovieError>,
     ) -> Result<(), MovieError> {
         if self.second.is_none() && count > 1 {
@@ -163,7 +163,7 @@ impl<'a> Exporter<'a> {
         path: &Path,
         count: usize,
         fps: f64,
-        frame_of: impl FnMut(usize) -> Shown<Pose>,
+        frame_of: impl FnMut(usize) -> Shown,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let mut gif = GifWriter::create(path, self.size(), fps)?;
@@ -187,7 +187,7 @@ impl<'a> Exporter<'a> {
         &mut self,
         dir: &Path,
         count: usize,
-        frame_of: impl FnMut(usize) -> Shown<Pose>,
+        frame_of: impl FnMut(usize) -> Shown,
         mut on_frame: impl FnMut(),
     ) -> Result<(), MovieError> {
         let out = AtomicDir::create(dir, is_frame_name)?;

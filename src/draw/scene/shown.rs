@@ -14,18 +14,18 @@ use crate::physics::network::linear::Linear;
 /// (a motion's extremes, a trail) and the caption. The explorer's window
 /// and its GIF export draw the same `Shown`, so they show the same thing.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Shown<P> {
+pub struct Shown {
     /// The configuration.
-    pub pose: P,
+    pub pose: Pose,
     /// The faint configurations behind it.
-    pub overlays: Vec<Overlay<P>>,
+    pub overlays: Vec<Overlay<Pose>>,
     /// The caption lines.
     pub caption: Vec<String>,
 }
 
-impl<P> Shown<P> {
+impl Shown {
     /// `pose` with `caption` and nothing behind it.
-    pub fn plain(pose: P, caption: Vec<String>) -> Shown<P> {
+    pub fn plain(pose: Pose, caption: Vec<String>) -> Shown {
         Shown {
             pose,
             overlays: Vec::new(),
@@ -51,20 +51,20 @@ pub enum Motion {
     /// One mode.
     Mode(ModeAnimation),
     /// A run.
-    Run(Run<Pose>),
+    Run(Run),
 }
 
 /// A run's poses, as drawn: at least one sample.
 #[derive(Debug, Clone)]
-pub struct Run<P> {
+pub struct Run {
     what: String,
-    poses: Vec<P>,
+    poses: Vec<Pose>,
     t: Vec<f64>,
     peak_m: f64,
     extremes: [usize; 2],
 }
 
-impl<P> Run<P> {
+impl Run {
     /// What ran, in words (`what`: "nonlinear simulation, sine:…"), a
     /// pose per sample at the times `t` (s, increasing), its largest point
     /// displacement `peak_m` (m) and the samples of its two extremes;
@@ -72,11 +72,11 @@ impl<P> Run<P> {
     /// extreme that is no sample.
     pub fn new(
         what: String,
-        poses: Vec<P>,
+        poses: Vec<Pose>,
         t: Vec<f64>,
         peak_m: f64,
         extremes: [usize; 2],
-    ) -> Option<Run<P>> {
+    ) -> Option<Run> {
         let ok =
             !poses.is_empty() && poses.len() == t.len() && extremes.iter().all(|&i| i < t.len());
         ok.then_some(Run {
@@ -87,19 +87,15 @@ impl<P> Run<P> {
             extremes,
         })
     }
-}
 
-impl Run<Pose> {
     /// A run of the network `lin` (`what`: in words) as drawn; `None`
     /// without samples.
-    pub fn of_trajectory(what: String, lin: &Linear, trajectory: &Trajectory) -> Option<Run<Pose>> {
+    pub fn of_trajectory(what: String, lin: &Linear, trajectory: &Trajectory) -> Option<Run> {
         let p = Playback::new(lin, trajectory);
         let poses = (0..p.len()).map(|i| p.pose(i)).collect();
         Run::new(what, poses, trajectory.t.clone(), p.peak_m(), p.extremes())
     }
-}
 
-impl<P: Clone> Run<P> {
     /// The largest point displacement, m.
     pub fn peak_m(&self) -> f64 {
         self.peak_m
@@ -117,7 +113,7 @@ impl<P: Clone> Run<P> {
     }
 
     /// What the frame at `t_s` shows ([`Motion::shown`]).
-    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown<P> {
+    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown {
         let i = self.sample_at(t_s);
         Shown {
             pose: self.poses[i].clone(),
@@ -135,12 +131,7 @@ impl<P: Clone> Run<P> {
 
 /// What the frame of mode animation `a` at `t_s` shows
 /// ([`Motion::shown`]).
-pub fn mode_shown(
-    a: &ModeAnimation,
-    t_s: f64,
-    extras: Extras,
-    reading: &Reading<'_>,
-) -> Shown<Pose> {
+pub fn mode_shown(a: &ModeAnimation, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown {
     Shown {
         pose: a.pose_at(t_s),
         overlays: mode_overlays(extras, a, t_s),
@@ -193,7 +184,7 @@ impl Motion {
 
     /// What the frame at `t_s` shows, with the faint configurations of
     /// `extras` behind it.
-    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown<Pose> {
+    pub fn shown(&self, t_s: f64, extras: Extras, reading: &Reading<'_>) -> Shown {
         match self {
             Motion::Mode(a) => mode_shown(a, t_s, extras, reading),
             Motion::Run(run) => run.shown(t_s, extras, reading),
@@ -201,7 +192,7 @@ impl Motion {
     }
 
     /// The still of the motion: one extreme, the other behind it.
-    pub fn still(&self, reading: &Reading<'_>) -> Shown<Pose> {
+    pub fn still(&self, reading: &Reading<'_>) -> Shown {
         let ([a, b], caption) = match self {
             Motion::Mode(m) => (
                 m.extremes(),
@@ -273,7 +264,7 @@ fn mode_overlays(extras: Extras, a: &ModeAnimation, t: f64) -> Vec<Overlay<Pose>
 
 /// The faint configurations behind sample `i` of a run: its two extreme
 /// samples, or a trail of earlier ones.
-fn run_overlays<P: Clone>(extras: Extras, run: &Run<P>, i: usize) -> Vec<Overlay<P>> {
+fn run_overlays(extras: Extras, run: &Run, i: usize) -> Vec<Overlay<Pose>> {
     match extras {
         Extras::None => Vec::new(),
         Extras::Extremes => {
