@@ -23,7 +23,7 @@ use handarm::draw::colour::{linear_from_srgb, srgb_from_linear, to_u8};
 use handarm::draw::export::GifPalette;
 use handarm::draw::render::{Gpu, Offscreen};
 use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::scene::net::{Frame, Layout, build};
+use handarm::draw::scene::layout::{Frame, Layout, build};
 use handarm::draw::scene::{PALETTE, Primitive, Rect, Rgba, Scene, ViewOptions};
 use handarm::physics::modal::network_modes;
 use handarm::physics::network::builtin;

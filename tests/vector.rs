@@ -20,7 +20,7 @@ use handarm::draw::export::movie::write_scene_png;
 use handarm::draw::figure::plot::{self, Marker, Panel, Plot, SERIES_COLOURS, Series, Style};
 use handarm::draw::render::Gpu;
 use handarm::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
-use handarm::draw::scene::net::{Frame, Layout, build};
+use handarm::draw::scene::layout::{Frame, Layout, build};
 use handarm::draw::scene::{Overlay, PALETTE, Primitive, Scene, ViewOptions};
 use handarm::draw::vector::{pdf, svg};
 use handarm::physics::modal::network_modes;

@@ -19,7 +19,7 @@ use handarm::draw::export::movie::{Exporter, write_scene_png};
 use handarm::draw::export::{AtomicDir, check_replaceable_dir};
 use handarm::draw::figure::captions;
 use handarm::draw::figure::glove::{glove_figure, glove_table};
-use handarm::draw::figure::net::{mode_figures, oscillating_modes, response_figures};
+use handarm::draw::figure::model::{mode_figures, oscillating_modes, response_figures};
 use handarm::draw::figure::table::{Table, modes_table, params_table};
 use handarm::draw::figure::{self, Figure, FigureKind, ImpedanceReference, PrintSize};
 use handarm::draw::number::trimmed;

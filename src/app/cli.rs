@@ -319,7 +319,7 @@ mod tests {
             "fingers.mass",
         ])
         .expect("valid");
-        assert_eq!(state.net.network().name(), Some("iso10068-c2-zh"));
+        assert_eq!(state.session.network().name(), Some("iso10068-c2-zh"));
         assert_eq!(state.selected, 1);
         let (key, base) = opts.drag.expect("drag");
         assert_eq!(state.value_of(key), base);
@@ -339,7 +339,7 @@ mod tests {
         std::fs::write(&file, text).expect("write");
         let (state, _, _) = start(&["--model", file.to_str().expect("utf-8")]).expect("valid");
         assert_eq!(
-            state.net.network().as_seed(),
+            state.session.network().as_seed(),
             Some(Params::preset("report").expect("report"))
         );
         // A glove from the start; a glove file that breaks a rule is the

@@ -43,7 +43,7 @@ fn band_row(ui: &mut egui::Ui, state: &mut AppState) {
                 }
             });
     });
-    let compared = compare(&state.net.solution.lin, state.fit.axis);
+    let compared = compare(&state.session.solution.lin, state.fit.axis);
     match compared {
         Ok(c) => {
             ui.label(format!(
@@ -57,7 +57,7 @@ fn band_row(ui: &mut egui::Ui, state: &mut AppState) {
             ui.colored_label(WARN, e.to_string());
         }
     }
-    let note = match state.net.network().axis() {
+    let note = match state.session.network().axis() {
         Some(axis) => format!("the model file's axis is {}", axis.name()),
         None => "the model file names no axis".to_owned(),
     };
@@ -89,7 +89,7 @@ fn target_rows(ui: &mut egui::Ui, state: &mut AppState) {
 }
 
 fn free_table(ui: &mut egui::Ui, state: &mut AppState) {
-    let network = state.net.network().clone();
+    let network = state.session.network().clone();
     rows_grid(ui, &mut state.fit.rows, &network);
 }
 
@@ -140,7 +140,7 @@ fn run_row(ui: &mut egui::Ui, state: &mut AppState) {
                 .suffix(" starts"),
         );
         if ui.button("bounds around current").clicked() {
-            let network = state.net.network().clone();
+            let network = state.session.network().clone();
             state.fit.rebound(&network);
         }
     });
@@ -149,7 +149,7 @@ fn run_row(ui: &mut egui::Ui, state: &mut AppState) {
 fn result(ui: &mut egui::Ui, state: &mut AppState) -> bool {
     let mut changed = false;
     if state.has_fit_result() {
-        if let Some((report, what)) = &state.net.fit_result {
+        if let Some((report, what)) = &state.session.fit_result {
             report_rows(ui, report, what);
         }
         ui.horizontal(|ui| {

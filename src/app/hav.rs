@@ -15,7 +15,7 @@ use super::state::AppState;
 /// The exposure tab, on the model shown.
 pub fn show_exposure(ui: &mut egui::Ui, state: &mut AppState) {
     exposure_inputs(ui, &mut state.exposure);
-    let lin = &state.net.solution.lin;
+    let lin = &state.session.solution.lin;
     let evaluated = evaluate(&state.exposure, lin);
     let view = match evaluated {
         Ok(v) => v,

@@ -304,7 +304,7 @@ mod tests {
         // A palm damper this strong leaves the palm mode overdamped.
         v.set(handarm::physics::params::ParamKey::C1, 2e4);
         let state = AppState::of_params(Params::new(v).expect("valid"), "strong c1");
-        let modes = &state.net.solution.modes;
+        let modes = &state.session.solution.modes;
         let oscillating = modes.damped.iter().filter(|d| !d.overdamped).count();
         assert!(oscillating < modes.damped.len(), "some mode is overdamped");
         assert_eq!(resonances(&state).len(), oscillating);

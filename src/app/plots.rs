@@ -1,6 +1,6 @@
 //! The bottom panel's plots of the model shown, drawn from the library's
 //! plot specs
-//! ([`handarm::draw::figure::net`]), the ones `handarm-headless figures`
+//! ([`handarm::draw::figure::model`]), the ones `handarm-headless figures`
 //! writes: Bode of the chosen coordinate, the impedance with the ISO band,
 //! the fit and the data (or the apparent mass, or each group's share of
 //! the impedance), the power per damper or per group, a run's q(t) and
@@ -15,7 +15,7 @@ use super::plot_common::{
 use super::session::Session;
 use super::state::{AppState, PlotTab};
 use handarm::draw::figure::captions;
-use handarm::draw::figure::net::{
+use handarm::draw::figure::model::{
     PowerUnit, apparent_mass_plot, bode_plot, carrying_group_names, damper_power_plot_in,
     group_power_plot_in, impedance_plot, impedance_shares_plot, moving_coords, ratio_unit,
     response_points, trajectory_plot,
@@ -39,7 +39,7 @@ pub fn show(ui: &mut egui::Ui, state: &mut AppState) {
         PlotTab::Energy => energy(ui, state),
         PlotTab::Sweep => {
             let origin = state.origin.clone();
-            show_sweep(ui, &mut state.net, &origin);
+            show_sweep(ui, &mut state.session, &origin);
         }
     }
 }
@@ -60,7 +60,7 @@ fn remember<T: Clone + Send + Sync + 'static>(ui: &egui::Ui, what: &str, value: 
 }
 
 fn bode(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
-    let net = &state.net;
+    let net = &state.session;
     let lin = &net.solution.lin;
     let pts = &net.solution.response;
     let moving = moving_coords(lin, pts);
@@ -104,7 +104,7 @@ enum ImpedanceView {
 }
 
 fn impedance(ui: &mut egui::Ui, state: &AppState, res: &[Resonance]) {
-    let net = &state.net;
+    let net = &state.session;
     let mut view = remembered(ui, "impedance view", ImpedanceView::Impedance);
     ui.horizontal(|ui| {
         ui.selectable_value(&mut view, ImpedanceView::Impedance, "impedance |Z|, N s/m");
@@ -175,7 +175,7 @@ fn power(ui: &mut egui::Ui, state: &mut AppState, res: &[Resonance]) {
         power_basis_menu(ui, state);
     });
     remember(ui, "power by group", groups);
-    let net = &state.net;
+    let net = &state.session;
     let unit = PowerUnit {
         basis: state.power_basis,
         amplitude_m: (state.power_basis == PowerBasis::Displacement)
@@ -203,7 +203,7 @@ fn power(ui: &mut egui::Ui, state: &mut AppState, res: &[Resonance]) {
 }
 
 fn coordinates(ui: &mut egui::Ui, state: &AppState) {
-    let Some(run) = state.net.run.as_ref() else {
+    let Some(run) = state.session.run.as_ref() else {
         return no_run(ui);
     };
     let mut spec = trajectory_plot(&run.lin, &run.trajectory);
@@ -214,7 +214,7 @@ fn coordinates(ui: &mut egui::Ui, state: &AppState) {
 }
 
 fn energy(ui: &mut egui::Ui, state: &AppState) {
-    let Some(run) = state.net.run.as_ref() else {
+    let Some(run) = state.session.run.as_ref() else {
         return no_run(ui);
     };
     let mut spec = figure::energy_account_plot(&run.trajectory.t, &run.trajectory.energy);

@@ -16,7 +16,7 @@ use super::analyses::{SweepCache, SweepInputs};
 use super::calibration::FitJob;
 use super::shared::{ParamField, SimJob, Tracks, format_value, plot_hz};
 use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
-use handarm::draw::scene::net::Layout;
+use handarm::draw::scene::layout::Layout;
 use handarm::draw::scene::shown::Run;
 use handarm::physics::fit::FitReport;
 use handarm::physics::modal::{Modes, complex_mass, mass_mac_complex, network_modes};

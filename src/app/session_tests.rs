@@ -15,12 +15,12 @@ fn model_2() -> AppState {
 }
 
 fn key(app: &AppState, name: &str) -> handarm::physics::network::Key {
-    app.net.network().key(name).expect("a key of the model")
+    app.session.network().key(name).expect("a key of the model")
 }
 
 /// Frequency (Hz) of undamped track `n`.
 fn track_hz(app: &AppState, n: usize) -> f64 {
-    let s = &app.net.solution;
+    let s = &app.session.solution;
     s.modes.undamped[s.tracks.undamped[n]].freq_hz
 }
 
@@ -39,7 +39,7 @@ fn a_built_in_model_loads_with_its_modes() {
     assert_eq!(shape[0].0, "hand");
     assert_eq!(shape[1].0, "fingers");
     assert_eq!(app.resonances([1.0, 1000.0]).len(), 2);
-    let net = &app.net;
+    let net = &app.session;
     assert_eq!(net.solution.response.len(), super::shared::PLOT_POINTS);
     // The Fit tab's rows are the model's keys: its handle contacts free.
     let free: Vec<String> = app
@@ -85,20 +85,20 @@ fn a_key_edits_and_re_solves_under_the_files_rules() {
         (ratio - 1.092).abs() < 0.01,
         "the fingers' mode stiffens: {ratio}"
     );
-    let net = &app.net;
+    let net = &app.session;
     assert_eq!(net.network().get(k), 48000.0);
     assert_eq!(net.field(k).text, "48000");
     // A broken rule: the value stays in its field, red, the model as it was.
     let m = key(&app, "fingers.mass");
     assert!(!app.set_value(m, -1.0));
-    let net = &app.net;
+    let net = &app.session;
     assert_eq!(net.network().get(m), 0.0769);
     let error = net.field(m).error.clone().expect("an error");
     assert!(error.contains("fingers.mass"), "{error}");
     assert!(error.contains("must be between"), "{error}");
     // Typed text: checked while typing, applied on commit, and a value
     // left as shown is not applied again.
-    let net = &mut app.net;
+    let net = &mut app.session;
     net.edit_text(m, "0.1x");
     assert_eq!(
         net.field(m).error.as_deref(),
@@ -106,7 +106,7 @@ fn a_key_edits_and_re_solves_under_the_files_rules() {
     );
     net.edit_text(m, "0.1");
     assert!(app.commit_text(m));
-    assert_eq!(app.net.network().get(m), 0.1);
+    assert_eq!(app.session.network().get(m), 0.1);
     assert!(!app.commit_text(m));
 }
 
@@ -121,7 +121,7 @@ fn a_model_saves_and_loads_as_a_model_file() {
     app.save_model_file(&path);
     assert_eq!(app.messages.last().map(|m| m.level), Some(Level::Info));
     let saved = Network::from_file(&path).expect("reads back");
-    assert_eq!(&saved, app.net.network());
+    assert_eq!(&saved, app.session.network());
     // No half-written file where the directory is missing.
     let nowhere = dir.join("no-such-dir").join("m.toml");
     app.save_model_file(&nowhere);
@@ -131,10 +131,13 @@ fn a_model_saves_and_loads_as_a_model_file() {
     assert!(!nowhere.exists());
     // Loading it again: the edited value, the file as the origin.
     app.load_preset("report");
-    assert!(app.net.network().as_seed().is_some(), "the seed arm shown");
+    assert!(
+        app.session.network().as_seed().is_some(),
+        "the seed arm shown"
+    );
     app.load_model_file(&path);
     assert_eq!(app.origin, path.display().to_string());
-    assert_eq!(app.net.network().get(k), 2500.0);
+    assert_eq!(app.session.network().get(k), 2500.0);
     // A file that breaks a rule is a message; the model stays.
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "[[body]]\nname = \"handle\"\nmass = 1.0\n").expect("write");
@@ -149,7 +152,7 @@ fn a_model_saves_and_loads_as_a_model_file() {
     app.save_model_file(&seed);
     app.load_model_file(&seed);
     assert_eq!(
-        app.net.network().as_seed(),
+        app.session.network().as_seed(),
         Some(Params::preset("report").expect("report"))
     );
     std::fs::remove_dir_all(&dir).ok();
@@ -167,7 +170,7 @@ fn a_run_of_a_network_plays_in_the_view() {
     assert_eq!(info.samples, 101);
     assert!(info.imbalance_j < 1e-6, "{info:?}");
     assert_eq!(app.source, Source::Trajectory);
-    let net = &app.net;
+    let net = &app.session;
     let (pose, _, caption) = app.frame_at(0.02);
     assert!(
         caption[0].contains("nonlinear simulation, sine"),
@@ -185,7 +188,7 @@ fn a_run_of_a_network_plays_in_the_view() {
 #[test]
 fn a_fit_of_a_network_is_accepted_and_undone() {
     let mut app = model_2();
-    let before = app.net.network().clone();
+    let before = app.session.network().clone();
     app.fit.starts = 1;
     app.start_fit();
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
@@ -198,10 +201,10 @@ fn a_fit_of_a_network_is_accepted_and_undone() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     assert!(app.has_fit_result(), "{:?}", app.messages);
-    let report = app.net.fit_result.clone().expect("a report").0;
+    let report = app.session.fit_result.clone().expect("a report").0;
     assert!(report.rms_ln_abs <= report.rms_ln_abs_before);
     app.accept_fit();
-    let after = app.net.network().clone();
+    let after = app.session.network().clone();
     assert_eq!(after, report.params);
     assert!(
         app.origin.ends_with("fitted to the ISO 10068 zh mean"),
@@ -209,7 +212,7 @@ fn a_fit_of_a_network_is_accepted_and_undone() {
         app.origin
     );
     app.undo_fit();
-    assert_eq!(app.net.network(), &before);
+    assert_eq!(app.session.network(), &before);
     assert_eq!(app.origin, "preset `iso10068-c2-zh`");
 }
 
@@ -237,7 +240,7 @@ fn a_glove_goes_on_and_comes_off() {
     app.wear_glove();
     assert!(app.glove.worn.is_some(), "{:?}", app.messages);
     assert_eq!(app.origin, "preset `iso10068-c2-zh` with a glove");
-    let net = &app.net;
+    let net = &app.session;
     assert_eq!(net.network().bodies().len(), 4);
     let glove_k = net
         .network()
@@ -250,7 +253,7 @@ fn a_glove_goes_on_and_comes_off() {
     app.take_off_glove();
     assert!(app.glove.worn.is_none());
     assert_eq!(app.origin, "preset `iso10068-c2-zh`");
-    let net = &app.net;
+    let net = &app.session;
     assert_eq!(net.network().bodies().len(), 2);
     assert_eq!(
         net.network().get(net.network().key("tie.k").expect("key")),
@@ -271,10 +274,10 @@ fn a_glove_goes_on_and_comes_off() {
     app.glove.k = 30000.0;
     app.load_preset("report");
     app.wear_glove();
-    assert!(app.net.network().as_seed().is_none(), "gloved");
+    assert!(app.session.network().as_seed().is_none(), "gloved");
     app.take_off_glove();
     assert_eq!(
-        app.net.network().as_seed(),
+        app.session.network().as_seed(),
         Some(Params::preset("report").expect("report"))
     );
 }
@@ -283,7 +286,7 @@ fn a_glove_goes_on_and_comes_off() {
 fn a_modes_animation_is_built_once_per_solution() {
     use handarm::draw::scene::animate::{ModeAnimation, ModeMotion};
     let mut app = model_2();
-    let s = &app.net.solution;
+    let s = &app.session.solution;
     for motion in [ModeMotion::Undamped, ModeMotion::DampedSteady] {
         let first = s.animation(1, motion).expect("mode 1 animates");
         // The same one each time it is asked for, and what building it
@@ -299,12 +302,12 @@ fn a_modes_animation_is_built_once_per_solution() {
         .expect("mode 1")
         .period_s();
     let k = key(&app, "palm-contact.k");
-    let value = app.net.solution.network().get(k);
+    let value = app.session.solution.network().get(k);
     assert!(
-        app.net.set_value(k, value * 4.0),
+        app.session.set_value(k, value * 4.0),
         "a stiffer palm contact is valid"
     );
-    let after = (app.net.solution.animation(1, ModeMotion::Undamped))
+    let after = (app.session.solution.animation(1, ModeMotion::Undamped))
         .expect("mode 1")
         .period_s();
     assert!(after < before, "stiffer: {after} s against {before} s");

@@ -25,7 +25,7 @@ fn key(app: &AppState, name: &str) -> Key {
 
 /// The seed arm's parameters shown.
 fn params(app: &AppState) -> Params {
-    app.net.network().as_seed().expect("the seed arm")
+    app.session.network().as_seed().expect("the seed arm")
 }
 
 /// [`AppState::set_value`] of the key `name`.
@@ -36,13 +36,13 @@ fn set(app: &mut AppState, name: &str, value: f64) -> bool {
 
 /// The text field of the key `name`.
 fn field(app: &AppState, name: &str) -> ParamField {
-    app.net.field(key(app, name)).clone()
+    app.session.field(key(app, name)).clone()
 }
 
 /// Types `text` into the key `name`'s field.
 fn edit(app: &mut AppState, name: &str, text: &str) {
     let k = key(app, name);
-    app.net.edit_text(k, text);
+    app.session.edit_text(k, text);
 }
 
 /// Enter in the key `name`'s field.
@@ -53,13 +53,13 @@ fn commit(app: &mut AppState, name: &str) -> bool {
 
 /// Frequency (Hz) of undamped mode track `n` (0-based).
 fn track_hz(app: &AppState, n: usize) -> f64 {
-    let s = &app.net.solution;
+    let s = &app.session.solution;
     s.modes.undamped[s.tracks.undamped[n]].freq_hz
 }
 
 /// The y3 component of track `n`'s undamped shape.
 fn track_y3(app: &AppState, n: usize) -> f64 {
-    let s = &app.net.solution;
+    let s = &app.session.solution;
     s.modes.undamped[s.tracks.undamped[n]].shape[3]
 }
 
@@ -79,8 +79,11 @@ fn a_parameter_change_resolves_at_once() {
     assert_eq!(field(&app, ParamKey::K5.name()).text, "160900");
     assert_eq!(field(&app, ParamKey::K5.name()).error, None);
     // The plots' sweep is solved with the model.
-    assert_eq!(app.net.solution.response.len(), super::shared::PLOT_POINTS);
-    assert!(app.net.solution.solve_s > 0.0);
+    assert_eq!(
+        app.session.solution.response.len(),
+        super::shared::PLOT_POINTS
+    );
+    assert!(app.session.solution.solve_s > 0.0);
 }
 
 #[test]
@@ -134,7 +137,7 @@ fn the_selected_mode_is_tracked_through_a_frequency_crossing() {
         k5 *= 0.9;
         assert!(set(&mut app, ParamKey::K5.name(), k5));
     }
-    let s = &app.net.solution;
+    let s = &app.session.solution;
     // Sorted by frequency the y3 mode is now first...
     assert!(s.modes.undamped[0].shape[3].abs() > 0.5);
     // ...but it is still shown as mode 2, and selected.
@@ -155,7 +158,7 @@ fn the_selected_mode_is_tracked_through_a_frequency_crossing() {
     assert!(track_y3(&jump, 1).abs() > 0.5);
     // Loading a preset starts the tracks afresh in frequency order.
     app.load_preset("report");
-    assert_eq!(app.net.solution.tracks.undamped, vec![0, 1, 2, 3, 4]);
+    assert_eq!(app.session.solution.tracks.undamped, vec![0, 1, 2, 3, 4]);
 }
 
 /// The window's panels ([`ui::draw`]) run frame by frame on raw input, as
@@ -345,9 +348,9 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
     app.sim.duration_s = 0.05;
     app.sim.sample_hz = 1000.0;
     app.start_simulation();
-    assert!(app.net.job.is_some());
+    assert!(app.session.job.is_some());
     app.wait_for_job();
-    let run = app.net.run.as_ref().expect("a run");
+    let run = app.session.run.as_ref().expect("a run");
     assert_eq!(run.spec, "sine:amp=0.001,hz=50");
     assert_eq!(run.trajectory.t.len(), 51);
     assert!(run.drawn.peak_m() > 0.0);
@@ -366,7 +369,7 @@ fn a_simulation_runs_on_a_thread_and_is_shown() {
     app.sim.kind = ExcitationKind::Csv;
     app.sim.csv_path = "/nonexistent/recording.csv".into();
     app.start_simulation();
-    assert!(app.net.job.is_none());
+    assert!(app.session.job.is_none());
     let m = app.messages.last().expect("a message");
     assert_eq!(m.level, Level::Error);
     assert!(m.text.contains("/nonexistent/recording.csv"), "{}", m.text);
@@ -393,7 +396,7 @@ fn a_recording_whose_path_holds_a_comma_runs() {
     app.sim.sample_hz = 1000.0;
     app.start_simulation();
     app.wait_for_job();
-    let run = app.net.run.as_ref().expect("the recording runs");
+    let run = app.session.run.as_ref().expect("the recording runs");
     assert_eq!(run.trajectory.t.len(), 51);
     // Driven by the recording: the palm moves.
     let peak = run
@@ -409,8 +412,8 @@ fn a_recording_whose_path_holds_a_comma_runs() {
 #[test]
 fn a_simulation_worker_that_panics_is_a_failure_not_a_cancellation() {
     let mut app = app();
-    let lin = app.net.solution.lin.clone();
-    app.net.job = Some(SimJob::spawn(
+    let lin = app.session.solution.lin.clone();
+    app.session.job = Some(SimJob::spawn(
         "sine:amp=0.001,hz=50".to_owned(),
         lin,
         false,
@@ -420,8 +423,8 @@ fn a_simulation_worker_that_panics_is_a_failure_not_a_cancellation() {
         },
     ));
     app.wait_for_job();
-    assert!(app.net.job.is_none(), "the job ends");
-    assert!(app.net.run.is_none(), "no run is shown");
+    assert!(app.session.job.is_none(), "the job ends");
+    assert!(app.session.run.is_none(), "no run is shown");
     let m = app.messages.last().expect("a message");
     assert_eq!(m.level, Level::Error);
     assert_eq!(
@@ -471,7 +474,7 @@ fn a_fit_runs_off_the_thread_and_is_accepted_and_undone() {
     let before = params(&app);
     app.start_fit();
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    while app.net.fit_job.is_some() {
+    while app.session.fit_job.is_some() {
         app.poll_fit();
         assert!(
             std::time::Instant::now() < deadline,
@@ -479,7 +482,7 @@ fn a_fit_runs_off_the_thread_and_is_accepted_and_undone() {
         );
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let (report, what) = app.net.fit_result.clone().expect("a result");
+    let (report, what) = app.session.fit_result.clone().expect("a result");
     assert_eq!(what, "the ISO 10068 zh mean");
     // k1, c1, m1 free by default: the zh misfit falls.
     assert!(
@@ -524,7 +527,7 @@ fn a_fit_without_data_or_parameters_is_a_message() {
     let mut app = app();
     app.fit.source = super::calibration::FitSource::Data;
     app.start_fit();
-    assert!(app.net.fit_job.is_none());
+    assert!(app.session.fit_job.is_none());
     assert!(
         app.messages
             .last()

@@ -217,7 +217,7 @@ fn top_bar(ui: &mut egui::Ui, state: &mut AppState, chrome: &mut Chrome, out: &m
             let p = state.file_path();
             state.save_model_file(&p);
         }
-        if state.net.network().as_seed().is_some() {
+        if state.session.network().as_seed().is_some() {
             if ui
                 .button("Load params")
                 .on_hover_text("a seed-arm parameter file (m1 … theta_eq)")
@@ -306,7 +306,7 @@ fn parameters(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
 /// The model's parameters, grouped by part: its bodies, its link, its
 /// elements, its rigid masses.
 fn model_parameters(ui: &mut egui::Ui, state: &mut AppState, out: &mut UiActions) {
-    let net = &state.net;
+    let net = &state.session;
     let network = net.network().clone();
     let keys = net.keys().to_vec();
     let part_of = |p: Part| match p {
@@ -396,16 +396,16 @@ fn key_row(
         ),
         value,
     };
-    match value_row(ui, &row, state.net.field(key)) {
+    match value_row(ui, &row, state.session.field(key)) {
         Edit::None => {}
         Edit::Slider(v) => {
             state.set_value(key, v);
             out.changed = true;
         }
-        Edit::Text(text) => state.net.edit_text(key, &text),
+        Edit::Text(text) => state.session.edit_text(key, &text),
         Edit::Commit => out.changed |= state.commit_text(key),
     }
-    error_row(ui, state.net.field(key));
+    error_row(ui, state.session.field(key));
 }
 
 /// What a parameter row shows.

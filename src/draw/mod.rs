@@ -3,10 +3,10 @@
 //! - Scenes ([`scene`], no GPU, no files): what a frame shows
 //!   ([`scene::shown`]: a pose of a mode ([`scene::animate`]) or a run,
 //!   what is behind it, its caption) becomes a scene of plain primitives
-//!   in world units ([`scene`] for the seed arm's linkage, [`scene::net`]
+//!   in world units ([`scene`] for the seed arm's linkage, [`scene::layout`]
 //!   for any network's).
 //! - Figures ([`figure`], no GPU, no files): every figure of a report at
-//!   its printed size (the seed arm's, [`figure::net`] a network's,
+//!   its printed size (the seed arm's, [`figure::model`] a network's,
 //!   [`figure::glove`] a glove's), from line plots ([`figure::plot`]), with
 //!   their captions ([`figure::captions`]) and tables ([`figure::table`]).
 //! - GPU rendering: [`render`].

@@ -5,7 +5,7 @@
 use handarm::draw::scene::Overlay;
 use handarm::draw::scene::Scene;
 use handarm::draw::scene::animate::UNIT_PEAK_M;
-use handarm::draw::scene::net::{Frame, Pose, build};
+use handarm::draw::scene::layout::{Frame, Pose, build};
 use handarm::draw::scene::shown::{Reading, Shown, mode_shown};
 use handarm::physics::network::linear::Linear;
 
@@ -17,7 +17,7 @@ const EARLIER_RUN: &str = "(run with earlier parameters: run again to update)";
 impl AppState {
     /// Display scale (drawn per physical displacement) of what is shown.
     pub fn scale(&self) -> f64 {
-        let peak = self.net.run.as_ref().map(|r| r.drawn.peak_m());
+        let peak = self.session.run.as_ref().map(|r| r.drawn.peak_m());
         match (self.source, peak) {
             (Source::Trajectory, Some(peak_m)) if peak_m > 0.0 => self.anim.amplitude_m / peak_m,
             _ => self.anim.amplitude_m / UNIT_PEAK_M,
@@ -50,8 +50,8 @@ impl AppState {
     pub fn scene_at(&self, t_s: f64, aspect: f64) -> Scene {
         let (pose, overlays, caption) = self.frame_at(t_s);
         build(&Frame {
-            network: self.net.network(),
-            layout: &self.net.solution.layout,
+            network: self.session.network(),
+            layout: &self.session.solution.layout,
             pose: &pose,
             scale: self.scale(),
             overlays: &overlays,
@@ -64,9 +64,9 @@ impl AppState {
     /// What to draw at animation time `t_s`: the pose, its overlays and
     /// the caption.
     pub fn frame_at(&self, t_s: f64) -> (Pose, Vec<Overlay<Pose>>, Vec<String>) {
-        let lin = &self.net.solution.lin;
+        let lin = &self.session.solution.lin;
         let extras = self.anim.extras;
-        let shown = match (self.source, &self.net.run) {
+        let shown = match (self.source, &self.session.run) {
             (Source::Trajectory, Some(run)) => {
                 let mut shown = run.drawn.shown(t_s, extras, &self.reading());
                 if run.lin.network != lin.network {
@@ -97,7 +97,7 @@ impl AppState {
             })
             .collect();
         Movie {
-            network: self.net.network().clone(),
+            network: self.session.network().clone(),
             frames,
         }
     }

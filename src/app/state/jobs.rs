@@ -54,7 +54,7 @@ impl AppState {
                 let mode = self
                     .sorted_mode(s.free_mode.saturating_sub(1), ModeMotion::Undamped)
                     .unwrap_or(s.free_mode);
-                Excitation::free(mode, amp, self.net.solution.lin.dof())
+                Excitation::free(mode, amp, self.session.solution.lin.dof())
             }
         }
         .map_err(|e| e.to_string())
@@ -63,7 +63,7 @@ impl AppState {
     /// Starts a simulation of the trajectory inputs on a thread (a running
     /// one is cancelled). Errors in the inputs become a message.
     pub fn start_simulation(&mut self) {
-        if let Some(job) = self.net.job.take() {
+        if let Some(job) = self.session.job.take() {
             job.cancel();
         }
         let spec = self.excitation_spec();
@@ -80,16 +80,16 @@ impl AppState {
             linear: self.sim.linear,
             ..SimOptions::default()
         };
-        let lin = self.net.solution.lin.clone();
+        let lin = self.session.solution.lin.clone();
         let run = lin.clone();
-        self.net.job = Some(SimJob::spawn(spec, lin, opts.linear, move |progress| {
+        self.session.job = Some(SimJob::spawn(spec, lin, opts.linear, move |progress| {
             simulate_with_progress(&run, &excitation, &opts, progress)
         }));
     }
 
     /// Cancels the running simulation.
     pub fn cancel_simulation(&mut self) {
-        let spec = self.net.job.take().map(|job| {
+        let spec = self.session.job.take().map(|job| {
             job.cancel();
             job.spec
         });
@@ -100,17 +100,17 @@ impl AppState {
 
     /// Whether a simulation is running, and how far it is.
     pub fn sim_progress(&self) -> Option<f64> {
-        self.net.job.as_ref().map(SimJob::progress)
+        self.session.job.as_ref().map(SimJob::progress)
     }
 
     /// Whether a fit is running, and how far it is.
     pub fn fit_progress(&self) -> Option<f64> {
-        self.net.fit_job.as_ref().map(FitJob::fraction)
+        self.session.fit_job.as_ref().map(FitJob::fraction)
     }
 
     /// Asks the running fit to stop.
     pub fn cancel_fit(&self) {
-        if let Some(job) = &self.net.fit_job {
+        if let Some(job) = &self.session.fit_job {
             job.cancel();
         }
     }
@@ -124,8 +124,9 @@ impl AppState {
         let started = match (free.is_empty(), self.fit.target()) {
             (true, _) => Err("tick at least one parameter to fit".to_owned()),
             (false, Ok((target, what))) => {
-                let start = self.net.network().clone();
-                self.net.fit_job = Some(FitJob::spawn(start, target, free, self.fit.starts, what));
+                let start = self.session.network().clone();
+                self.session.fit_job =
+                    Some(FitJob::spawn(start, target, free, self.fit.starts, what));
                 Ok(())
             }
             (false, Err(e)) => Err(e),
@@ -137,7 +138,7 @@ impl AppState {
 
     /// Collects a finished fit. Returns whether the state changed.
     pub fn poll_fit(&mut self) -> bool {
-        let net = &mut self.net;
+        let net = &mut self.session;
         let done = finished(&mut net.fit_job).map(|(job, outcome)| {
             let line = outcome
                 .as_ref()
@@ -162,23 +163,23 @@ impl AppState {
 
     /// Whether there is a fit to accept or discard.
     pub fn has_fit_result(&self) -> bool {
-        self.net.fit_result.is_some()
+        self.session.fit_result.is_some()
     }
 
     /// Discards the last fit.
     pub fn discard_fit(&mut self) {
-        self.net.fit_result = None;
+        self.session.fit_result = None;
     }
 
     /// Whether an accepted fit can be undone.
     pub fn can_undo_fit(&self) -> bool {
-        !self.net.undo.is_empty()
+        !self.session.undo.is_empty()
     }
 
     /// Applies the last fit's parameters (the current ones go on the undo
     /// stack); they animate at once like any other edit.
     pub fn accept_fit(&mut self) {
-        let net = &mut self.net;
+        let net = &mut self.session;
         let Some((report, what)) = net.fit_result.take() else {
             return;
         };
@@ -197,7 +198,7 @@ impl AppState {
 
     /// Restores the parameters an accepted fit replaced.
     pub fn undo_fit(&mut self) {
-        let net = &mut self.net;
+        let net = &mut self.session;
         let Some((network, origin)) = net.undo.pop() else {
             return;
         };
@@ -214,7 +215,7 @@ impl AppState {
 
     /// Collects a finished simulation. Returns whether the state changed.
     pub fn poll_job(&mut self) -> bool {
-        let net = &mut self.net;
+        let net = &mut self.session;
         let Some((job, outcome)) = finished_run(&mut net.job) else {
             return false;
         };

@@ -241,7 +241,7 @@ pub struct AppState {
     /// Where the model came from (a preset name or a file).
     pub origin: String,
     /// The model shown: its solution, fields, runs, sweep and fit.
-    pub net: Session,
+    pub session: Session,
     /// The selected mode track, 0-based.
     pub selected: usize,
     /// Undamped, damped steady or damped decaying.
@@ -298,7 +298,7 @@ impl AppState {
         let fit = FitInputs::new(solution.network());
         let mut state = AppState {
             origin,
-            net: Session::new(solution),
+            session: Session::new(solution),
             selected: 0,
             motion: ModeMotion::Undamped,
             anim: Animation::default(),
@@ -341,19 +341,19 @@ impl AppState {
     /// The key `name` of the model shown (`PART.FIELD`, or on the seed
     /// arm its flat alias).
     pub fn key_named(&self, name: &str) -> Option<Key> {
-        self.net.network().key(name)
+        self.session.network().key(name)
     }
 
     /// The value of `key`.
     pub fn value_of(&self, key: Key) -> f64 {
-        self.net.network().get(key)
+        self.session.network().get(key)
     }
 
     /// Sets `key` to `value`: applied and re-solved if the model stays
     /// valid, else the error is kept beside the field. Returns whether it
     /// was applied.
     pub fn set_value(&mut self, key: Key, value: f64) -> bool {
-        let applied = self.net.set_value(key, value);
+        let applied = self.session.set_value(key, value);
         self.clamp_selection();
         applied
     }
@@ -361,7 +361,7 @@ impl AppState {
     /// Applies the text of `key`'s field if valid (Enter or leaving the
     /// field). Returns whether it was applied.
     pub fn commit_text(&mut self, key: Key) -> bool {
-        let applied = self.net.commit_text(key);
+        let applied = self.session.commit_text(key);
         self.clamp_selection();
         applied
     }
@@ -378,17 +378,17 @@ impl AppState {
         if let Some(axis) = network.axis() {
             self.fit.axis = axis;
         }
-        self.net = Session::new(solution);
+        self.session = Session::new(solution);
         self.clamp_selection();
         Ok(())
     }
 
     /// Stops what belongs to the model being left: its runs and fits.
     fn leave_model(&mut self) {
-        if let Some(job) = self.net.job.take() {
+        if let Some(job) = self.session.job.take() {
             job.cancel();
         }
-        if let Some(job) = self.net.fit_job.take() {
+        if let Some(job) = self.session.fit_job.take() {
             job.cancel();
         }
         self.glove.worn = None;
@@ -422,7 +422,7 @@ impl AppState {
 
     /// The model in use.
     pub fn network(&self) -> Network {
-        self.net.network().clone()
+        self.session.network().clone()
     }
 
     /// The model without its glove: the bare one while a glove is worn,
@@ -467,7 +467,7 @@ impl AppState {
         let Some((mut bare, origin)) = self.glove.worn.take() else {
             return;
         };
-        let gloved = self.net.network();
+        let gloved = self.session.network();
         let values: Vec<_> = (bare.keys().into_iter())
             .filter_map(|k| {
                 let same = gloved.key(&bare.key_name(k))?;
@@ -508,7 +508,7 @@ impl AppState {
     /// all); a model that is not the seed arm has no parameter file, and
     /// the message says to save it as a model file.
     pub fn save_file(&mut self, path: &Path) {
-        let Some(params) = self.net.network().as_seed() else {
+        let Some(params) = self.session.network().as_seed() else {
             return self.message(
                 Level::Error,
                 "not the seed arm: it has no parameter file; save it as a model file",
@@ -522,17 +522,17 @@ impl AppState {
 
     /// Number of mode tracks of the current motion in the model shown.
     pub fn track_count(&self) -> usize {
-        self.net.solution.tracks.count(self.motion)
+        self.session.solution.tracks.count(self.motion)
     }
 
     /// The 1-based index into the sorted modes of `track` (0-based).
     pub fn sorted_mode(&self, track: usize, motion: ModeMotion) -> Option<usize> {
-        self.net.solution.tracks.sorted_mode(track, motion)
+        self.session.solution.tracks.sorted_mode(track, motion)
     }
 
     /// Wall time of the last solve, s.
     pub fn solve_s(&self) -> f64 {
-        self.net.solution.solve_s
+        self.session.solution.solve_s
     }
 
     /// The damped modes' resonances, numbered by track: the modes that
@@ -557,7 +557,7 @@ impl AppState {
     /// The modes table's rows, one per track: undamped ω and f, damped
     /// ω_n, ζ and whether it is overdamped.
     pub fn mode_rows(&self) -> Vec<ModeRow> {
-        let s = &self.net.solution;
+        let s = &self.session.solution;
         let (u, d) = (&s.tracks.undamped, &s.tracks.damped);
         (0..u.len().max(d.len()))
             .map(|n| ModeRow {
@@ -576,7 +576,7 @@ impl AppState {
     /// The selected track's undamped shape: each coordinate's name and
     /// its entry (m or rad per √kg).
     pub fn selected_shape(&self) -> Vec<(String, f64)> {
-        let s = &self.net.solution;
+        let s = &self.session.solution;
         let Some(&i) = s.tracks.undamped.get(self.selected) else {
             return Vec::new();
         };
@@ -599,7 +599,7 @@ impl AppState {
                     .map(|i| energy.imbalance(i).abs())
                     .fold(0.0, f64::max),
             };
-        self.net.run.as_ref().map(|r| {
+        self.session.run.as_ref().map(|r| {
             let tr = &r.trajectory;
             info(&r.spec, &tr.t, &tr.energy, tr.stats.steps, r.wall_s)
         })
@@ -629,7 +629,7 @@ impl AppState {
 
     /// The selected mode's animation.
     pub fn animation(&self) -> Result<&ModeAnimation, String> {
-        let s = &self.net.solution;
+        let s = &self.session.solution;
         let mode = s
             .tracks
             .sorted_mode(self.selected, self.motion)
@@ -694,7 +694,7 @@ impl AppState {
 
     /// The sample times of the model's latest run.
     fn run_times(&self) -> Option<&[f64]> {
-        self.net.run.as_ref().map(|r| r.trajectory.t.as_slice())
+        self.session.run.as_ref().map(|r| r.trajectory.t.as_slice())
     }
 
     /// The load/save path as a path.

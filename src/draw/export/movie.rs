@@ -13,7 +13,7 @@ use crate::draw::export::{AtomicDir, ExportError, GifWriter, check_replaceable_d
 use crate::draw::render::target::SubmittedFrame;
 use crate::draw::render::{Gpu, Offscreen, RenderError};
 use crate::draw::scene::drawing::ModelDrawing;
-use crate::draw::scene::net::Pose;
+use crate::draw::scene::layout::Pose;
 use crate::draw::scene::shown::Shown;
 use crate::draw::scene::{self, Overlay, ViewOptions};
 

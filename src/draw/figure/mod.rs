@@ -13,7 +13,7 @@
 
 use crate::draw::scene::animate::{AnimationError, UNIT_PEAK_M};
 use crate::draw::scene::drawing::ModelDrawing;
-use crate::draw::scene::net::Pose;
+use crate::draw::scene::layout::Pose;
 use crate::draw::scene::{MAX_SIDE, Overlay, Scene, ViewOptions};
 use crate::physics::params::ParamsError;
 use crate::physics::response::ResponseError;
@@ -259,7 +259,7 @@ pub(crate) fn print_scene(
 
 pub mod captions;
 pub mod glove;
-pub mod net;
+pub mod model;
 pub mod plot;
 mod response;
 mod sweep;
@@ -275,7 +275,7 @@ mod tests {
     use std::f64::consts::TAU;
 
     use super::*;
-    use crate::draw::figure::net::{mode_figures, response_figures};
+    use crate::draw::figure::model::{mode_figures, response_figures};
     use crate::draw::figure::sweep::sweep_figure;
     use crate::draw::scene::Primitive;
     use crate::physics::modal::{Modes, network_modes};

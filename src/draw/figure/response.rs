@@ -1,7 +1,7 @@
 //! The frequency-response figures' parts: resonances and their markers,
 //! the curves of a response over frequency, magnitude-and-phase panels,
 //! the ISO 10068 band and measured data behind and over an impedance
-//! plot ([`super::net`] draws the figures of a model from them).
+//! plot ([`super::model`] draws the figures of a model from them).
 
 use std::f64::consts::TAU;
 

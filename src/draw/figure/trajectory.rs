@@ -4,7 +4,7 @@ use crate::draw::figure::captions::{self};
 use crate::draw::figure::plot::{self, Panel, Plot, SERIES_COLOURS};
 use crate::physics::simulate::EnergyAccount;
 
-use super::net::trajectory_plot;
+use super::model::trajectory_plot;
 use super::response::{figure, line};
 use super::{Figure, FigureKind, PrintSize};
 use crate::physics::network::dynamics::Trajectory;

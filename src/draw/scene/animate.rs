@@ -12,7 +12,7 @@ use std::f64::consts::TAU;
 
 use num_complex::Complex64;
 
-use crate::draw::scene::net::Pose;
+use crate::draw::scene::layout::Pose;
 use crate::physics::modal::Modes;
 use crate::physics::network::dynamics::{Trajectory, point_peak};
 use crate::physics::network::linear::Linear;

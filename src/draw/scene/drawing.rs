@@ -2,7 +2,7 @@
 //! scene step behind every export's frames and every printed linkage
 //! figure.
 
-use crate::draw::scene::net::{Frame, Layout, Pose, build};
+use crate::draw::scene::layout::{Frame, Layout, Pose, build};
 use crate::draw::scene::{self, Overlay, ViewOptions};
 use crate::physics::network::Network;
 

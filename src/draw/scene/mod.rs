@@ -833,13 +833,13 @@ pub(crate) fn draw_link_labels(
 
 pub mod animate;
 pub mod drawing;
-pub mod net;
+pub mod layout;
 pub mod shown;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::draw::scene::net::{Frame, Layout, Pose, build};
+    use crate::draw::scene::layout::{Frame, Layout, Pose, build};
     use crate::physics::network::Network;
     use crate::physics::params::Params;
 

@@ -5,7 +5,7 @@
 
 use crate::draw::figure::captions;
 use crate::draw::scene::animate::{ModeAnimation, Playback, UNIT_PEAK_M};
-use crate::draw::scene::net::Pose;
+use crate::draw::scene::layout::Pose;
 use crate::draw::scene::{Overlay, PALETTE, Rgba};
 use crate::physics::network::dynamics::Trajectory;
 use crate::physics::network::linear::Linear;

@@ -8,7 +8,7 @@
 //! [`captions`].
 //!
 //! The mode stills and strobes of a network are drawn as the seed arm's,
-//! on the layout of [`crate::draw::scene::net`].
+//! on the layout of [`crate::draw::scene::layout`].
 
 use crate::draw::figure::captions;
 use crate::draw::figure::plot::{self, Panel, Plot, SERIES_COLOURS, Series, Style};
@@ -20,7 +20,7 @@ use crate::draw::figure::{
 use crate::draw::figure::{MODE_PEAK_DRAWN_M, STROBE_PHASES, power_label, print_scene};
 use crate::draw::scene::animate::{ModeAnimation, ModeMotion, UNIT_PEAK_M};
 use crate::draw::scene::drawing::ModelDrawing;
-use crate::draw::scene::net::Pose;
+use crate::draw::scene::layout::Pose;
 use crate::draw::scene::shown::{second_extreme, strobe_overlays};
 use crate::hav::iso10068::compare;
 use crate::physics::modal::{DampedMode, Modes, UndampedMode};
